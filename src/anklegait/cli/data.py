@@ -1,0 +1,14 @@
+"""``anklegait data ...``: inspect, plot, import and synthesise gait datasets."""
+
+from __future__ import annotations
+
+import typer
+
+from anklegait.cli import data_import, data_synth, data_view
+
+app = typer.Typer(help="Gait datasets: info, plot, import-opensim, synth, fit-template.",
+                  no_args_is_help=True)
+
+data_view.register(app)
+data_import.register(app)
+data_synth.register(app)

@@ -1,0 +1,119 @@
+"""Reading and writing datasets: a folder of Parquet files plus a JSON provenance sidecar.
+
+``pandas.read_parquet(DIR)`` reads a dataset folder directly: the sidecar is named
+``_dataset.json`` and Arrow skips files whose names start with ``_``.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from anklegait import __version__
+from anklegait.data.schema import REQUIRED_COLUMNS, DataFormatError, validate_frame
+
+SIDECAR = "_dataset.json"
+TRIAL_KEY: tuple[str, str, str] = ("subject", "trial", "side")
+FORMAT_VERSION = 1
+
+
+@dataclass
+class Dataset:
+    """Samples of many trials (one row per sample) and their provenance."""
+
+    frame: pd.DataFrame
+    provenance: dict[str, Any] = field(default_factory=dict)
+
+    def trials(self) -> Iterator[tuple[tuple[str, str, str], pd.DataFrame]]:
+        """Yield ``((subject, trial, side), samples)`` in time order."""
+        for key, group in self.frame.groupby(list(TRIAL_KEY), sort=True, observed=True):
+            yield (str(key[0]), str(key[1]), str(key[2])), group.sort_values("time_s")
+
+    @property
+    def subjects(self) -> list[str]:
+        """Sorted subject identifiers."""
+        return sorted(self.frame["subject"].astype(str).unique())
+
+    def select(self, mask: np.ndarray | pd.Series) -> Dataset:
+        """A new dataset with the rows where ``mask`` is true (same provenance)."""
+        return Dataset(self.frame.loc[np.asarray(mask, dtype=bool)].reset_index(drop=True),
+                       dict(self.provenance))
+
+    @staticmethod
+    def concat(datasets: list[Dataset]) -> Dataset:
+        """Pool several datasets; provenance lists each part."""
+        if not datasets:
+            raise DataFormatError("no datasets to pool")
+        frame = pd.concat([d.frame for d in datasets], ignore_index=True)
+        return Dataset(frame, {"pooled": [d.provenance for d in datasets]})
+
+
+def _safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "-", name)
+
+
+def write_dataset(
+    data: Dataset | pd.DataFrame, directory: str | Path, provenance: dict[str, Any] | None = None
+) -> Path:
+    """Validate and write ``data`` to ``directory`` (one Parquet file per trial and side)."""
+    ds = data if isinstance(data, Dataset) else Dataset(data, provenance or {})
+    if provenance:
+        ds.provenance.update(provenance)
+    validate_frame(ds.frame, where=str(directory))
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    for old in out.glob("*.parquet"):
+        old.unlink()
+    ordered = [*REQUIRED_COLUMNS, *[c for c in ds.frame.columns if c not in REQUIRED_COLUMNS]]
+    frame = ds.frame[ordered]
+    files = []
+    for (subject, trial, side), group in Dataset(frame).trials():
+        name = f"{_safe(subject)}__{_safe(trial)}__{side}.parquet"
+        group.reset_index(drop=True).to_parquet(out / name, index=False)
+        files.append(name)
+    sidecar = {
+        "format": "anklegait-dataset",
+        "format_version": FORMAT_VERSION,
+        "anklegait_version": __version__,
+        "n_samples": len(frame),
+        "files": files,
+        "provenance": ds.provenance,
+    }
+    (out / SIDECAR).write_text(json.dumps(sidecar, indent=2, default=str))
+    return out
+
+
+def read_dataset(directory: str | Path) -> Dataset:
+    """Read a dataset folder written by :func:`write_dataset` (or any folder of Parquet files
+    with the required columns); raise :class:`DataFormatError` naming the file at fault."""
+    path = Path(directory)
+    if not path.is_dir():
+        raise DataFormatError(f"{path}: not a dataset folder")
+    files = sorted(path.glob("*.parquet"))
+    if not files:
+        raise DataFormatError(f"{path}: no .parquet files")
+    frames = []
+    for file in files:
+        try:
+            frame = pd.read_parquet(file)
+        except Exception as exc:  # pyarrow raises several types for corrupt files
+            raise DataFormatError(f"{file}: not a readable Parquet file ({exc})") from exc
+        validate_frame(frame, where=str(file))
+        frames.append(frame)
+    provenance: dict[str, Any] = {}
+    sidecar = path / SIDECAR
+    if sidecar.exists():
+        try:
+            meta = json.loads(sidecar.read_text())
+        except json.JSONDecodeError as exc:
+            raise DataFormatError(f"{sidecar}: invalid JSON ({exc})") from exc
+        provenance = meta.get("provenance", {})
+    frame = pd.concat(frames, ignore_index=True)
+    return Dataset(frame, provenance)
