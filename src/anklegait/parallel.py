@@ -21,7 +21,9 @@ BACKENDS: tuple[str, ...] = ("serial", "process", "ray")
 
 def default_workers() -> int:
     """Worker processes to use by default: the usable CPU count."""
-    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+    return max(
+        1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    )
 
 
 def parallel_map(
@@ -48,15 +50,21 @@ def parallel_map(
     return _ray_map(fn, items, n, ray_address)
 
 
-def _ray_map(fn: Callable[[Any], Any], items: list[Any], workers: int, address: str | None) -> list[Any]:
+def _ray_map(
+    fn: Callable[[Any], Any], items: list[Any], workers: int, address: str | None
+) -> list[Any]:
     ray = require("ray", "ray")
     started = False
     if not ray.is_initialized():
         if address:
             ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
         else:
-            ray.init(num_cpus=workers, include_dashboard=False, ignore_reinit_error=True,
-                     log_to_driver=False)
+            ray.init(
+                num_cpus=workers,
+                include_dashboard=False,
+                ignore_reinit_error=True,
+                log_to_driver=False,
+            )
         started = True
     try:
         remote = ray.remote(fn)

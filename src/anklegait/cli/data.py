@@ -6,8 +6,9 @@ import typer
 
 from anklegait.cli import data_import, data_synth, data_view
 
-app = typer.Typer(help="Gait datasets: info, plot, import-opensim, synth, fit-template.",
-                  no_args_is_help=True)
+app = typer.Typer(
+    help="Gait datasets: info, plot, import-opensim, synth, fit-template.", no_args_is_help=True
+)
 
 data_view.register(app)
 data_import.register(app)

@@ -43,8 +43,10 @@ class Dataset:
 
     def select(self, mask: np.ndarray | pd.Series) -> Dataset:
         """A new dataset with the rows where ``mask`` is true (same provenance)."""
-        return Dataset(self.frame.loc[np.asarray(mask, dtype=bool)].reset_index(drop=True),
-                       dict(self.provenance))
+        return Dataset(
+            self.frame.loc[np.asarray(mask, dtype=bool)].reset_index(drop=True),
+            dict(self.provenance),
+        )
 
     @staticmethod
     def concat(datasets: list[Dataset]) -> Dataset:

@@ -70,7 +70,9 @@ def validate_frame(frame: pd.DataFrame, where: str = "data") -> None:
     numeric = ["time_s", *IMU_COLUMNS, *LABEL_COLUMNS]
     for col in numeric:
         if not pd.api.types.is_numeric_dtype(frame[col]):
-            raise DataFormatError(f"{where}: column '{col}' must be numeric, got {frame[col].dtype}")
+            raise DataFormatError(
+                f"{where}: column '{col}' must be numeric, got {frame[col].dtype}"
+            )
     for col in ["time_s", *IMU_COLUMNS]:
         values = frame[col].to_numpy(dtype=float)
         bad = ~np.isfinite(values)

@@ -56,7 +56,10 @@ class ImuNoise:
 
 #: A consumer-grade IMU such as the CMP10A at 100 Hz (datasheet-order figures).
 TYPICAL_NOISE = ImuNoise(
-    angle_noise_deg=0.2, rate_noise_dps=0.5, rate_bias_dps=0.3, yaw_drift_dps=0.05,
+    angle_noise_deg=0.2,
+    rate_noise_dps=0.5,
+    rate_bias_dps=0.3,
+    yaw_drift_dps=0.05,
     angle_bias_deg=1.0,
 )
 
@@ -113,9 +116,15 @@ class VirtualImu:
             raise ValueError("a seeded numpy Generator is required when the noise model is on")
         nz = self.noise
         n = angles.shape[0]
-        angles = angles + rng.normal(0.0, nz.angle_bias_deg, 3) + rng.normal(
-            0.0, nz.angle_noise_deg, (n, 3))
+        angles = (
+            angles
+            + rng.normal(0.0, nz.angle_bias_deg, 3)
+            + rng.normal(0.0, nz.angle_noise_deg, (n, 3))
+        )
         angles[:, 2] += rng.normal(0.0, nz.yaw_drift_dps) * (time_s - time_s[0])
-        rates = rates + rng.normal(0.0, nz.rate_bias_dps, 3) + rng.normal(
-            0.0, nz.rate_noise_dps, (n, 3))
+        rates = (
+            rates
+            + rng.normal(0.0, nz.rate_bias_dps, 3)
+            + rng.normal(0.0, nz.rate_noise_dps, (n, 3))
+        )
         return angles, rates

@@ -10,10 +10,9 @@ Predictions are causal: a sample's estimate uses only that trial's samples up to
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import Protocol, Self, runtime_checkable
 
 import pandas as pd
-from typing_extensions import Self
 
 from anklegait.data.dataset import Dataset
 

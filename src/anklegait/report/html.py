@@ -56,7 +56,9 @@ class Section:
         self.blocks.append(f'<p class="warn">{html.escape(message)}</p>')
         return self
 
-    def table(self, header: Sequence[str], rows: Sequence[Sequence[Any]], caption: str = "") -> Section:
+    def table(
+        self, header: Sequence[str], rows: Sequence[Sequence[Any]], caption: str = ""
+    ) -> Section:
         """Add a table."""
         self.blocks.append(table_html(header, rows, caption))
         return self
@@ -101,7 +103,8 @@ class Report:
         """Write ``index.html`` and return its path."""
         stamp = time.strftime("%Y-%m-%d %H:%M:%S")
         toc = "".join(
-            f'<li><a href="#s{i}">{html.escape(s.title)}</a></li>' for i, s in enumerate(self.sections)
+            f'<li><a href="#s{i}">{html.escape(s.title)}</a></li>'
+            for i, s in enumerate(self.sections)
         )
         body = "".join(
             f'<h2 id="s{i}">{html.escape(s.title)}</h2>' + "\n".join(s.blocks)
