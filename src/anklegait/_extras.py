@@ -11,7 +11,7 @@ class MissingExtraError(ImportError):
 
 
 def require(module: str, extra: str) -> ModuleType:
-    """Import ``module`` or raise :class:`MissingExtraError` naming ``pip install anklegait[extra]``."""
+    """Import ``module``, or raise :class:`MissingExtraError` naming the pip command."""
     try:
         return importlib.import_module(module)
     except ImportError as exc:

@@ -66,9 +66,8 @@ class Section:
     def figure(self, filename: str, caption: str = "") -> Section:
         """Add a figure saved as ``filename`` next to ``index.html``."""
         cap = f"<figcaption>{html.escape(caption)}</figcaption>" if caption else ""
-        self.blocks.append(
-            f'<figure><img src="{html.escape(filename)}" alt="{html.escape(caption)}">{cap}</figure>'
-        )
+        src, alt = html.escape(filename), html.escape(caption)
+        self.blocks.append(f'<figure><img src="{src}" alt="{alt}">{cap}</figure>')
         return self
 
     def raw(self, block: str) -> Section:
