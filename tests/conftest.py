@@ -1,0 +1,73 @@
+"""Shared fixtures: a tiny hand-made dataset and the location of the shared real data."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from anklegait.data.schema import IMU_COLUMNS
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED_OPENSIM = REPO.parent / "shared" / "data" / "opensim"
+
+
+def sine_trial(
+    subject: str = "s1",
+    trial: str = "t1",
+    speed_mps: float = 1.2,
+    cadence_spm: float = 55.0,
+    duration_s: float = 6.0,
+    rate_hz: float = 100.0,
+    side: str = "right",
+) -> pd.DataFrame:
+    """A simple periodic 'gait': known phase, sinusoidal shank and ankle signals."""
+    t = np.arange(0.0, duration_s, 1.0 / rate_hz)
+    f = cadence_spm / 60.0
+    cycles = f * t + 0.2
+    phase = (cycles % 1.0) * 100.0
+    valid = (cycles >= 1.0) & (cycles < np.floor(cycles[-1]))
+    w = 2 * np.pi * cycles
+    frame = pd.DataFrame(
+        {
+            "subject": subject,
+            "trial": trial,
+            "task": "walk" if speed_mps < 2 else "run",
+            "side": side,
+            "time_s": t,
+            IMU_COLUMNS[0]: 20 * np.sin(w),
+            IMU_COLUMNS[1]: 2 * np.sin(w + 0.5),
+            IMU_COLUMNS[2]: 3 * np.cos(w),
+            IMU_COLUMNS[3]: 20 * 2 * np.pi * f * np.cos(w),
+            IMU_COLUMNS[4]: 2 * 2 * np.pi * f * np.cos(w + 0.5),
+            IMU_COLUMNS[5]: -3 * 2 * np.pi * f * np.sin(w),
+            "phase_pct": np.where(valid, phase, np.nan),
+            "speed_mps": speed_mps,
+            "ankle_angle_deg": 10 * np.sin(w + 1.0),
+            "ankle_velocity_dps": 10 * 2 * np.pi * f * np.cos(w + 1.0),
+            "stride_valid": valid,
+        }
+    )
+    return frame
+
+
+@pytest.fixture
+def tiny_frame() -> pd.DataFrame:
+    """Two subjects, two speeds each."""
+    parts = [
+        sine_trial("s1", "slow", 1.0, 50.0),
+        sine_trial("s1", "fast", 3.0, 80.0),
+        sine_trial("s2", "slow", 1.0, 52.0),
+        sine_trial("s2", "fast", 3.0, 82.0, side="left"),
+    ]
+    return pd.concat(parts, ignore_index=True)
+
+
+@pytest.fixture
+def shared_opensim() -> Path:
+    """The shared real recordings; skips the test when they are not beside the repo."""
+    if not (SHARED_OPENSIM / "MANIFEST.tsv").exists():
+        pytest.skip(f"shared OpenSim recordings not found at {SHARED_OPENSIM}")
+    return SHARED_OPENSIM

@@ -1,0 +1,34 @@
+import numpy as np
+
+from anklegait.data.dataset import Dataset
+from anklegait.data.strides import mean_sd_by_speed, phase_curves, stride_ids
+from anklegait.data.summary import plot_phase, summarize
+
+
+def test_stride_ids_follow_phase_wraps(tiny_frame):
+    ids = stride_ids(tiny_frame)
+    valid = tiny_frame["stride_valid"].to_numpy()
+    assert np.all(ids[~valid] == -1)
+    one = tiny_frame[(tiny_frame.subject == "s1") & (tiny_frame.trial == "slow")]
+    cycles = 50.0 / 60.0 * one["time_s"].to_numpy() + 0.2
+    expected = len(np.unique(np.floor(cycles[one["stride_valid"].to_numpy()])))
+    assert len(np.unique(ids[: len(one)][ids[: len(one)] >= 0])) == expected
+
+
+def test_phase_curves_recover_the_sine(tiny_frame):
+    curves = phase_curves(tiny_frame, "ankle_angle_deg")
+    expected = 10 * np.sin(2 * np.pi * curves.phase_pct / 100 + 1.0)
+    groups = mean_sd_by_speed(curves)
+    assert set(groups) == {1.0, 3.0}
+    mean, _sd, n = groups[1.0]
+    assert n >= 6
+    assert np.max(np.abs(mean - expected)) < 0.6
+
+
+def test_summary_and_plot(tmp_path, tiny_frame):
+    s = summarize(Dataset(tiny_frame))
+    assert s["subjects"] == 2 and s["trials"] == 4 and s["samples"] == len(tiny_frame)
+    assert 0.49 < s["walk_share"] < 0.51
+    assert s["strides"] == len(np.unique(stride_ids(tiny_frame)[stride_ids(tiny_frame) >= 0]))
+    png = plot_phase(Dataset(tiny_frame), tmp_path / "p.png")
+    assert png.stat().st_size > 10_000
