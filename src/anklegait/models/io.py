@@ -1,0 +1,126 @@
+"""Model folders: what a trained :class:`NetworkEstimator` is saved as (``docs/models.md``).
+
+A folder holds ``model.json`` (format, versions, full config, trained speed range),
+``weights.safetensors``, ``normalization.json`` (input and target scaling),
+``history.json`` (per-epoch losses) and ``provenance.json`` (training data).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import torch
+from safetensors.torch import load_file, save_file
+
+from anklegait import __version__
+from anklegait.models.estimator import NetworkEstimator
+from anklegait.models.features import Normalizer
+from anklegait.models.networks import NetConfig, build_network
+
+FORMAT = "anklegait-model"
+FORMAT_VERSION = 1
+FILES: tuple[str, ...] = (
+    "model.json",
+    "weights.safetensors",
+    "normalization.json",
+    "history.json",
+    "provenance.json",
+)
+
+
+class ModelFormatError(ValueError):
+    """A model folder is missing, incomplete, corrupt or from another format version."""
+
+
+def save_model(est: NetworkEstimator, directory: str | Path) -> Path:
+    """Write a fitted estimator to ``directory`` (created) and return it."""
+    if not hasattr(est, "net_"):
+        raise RuntimeError("save_model: the estimator is not fitted")
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    meta = {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "anklegait_version": __version__,
+        "torch_version": torch.__version__,
+        "config": est.config_.to_dict(),
+        "seed": est.seed,
+        "threads": est.threads,
+        "outputs": list(est.outputs_),
+        "speed_range_mps": list(est.speed_range_mps_),
+        "n_train": est.n_train_,
+        "n_val": est.n_val_,
+    }
+    state = {k: v.detach().contiguous() for k, v in est.net_.state_dict().items()}
+    save_file(state, str(out / "weights.safetensors"))
+    norm = {"input": est.input_norm_.to_dict(), "target": est.target_norm_.to_dict()}
+    _write_json(out / "normalization.json", norm)
+    _write_json(out / "history.json", est.history_)
+    _write_json(out / "provenance.json", est.provenance_)
+    _write_json(out / "model.json", meta)  # last: a folder with model.json is complete
+    return out
+
+
+def load_model(directory: str | Path) -> NetworkEstimator:
+    """Read a model folder; raise :class:`ModelFormatError` naming the file at fault."""
+    path = Path(directory)
+    if not path.is_dir():
+        raise ModelFormatError(f"{path}: not a model folder")
+    for name in FILES:
+        if not (path / name).is_file():
+            raise ModelFormatError(f"{path / name}: missing file (model folder incomplete)")
+    meta = _read_json(path / "model.json")
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        raise ModelFormatError(f"{path / 'model.json'}: not an anklegait model (format field)")
+    if meta.get("format_version") != FORMAT_VERSION:
+        raise ModelFormatError(
+            f"{path / 'model.json'}: model format version {meta.get('format_version')!r}, "
+            f"this anklegait ({__version__}) reads version {FORMAT_VERSION}; retrain the model"
+        )
+    try:
+        config = NetConfig.from_dict(meta["config"])
+        norm = _read_json(path / "normalization.json")
+        input_norm = Normalizer.from_dict(norm["input"])
+        target_norm = Normalizer.from_dict(norm["target"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ModelFormatError(f"{path}: invalid model.json/normalization.json ({exc})") from exc
+    if len(input_norm.mean) != config.window.n_inputs:
+        raise ModelFormatError(
+            f"{path / 'normalization.json'}: {len(input_norm.mean)} input columns, "
+            f"config needs {config.window.n_inputs}"
+        )
+    net = build_network(config, target_norm)
+    weights = path / "weights.safetensors"
+    try:
+        state = load_file(str(weights))
+        net.load_state_dict(state, strict=True)
+    except Exception as exc:  # safetensors and torch raise several types
+        raise ModelFormatError(f"{weights}: unreadable or mismatched weights ({exc})") from exc
+    net.eval()
+    est = NetworkEstimator(arch=config.arch, seed=int(meta.get("seed", 0)))
+    est.threads = meta.get("threads", 1)
+    est.net_ = net
+    est.config_ = config
+    est.input_norm_ = input_norm
+    est.target_norm_ = target_norm
+    est.history_ = _read_json(path / "history.json")
+    est.provenance_ = _read_json(path / "provenance.json")
+    lo, hi = meta["speed_range_mps"]
+    est.speed_range_mps_ = (float(lo), float(hi))
+    est.n_train_ = int(meta.get("n_train", 0))
+    est.n_val_ = int(meta.get("n_val", 0))
+    est.outputs_ = tuple(meta["outputs"])
+    return est
+
+
+def _write_json(path: Path, obj: Any) -> None:
+    path.write_text(json.dumps(obj, indent=2, default=str))
+
+
+def _read_json(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ModelFormatError(f"{path}: corrupt JSON ({exc})") from exc

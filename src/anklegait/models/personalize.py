@@ -1,0 +1,152 @@
+"""Personalisation: fine-tune a trained network on a short calibration recording of one wearer.
+
+The population model's input and target scaling are kept; all weights are fine-tuned with a
+small learning rate, and the best epoch is chosen on the last 20 % (in time) of each
+calibration trial, so nothing after the calibration is looked at.
+
+Protocol we report (``personalization_protocol``): for each held-out subject, the first 40 %
+in time of each trial calibrates, the last 60 % tests.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import torch
+from numpy.typing import NDArray
+
+from anklegait.data.dataset import TRIAL_KEY, Dataset
+from anklegait.models.estimator import NetworkEstimator, labelled_rows
+from anklegait.models.features import check_frame, window_inputs
+from anklegait.models.metrics import compute_metrics
+from anklegait.models.networks import encode_targets
+from anklegait.models.training import make_optimizer, torch_threads, train_network
+
+
+@dataclass(frozen=True)
+class PersonalizeConfig:
+    """Fine-tuning settings (defaults documented in ``docs/models.md``)."""
+
+    epochs: int = 40
+    lr: float = 1e-3
+    weight_decay: float = 0.0
+    batch_size: int = 128
+    val_tail: float = 0.2
+    calib_fraction: float = 0.4
+
+    def __post_init__(self) -> None:
+        if self.epochs < 1 or self.batch_size < 1:
+            raise ValueError("epochs and batch_size must be >= 1")
+        if not 0.0 <= self.val_tail < 1.0:
+            raise ValueError(f"val_tail must be in [0, 1), got {self.val_tail}")
+        if not 0.0 < self.calib_fraction < 1.0:
+            raise ValueError(f"calib_fraction must be in (0, 1), got {self.calib_fraction}")
+
+
+def time_fraction(frame: pd.DataFrame) -> NDArray[np.float64]:
+    """Each row's position in its trial, 0 at the first sample and 1 at the last."""
+    keys = [frame[k] for k in TRIAL_KEY]
+    t = frame["time_s"].astype(float)
+    t0 = t.groupby(keys, observed=True).transform("min")
+    t1 = t.groupby(keys, observed=True).transform("max")
+    span = (t1 - t0).where(t1 > t0, 1.0)
+    return ((t - t0) / span).to_numpy()
+
+
+def personalize(
+    est: NetworkEstimator,
+    calibration: Dataset,
+    config: PersonalizeConfig | None = None,
+    seed: int = 0,
+    progress: bool = False,
+) -> NetworkEstimator:
+    """A fine-tuned copy of the fitted ``est`` (``est`` itself is left unchanged)."""
+    cfg = config or PersonalizeConfig()
+    frame = calibration.frame.reset_index(drop=True)
+    check_frame(frame, where="calibration data")
+    new = copy.deepcopy(est)
+    net_cfg = replace(est.config_, lr=cfg.lr, weight_decay=cfg.weight_decay)
+    net_cfg = replace(net_cfg, batch_size=cfg.batch_size, optimizer="adamw")
+    x_raw = window_inputs(frame, net_cfg.window)
+    y_raw = encode_targets(net_cfg.arch, frame)
+    usable = labelled_rows(frame, y_raw)
+    val = (time_fraction(frame) >= 1.0 - cfg.val_tail)[usable] if cfg.val_tail else None
+    if val is None or val.all() or not val.any():
+        val = np.zeros(int(usable.sum()), dtype=bool)
+    with torch_threads(est.threads):
+        torch.manual_seed(seed)
+        x = torch.from_numpy(new.input_norm_.apply(x_raw[usable]))
+        y = torch.from_numpy(new.target_norm_.apply(y_raw[usable]))
+        new.net_.train()
+        hist = train_network(
+            new.net_,
+            x,
+            y,
+            val,
+            net_cfg,
+            seed,
+            epochs=cfg.epochs,
+            progress=progress,
+            optimizer=make_optimizer(new.net_, net_cfg),
+        )
+    new.net_.eval()
+    new.history_ = [*est.history_, *({**h, "stage": "personalize"} for h in hist)]
+    new.provenance_ = {
+        **est.provenance_,
+        "personalized_on": {
+            "subjects": sorted(frame["subject"].astype(str).unique()),
+            "n_samples": int(usable.sum()),
+            "config": cfg.__dict__,
+            "datasets": calibration.provenance,
+        },
+    }
+    return new
+
+
+def personalize_subjects(
+    est: NetworkEstimator,
+    frame: pd.DataFrame,
+    config: PersonalizeConfig | None = None,
+    seed: int = 0,
+) -> dict[str, Any]:
+    """The 40/60 protocol on every subject of ``frame`` with the population model ``est``.
+
+    Returns population and personalised predictions (row order of ``frame``), the test mask
+    (last 60 % of each trial) and the fine-tuning wall time per subject.
+    """
+    cfg = config or PersonalizeConfig()
+    frame = frame.reset_index(drop=True)
+    frac = time_fraction(frame)
+    calib = frac < cfg.calib_fraction
+    population = est.predict(Dataset(frame))
+    personal = population.copy()
+    wall: dict[str, float] = {}
+    for subject in sorted(frame["subject"].astype(str).unique()):
+        rows = (frame["subject"].astype(str) == subject).to_numpy()
+        t0 = time.perf_counter()
+        tuned = personalize(est, Dataset(frame.loc[rows & calib]), cfg, seed)
+        wall[subject] = time.perf_counter() - t0
+        sub = frame.loc[rows].reset_index(drop=True)
+        personal.loc[rows] = tuned.predict(Dataset(sub)).to_numpy()
+    return {"population": population, "personalized": personal, "test": ~calib, "wall_s": wall}
+
+
+def personalization_protocol(
+    est: NetworkEstimator,
+    data: Dataset,
+    config: PersonalizeConfig | None = None,
+    seed: int = 0,
+) -> dict[str, Any]:
+    """Pooled metrics of the population and the personalised models on the last 60 %."""
+    frame = data.frame.reset_index(drop=True)
+    out = personalize_subjects(est, frame, config, seed)
+    return {
+        "population": compute_metrics(frame, out["population"], out["test"]),
+        "personalized": compute_metrics(frame, out["personalized"], out["test"]),
+        "wall_s_per_subject": out["wall_s"],
+    }

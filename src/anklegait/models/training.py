@@ -1,0 +1,165 @@
+"""Seeded mini-batch training with an honest validation hold-out and best-on-validation weights.
+
+Tensors stay in memory and batches are index slices of them (no DataLoader, no per-sample
+Python), which is what makes CPU training fast (see ``benchmarks/bench_train.py``).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import torch
+from numpy.typing import NDArray
+from torch import Tensor, nn
+
+from anklegait.data.dataset import TRIAL_KEY
+from anklegait.data.schema import DataFormatError
+from anklegait.models.networks import NetConfig, OursNet, PaperNet
+
+EVAL_BATCH = 65536
+
+
+@contextmanager
+def torch_threads(n: int | None) -> Iterator[None]:
+    """Run with ``n`` intra-op threads (restored afterwards); ``None`` leaves it alone."""
+    old = torch.get_num_threads()
+    if n:
+        torch.set_num_threads(int(n))
+    try:
+        yield
+    finally:
+        torch.set_num_threads(old)
+
+
+def validation_mask(frame: pd.DataFrame, config: NetConfig, seed: int) -> NDArray[np.bool_]:
+    """Rows held out for validation: ``val_fraction`` of the frames, trials or subjects.
+
+    Grouping by trial or subject keeps neighbouring samples of one stride on the same side,
+    so the best-on-validation choice is not fooled by leakage.
+    """
+    n = len(frame)
+    if config.val_fraction == 0 or n == 0:
+        return np.zeros(n, dtype=bool)
+    rng = np.random.default_rng(seed)
+    if config.val_group == "frame":
+        return rng.random(n) < config.val_fraction
+    cols = ["subject"] if config.val_group == "subject" else list(TRIAL_KEY)
+    groups = frame.groupby(cols, sort=True, observed=True).ngroup().to_numpy()
+    n_groups = int(groups.max()) + 1
+    if n_groups < 2:
+        return rng.random(n) < config.val_fraction  # one group: fall back to frames
+    n_val = min(n_groups - 1, max(1, round(config.val_fraction * n_groups)))
+    chosen = rng.permutation(n_groups)[:n_val]
+    return np.isin(groups, chosen)
+
+
+def make_optimizer(net: nn.Module, config: NetConfig) -> torch.optim.Optimizer:
+    """Adam (paper: L2 weight decay) or AdamW (ours: decoupled weight decay)."""
+    cls = torch.optim.Adam if config.optimizer == "adam" else torch.optim.AdamW
+    return cls(net.parameters(), lr=config.lr, weight_decay=config.weight_decay)
+
+
+def batched_loss(net: PaperNet | OursNet, x: Tensor, y: Tensor) -> float:
+    """Mean loss over ``x`` in large no-grad batches."""
+    if len(x) == 0:
+        return math.nan
+    total = 0.0
+    with torch.no_grad():
+        for i in range(0, len(x), EVAL_BATCH):
+            mid, final = net(x[i : i + EVAL_BATCH])
+            total += float(net.loss(mid, final, y[i : i + EVAL_BATCH])) * len(mid)
+    return total / len(x)
+
+
+def train_network(
+    net: PaperNet | OursNet,
+    x: Tensor,
+    y: Tensor,
+    val: NDArray[np.bool_],
+    config: NetConfig,
+    seed: int,
+    epochs: int | None = None,
+    progress: bool = True,
+    optimizer: torch.optim.Optimizer | None = None,
+) -> list[dict[str, Any]]:
+    """Train ``net`` in place; keep the weights of the best validation epoch.
+
+    Returns the history: one ``{"epoch", "train_loss", "val_loss", "best"}`` per epoch.
+    """
+    val_t = torch.from_numpy(np.asarray(val, dtype=bool))
+    x_tr, y_tr, x_va, y_va = x[~val_t], y[~val_t], x[val_t], y[val_t]
+    if len(x_tr) == 0:
+        raise DataFormatError("no training samples left after the validation hold-out")
+    n_epochs = epochs if epochs is not None else config.epochs
+    opt = optimizer or make_optimizer(net, config)
+    gen = torch.Generator().manual_seed(seed)
+    history: list[dict[str, Any]] = []
+    best, best_state = math.inf, copy.deepcopy(net.state_dict())
+    bar = _progress(progress)
+    task = bar.add_task("training", total=n_epochs) if bar else None
+    try:
+        for epoch in range(1, n_epochs + 1):
+            net.train()
+            train_loss = _one_epoch(net, opt, x_tr, y_tr, config.batch_size, gen)
+            net.eval()
+            val_loss = batched_loss(net, x_va, y_va) if len(x_va) else train_loss
+            improved = math.isfinite(val_loss) and val_loss < best
+            if improved:
+                best, best_state = val_loss, copy.deepcopy(net.state_dict())
+            history.append(
+                {"epoch": epoch, "train_loss": train_loss, "val_loss": val_loss, "best": improved}
+            )
+            if bar and task is not None:
+                bar.update(
+                    task,
+                    advance=1,
+                    description=f"train {train_loss:.4g}  val {val_loss:.4g}  best {best:.4g}",
+                )
+    finally:
+        if bar:
+            bar.stop()
+    net.load_state_dict(best_state)
+    return history
+
+
+def _one_epoch(
+    net: PaperNet | OursNet,
+    opt: torch.optim.Optimizer,
+    x: Tensor,
+    y: Tensor,
+    batch_size: int,
+    gen: torch.Generator,
+) -> float:
+    perm = torch.randperm(len(x), generator=gen)
+    total = 0.0
+    for i in range(0, len(x), batch_size):
+        idx = perm[i : i + batch_size]
+        mid, final = net(x[idx])
+        loss = net.loss(mid, final, y[idx])
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        total += float(loss.detach()) * len(idx)
+    return total / len(x)
+
+
+def _progress(enabled: bool) -> Any:
+    if not enabled:
+        return None
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    bar = Progress(
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        transient=False,
+    )
+    bar.start()
+    return bar
