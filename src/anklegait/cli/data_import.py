@@ -1,9 +1,214 @@
-"""Placeholder: commands registered by this module are added as they are built."""
+"""``anklegait data import-opensim`` and ``anklegait data c3d-events``."""
 
 from __future__ import annotations
 
+import warnings
+from pathlib import Path
+
 import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from anklegait.data.dataset import write_dataset
+from anklegait.data.schema import DataFormatError
+from anklegait.data.virtual_imu import TYPICAL_NOISE, ImuNoise, VirtualImu
+
+
+def _imu(mount: str, noise: str) -> VirtualImu:
+    try:
+        angles = tuple(float(v) for v in mount.split(","))
+    except ValueError:
+        raise typer.BadParameter(f"--mount '{mount}' must be three numbers 'z,x,y'") from None
+    if len(angles) != 3:
+        raise typer.BadParameter(f"--mount '{mount}' must be three numbers 'z,x,y' (deg)")
+    if noise == "none":
+        model = ImuNoise()
+    elif noise == "typical":
+        model = TYPICAL_NOISE
+    else:
+        raise typer.BadParameter(f"--noise must be 'none' or 'typical', got '{noise}'")
+    return VirtualImu(mount_zxy_deg=(angles[0], angles[1], angles[2]), noise=model)
+
+
+def _sides(side: str) -> tuple[str, ...]:
+    options = {"both": ("right", "left"), "right": ("right",), "left": ("left",)}
+    if side not in options:
+        raise typer.BadParameter(f"--side must be right, left or both, got '{side}'")
+    return options[side]
+
+
+def import_opensim(
+    root: Path | None = typer.Argument(
+        None, help="Folder with MANIFEST.tsv (paths in it are relative to the folder)."
+    ),
+    out: Path = typer.Option(..., "--out", help="Dataset folder to write."),
+    ik: Path | None = typer.Option(None, "--ik", help="IK .mot/.sto file (instead of ROOT)."),
+    model: Path | None = typer.Option(None, "--model", help="Scaled .osim model (with --ik)."),
+    grf: Path | None = typer.Option(None, "--grf", help="GRF .mot file (with --ik)."),
+    speed: float | None = typer.Option(
+        None, "--speed", help="Treadmill speed (m/s); omit for overground (pelvis speed)."
+    ),
+    subject: str = typer.Option("subject", "--subject"),
+    trial: str | None = typer.Option(None, "--trial", help="Trial name (default: IK file stem)."),
+    task: str = typer.Option("walk", "--task", help="walk or run."),
+    dataset: str = typer.Option("opensim", "--dataset", help="Source name of the trial."),
+    grf_right_vy: str | None = typer.Option(None, "--grf-right-vy", help="Right vertical GRF."),
+    grf_left_vy: str | None = typer.Option(None, "--grf-left-vy", help="Left vertical GRF."),
+    engine: str = typer.Option("auto", "--engine", help="auto, opensim or builtin."),
+    rate_hz: float = typer.Option(100.0, "--rate-hz", help="Output sample rate (Hz)."),
+    side: str = typer.Option("both", "--side", help="right, left or both."),
+    mount: str = typer.Option("0,0,0", "--mount", help="IMU mounting Z,X,Y Euler angles (deg)."),
+    noise: str = typer.Option("none", "--noise", help="IMU error model: none or typical."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the IMU noise."),
+) -> None:
+    """Import OpenSim IK + model + GRF recordings into a dataset folder."""
+    from anklegait.data.opensim.importer import ImportOptions, import_specs
+    from anklegait.data.opensim.manifest import TrialSpec, read_manifest
+
+    try:
+        opt = ImportOptions(engine=engine, rate_hz=rate_hz, sides=_sides(side))
+    except (ValueError, ImportError) as exc:
+        raise typer.BadParameter(str(exc)) from exc
+    imu = _imu(mount, noise)
+    try:
+        if ik is not None:
+            if model is None:
+                raise typer.BadParameter("--ik needs --model")
+            kind = "treadmill" if speed is not None else "overground"
+            specs = [
+                TrialSpec(
+                    dataset,
+                    subject,
+                    trial or ik.stem,
+                    f"{kind} {task}",
+                    ik,
+                    model,
+                    grf,
+                    speed,
+                    grf_right_vy,
+                    grf_left_vy,
+                )
+            ]
+        elif root is not None:
+            specs = read_manifest(root)
+        else:
+            raise typer.BadParameter("give ROOT (with MANIFEST.tsv) or --ik/--model")
+    except DataFormatError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    console = Console()
+    with (
+        Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            console=console,
+            transient=True,
+        ) as bar,
+        warnings.catch_warnings(),
+    ):
+        warnings.simplefilter("ignore")
+        job = bar.add_task("importing", total=len(specs))
+        result = import_specs(
+            specs,
+            imu=imu,
+            seed=seed,
+            options=opt,
+            progress=lambda spec, _err: bar.update(job, advance=1, description=spec.trial_id),
+        )
+    _print_tables(console, result)
+    if not result.reports:
+        typer.echo("error: no trial could be imported", err=True)
+        raise typer.Exit(1)
+    if root is not None:
+        result.dataset.provenance["root"] = str(root.resolve())
+    write_dataset(result.dataset, out)
+    console.print(f"wrote {out} ({len(result.dataset.frame)} samples)")
+
+
+def _print_tables(console: Console, result: object) -> None:
+    reports = getattr(result, "reports", [])
+    skipped = getattr(result, "skipped", [])
+    table = Table(title=f"imported {len(reports)} recording(s)")
+    for col in (
+        "trial",
+        "task",
+        "speed m/s",
+        "from",
+        "heading °",
+        "strides R/L",
+        "events",
+        "engine",
+    ):
+        table.add_column(col)
+    for r in reports:
+        strides = "/".join(str(r[s]["valid_strides"]) if s in r else "-" for s in ("right", "left"))
+        sources = {r[s]["event_source"] for s in ("right", "left") if s in r}
+        speed = (
+            r["manifest_speed_mps"]
+            if r["speed_from"].startswith("manifest")
+            else r["pelvis_speed_mps"]
+        )
+        table.add_row(
+            r["trial_id"],
+            r["task"],
+            f"{speed:.2f}",
+            r["speed_from"].split(" ")[0],
+            f"{r['heading_deg']:.0f}",
+            strides,
+            ", ".join(sorted(sources)),
+            r["engine"],
+        )
+    console.print(table)
+    if skipped:
+        bad = Table(title=f"skipped {len(skipped)} trial(s)")
+        bad.add_column("trial")
+        bad.add_column("reason")
+        for trial_id, reason in skipped:
+            bad.add_row(trial_id, reason)
+        console.print(bad)
+
+
+def c3d_events(
+    path: Path = typer.Argument(..., help="C3D file with analog force plates."),
+    on_n: float = typer.Option(50.0, "--on", help="Contact threshold (N)."),
+    off_n: float = typer.Option(20.0, "--off", help="Release threshold (N)."),
+) -> None:
+    """Print heel strikes found on the force plates of a C3D file (and its stored events)."""
+    from anklegait.data.opensim.c3d import c3d_heel_strikes, read_c3d
+    from anklegait.data.opensim.events import GrfThresholds
+
+    try:
+        rec = read_c3d(path)
+        strikes = c3d_heel_strikes(rec, GrfThresholds(on_n=on_n, off_n=off_n))
+    except (DataFormatError, ValueError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    console = Console()
+    table = Table(title=f"{path.name}: heel strikes")
+    for col in ("source", "label", "time s", "frame"):
+        table.add_column(col)
+    for plate, times in strikes.items():
+        for t in times:
+            table.add_row(
+                f"plate {plate}",
+                "force onset",
+                f"{t:.3f}",
+                str(round(t * rec.point_rate_hz) + rec.first_frame),
+            )
+    for event in rec.events:
+        table.add_row(
+            "C3D event",
+            f"{event.context} {event.label}",
+            f"{event.time_s:.3f}",
+            str(round(event.time_s * rec.point_rate_hz)),
+        )
+    console.print(table)
 
 
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to the data app."""
+    """Add ``import-opensim`` and ``c3d-events`` to the data app."""
+    app.command("import-opensim")(import_opensim)
+    app.command("c3d-events")(c3d_events)

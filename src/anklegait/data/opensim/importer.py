@@ -1,0 +1,440 @@
+"""Import OpenSim recordings (IK + model + GRF) into an anklegait :class:`Dataset`.
+
+One output trial per (subject, trial, side). See ``docs/importing.md`` for every
+convention; in short, for each recording:
+
+1. the IK coordinates are read (degrees converted for rotational coordinates), low-passed
+   (zero-lag, ``lowpass_hz``) and resampled to ``rate_hz``;
+2. pelvis, tibia and foot poses in ground come from the model (OpenSim or built-in);
+3. the direction of travel (heading) is the pelvis's net horizontal displacement, or on a
+   treadmill (or when the pelvis moves less than ``min_travel_m``) the mean horizontal
+   direction of the pelvis's forward axis;
+4. the :class:`VirtualImu` turns the tibia orientation into the six shank signals;
+5. heel strikes come from the GRF plates and, where plates miss strides, from kinematics;
+   the phase is linear between strikes of the same leg.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+import zlib
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+
+from anklegait import __version__
+from anklegait.data.dataset import Dataset
+from anklegait.data.opensim import events as ev
+from anklegait.data.opensim.kinematics import BodyPose, body_poses, model_for, resolve_engine
+from anklegait.data.opensim.legs import PELVIS_COORDS, Leg, leg_of
+from anklegait.data.opensim.manifest import TrialSpec, read_manifest
+from anklegait.data.opensim.model import OsimModel
+from anklegait.data.opensim.signals import derivative, lowpass, resample, uniform_grid
+from anklegait.data.opensim.storage import Storage, read_storage
+from anklegait.data.rotations import euler_zxy, rot
+from anklegait.data.schema import REQUIRED_COLUMNS, DataFormatError, validate_frame
+from anklegait.data.virtual_imu import VirtualImu
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ImportOptions:
+    """Settings of an import (rates in Hz, lengths in m, speeds in m/s)."""
+
+    engine: str = "auto"
+    rate_hz: float = 100.0
+    sides: tuple[str, ...] = ("right", "left")
+    lowpass_hz: float | None = 15.0
+    min_travel_m: float = 0.5
+    speed_warn_mps: float = 0.15
+    max_stride_s: float = 2.5
+    grf: ev.GrfThresholds = field(default_factory=ev.GrfThresholds)
+    kinematic: ev.KinematicEventParams = field(default_factory=ev.KinematicEventParams)
+
+    def __post_init__(self) -> None:
+        resolve_engine(self.engine) if self.engine != "opensim" else None
+        if not (np.isfinite(self.rate_hz) and self.rate_hz > 0):
+            raise ValueError(f"rate_hz must be > 0, got {self.rate_hz}")
+        bad = [s for s in self.sides if s not in ("right", "left")]
+        if bad or not self.sides:
+            raise ValueError(f"sides must be a non-empty subset of ('right', 'left'), got {bad}")
+
+
+@dataclass
+class ImportResult:
+    """The imported dataset, the trials that were skipped (trial id, reason) and one report
+    per imported recording (heading, speed, events, timing)."""
+
+    dataset: Dataset
+    skipped: list[tuple[str, str]] = field(default_factory=list)
+    reports: list[dict[str, Any]] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class _Recording:
+    time_s: Array
+    q: dict[str, Array]  # SI units (rad, m), resampled
+    q_deg: dict[str, Array]  # rotational coordinates in degrees, resampled
+    native_rate_hz: float
+
+
+def coordinates_si(storage: Storage, model: OsimModel) -> dict[str, Array]:
+    """Model coordinates present in the IK file, in rad (rotational) and m (translational);
+    non-coordinate columns (markers ...) are left out."""
+    out: dict[str, Array] = {}
+    for name in storage.columns:
+        coord = model.coordinates.get(name)
+        if coord is None:
+            continue
+        values = storage.column(name)
+        if coord.motion_type == "rotational" and storage.angles_in_degrees:
+            values = np.deg2rad(values)
+        out[name] = values
+    return out
+
+
+def _load_recording(
+    spec: TrialSpec, model: OsimModel, legs: list[Leg], opt: ImportOptions
+) -> _Recording:
+    storage = read_storage(spec.ik)
+    needed = [*PELVIS_COORDS, *[c for leg in legs for c in leg.coordinates]]
+    missing = [c for c in needed if not storage.has(c)]
+    if missing:
+        raise DataFormatError(f"{spec.ik}: missing coordinate column(s) {', '.join(missing)}")
+    if storage.time_s.size < 10:
+        raise DataFormatError(f"{spec.ik}: only {storage.time_s.size} rows; too short")
+    q_native = coordinates_si(storage, model)
+    rate = storage.rate_hz
+    grid = uniform_grid(storage.time_s, opt.rate_hz)
+    q: dict[str, Array] = {}
+    for name, values in q_native.items():
+        rotational = model.coordinates[name].motion_type != "translational"
+        v = np.unwrap(values) if rotational else values
+        cutoff = (
+            opt.lowpass_hz if opt.lowpass_hz is None else min(opt.lowpass_hz, 0.45 * opt.rate_hz)
+        )
+        q[name] = resample(storage.time_s, lowpass(v, rate, cutoff), grid)
+    q_deg = {
+        k: np.rad2deg(v) for k, v in q.items() if model.coordinates[k].motion_type == "rotational"
+    }
+    return _Recording(grid, q, q_deg, rate)
+
+
+def heading_from_pelvis(
+    pelvis: BodyPose, treadmill: bool, min_travel_m: float
+) -> tuple[float, str]:
+    """Direction of travel (rad about ground y, 0 = +x) and how it was found."""
+    disp = pelvis.p[-1] - pelvis.p[0]
+    travel = float(np.hypot(disp[0], disp[2]))
+    if not treadmill and travel >= min_travel_m:
+        return float(np.arctan2(-disp[2], disp[0])), "pelvis displacement"
+    forward = pelvis.R[:, :, 0]  # pelvis x axis in ground
+    yaw = np.arctan2(-forward[:, 2], forward[:, 0])
+    return float(np.angle(np.mean(np.exp(1j * yaw)))), "pelvis forward axis"
+
+
+def pelvis_speed(pelvis: BodyPose, rate_hz: float) -> float:
+    """Mean horizontal speed (m/s) of the pelvis origin (positions low-passed at 2 Hz to
+    remove the step-to-step sway before differentiating)."""
+    xz = lowpass(pelvis.p[:, [0, 2]], rate_hz, 2.0)
+    v = np.gradient(xz, 1.0 / rate_hz, axis=0)
+    return float(np.mean(np.hypot(v[:, 0], v[:, 1])))
+
+
+def _grf_strikes(spec: TrialSpec, leg: Leg, opt: ImportOptions) -> Array | None:
+    column = spec.grf_right_vy if leg.side == "right" else spec.grf_left_vy
+    if spec.grf is None or column is None:
+        return None
+    grf = read_storage(spec.grf)
+    return ev.grf_heel_strikes(grf.time_s, grf.column(column), opt.grf)
+
+
+def _strikes(
+    spec: TrialSpec,
+    leg: Leg,
+    rec: _Recording,
+    poses: dict[str, BodyPose],
+    heading: float,
+    opt: ImportOptions,
+    plate: Array | None,
+) -> tuple[Array, dict[str, Any]]:
+    h = np.array([np.cos(heading), 0.0, -np.sin(heading)])
+    ahead = (poses[leg.foot].p - poses[leg.pelvis].p) @ h
+    kin = ev.kinematic_heel_strikes(rec.time_s, ahead, opt.kinematic)
+    info: dict[str, Any] = {"kinematic_strikes": int(kin.size)}
+    if plate is None:
+        info["event_source"] = "kinematics"
+        return kin, info
+    t0, t1 = rec.time_s[0], rec.time_s[-1]
+    plate = plate[(plate >= t0) & (plate <= t1)]
+    err, _ = ev.match_events(plate, kin, opt.kinematic.match_tolerance_s)
+    info["plate_strikes"] = int(plate.size)
+    info["kinematic_minus_plate_frames"] = [float(e * opt.rate_hz) for e in err if np.isfinite(e)]
+    _, back = ev.match_events(kin, plate, opt.kinematic.match_tolerance_s)
+    edge = (kin < t0 + 0.1) | (kin > t1 - 0.1)
+    covered = bool(np.all((back >= 0) | edge))
+    if covered and plate.size >= 2:
+        info["event_source"] = "plates"
+        return plate, info
+    bias = float(np.nanmedian(err)) if np.isfinite(err).any() else 0.0
+    info["event_source"] = "plates + kinematics"
+    info["kinematic_bias_s"] = bias
+    return ev.merge_strikes(plate, kin, opt.kinematic.match_tolerance_s, bias), info
+
+
+def _side_frame(
+    spec: TrialSpec,
+    leg: Leg,
+    rec: _Recording,
+    poses: dict[str, BodyPose],
+    heading: float,
+    speed: float,
+    strikes: Array,
+    imu: VirtualImu,
+    rng: np.random.Generator,
+    opt: ImportOptions,
+) -> pd.DataFrame:
+    t = rec.time_s
+    signals = imu.measure(poses[leg.tibia].R, t, heading, leg.side, rng)
+    ph = ev.phase_from_strikes(t, strikes, opt.max_stride_s)
+    ankle = rec.q_deg[leg.ankle]
+    R_tp = rot("y", -heading) @ poses[leg.pelvis].R
+    pelvis = np.rad2deg(np.unwrap(euler_zxy(R_tp), axis=0))
+    mirror = -1.0 if leg.side == "left" else 1.0
+    n = t.size
+    cols: dict[str, Any] = {
+        "subject": np.full(n, spec.subject, dtype=object),
+        "trial": np.full(n, spec.trial, dtype=object),
+        "task": np.full(n, spec.task_label, dtype=object),
+        "side": np.full(n, leg.side, dtype=object),
+        "time_s": t,
+        **signals,
+        "phase_pct": ph.phase_pct,
+        "speed_mps": np.full(n, speed),
+        "ankle_angle_deg": ankle,
+        "ankle_velocity_dps": derivative(ankle, opt.rate_hz),
+        "stride_valid": ph.stride_valid,
+        "source": np.full(n, spec.dataset, dtype=object),
+        "sample_rate_hz": np.full(n, opt.rate_hz),
+        "stride_index": ph.stride_index,
+        "heel_strike": ph.heel_strike,
+        "pelvis_tilt_deg": pelvis[:, 0],
+        "pelvis_list_deg": mirror * pelvis[:, 1],
+        "pelvis_rotation_deg": mirror * pelvis[:, 2],
+        "hip_flexion_deg": rec.q_deg[leg.hip_flexion],
+        "hip_adduction_deg": rec.q_deg[leg.hip_adduction],
+        "hip_rotation_deg": rec.q_deg[leg.hip_rotation],
+        "knee_angle_deg": leg.knee_flexion_sign * rec.q_deg[leg.knee],
+    }
+    frame = pd.DataFrame(cols)
+    validate_frame(frame, where=f"{spec.trial_id} ({leg.side})")
+    return frame
+
+
+def _rng(seed: int, spec: TrialSpec) -> np.random.Generator:
+    return np.random.default_rng([seed, zlib.crc32(spec.trial_id.encode())])
+
+
+def import_spec(
+    spec: TrialSpec,
+    options: ImportOptions | None = None,
+    imu: VirtualImu | None = None,
+    seed: int = 0,
+) -> tuple[list[pd.DataFrame], dict[str, Any]]:
+    """Import one recording: one frame per requested side, and a report dict."""
+    opt = options or ImportOptions()
+    imu = imu or VirtualImu()
+    start = time.perf_counter()
+    model = model_for(spec.model)
+    task = spec.task_label
+    legs = [leg_of(model, side) for side in opt.sides]
+    rec = _load_recording(spec, model, legs, opt)
+    bodies = tuple(
+        dict.fromkeys([legs[0].pelvis, *[b for lg in legs for b in (lg.tibia, lg.foot)]])
+    )
+    poses, engine = body_poses(model, rec.q, bodies, opt.engine)
+    heading, heading_how = heading_from_pelvis(
+        poses[legs[0].pelvis], spec.treadmill, opt.min_travel_m
+    )
+    report: dict[str, Any] = {
+        "trial_id": spec.trial_id,
+        "task": task,
+        "engine": engine,
+        "heading_deg": float(np.rad2deg(heading)),
+        "heading_from": heading_how,
+        "ik_rate_hz": rec.native_rate_hz,
+        "warnings": [],
+    }
+    speed = _trial_speed(spec, poses[legs[0].pelvis], opt, report)
+    rng = _rng(seed, spec)
+    frames = []
+    for leg in legs:
+        plate = _grf_strikes(spec, leg, opt)
+        strikes, info = _strikes(spec, leg, rec, poses, heading, opt, plate)
+        frame = _side_frame(spec, leg, rec, poses, heading, speed, strikes, imu, rng, opt)
+        info["valid_strides"] = int(frame["stride_index"].max() + 1)
+        report[leg.side] = info
+        frames.append(frame)
+    report["seconds"] = time.perf_counter() - start
+    return frames, report
+
+
+def _trial_speed(
+    spec: TrialSpec, pelvis: BodyPose, opt: ImportOptions, report: dict[str, Any]
+) -> float:
+    measured = pelvis_speed(pelvis, opt.rate_hz)
+    report["pelvis_speed_mps"] = measured
+    report["manifest_speed_mps"] = spec.speed_mps
+    if spec.treadmill:
+        if spec.speed_mps is None:
+            raise DataFormatError(f"{spec.trial_id}: treadmill trial without a speed")
+        report["speed_from"] = "manifest (treadmill belt)"
+        return spec.speed_mps
+    report["speed_from"] = "pelvis translation"
+    if spec.speed_mps is not None and abs(measured - spec.speed_mps) > opt.speed_warn_mps:
+        msg = (
+            f"{spec.trial_id}: pelvis speed {measured:.2f} m/s differs from the given "
+            f"{spec.speed_mps:.2f} m/s"
+        )
+        warnings.warn(msg, stacklevel=2)
+        report["warnings"].append(msg)
+    return measured
+
+
+def import_specs(
+    specs: Sequence[TrialSpec],
+    *,
+    engine: str = "auto",
+    rate_hz: float = 100.0,
+    sides: Sequence[str] = ("right", "left"),
+    imu: VirtualImu | None = None,
+    seed: int = 0,
+    options: ImportOptions | None = None,
+    progress: Callable[[TrialSpec, str | None], None] | None = None,
+) -> ImportResult:
+    """Import several recordings; a failing one is listed in ``skipped`` and the rest go on."""
+    opt = options or ImportOptions(engine=engine, rate_hz=rate_hz, sides=tuple(sides))
+    imu = imu or VirtualImu()
+    frames: list[pd.DataFrame] = []
+    result = ImportResult(Dataset(pd.DataFrame(columns=list(REQUIRED_COLUMNS))))
+    for spec in specs:
+        error: str | None = None
+        try:
+            parts, report = import_spec(spec, opt, imu, seed)
+            frames += parts
+            result.reports.append(report)
+        except (DataFormatError, OSError, ValueError, KeyError) as exc:
+            error = str(exc)
+            result.skipped.append((spec.trial_id, error))
+        if progress is not None:
+            progress(spec, error)
+    if frames:
+        frame = pd.concat(frames, ignore_index=True)
+        result.dataset = Dataset(frame, _provenance(opt, imu, seed, result))
+    return result
+
+
+def _provenance(
+    opt: ImportOptions, imu: VirtualImu, seed: int, result: ImportResult
+) -> dict[str, Any]:
+    errors = [
+        e
+        for r in result.reports
+        for s in ("right", "left")
+        if s in r
+        for e in r[s].get("kinematic_minus_plate_frames", [])
+    ]
+    return {
+        "importer": "anklegait.data.opensim",
+        "anklegait_version": __version__,
+        "options": {k: v for k, v in asdict(opt).items()},
+        "virtual_imu": asdict(imu),
+        "seed": seed,
+        "trials": result.reports,
+        "skipped": [{"trial": t, "reason": r} for t, r in result.skipped],
+        "kinematic_event_error_frames": {
+            "n": len(errors),
+            "mean": float(np.mean(errors)) if errors else None,
+            "mean_abs": float(np.mean(np.abs(errors))) if errors else None,
+            "max_abs": float(np.max(np.abs(errors))) if errors else None,
+        },
+    }
+
+
+def import_manifest(
+    root: str | Path,
+    *,
+    engine: str = "auto",
+    rate_hz: float = 100.0,
+    sides: Sequence[str] = ("right", "left"),
+    imu: VirtualImu | None = None,
+    seed: int = 0,
+    options: ImportOptions | None = None,
+    progress: Callable[[TrialSpec, str | None], None] | None = None,
+) -> ImportResult:
+    """Import every trial of ``root/MANIFEST.tsv`` (see :mod:`.manifest`)."""
+    specs = read_manifest(root)
+    result = import_specs(
+        specs,
+        engine=engine,
+        rate_hz=rate_hz,
+        sides=sides,
+        imu=imu,
+        seed=seed,
+        options=options,
+        progress=progress,
+    )
+    result.dataset.provenance["root"] = str(Path(root).resolve())
+    return result
+
+
+def import_trial(
+    ik: str | Path,
+    model: str | Path,
+    *,
+    grf: str | Path | None = None,
+    speed_mps: float | None = None,
+    subject: str = "subject",
+    trial: str | None = None,
+    task: str = "walk",
+    dataset: str = "opensim",
+    grf_right_vy: str | None = None,
+    grf_left_vy: str | None = None,
+    treadmill: bool | None = None,
+    engine: str = "auto",
+    rate_hz: float = 100.0,
+    sides: Sequence[str] = ("right", "left"),
+    imu: VirtualImu | None = None,
+    seed: int = 0,
+    options: ImportOptions | None = None,
+) -> ImportResult:
+    """Import one recording from explicit files. With ``speed_mps`` and ``treadmill`` not
+    false, the trial is treated as a treadmill trial at that speed; otherwise the speed is the
+    pelvis's. Unlike :func:`import_manifest` a bad file raises :class:`DataFormatError`."""
+    on_treadmill = speed_mps is not None if treadmill is None else treadmill
+    task_text = f"{'treadmill' if on_treadmill else 'overground'} {task}"
+    spec = TrialSpec(
+        dataset=dataset,
+        subject=subject,
+        trial=trial or Path(ik).stem,
+        task=task_text,
+        ik=Path(ik),
+        model=Path(model),
+        grf=Path(grf) if grf else None,
+        speed_mps=speed_mps,
+        grf_right_vy=grf_right_vy,
+        grf_left_vy=grf_left_vy,
+    )
+    result = import_specs(
+        [spec], engine=engine, rate_hz=rate_hz, sides=sides, imu=imu, seed=seed, options=options
+    )
+    if result.skipped:
+        raise DataFormatError(result.skipped[0][1])
+    return result
