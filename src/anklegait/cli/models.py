@@ -1,0 +1,177 @@
+"""Gait-recognition commands: ``train``, ``evaluate``, ``cv``, ``personalize``.
+
+Their shapes are a contract other tools script against (``docs/models.md``).
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+from pathlib import Path
+from typing import Any
+
+import typer
+
+from anklegait.data.dataset import Dataset, read_dataset
+from anklegait.models.networks import ARCHS, DEFAULT_ARCH
+
+_DATA = typer.Option(..., "--data", help="Dataset folder; repeat to pool several.")
+
+
+def load_datasets(dirs: list[Path]) -> Dataset:
+    """Read and pool dataset folders; each row's ``source`` defaults to its folder name."""
+    parts = []
+    for d in dirs:
+        ds = read_dataset(d)
+        if "source" not in ds.frame.columns:
+            ds.frame["source"] = Path(d).name
+        ds.provenance = {"path": str(d), **ds.provenance}
+        parts.append(ds)
+    return parts[0] if len(parts) == 1 else Dataset.concat(parts)
+
+
+def _params(arch: str, epochs: int | None, width: int | None, history_s: float | None) -> dict:
+    if arch not in ARCHS:
+        raise typer.BadParameter(f"--arch must be one of {', '.join(ARCHS)}, got {arch!r}")
+    return {"arch": arch, "epochs": epochs, "width": width, "history_s": history_s}
+
+
+def _write_json(path: Path, obj: Any) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(obj, indent=2, default=str))
+
+
+def train(
+    data: list[Path] = _DATA,
+    out: Path = typer.Option(..., "--out", help="Model folder to write."),
+    arch: str = typer.Option(DEFAULT_ARCH, "--arch", help=f"Architecture: {', '.join(ARCHS)}."),
+    epochs: int | None = typer.Option(None, "--epochs", help="Epochs (default: the arch's)."),
+    width: int | None = typer.Option(None, "--width", help="Hidden width (default: the arch's)."),
+    history_s: float | None = typer.Option(None, "--history-s", help="Input history (s)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of weights, hold-out and batches."),
+    threads: int = typer.Option(1, "--threads", help="torch threads."),
+) -> None:
+    """Train a network on one or more datasets and save it as a model folder."""
+    from anklegait.models.estimator import NetworkEstimator
+    from anklegait.models.io import save_model
+
+    ds = load_datasets(data)
+    params = _params(arch, epochs, width, history_s)
+    est = NetworkEstimator(**params, seed=seed, threads=threads, progress=True).fit(ds)
+    save_model(est, out)
+    best = min(h["val_loss"] for h in est.history_)
+    typer.echo(
+        f"trained {est.config_.arch} on {est.n_train_} samples ({est.n_val_} validation); "
+        f"best validation loss {best:.4g}; saved to {out}"
+    )
+
+
+def evaluate(
+    model: Path = typer.Option(..., "--model", help="Model folder."),
+    data: list[Path] = _DATA,
+    json_out: Path | None = typer.Option(None, "--json", help="Write the metrics JSON here."),
+) -> None:
+    """Evaluate a saved model on labelled data; print a table and write the metrics JSON."""
+    from anklegait.models.estimator import OutOfRangeWarning
+    from anklegait.models.io import load_model
+    from anklegait.models.metrics import compute_metrics, print_metrics
+
+    est = load_model(model)
+    ds = load_datasets(data)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", OutOfRangeWarning)
+        pred = est.predict(ds)
+    flagged = [str(w.message) for w in caught if issubclass(w.category, OutOfRangeWarning)]
+    for msg in flagged:
+        typer.echo(f"WARNING: {msg}", err=True)
+    metrics = compute_metrics(ds.frame, pred)
+    metrics["warnings"] = flagged
+    metrics["model"] = str(model)
+    print_metrics(metrics, title=f"{model} on {', '.join(map(str, data))}")
+    if json_out:
+        _write_json(json_out, metrics)
+
+
+def cv(
+    data: list[Path] = _DATA,
+    folds: int = typer.Option(5, "--folds", help="Number of folds."),
+    split: str = typer.Option("subjects", "--split", help="frames | trials | subjects."),
+    arch: str = typer.Option(DEFAULT_ARCH, "--arch", help=f"Architecture: {', '.join(ARCHS)}."),
+    epochs: int | None = typer.Option(None, "--epochs", help="Epochs (default: the arch's)."),
+    width: int | None = typer.Option(None, "--width", help="Hidden width (default: the arch's)."),
+    history_s: float | None = typer.Option(None, "--history-s", help="Input history (s)."),
+    json_out: Path | None = typer.Option(None, "--json", help="Write the CV JSON here."),
+    backend: str = typer.Option("process", "--backend", help="process | ray | serial."),
+    workers: int | None = typer.Option(None, "--workers", help="Parallel workers."),
+    ray_address: str | None = typer.Option(None, "--ray-address", help="Existing Ray cluster."),
+    test_source: list[str] | None = typer.Option(
+        None,
+        "--test-source",
+        help="Test only on rows whose source contains this (repeatable), e.g. the real "
+        "data's folder name; other rows always train.",
+    ),
+    personalize: bool = typer.Option(
+        False, "--personalize", help="Also run the 40/60 personalisation protocol per fold."
+    ),
+    seed: int = typer.Option(0, "--seed", help="Seed of folds and training."),
+) -> None:
+    """k-fold cross-validation; pooled and per-fold metrics."""
+    from rich.console import Console
+
+    from anklegait.models.cv import SPLITS, cross_validate
+    from anklegait.models.metrics import (
+        FOLD_SUMMARY_HEADER,
+        fold_summary_rows,
+        print_metrics,
+        print_table,
+    )
+
+    if split not in SPLITS:
+        raise typer.BadParameter(f"--split must be one of {', '.join(SPLITS)}, got {split!r}")
+    ds = load_datasets(data)
+    params = _params(arch, epochs, width, history_s)
+    console = Console()
+    with console.status(f"{folds}-fold CV ({split}) of {arch} on backend {backend}"):
+        res = cross_validate(
+            ds, params, folds, split, seed, backend, workers, test_source, ray_address, personalize
+        )
+    print_metrics(res.merged["pooled"], title=f"CV {split}, {arch}: pooled", console=console)
+    print_table(
+        FOLD_SUMMARY_HEADER,
+        fold_summary_rows(res.merged),
+        "per-fold",
+        console,
+    )
+    if res.personal:
+        print_metrics(res.personal["population"], "population, last 60 %", console)
+        print_metrics(res.personal["personalized"], "personalised (first 40 %)", console)
+    console.print(f"wall time {res.wall_s:.1f} s")
+    if json_out:
+        _write_json(json_out, res.to_json())
+
+
+def personalize_cmd(
+    model: Path = typer.Option(..., "--model", help="Trained model folder."),
+    data: list[Path] = _DATA,
+    out: Path = typer.Option(..., "--out", help="Personalised model folder to write."),
+    epochs: int | None = typer.Option(None, "--epochs", help="Fine-tuning epochs."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the fine-tuning."),
+) -> None:
+    """Fine-tune a trained model on a calibration recording of one wearer."""
+    from anklegait.models.io import load_model, save_model
+    from anklegait.models.personalize import PersonalizeConfig, personalize
+
+    est = load_model(model)
+    ds = load_datasets(data)
+    cfg = PersonalizeConfig() if epochs is None else PersonalizeConfig(epochs=epochs)
+    tuned = personalize(est, ds, cfg, seed=seed, progress=True)
+    save_model(tuned, out)
+    typer.echo(f"personalised {model} on {len(ds.frame)} samples; saved to {out}")
+
+
+def register(app: typer.Typer) -> None:
+    """Add the gait-recognition commands to the root app."""
+    app.command("train")(train)
+    app.command("evaluate")(evaluate)
+    app.command("cv")(cv)
+    app.command("personalize")(personalize_cmd)
