@@ -1,0 +1,101 @@
+"""The floor of the two-stage design: ankle angle and velocity from the TRUE phase and speed.
+
+:meth:`OracleEstimator.fit` averages the training samples' ankle angle and velocity in
+``n_phase_bins`` phase bins at each speed level (speeds rounded to ``speed_step_mps``);
+:meth:`predict` reads those mean curves at each sample's labelled phase (periodic linear
+interpolation between bin centres) and interpolates linearly between the two neighbouring
+speed levels (clamped outside the trained range). A perfect stage 1 followed by the best
+population stage 2 that sees only ``(p, v)`` cannot do better than this on unseen people.
+"""
+
+from __future__ import annotations
+
+from typing import Self
+
+import numpy as np
+import pandas as pd
+
+from anklegait.data.dataset import Dataset
+from anklegait.models.baselines._common import FloatArray, circular_mean_pct, labelled
+
+TARGETS: tuple[str, ...] = ("ankle_angle_deg", "ankle_velocity_dps")
+
+
+def phase_bin_means(
+    phase_pct: FloatArray, values: FloatArray, n_bins: int
+) -> tuple[FloatArray, FloatArray]:
+    """Bin centres (%) and the mean of ``values`` per phase bin; empty bins are filled by
+    periodic interpolation from the others."""
+    edges = np.linspace(0.0, 100.0, n_bins + 1)
+    centres = (edges[:-1] + edges[1:]) / 2.0
+    which = np.clip(np.digitize(phase_pct, edges) - 1, 0, n_bins - 1)
+    sums = np.bincount(which, weights=values, minlength=n_bins)
+    counts = np.bincount(which, minlength=n_bins)
+    means = np.divide(sums, counts, out=np.full(n_bins, np.nan), where=counts > 0)
+    filled = counts > 0
+    if filled.any() and not filled.all():
+        means[~filled] = np.interp(centres[~filled], centres[filled], means[filled], period=100.0)
+    return centres, means
+
+
+class OracleEstimator:
+    """Per-speed population mean curves of the ankle, read at the true phase and speed."""
+
+    outputs_: tuple[str, ...] = TARGETS
+
+    def __init__(self, *, n_phase_bins: int = 50, speed_step_mps: float = 0.1) -> None:
+        self.n_phase_bins = n_phase_bins
+        self.speed_step_mps = speed_step_mps
+
+    def fit(self, dataset: Dataset) -> Self:
+        """Mean curves per speed level: ``curves_[target]`` has shape (levels, bins)."""
+        if self.n_phase_bins < 2 or self.speed_step_mps <= 0:
+            raise ValueError("need n_phase_bins >= 2 and speed_step_mps > 0")
+        phase, speed = labelled(dataset, "phase_pct"), labelled(dataset, "speed_mps")
+        values = {t: labelled(dataset, t) for t in TARGETS}
+        ok = np.isfinite(phase) & np.isfinite(speed)
+        for t in TARGETS:
+            ok &= np.isfinite(values[t])
+        if not ok.any():
+            raise ValueError("OracleEstimator: no valid labelled samples to fit on")
+        level = np.round(speed[ok] / self.speed_step_mps) * self.speed_step_mps
+        self.speed_levels_mps_ = np.unique(level)
+        self.curves_: dict[str, FloatArray] = {}
+        for t in TARGETS:
+            rows = []
+            for v in self.speed_levels_mps_:
+                sel = level == v
+                centres, means = phase_bin_means(
+                    phase[ok][sel], values[t][ok][sel], self.n_phase_bins
+                )
+                rows.append(means)
+            self.curves_[t] = np.vstack(rows)
+        self.phase_centres_pct_ = centres
+        self.mean_phase_pct_ = circular_mean_pct(phase[ok])
+        return self
+
+    def _read(self, curves: FloatArray, phase: FloatArray, speed: FloatArray) -> FloatArray:
+        levels = self.speed_levels_mps_
+        per_level = np.vstack(
+            [np.interp(phase, self.phase_centres_pct_, c, period=100.0) for c in curves]
+        )  # (levels, n)
+        if levels.size == 1:
+            return per_level[0]
+        v = np.clip(speed, levels[0], levels[-1])
+        hi = np.clip(np.searchsorted(levels, v, side="right"), 1, levels.size - 1)
+        lo = hi - 1
+        w = (v - levels[lo]) / (levels[hi] - levels[lo])
+        cols = np.arange(phase.size)
+        return (1 - w) * per_level[lo, cols] + w * per_level[hi, cols]
+
+    def predict(self, dataset: Dataset) -> pd.DataFrame:
+        """Ankle angle (deg) and velocity (deg/s) at each row's labelled phase and speed;
+        NaN where those labels are missing (outside valid strides)."""
+        phase, speed = labelled(dataset, "phase_pct"), labelled(dataset, "speed_mps")
+        ok = np.isfinite(phase) & np.isfinite(speed)
+        out = {}
+        for t in TARGETS:
+            col = np.full(len(dataset.frame), np.nan)
+            col[ok] = self._read(self.curves_[t], phase[ok], speed[ok])
+            out[t] = col
+        return pd.DataFrame(out)
