@@ -145,7 +145,8 @@ def _print_tables(console: Console, result: object) -> None:
         table.add_column(col)
     for r in reports:
         strides = "/".join(str(r[s]["valid_strides"]) if s in r else "-" for s in ("right", "left"))
-        sources = {r[s]["event_source"] for s in ("right", "left") if s in r}
+        short = {"plates": "grf", "plates + kinematics": "grf+kin", "kinematics": "kin"}
+        sources = {short[r[s]["event_source"]] for s in ("right", "left") if s in r}
         speed = (
             r["manifest_speed_mps"]
             if r["speed_from"].startswith("manifest")

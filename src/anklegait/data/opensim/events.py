@@ -10,13 +10,15 @@
   most anterior position relative to the pelvis along the direction of travel shortly
   before or at initial contact (Zeni, Richards & Higginson 2008, Gait Posture 27:710).
 - Phase rises linearly 0 -> 100 % between consecutive strikes of the same leg; samples
-  before the first and after the last strike, and strides longer than ``max_stride_s``
-  (a strike was missed) are not valid strides: NaN phase, ``stride_valid`` false.
+  before the first and after the last strike, strides longer than ``max_stride_s`` and
+  strides holding two or more strikes of the other leg (a strike was missed) are not valid
+  strides: NaN phase, ``stride_valid`` false.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 from numpy.typing import NDArray
@@ -162,8 +164,17 @@ def merge_strikes(
     return np.sort(np.concatenate([plate, kin]))
 
 
-def phase_from_strikes(time_s: Array, strikes_s: Array, max_stride_s: float = 2.5) -> Phase:
-    """Linear phase between consecutive strikes; each strike is put on its nearest sample."""
+def phase_from_strikes(
+    time_s: Array,
+    strikes_s: Array,
+    max_stride_s: float = 4.0,
+    contralateral_s: Array | None = None,
+) -> Phase:
+    """Linear phase between consecutive strikes; each strike is put on its nearest sample.
+
+    A stride is not valid when it lasts longer than ``max_stride_s`` or, given the other
+    leg's strikes, contains two or more of them (a strike of this leg was missed)."""
+    other = np.zeros(0) if contralateral_s is None else np.asarray(contralateral_s, float)
     t = np.asarray(time_s, dtype=float)
     n = t.size
     phase = np.full(n, np.nan)
@@ -174,8 +185,10 @@ def phase_from_strikes(time_s: Array, strikes_s: Array, max_stride_s: float = 2.
     idx = np.unique(np.clip(np.searchsorted(t, inside - 0.5 * _dt(t)), 0, n - 1))
     hs[idx] = True
     k = 0
-    for a, b in zip(idx[:-1], idx[1:], strict=True):
+    for a, b in pairwise(idx):
         if b - a < 2 or t[b] - t[a] > max_stride_s:
+            continue
+        if np.count_nonzero((other > t[a]) & (other < t[b])) >= 2:
             continue
         phase[a:b] = 100.0 * (t[a:b] - t[a]) / (t[b] - t[a])
         stride[a:b] = k

@@ -53,8 +53,9 @@ class ImportOptions:
     sides: tuple[str, ...] = ("right", "left")
     lowpass_hz: float | None = 15.0
     min_travel_m: float = 0.5
+    plate_side_margin_m: float = 0.1
     speed_warn_mps: float = 0.15
-    max_stride_s: float = 2.5
+    max_stride_s: float = 4.0
     grf: ev.GrfThresholds = field(default_factory=ev.GrfThresholds)
     kinematic: ev.KinematicEventParams = field(default_factory=ev.KinematicEventParams)
 
@@ -148,45 +149,75 @@ def pelvis_speed(pelvis: BodyPose, rate_hz: float) -> float:
     return float(np.mean(np.hypot(v[:, 0], v[:, 1])))
 
 
-def _grf_strikes(spec: TrialSpec, leg: Leg, opt: ImportOptions) -> Array | None:
-    column = spec.grf_right_vy if leg.side == "right" else spec.grf_left_vy
-    if spec.grf is None or column is None:
-        return None
+def plate_strikes(
+    spec: TrialSpec, time_s: Array, ahead: dict[str, Array], opt: ImportOptions
+) -> tuple[dict[str, Array] | None, list[str]]:
+    """Plate heel strikes per side, each checked against the kinematics: the striking foot
+    is the one whose heel is ahead (by more than ``plate_side_margin_m``); a strike the
+    kinematics put on the other foot is moved there, with a note (a plate's column name
+    says which plate it is, not which foot stepped on it)."""
+    columns = {"right": spec.grf_right_vy, "left": spec.grf_left_vy}
+    if spec.grf is None or not any(columns.values()):
+        return None, []
     grf = read_storage(spec.grf)
-    return ev.grf_heel_strikes(grf.time_s, grf.column(column), opt.grf)
+    out: dict[str, list[float]] = {"right": [], "left": []}
+    notes: list[str] = []
+    diff = ahead["right"] - ahead["left"]
+    for side, column in columns.items():
+        if column is None:
+            continue
+        for t in ev.grf_heel_strikes(grf.time_s, grf.column(column), opt.grf):
+            d = float(np.interp(t, time_s, diff))
+            foot = side
+            if abs(d) > opt.plate_side_margin_m:
+                foot = "right" if d > 0 else "left"
+            if foot != side:
+                notes.append(
+                    f"{spec.trial_id}: strike at {t:.3f} s on '{column}' is the {foot} foot "
+                    f"(its heel is {abs(d):.2f} m ahead); moved to the {foot} side"
+                )
+            out[foot].append(float(t))
+    return {k: np.sort(np.asarray(v)) for k, v in out.items()}, notes
 
 
-def _strikes(
-    spec: TrialSpec,
-    leg: Leg,
-    rec: _Recording,
-    poses: dict[str, BodyPose],
-    heading: float,
-    opt: ImportOptions,
-    plate: Array | None,
-) -> tuple[Array, dict[str, Any]]:
-    h = np.array([np.cos(heading), 0.0, -np.sin(heading)])
-    ahead = (poses[leg.foot].p - poses[leg.pelvis].p) @ h
+def _leg_events(
+    rec: _Recording, ahead: Array, opt: ImportOptions, plate: Array | None
+) -> tuple[Array, Array | None, Array, dict[str, Any]]:
+    """Kinematic strikes, in-range plate strikes, their kinematic-minus-plate errors (s)."""
     kin = ev.kinematic_heel_strikes(rec.time_s, ahead, opt.kinematic)
     info: dict[str, Any] = {"kinematic_strikes": int(kin.size)}
     if plate is None:
-        info["event_source"] = "kinematics"
-        return kin, info
+        return kin, None, np.zeros(0), info
     t0, t1 = rec.time_s[0], rec.time_s[-1]
     plate = plate[(plate >= t0) & (plate <= t1)]
     err, _ = ev.match_events(plate, kin, opt.kinematic.match_tolerance_s)
     info["plate_strikes"] = int(plate.size)
     info["kinematic_minus_plate_frames"] = [float(e * opt.rate_hz) for e in err if np.isfinite(e)]
+    return kin, plate, err[np.isfinite(err)], info
+
+
+def _choose_strikes(
+    rec: _Recording,
+    kin: Array,
+    plate: Array | None,
+    bias_s: float,
+    opt: ImportOptions,
+    info: dict[str, Any],
+) -> Array:
+    """Plates alone where they cover every stride the kinematics see; else plates plus the
+    kinematic strikes no plate strike is near, shifted by ``-bias_s``."""
+    if plate is None:
+        info["event_source"] = "kinematics"
+        return kin
+    t0, t1 = rec.time_s[0], rec.time_s[-1]
     _, back = ev.match_events(kin, plate, opt.kinematic.match_tolerance_s)
     edge = (kin < t0 + 0.1) | (kin > t1 - 0.1)
-    covered = bool(np.all((back >= 0) | edge))
-    if covered and plate.size >= 2:
+    if bool(np.all((back >= 0) | edge)) and plate.size >= 2:
         info["event_source"] = "plates"
-        return plate, info
-    bias = float(np.nanmedian(err)) if np.isfinite(err).any() else 0.0
+        return plate
     info["event_source"] = "plates + kinematics"
-    info["kinematic_bias_s"] = bias
-    return ev.merge_strikes(plate, kin, opt.kinematic.match_tolerance_s, bias), info
+    info["kinematic_bias_s"] = bias_s
+    return ev.merge_strikes(plate, kin, opt.kinematic.match_tolerance_s, bias_s)
 
 
 def _side_frame(
@@ -197,13 +228,14 @@ def _side_frame(
     heading: float,
     speed: float,
     strikes: Array,
+    other_strikes: Array,
     imu: VirtualImu,
     rng: np.random.Generator,
     opt: ImportOptions,
 ) -> pd.DataFrame:
     t = rec.time_s
     signals = imu.measure(poses[leg.tibia].R, t, heading, leg.side, rng)
-    ph = ev.phase_from_strikes(t, strikes, opt.max_stride_s)
+    ph = ev.phase_from_strikes(t, strikes, opt.max_stride_s, other_strikes)
     ankle = rec.q_deg[leg.ankle]
     R_tp = rot("y", -heading) @ poses[leg.pelvis].R
     pelvis = np.rad2deg(np.unwrap(euler_zxy(R_tp), axis=0))
@@ -254,15 +286,15 @@ def import_spec(
     start = time.perf_counter()
     model = model_for(spec.model)
     task = spec.task_label
-    legs = [leg_of(model, side) for side in opt.sides]
-    rec = _load_recording(spec, model, legs, opt)
+    both = {side: leg_of(model, side) for side in ("right", "left")}
+    legs = [both[side] for side in opt.sides]
+    rec = _load_recording(spec, model, list(both.values()), opt)
+    pelvis_body = legs[0].pelvis
     bodies = tuple(
-        dict.fromkeys([legs[0].pelvis, *[b for lg in legs for b in (lg.tibia, lg.foot)]])
+        dict.fromkeys([pelvis_body, *[b for lg in both.values() for b in (lg.tibia, lg.foot)]])
     )
     poses, engine = body_poses(model, rec.q, bodies, opt.engine)
-    heading, heading_how = heading_from_pelvis(
-        poses[legs[0].pelvis], spec.treadmill, opt.min_travel_m
-    )
+    heading, heading_how = heading_from_pelvis(poses[pelvis_body], spec.treadmill, opt.min_travel_m)
     report: dict[str, Any] = {
         "trial_id": spec.trial_id,
         "task": task,
@@ -272,13 +304,29 @@ def import_spec(
         "ik_rate_hz": rec.native_rate_hz,
         "warnings": [],
     }
-    speed = _trial_speed(spec, poses[legs[0].pelvis], opt, report)
+    speed = _trial_speed(spec, poses[pelvis_body], opt, report)
+    h = np.array([np.cos(heading), 0.0, -np.sin(heading)])
+    ahead = {s: (poses[lg.foot].p - poses[pelvis_body].p) @ h for s, lg in both.items()}
+    plates, notes = plate_strikes(spec, rec.time_s, ahead, opt)
+    report["plate_side_fixes"] = notes
     rng = _rng(seed, spec)
     frames = []
+    found = {}
+    for side in both:
+        plate = None if plates is None else plates[side]
+        found[side] = _leg_events(rec, ahead[side], opt, plate)
+    errors = np.concatenate([f[2] for f in found.values()])
+    bias = float(np.median(errors)) if errors.size else 0.0
+    strikes = {}
+    for side, (kin, plate, _, info) in found.items():
+        strikes[side] = _choose_strikes(rec, kin, plate, bias, opt, info)
+    frames = []
     for leg in legs:
-        plate = _grf_strikes(spec, leg, opt)
-        strikes, info = _strikes(spec, leg, rec, poses, heading, opt, plate)
-        frame = _side_frame(spec, leg, rec, poses, heading, speed, strikes, imu, rng, opt)
+        other = strikes["left" if leg.side == "right" else "right"]
+        frame = _side_frame(
+            spec, leg, rec, poses, heading, speed, strikes[leg.side], other, imu, rng, opt
+        )
+        info = found[leg.side][3]
         info["valid_strides"] = int(frame["stride_index"].max() + 1)
         report[leg.side] = info
         frames.append(frame)

@@ -66,6 +66,7 @@ def poses_opensim(
 ) -> dict[str, BodyPose]:
     """Poses of ``bodies`` computed by OpenSim, one ``realizePosition`` per frame."""
     osim = require("opensim", "opensim")
+    osim.Logger.setLevelString("error")  # missing .vtp geometry is irrelevant here
     try:
         model = osim.Model(str(model_path))
         state = model.initSystem()

@@ -35,7 +35,7 @@ def uniform_grid(time_s: Array, rate_hz: float) -> Array:
 def derivative(x: Array, rate_hz: float, window_s: float = 0.09) -> Array:
     """Smoothed time derivative (units/s): Savitzky-Golay, cubic, ``window_s`` long."""
     n = x.shape[0]
-    window = max(5, int(round(window_s * rate_hz)) | 1)
+    window = max(5, round(window_s * rate_hz) | 1)
     if n < window:
         return np.gradient(x, 1.0 / rate_hz, axis=0)
     return np.asarray(savgol_filter(x, window, 3, deriv=1, delta=1.0 / rate_hz, axis=0))

@@ -14,6 +14,7 @@ are kept; the caller picks the ones it knows.
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -145,35 +146,11 @@ def _read_table(path: Path, lines: list[str], start: int) -> tuple[list[str], Ar
         )
     try:
         frame = pd.read_csv(
-            _StringLines(body), sep=r"\s+", header=None, engine="c", dtype=np.float64
+            io.StringIO("\n".join(body)), sep=r"\s+", header=None, engine="c", dtype=np.float64
         )
     except ValueError as exc:
         raise DataFormatError(f"{path}: non-numeric value in the data ({exc})") from exc
     return names, frame.to_numpy(dtype=float)
-
-
-class _StringLines:
-    """A minimal file-like object over a list of lines (avoids joining a large string)."""
-
-    def __init__(self, lines: list[str]) -> None:
-        self._lines = iter(lines)
-
-    def read(self, size: int = -1) -> str:
-        out: list[str] = []
-        total = 0
-        for line in self._lines:
-            out.append(line if line.endswith("\n") else line + "\n")
-            total += len(out[-1])
-            if 0 <= size <= total:
-                break
-        return "".join(out)
-
-    def __iter__(self) -> _StringLines:
-        return self
-
-    def __next__(self) -> str:
-        line = next(self._lines)
-        return line if line.endswith("\n") else line + "\n"
 
 
 def read_storage(path: str | Path) -> Storage:
