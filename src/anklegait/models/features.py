@@ -114,15 +114,23 @@ def phase_rate_pct_s(frame: pd.DataFrame) -> NDArray[np.float64]:
     n = len(order)
     prev = np.maximum(np.arange(n) - 1, start)
     nxt = np.minimum(np.arange(n) + 1, n - 1)
-    back = np.mod(p - p[prev], 100.0) / np.where(prev < np.arange(n), t - t[prev], np.nan)
-    fwd = np.mod(p[nxt] - p, 100.0) / np.where(
-        (nxt > np.arange(n)) & (start[nxt] == start), t[nxt] - t, np.nan
-    )
+    with np.errstate(invalid="ignore", divide="ignore"):
+        back, fwd = _differences(p, t, start, prev, nxt)
     rate = np.where(np.isfinite(back), back, fwd)
     rate = np.where((rate > 0) & (rate < 1000), rate, np.nan)
     out = np.empty(n)
     out[order] = rate
     return out
+
+
+def _differences(
+    p: NDArray[np.float64], t: NDArray[np.float64], start: I64, prev: I64, nxt: I64
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    n = np.arange(len(p))
+    back = np.mod(p - p[prev], 100.0) / np.where(prev < n, t - t[prev], np.nan)
+    same = (nxt > n) & (start[nxt] == start)
+    fwd = np.mod(p[nxt] - p, 100.0) / np.where(same, t[nxt] - t, np.nan)
+    return back, fwd
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,127 @@
+"""The train / evaluate / cv / personalize command shapes (a contract for other tools)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+from typer.testing import CliRunner
+
+from anklegait.cli import app
+from anklegait.data.dataset import write_dataset
+
+runner = CliRunner()
+
+
+def _data(tiny_frame: pd.DataFrame, tmp_path: Path) -> tuple[Path, Path]:
+    train = write_dataset(tiny_frame, tmp_path / "train")
+    wearer = write_dataset(tiny_frame[tiny_frame["subject"] == "s2"], tmp_path / "wearer")
+    return train, wearer
+
+
+def test_train_evaluate_personalize(tiny_frame: pd.DataFrame, tmp_path: Path) -> None:
+    train, wearer = _data(tiny_frame, tmp_path)
+    model = tmp_path / "m"
+    res = runner.invoke(
+        app,
+        [
+            "train",
+            "--data",
+            str(train),
+            "--data",
+            str(wearer),
+            "--out",
+            str(model),
+            "--epochs",
+            "2",
+            "--width",
+            "16",
+            "--seed",
+            "3",
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    assert (model / "weights.safetensors").exists()
+    assert json.loads((model / "model.json").read_text())["config"]["arch"] == "ours"
+    out = tmp_path / "eval.json"
+    res = runner.invoke(
+        app, ["evaluate", "--model", str(model), "--data", str(train), "--json", str(out)]
+    )
+    assert res.exit_code == 0, res.output
+    metrics = json.loads(out.read_text())
+    assert metrics["n_samples"] > 0
+    assert set(metrics["rmse"]) == {
+        "phase_pct",
+        "speed_mps",
+        "ankle_angle_deg",
+        "ankle_velocity_dps",
+    }
+    assert "RMSE" in res.output
+    tuned = tmp_path / "m2"
+    res = runner.invoke(
+        app,
+        [
+            "personalize",
+            "--model",
+            str(model),
+            "--data",
+            str(wearer),
+            "--out",
+            str(tuned),
+            "--epochs",
+            "2",
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    prov = json.loads((tuned / "provenance.json").read_text())
+    assert prov["personalized_on"]["subjects"] == ["s2"]
+
+
+def test_cv_writes_the_metrics_layout(tiny_frame: pd.DataFrame, tmp_path: Path) -> None:
+    train, _ = _data(tiny_frame, tmp_path)
+    out = tmp_path / "cv.json"
+    res = runner.invoke(
+        app,
+        [
+            "cv",
+            "--data",
+            str(train),
+            "--folds",
+            "2",
+            "--split",
+            "subjects",
+            "--arch",
+            "paper",
+            "--epochs",
+            "1",
+            "--width",
+            "8",
+            "--backend",
+            "serial",
+            "--json",
+            str(out),
+            "--seed",
+            "1",
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    doc = json.loads(out.read_text())
+    assert doc["split"] == "subjects" and doc["n_folds"] == 2
+    assert doc["pooled"]["rmse"]["phase_pct"] is not None
+    assert len(doc["folds"]) == 2
+
+
+def test_bad_arguments_fail_clearly(tiny_frame: pd.DataFrame, tmp_path: Path) -> None:
+    train, _ = _data(tiny_frame, tmp_path)
+    res = runner.invoke(
+        app, ["train", "--data", str(train), "--out", str(tmp_path / "x"), "--arch", "cnn"]
+    )
+    assert res.exit_code != 0 and "arch" in res.output
+    res = runner.invoke(app, ["cv", "--data", str(train), "--split", "random"])
+    assert res.exit_code != 0 and "split" in res.output
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    res = runner.invoke(app, ["evaluate", "--model", str(broken), "--data", str(train)])
+    assert res.exit_code != 0
+    assert "model.json: missing file" in str(res.exception)

@@ -1,0 +1,14 @@
+"""Fixtures of the network tests."""
+
+from __future__ import annotations
+
+import pytest
+from models_toydata import toy_cohort
+
+from anklegait.data.dataset import Dataset
+
+
+@pytest.fixture
+def cohort() -> Dataset:
+    """Four toy subjects at 1 and 3 m/s."""
+    return toy_cohort()

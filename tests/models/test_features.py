@@ -1,0 +1,87 @@
+"""Causal history windows, phase rate, normalisation, input checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from models_toydata import toy_trial
+
+from anklegait.data.schema import IMU_COLUMNS, DataFormatError
+from anklegait.models.features import (
+    Normalizer,
+    WindowSpec,
+    check_frame,
+    phase_rate_pct_s,
+    window_inputs,
+)
+
+
+def _two_trials() -> pd.DataFrame:
+    return pd.concat([toy_trial("a", 1.0), toy_trial("b", 3.0)], ignore_index=True)
+
+
+def test_window_taps_are_past_samples_of_the_same_trial() -> None:
+    frame = _two_trials()
+    x = window_inputs(frame, WindowSpec(0.4, 0.1)).reshape(len(frame), 5, 6)
+    sig = frame[list(IMU_COLUMNS)].to_numpy(np.float32)
+    assert np.array_equal(x[:, 0], sig)
+    # row 50 of trial a: tap k is the sample 10 k earlier
+    for k in range(5):
+        assert np.array_equal(x[50, k], sig[50 - 10 * k])
+    # first sample of trial b: all taps repeat it (no leak from trial a)
+    first_b = int(np.flatnonzero(frame["subject"].eq("b"))[0])
+    assert np.array_equal(x[first_b], np.repeat(sig[first_b][None], 5, axis=0))
+
+
+def test_window_is_causal_and_row_order_free() -> None:
+    frame = _two_trials()
+    spec = WindowSpec(0.4, 0.04)
+    x = window_inputs(frame, spec)
+    changed = frame.copy()
+    changed.loc[300:, IMU_COLUMNS[0]] += 100.0  # the future of row 299 (same trial)
+    assert np.array_equal(window_inputs(changed, spec)[:300], x[:300])
+    perm = np.random.default_rng(0).permutation(len(frame))
+    shuffled = frame.iloc[perm].reset_index(drop=True)
+    assert np.array_equal(window_inputs(shuffled, spec), x[perm])
+
+
+def test_window_spacing_follows_each_trials_rate() -> None:
+    frame = toy_trial("a", 1.0, rate_hz=120.0)
+    x = window_inputs(frame, WindowSpec(0.1, 0.1)).reshape(len(frame), 2, 6)
+    sig = frame[list(IMU_COLUMNS)].to_numpy(np.float32)
+    assert np.array_equal(x[100, 1], sig[100 - 12])
+
+
+def test_instantaneous_window_is_the_six_signals() -> None:
+    assert WindowSpec().n_inputs == 6
+    assert WindowSpec(0.4, 0.04).n_inputs == 66
+    with pytest.raises(ValueError, match="history_s"):
+        WindowSpec(-1.0)
+
+
+def test_phase_rate_is_cadence_times_100() -> None:
+    frame = toy_trial("a", 2.0)
+    rate = phase_rate_pct_s(frame)
+    assert np.allclose(rate, 100 * (0.7 + 0.25 * 2.0), rtol=1e-6)
+
+
+def test_normalizer_round_trip_and_constant_column() -> None:
+    values = np.column_stack([np.arange(10.0), np.full(10, 3.0)])
+    norm = Normalizer.fit(values)
+    z = norm.apply(values)
+    assert abs(float(z[:, 0].mean())) < 1e-6 and norm.scale[1] == 1.0
+    assert np.allclose(norm.invert(z), values, atol=1e-5)
+    assert Normalizer.from_dict(norm.to_dict()) == norm
+
+
+def test_check_frame_names_the_problem() -> None:
+    frame = toy_trial("a", 1.0)
+    with pytest.raises(DataFormatError, match=r"missing column.*shank_rate_sagittal_dps"):
+        check_frame(frame.drop(columns=[IMU_COLUMNS[3]]))
+    bad = frame.copy()
+    bad.loc[7, IMU_COLUMNS[1]] = np.inf
+    with pytest.raises(DataFormatError, match=r"shank_angle_coronal_deg.*first at row 7"):
+        check_frame(bad)
+    with pytest.raises(DataFormatError, match="no samples"):
+        check_frame(frame.iloc[:0])

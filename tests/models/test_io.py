@@ -1,0 +1,66 @@
+"""Model folders: round trip, and clear errors for missing, corrupt or foreign folders."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from anklegait import __version__
+from anklegait.data.dataset import Dataset
+from anklegait.models.estimator import NetworkEstimator
+from anklegait.models.io import FILES, ModelFormatError, load_model, save_model
+
+
+@pytest.fixture
+def saved(cohort: Dataset, tmp_path: Path) -> tuple[NetworkEstimator, Path]:
+    est = NetworkEstimator(epochs=2, width=16, seed=1).fit(cohort)
+    return est, save_model(est, tmp_path / "model")
+
+
+def test_round_trip_gives_identical_predictions(
+    saved: tuple[NetworkEstimator, Path], cohort: Dataset
+) -> None:
+    est, folder = saved
+    assert sorted(p.name for p in folder.iterdir()) == sorted(FILES)
+    loaded = load_model(folder)
+    pd.testing.assert_frame_equal(loaded.predict(cohort), est.predict(cohort))
+    assert loaded.config_ == est.config_ and loaded.history_ == est.history_
+    meta = json.loads((folder / "model.json").read_text())
+    assert meta["anklegait_version"] == __version__ and meta["config"]["width"] == 16
+    prov = json.loads((folder / "provenance.json").read_text())
+    assert prov["subjects"] == ["p0", "p1", "p2", "p3"]
+
+
+@pytest.mark.parametrize("name", FILES)
+def test_missing_file_is_named(saved: tuple[NetworkEstimator, Path], name: str) -> None:
+    _, folder = saved
+    (folder / name).unlink()
+    with pytest.raises(ModelFormatError, match=f"{name}: missing file"):
+        load_model(folder)
+
+
+def test_corrupt_and_foreign_folders(saved: tuple[NetworkEstimator, Path], tmp_path: Path) -> None:
+    _, folder = saved
+    meta = json.loads((folder / "model.json").read_text())
+    (folder / "model.json").write_text(json.dumps({**meta, "format_version": 99}))
+    with pytest.raises(ModelFormatError, match=r"model.json: model format version 99"):
+        load_model(folder)
+    (folder / "model.json").write_text(json.dumps(meta))
+    (folder / "normalization.json").write_text("{not json")
+    with pytest.raises(ModelFormatError, match=r"normalization.json: corrupt JSON"):
+        load_model(folder)
+    (folder / "weights.safetensors").write_bytes(b"\x00garbage")
+    with pytest.raises(ModelFormatError):
+        load_model(folder)
+    with pytest.raises(ModelFormatError, match="not a model folder"):
+        load_model(tmp_path / "nowhere")
+
+
+def test_corrupt_weights_are_named(saved: tuple[NetworkEstimator, Path]) -> None:
+    _, folder = saved
+    (folder / "weights.safetensors").write_bytes(b"\x00garbage")
+    with pytest.raises(ModelFormatError, match=r"weights.safetensors: unreadable"):
+        load_model(folder)
