@@ -6,12 +6,14 @@ from __future__ import annotations
 from anklegait.models.baselines.adaptive_oscillator import AdaptiveOscillatorEstimator
 from anklegait.models.baselines.cadence_speed import CadenceSpeedEstimator
 from anklegait.models.baselines.phase_portrait import PhasePortraitEstimator
+from anklegait.models.baselines.state_machine import StateMachineEstimator
 from anklegait.models.baselines.time_based import TimeBasedEstimator
 
 __all__ = [
     "AdaptiveOscillatorEstimator",
     "CadenceSpeedEstimator",
     "PhasePortraitEstimator",
+    "StateMachineEstimator",
     "TimeBasedEstimator",
 ]
 
@@ -21,6 +23,7 @@ def default_baselines() -> dict[str, object]:
     return {
         "phase portrait": PhasePortraitEstimator(),
         "time-based (heel strike)": TimeBasedEstimator(),
+        "stance/swing state machine": StateMachineEstimator(),
         "adaptive oscillator": AdaptiveOscillatorEstimator(),
         "speed from cadence": CadenceSpeedEstimator(),
     }
