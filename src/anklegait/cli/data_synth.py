@@ -1,9 +1,123 @@
-"""Placeholder: commands registered by this module are added as they are built."""
+"""``anklegait data synth`` and ``anklegait data fit-template``."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+from anklegait.data.schema import DataFormatError
+from anklegait.data.virtual_imu import TYPICAL_NOISE, ImuNoise, VirtualImu
+
+NOISE_MODELS: dict[str, ImuNoise] = {"none": ImuNoise(), "typical": TYPICAL_NOISE}
+
+
+def _progress() -> Progress:
+    return Progress(
+        TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
+        TimeElapsedColumn(), transient=True,
+    )  # fmt: skip
+
+
+def _parse_speeds(text: str) -> tuple[float, ...]:
+    try:
+        speeds = tuple(float(s) for s in text.replace(" ", "").split(",") if s)
+    except ValueError as exc:
+        raise typer.BadParameter(f"--speeds: not a comma-separated list of m/s: {text!r}") from exc
+    if not speeds:
+        raise typer.BadParameter("--speeds: no speed given")
+    return speeds
+
+
+def synth(
+    out: Path = typer.Option(..., "--out", help="Dataset folder to write."),
+    subjects: int = typer.Option(10, "--subjects", min=1, help="Number of synthetic subjects."),
+    speeds: str = typer.Option(
+        "0.5,0.8,1.25,1.5,1.8,2,2.5,2.8,3,3.3,3.5,4,4.5,5",
+        "--speeds",
+        help="Constant speeds (m/s), comma-separated.",
+    ),
+    ramps: bool = typer.Option(True, "--ramps/--no-ramps", help="Add speed ramps and steps."),
+    rate_hz: float = typer.Option(100.0, "--rate-hz", help="Sample rate (Hz)."),
+    duration_s: float | None = typer.Option(
+        None, "--duration-s", help="Length of constant-speed trials (s); default 16 strides."
+    ),
+    noise: str = typer.Option("none", "--noise", help="IMU noise model: none or typical."),
+    seed: int = typer.Option(0, "--seed", help="Random seed."),
+    template: Path | None = typer.Option(
+        None, "--template", help="Template JSON (default: the calibrated one shipped)."
+    ),
+) -> None:
+    """Synthesise a labelled cohort from the gait template and write it as a dataset."""
+    from anklegait.data.dataset import write_dataset
+    from anklegait.data.synth import load_template, synthesize_cohort
+    from anklegait.data.synth.template import TemplateError
+
+    if noise not in NOISE_MODELS:
+        raise typer.BadParameter(f"--noise must be one of {sorted(NOISE_MODELS)}, got {noise!r}")
+    try:
+        tpl = load_template(template)
+    except TemplateError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    imu = VirtualImu(noise=NOISE_MODELS[noise])
+    with _progress() as bar:
+        task = bar.add_task("synthesising", total=1.0)
+        ds = synthesize_cohort(
+            n_subjects=subjects, speeds_mps=_parse_speeds(speeds), ramps=ramps, rate_hz=rate_hz,
+            seed=seed, template=tpl, imu=imu, duration_s=duration_s,
+            progress=lambda done, total: bar.update(task, completed=done / max(total, 1)),
+        )  # fmt: skip
+        bar.update(task, description="writing")
+        ds.provenance["command"] = (
+            f"anklegait data synth --subjects {subjects} --speeds {speeds} "
+            f"{'--ramps' if ramps else '--no-ramps'} --rate-hz {rate_hz} --noise {noise} "
+            f"--seed {seed}" + (f" --duration-s {duration_s}" if duration_s else "")
+        )
+        write_dataset(ds, out)
+    frame = ds.frame
+    n_trials = frame.groupby(["subject", "trial"], observed=True).ngroups
+    Console().print(
+        f"wrote {out}: {len(frame)} samples, {frame['subject'].nunique()} subjects, "
+        f"{n_trials} trials, {int(frame['heel_strike'].sum())} heel strikes"
+    )
+
+
+def fit_template(
+    datasets: list[Path] = typer.Argument(..., help="Imported dataset folder(s)."),
+    out: Path = typer.Option(..., "--out", help="Template JSON to write."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the variation calibration cohort."),
+) -> None:
+    """Fit the gait template (coefficients, cadence, tibia offset, variation) to recordings."""
+    from anklegait.data.dataset import Dataset, read_dataset
+    from anklegait.data.synth.fit import FitError, fit_template_to
+
+    try:
+        data = Dataset.concat([read_dataset(d) for d in datasets])
+    except DataFormatError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    command = "anklegait data fit-template " + " ".join(str(d) for d in datasets) + f" --out {out}"
+    with _progress() as bar:
+        task = bar.add_task("fitting", total=1.0)
+        try:
+            tpl, report = fit_template_to(
+                data, command=command, seed=seed,
+                progress=lambda f, what: bar.update(task, completed=f, description=what),
+            )  # fmt: skip
+        except FitError as exc:
+            typer.echo(f"error: {exc}", err=True)
+            raise typer.Exit(2) from exc
+    tpl.save(out)
+    console = Console()
+    for line in report:
+        console.print(line)
+    console.print(f"wrote {out}")
 
 
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to the data app."""
+    """Add ``synth`` and ``fit-template`` to the data app."""
+    app.command("synth")(synth)
+    app.command("fit-template")(fit_template)
