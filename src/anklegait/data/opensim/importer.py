@@ -310,14 +310,13 @@ def import_spec(
     plates, notes = plate_strikes(spec, rec.time_s, ahead, opt)
     report["plate_side_fixes"] = notes
     rng = _rng(seed, spec)
-    frames = []
     found = {}
     for side in both:
         plate = None if plates is None else plates[side]
         found[side] = _leg_events(rec, ahead[side], opt, plate)
     errors = np.concatenate([f[2] for f in found.values()])
     bias = float(np.median(errors)) if errors.size else 0.0
-    strikes = {}
+    strikes: dict[str, Array] = {}
     for side, (kin, plate, _, info) in found.items():
         strikes[side] = _choose_strikes(rec, kin, plate, bias, opt, info)
     frames = []
