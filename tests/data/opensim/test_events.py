@@ -70,14 +70,30 @@ def test_merge_keeps_plates_and_fills_with_shifted_kinematics() -> None:
     np.testing.assert_allclose(merged, [0.04, 1.0, 2.04])
 
 
+def test_heel_landing_after_forward_peak() -> None:
+    t = np.arange(0, 3, 0.01)
+    ahead = 0.3 * np.cos(2 * np.pi * (t - 0.5))  # forward peaks at 0.5, 1.5, 2.5 s
+    phase = (t - 0.5) % 1.0
+    # the heel descends at 0.5 m/s for 60 ms after each peak, then rests
+    height = 0.05 - 0.5 * np.clip(phase, 0.0, 0.06) + 0.5 * np.clip(phase - 0.6, 0.0, 0.06)
+    strikes = ev.heel_landing_strikes(t, ahead, height)
+    np.testing.assert_allclose(strikes[:2], [0.56, 1.56], atol=0.011)
+    params = ev.KinematicEventParams(method="heel_forward")
+    np.testing.assert_allclose(
+        ev.heel_landing_strikes(t, ahead, height, params)[:2], [0.5, 1.5], atol=0.002
+    )
+    with pytest.raises(ValueError, match="method must be"):
+        ev.KinematicEventParams(method="toe")
+
+
 def test_kinematic_vs_plate_timing_on_shared_data(shared_import: object) -> None:
-    """Heel forward-peak strikes against plate strikes: report and bound the error."""
-    errors = {"run": [], "walk": []}
+    """Kinematic (heel landing) strikes against plate strikes: bound the error in frames."""
+    errors: dict[str, list[float]] = {"run": [], "walk": []}
     for report in shared_import.reports:  # type: ignore[attr-defined]
         for side in ("right", "left"):
             errors[report["task"]] += report[side].get("kinematic_minus_plate_frames", [])
     run, walk = np.asarray(errors["run"]), np.asarray(errors["walk"])
     assert run.size > 100 and walk.size >= 10
-    # kinematic strikes come a little early (heel peak precedes contact): bounded, consistent
-    assert -5.0 < run.mean() < 0.0 and run.std() < 1.5
-    assert -12.0 < walk.mean() < 0.0 and np.abs(walk).max() < 15.0
+    # measured: walk +1.3 +- 1.0 frames (max 3.7), run +5.0 +- 0.6 (later: forefoot landing)
+    assert abs(walk.mean()) < 3.0 and np.abs(walk).max() < 6.0 and walk.std() < 2.0
+    assert 0.0 < run.mean() < 8.0 and run.std() < 1.5

@@ -70,7 +70,7 @@ def test_manifest_import_skips_bad_trials_and_keeps_good(tmp_path: Path) -> None
     assert all(c in frame.columns for c in REQUIRED_COLUMNS)
     assert frame.speed_mps.iloc[0] == pytest.approx(1.2, abs=0.05)
     rep = result.reports[0]
-    assert rep["right"]["event_source"] == "plates" and rep["right"]["valid_strides"] >= 3
+    assert rep["right"]["plate_strikes"] >= 4 and rep["right"]["valid_strides"] >= 3
     # knee flexion positive although the model's coordinate is negative in flexion
     assert frame.knee_angle_deg.min() > 0
 
@@ -135,6 +135,9 @@ def test_shared_import(shared_import: object) -> None:
     validate_frame(frame)
     assert frame.groupby(["subject", "trial", "side"]).ngroups == 56
     for rep in result.reports:  # type: ignore[attr-defined]
+        # treadmill plates see every stride; overground plates need kinematic strikes
+        expected = "plates" if rep["task"] == "run" else "plates + kinematics"
+        assert rep["right"]["event_source"] == rep["left"]["event_source"] == expected
         if rep["speed_from"] == "pelvis translation":
             assert abs(rep["pelvis_speed_mps"] - rep["manifest_speed_mps"]) < 0.15
     run = frame[frame.task == "run"]

@@ -6,9 +6,14 @@
   A strike counts only after the foot was seen off the plate (a foot already on the plate
   when the recording starts is not a strike), and contacts shorter than
   ``min_contact_s`` are ignored.
-- From kinematics (for strides the plates miss): the heel (calcaneus origin) reaches its
-  most anterior position relative to the pelvis along the direction of travel shortly
-  before or at initial contact (Zeni, Richards & Higginson 2008, Gait Posture 27:710).
+- From kinematics (for strides the plates miss), in two steps: each stride is found where
+  the heel (calcaneus origin) reaches its most anterior position relative to the pelvis
+  along the direction of travel (Zeni, Richards & Higginson 2008, Gait Posture 27:710);
+  the strike is then placed where the heel's descent ends: after the minimum of the
+  heel's vertical velocity that follows that peak, the first time the velocity rises above
+  ``-landing_speed_mps`` (``method="heel_landing"``, the default). ``method="heel_forward"``
+  keeps the Zeni peak itself. On the shared data the landing is closer to the plate
+  onsets in walking and varies less in both walking and running (``docs/importing.md``).
 - Phase rises linearly 0 -> 100 % between consecutive strikes of the same leg; samples
   before the first and after the last strike, strides longer than ``max_stride_s`` and
   strides holding two or more strikes of the other leg (a strike was missed) are not valid
@@ -50,6 +55,15 @@ class KinematicEventParams:
     min_step_interval_s: float = 0.35
     min_prominence_m: float = 0.03
     match_tolerance_s: float = 0.15
+    method: str = "heel_landing"
+    landing_speed_mps: float = 0.05
+    landing_search_s: float = 0.3
+
+    def __post_init__(self) -> None:
+        if self.method not in ("heel_landing", "heel_forward"):
+            raise ValueError(
+                f"method must be 'heel_landing' or 'heel_forward', got {self.method!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -118,6 +132,37 @@ def kinematic_heel_strikes(
     peaks, _ = find_peaks(heel_ahead_m, distance=distance, prominence=pr.min_prominence_m)
     peaks = peaks[(peaks > 0) & (peaks < t.size - 1)]
     return _refine_peaks(t, np.asarray(heel_ahead_m, dtype=float), peaks)
+
+
+def heel_landing_strikes(
+    time_s: Array,
+    heel_ahead_m: Array,
+    heel_height_m: Array,
+    params: KinematicEventParams | None = None,
+) -> Array:
+    """Heel-strike times (s) where the heel's descent ends after each forward peak; a peak
+    whose landing is not inside the recording is dropped (a partial stride)."""
+    pr = params or KinematicEventParams()
+    t = np.asarray(time_s, dtype=float)
+    anchors = kinematic_heel_strikes(t, heel_ahead_m, pr)
+    if pr.method == "heel_forward" or anchors.size == 0:
+        return anchors
+    vy = np.gradient(np.asarray(heel_height_m, dtype=float), t)
+    out: list[float] = []
+    for anchor in anchors:
+        i = int(np.searchsorted(t, anchor))
+        stop = min(int(np.searchsorted(t, anchor + pr.landing_search_s)), t.size)
+        if stop - i < 2:
+            continue
+        j = i + int(np.argmin(vy[i:stop]))
+        while j < stop and vy[j] < -pr.landing_speed_mps:
+            j += 1
+        if j >= stop or j == 0:
+            continue
+        v0, v1 = vy[j - 1], vy[j]
+        frac = (-pr.landing_speed_mps - v0) / (v1 - v0) if v1 != v0 else 1.0
+        out.append(float(t[j - 1] + np.clip(frac, 0.0, 1.0) * (t[j] - t[j - 1])))
+    return np.asarray(out)
 
 
 def _refine_peaks(t: Array, y: Array, peaks: NDArray[np.intp]) -> Array:

@@ -181,11 +181,14 @@ def plate_strikes(
 
 
 def _leg_events(
-    rec: _Recording, ahead: Array, opt: ImportOptions, plate: Array | None
+    rec: _Recording, ahead: Array, height: Array, opt: ImportOptions, plate: Array | None
 ) -> tuple[Array, Array | None, Array, dict[str, Any]]:
     """Kinematic strikes, in-range plate strikes, their kinematic-minus-plate errors (s)."""
-    kin = ev.kinematic_heel_strikes(rec.time_s, ahead, opt.kinematic)
-    info: dict[str, Any] = {"kinematic_strikes": int(kin.size)}
+    kin = ev.heel_landing_strikes(rec.time_s, ahead, height, opt.kinematic)
+    info: dict[str, Any] = {
+        "kinematic_strikes": int(kin.size),
+        "kinematic_method": opt.kinematic.method,
+    }
     if plate is None:
         return kin, None, np.zeros(0), info
     t0, t1 = rec.time_s[0], rec.time_s[-1]
@@ -313,7 +316,7 @@ def import_spec(
     found = {}
     for side in both:
         plate = None if plates is None else plates[side]
-        found[side] = _leg_events(rec, ahead[side], opt, plate)
+        found[side] = _leg_events(rec, ahead[side], poses[both[side].foot].p[:, 1], opt, plate)
     errors = np.concatenate([f[2] for f in found.values()])
     bias = float(np.median(errors)) if errors.size else 0.0
     strikes: dict[str, Array] = {}
