@@ -8,6 +8,7 @@ slowest baseline are dropped for all).
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -16,7 +17,7 @@ import pandas as pd
 
 from anklegait.data.dataset import Dataset
 from anklegait.models.base import GaitEstimator
-from anklegait.models.metrics import OUTPUTS, UNITS, compute_metrics
+from anklegait.models.metrics import OUTPUTS, UNITS, compute_metrics, merge_fold_metrics
 
 
 def predictions_of(
@@ -57,6 +58,46 @@ def compare_estimators(
     return {name: compute_metrics(truth, pred, mask) for name, pred in preds.items()}
 
 
+def fold_split(dataset: Dataset, test: np.ndarray) -> tuple[Dataset, Dataset, np.ndarray]:
+    """Training set, test trials and the test mask within them, for one fold's test mask.
+
+    Like the networks' CV: trials stay whole (estimators are causal per trial); the test rows
+    of a trial that also has training rows (``frames`` split) lose their labels in training.
+    """
+    frame = dataset.frame.reset_index(drop=True)
+    trial_id = frame.groupby(["subject", "trial", "side"], observed=True).ngroup().to_numpy()
+    train_frame = frame.copy()
+    train_frame["stride_valid"] = frame["stride_valid"].to_numpy(dtype=bool) & ~test
+    train_rows = np.isin(trial_id, np.unique(trial_id[~test]))
+    test_rows = np.isin(trial_id, np.unique(trial_id[test]))
+    train = Dataset(train_frame.loc[train_rows].reset_index(drop=True), dict(dataset.provenance))
+    test_ds = Dataset(frame.loc[test_rows].reset_index(drop=True), dict(dataset.provenance))
+    return train, test_ds, test[test_rows]
+
+
+def compare_cv(
+    estimators: Mapping[str, GaitEstimator],
+    dataset: Dataset,
+    folds: int = 5,
+    split: str = "subjects",
+    seed: int = 0,
+    common_rows: bool = True,
+) -> dict[str, dict[str, Any]]:
+    """k-fold comparison on the networks' folds (``anklegait.models.cv.make_folds``): a fresh
+    copy of every (unfitted) estimator per fold; ``{name: merge_fold_metrics(...)}``."""
+    from anklegait.models.cv import make_folds
+
+    per_fold: dict[str, list[dict[str, Any]]] = {name: [] for name in estimators}
+    for test_mask in make_folds(dataset.frame.reset_index(drop=True), folds, split, seed):
+        train, test, mask = fold_split(dataset, test_mask)
+        fresh = {name: copy.deepcopy(est) for name, est in estimators.items()}
+        preds = predictions_of(fresh, train, test)
+        scored = mask & common_mask(preds, len(mask)) if common_rows else mask
+        for name, pred in preds.items():
+            per_fold[name].append(compute_metrics(test.frame, pred, scored))
+    return {name: merge_fold_metrics(f) for name, f in per_fold.items()}
+
+
 def comparison_header(stat: str = "rmse") -> list[str]:
     """Header of :func:`comparison_rows`."""
     return ["estimator", "n", *[f"{stat.upper()} {o} ({UNITS[o]})" for o in OUTPUTS]]
@@ -65,9 +106,11 @@ def comparison_header(stat: str = "rmse") -> list[str]:
 def comparison_rows(
     results: Mapping[str, Mapping[str, Any]], stat: str = "rmse", digits: int = 3
 ) -> list[list[Any]]:
-    """One row per estimator: name, n_samples and ``stat`` per output ("n/a" if absent)."""
+    """One row per estimator: name, n_samples and ``stat`` per output ("n/a" if absent);
+    ``results`` values are :func:`compute_metrics` dicts or merged folds (``pooled`` used)."""
     rows: list[list[Any]] = []
     for name, m in results.items():
+        m = m.get("pooled", m)
         cells: list[Any] = [name, int(m["n_samples"])]
         for out in OUTPUTS:
             value = m[stat].get(out)
@@ -85,6 +128,7 @@ def comparison_table(
         header += [f"{stat.upper()} {o} ({UNITS[o]})" for o in OUTPUTS]
     rows = []
     for name, m in results.items():
+        m = m.get("pooled", m)
         row: list[Any] = [name, int(m["n_samples"])]
         for stat in stats:
             row += comparison_rows({name: m}, stat)[0][2:]

@@ -62,7 +62,9 @@ class CadenceSpeedEstimator:
         n_strides: int = 3,
         min_stride_s: float = 0.4,
         hysteresis: float = 0.25,
+        depth: float = 0.3,
     ) -> None:
+        self.depth = depth
         self.features = features
         self.regime = regime
         self.n_strides = n_strides
@@ -76,7 +78,7 @@ class CadenceSpeedEstimator:
         rate = frame[RATE].to_numpy(float)
         out = []
         for rows in trial_rows(frame):
-            ev = self.detector_.detect(time[rows], rate[rows])
+            ev = self.detector_.detect(time[rows], rate[rows], angle[rows])
             out.append((rows, ev, stride_features(time[rows], angle[rows], ev, self.n_strides)))
         return out
 
@@ -97,9 +99,14 @@ class CadenceSpeedEstimator:
             raise ValueError(f"regime must be 'auto', 'task' or 'none', got {self.regime!r}")
         require_columns(dataset, ("time_s", ANGLE, RATE, "speed_mps", "task"), "CadenceSpeed")
         phase_fit = TimeBasedEstimator(
-            event="auto", min_stride_s=self.min_stride_s, hysteresis=self.hysteresis
+            event="auto",
+            min_stride_s=self.min_stride_s,
+            hysteresis=self.hysteresis,
+            depth=self.depth,
         ).fit(dataset)
-        self.detector_ = EventDetector(phase_fit.event_kind_, self.min_stride_s, self.hysteresis)
+        self.detector_ = EventDetector(
+            phase_fit.event_kind_, self.min_stride_s, self.hysteresis, self.depth
+        )
         speed = dataset.frame["speed_mps"].to_numpy(float)
         task = dataset.frame["task"].astype(str).to_numpy()
         feats, v, run = [], [], []

@@ -2,12 +2,13 @@
 
 Two causal events per stride are detected with the time-based baseline's detector: the
 shank's forward peak (``max``, late swing, next to heel strike) and its backward peak
-(``min``, next to toe-off). They must alternate: the machine is in one state from a ``max``
-event to the next ``min`` event and in the other until the next ``max``; an event that does
-not switch the state is ignored. Within a state the phase runs linearly from the labelled
-phase of the state's opening event to that of its closing event over the mean duration of
-the last ``n_strides`` completed visits to that state, and waits just short of the closing
-phase if the event is late. :meth:`fit` learns both event phases.
+(``min``, next to toe-off), each only where the angle is in the outer ``depth`` part of its
+running range (so running's stance wiggle does not count). They must alternate: the machine
+is in one state from a ``max`` event to the next ``min`` event and in the other until the
+next ``max``; an event that does not switch the state is ignored. Within a state the phase
+runs linearly from the labelled phase of the state's opening event to that of its closing
+event over the mean duration of the last ``n_strides`` completed visits to that state, and
+waits just short of the closing phase if the event is late. :meth:`fit` learns both event phases.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from anklegait.models.baselines._common import (
 )
 from anklegait.models.baselines.time_based import EventDetector
 
+ANGLE = IMU_COLUMNS[0]
 RATE = IMU_COLUMNS[3]
 
 
@@ -76,22 +78,29 @@ class StateMachineEstimator:
     outputs_: tuple[str, ...] = ("phase_pct",)
 
     def __init__(
-        self, *, n_strides: int = 3, min_stride_s: float = 0.4, hysteresis: float = 0.25
+        self,
+        *,
+        n_strides: int = 3,
+        min_stride_s: float = 0.4,
+        hysteresis: float = 0.25,
+        depth: float = 0.3,
     ) -> None:
         self.n_strides = n_strides
         self.min_stride_s = min_stride_s
         self.hysteresis = hysteresis
+        self.depth = depth
 
     def _events(self, dataset: Dataset) -> list[tuple[IntArray, IntArray, IntArray]]:
-        require_columns(dataset, ("time_s", RATE), type(self).__name__)
+        require_columns(dataset, ("time_s", ANGLE, RATE), type(self).__name__)
         time = dataset.frame["time_s"].to_numpy(dtype=float)
         rate = dataset.frame[RATE].to_numpy(dtype=float)
-        hi = EventDetector("max", self.min_stride_s, self.hysteresis)
-        lo = EventDetector("min", self.min_stride_s, self.hysteresis)
+        angle = dataset.frame[ANGLE].to_numpy(dtype=float)
+        hi = EventDetector("max", self.min_stride_s, self.hysteresis, self.depth)
+        lo = EventDetector("min", self.min_stride_s, self.hysteresis, self.depth)
         out = []
         for rows in trial_rows(dataset.frame):
-            t, r = time[rows], rate[rows]
-            ev, kinds = alternating_events(hi.detect(t, r), lo.detect(t, r))
+            t, r, a = time[rows], rate[rows], angle[rows]
+            ev, kinds = alternating_events(hi.detect(t, r, a), lo.detect(t, r, a))
             out.append((rows, ev, kinds))
         return out
 

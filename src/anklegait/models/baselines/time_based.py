@@ -42,17 +42,28 @@ class EventDetector:
     kind: EventKind = "max"
     min_stride_s: float = 0.4
     hysteresis: float = 0.25
+    depth: float = 0.0
     window_s: float = 2.5
 
-    def detect(self, time_s: FloatArray, rate_dps: FloatArray) -> IntArray:
+    def detect(
+        self, time_s: FloatArray, rate_dps: FloatArray, angle_deg: FloatArray | None = None
+    ) -> IntArray:
         """Indices of the events of one trial: the first sample where the rate has crossed
         zero (falling for ``max``, rising for ``min``) after exceeding ``hysteresis`` times
-        its running half-range on the other side, at least ``min_stride_s`` after the last."""
+        its running half-range on the other side, at least ``min_stride_s`` after the last.
+        With ``angle_deg`` and ``depth > 0`` the angle must also lie beyond ``depth`` times
+        its running half-range from its running centre (on the peak's side), which rejects
+        the small stance wiggles of running."""
         signed = rate_dps if self.kind == "max" else -rate_dps
         fs = sample_rate_hz(time_s)
-        _, half = running_range(signed, round(self.window_s * fs), 1)
+        window = round(self.window_s * fs)
+        _, half = running_range(signed, window, 1)
         armed_level = self.hysteresis * half
         cross = np.flatnonzero((signed[:-1] > 0) & (signed[1:] <= 0)) + 1
+        if angle_deg is not None and self.depth > 0:
+            a = angle_deg if self.kind == "max" else -angle_deg
+            centre, a_half = running_range(a, window, 1)
+            cross = cross[a[cross] >= centre[cross] + self.depth * a_half[cross]]
         above = signed > armed_level
         events: list[int] = []
         last_t = -np.inf
@@ -105,24 +116,30 @@ class TimeBasedEstimator:
         n_strides: int = 3,
         min_stride_s: float = 0.4,
         hysteresis: float = 0.25,
+        depth: float = 0.3,
         use_prior: bool = False,
     ) -> None:
         self.event = event
+        self.depth = depth
         self.use_prior = use_prior
         self.n_strides = n_strides
         self.min_stride_s = min_stride_s
         self.hysteresis = hysteresis
 
     def _detector(self, kind: EventKind) -> EventDetector:
-        return EventDetector(kind, self.min_stride_s, self.hysteresis)
+        return EventDetector(kind, self.min_stride_s, self.hysteresis, self.depth)
 
     def _events(self, dataset: Dataset, kind: EventKind) -> list[tuple[IntArray, IntArray]]:
         """Per trial: its rows (time order) and the positions of its events in them."""
-        require_columns(dataset, ("time_s", RATE), type(self).__name__)
+        require_columns(dataset, ("time_s", ANGLE, RATE), type(self).__name__)
         time = dataset.frame["time_s"].to_numpy(dtype=float)
         rate = dataset.frame[RATE].to_numpy(dtype=float)
+        angle = dataset.frame[ANGLE].to_numpy(dtype=float)
         det = self._detector(kind)
-        return [(rows, det.detect(time[rows], rate[rows])) for rows in trial_rows(dataset.frame)]
+        return [
+            (rows, det.detect(time[rows], rate[rows], angle[rows]))
+            for rows in trial_rows(dataset.frame)
+        ]
 
     def fit(self, dataset: Dataset) -> Self:
         """Choose the event, learn its labelled phase and the prior stride time."""
