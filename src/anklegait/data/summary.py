@@ -70,7 +70,7 @@ def plot_phase(ds: Dataset, out: str | Path, title: str = "") -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True, layout="constrained")
     cmap = matplotlib.colormaps["viridis"]
     vmin, vmax = float(ds.frame["speed_mps"].min()), float(ds.frame["speed_mps"].max())
     norm = matplotlib.colors.Normalize(vmin=vmin, vmax=max(vmax, vmin + 1e-6))
