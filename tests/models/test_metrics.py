@@ -61,6 +61,7 @@ def test_excluded_rows_are_counted_by_reason() -> None:
     m = compute_metrics(truth, pred)
     assert m["n_samples"] == 2 and m["n_excluded"] == 3
     assert m["excluded"] == {"stride_invalid": 1, "truth_nan": 1, "prediction_nan": 1}
+    assert m["coverage"] == pytest.approx(2 / 3)
     assert m["rmse"]["speed_mps"] == pytest.approx(math.sqrt(0.5))
     masked = compute_metrics(truth, pred, mask=np.array([False, False, False, True, True]))
     assert masked["n_samples"] == 1 and masked["n_excluded"] == 1

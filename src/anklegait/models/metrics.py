@@ -163,6 +163,7 @@ def compute_metrics(
         "truth_nan": int((selected & valid & ~truth_ok).sum()),
         "prediction_nan": int((selected & valid & truth_ok & ~pred_ok).sum()),
     }
+    result["coverage"] = _coverage(result)
     result["outputs"] = outputs
     result["relative_error"] = _relative_errors(truth, errors, keep)
     speed = truth["speed_mps"].to_numpy(dtype=float) if "speed_mps" in truth else None
@@ -182,8 +183,14 @@ def compute_metrics(
     return _ordered(result)
 
 
+def _coverage(result: Mapping[str, Any]) -> float | None:
+    """Share of the labelled samples (valid stride, finite truth) that got an estimate."""
+    labelled = int(result["n_samples"]) + int(result["excluded"]["prediction_nan"])
+    return int(result["n_samples"]) / labelled if labelled else None
+
+
 def _ordered(result: dict[str, Any]) -> dict[str, Any]:
-    order = ["n_samples", "n_excluded", "excluded", "outputs", *_BLOCK_KEYS]
+    order = ["n_samples", "n_excluded", "excluded", "coverage", "outputs", *_BLOCK_KEYS]
     rest = ["relative_error", "by_speed_band", "by_task"]
     return {k: result[k] for k in [*order, *rest]}
 
@@ -261,6 +268,7 @@ def pool_fold_metrics(folds: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         k: sum(int(f.get("excluded", {}).get(k, 0)) for f in folds)
         for k in ("stride_invalid", "truth_nan", "prediction_nan")
     }
+    pooled["coverage"] = _coverage(pooled)
     pooled["outputs"] = outputs
     pooled["relative_error"] = _pool_relative(folds)
     pooled["by_speed_band"] = _pool_groups(folds, "by_speed_band")
