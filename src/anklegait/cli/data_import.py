@@ -64,12 +64,17 @@ def import_opensim(
 ) -> None:
     """Import OpenSim IK + model + GRF recordings into a dataset folder."""
     from anklegait.data.opensim.importer import ImportOptions, import_specs
+    from anklegait.data.opensim.kinematics import resolve_engine
     from anklegait.data.opensim.manifest import TrialSpec, read_manifest
 
     try:
         opt = ImportOptions(engine=engine, rate_hz=rate_hz, sides=_sides(side))
-    except (ValueError, ImportError) as exc:
+        resolve_engine(engine)
+    except ValueError as exc:
         raise typer.BadParameter(str(exc)) from exc
+    except ImportError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
     imu = _imu(mount, noise)
     try:
         if ik is not None:
@@ -153,7 +158,7 @@ def _print_tables(console: Console, result: object) -> None:
             else r["pelvis_speed_mps"]
         )
         table.add_row(
-            r["trial_id"],
+            r["trial_id"].split("/", 1)[-1],
             r["task"],
             f"{speed:.2f}",
             r["speed_from"].split(" ")[0],

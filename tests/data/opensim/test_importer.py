@@ -144,3 +144,71 @@ def test_shared_import(shared_import: object) -> None:
     assert (run.groupby("trial").speed_mps.first().sort_index() == [2.0, 3.0, 4.0, 5.0]).all()
     # Knee flexion positive in both model families
     assert frame.groupby("source").knee_angle_deg.median().min() > 10
+
+
+def test_swapped_plate_columns_are_put_on_the_right_foot(tmp_path: Path) -> None:
+    root = _root(tmp_path)
+    good = import_trial(
+        root / "walk.mot",
+        root / "m.osim",
+        grf=root / "walk_grf.mot",
+        grf_right_vy="F1_vy",
+        grf_left_vy="F2_vy",
+        engine="builtin",
+    )
+    swapped = import_trial(
+        root / "walk.mot",
+        root / "m.osim",
+        grf=root / "walk_grf.mot",
+        grf_right_vy="F2_vy",
+        grf_left_vy="F1_vy",
+        engine="builtin",
+    )
+    assert good.reports[0]["plate_side_fixes"] == []
+    assert len(swapped.reports[0]["plate_side_fixes"]) >= 8
+    a, b = good.dataset.frame, swapped.dataset.frame
+    assert (a.heel_strike.to_numpy() == b.heel_strike.to_numpy()).all()
+
+
+def test_pelvis_speed_disagreeing_with_manifest_warns(tmp_path: Path) -> None:
+    root = _root(tmp_path)
+    manifest = root / "MANIFEST.tsv"
+    manifest.write_text(
+        manifest.read_text().replace("overground walking\t1.2", "overground walking\t2.0")
+    )
+    with pytest.warns(
+        UserWarning, match=r"pelvis speed 1\.[12]\d m/s differs from the given 2\.00"
+    ):
+        result = import_manifest(root, engine="builtin")
+    assert result.dataset.frame.speed_mps.iloc[0] == pytest.approx(1.2, abs=0.05)
+    assert result.reports[0]["warnings"]
+
+
+def test_bad_engine_and_options(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="engine must be one of"):
+        import_manifest(_root(tmp_path), engine="simbody")
+    with pytest.raises(ValueError, match="sides"):
+        import_manifest(tmp_path, sides=("middle",))
+
+
+def test_opensim_engine_gives_the_same_dataset() -> None:
+    pytest.importorskip("opensim")
+    from _opensim_synth import SHARED
+
+    if not SHARED.is_dir():
+        pytest.skip(f"shared data not found at {SHARED}")
+    base = SHARED / "SchreiberMoissenet2019/2014004"
+    kw = {
+        "grf": base / "grf/2014004_C4_02_grf.mot",
+        "grf_right_vy": "ground_force_1_vy",
+        "grf_left_vy": "ground_force_2_vy",
+        "subject": "2014004",
+    }
+    ik, model = (
+        base / "ik/2014004_C4_02_ik_fulltrial.mot",
+        base / "model/2014004_scaledModelAdjusted.osim",
+    )
+    a = import_trial(ik, model, engine="builtin", **kw).dataset.frame  # type: ignore[arg-type]
+    b = import_trial(ik, model, engine="opensim", **kw).dataset.frame  # type: ignore[arg-type]
+    cols = ["shank_angle_sagittal_deg", "shank_angle_coronal_deg", "shank_angle_transverse_deg"]
+    np.testing.assert_allclose(a[cols].to_numpy(), b[cols].to_numpy(), atol=1e-6)

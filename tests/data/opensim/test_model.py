@@ -106,3 +106,35 @@ def test_shared_models_knee_sign() -> None:
     for side in ("right", "left"):
         assert leg_of(gait2392, side).knee_flexion_sign == -1.0
         assert leg_of(rajagopal, side).knee_flexion_sign == 1.0
+
+
+OSIM3 = """<?xml version="1.0" encoding="UTF-8" ?><OpenSimDocument Version="30000">
+<Model name="old"><BodySet><objects>
+<Body name="ground"/>
+<Body name="pelvis"><Joint><CustomJoint name="ground_pelvis"><parent_body>ground</parent_body>
+<location_in_parent>0 0 0</location_in_parent><orientation_in_parent>0 0 0</orientation_in_parent>
+<location>0 0 0</location><orientation>0 0 0</orientation>
+<CoordinateSet><objects><Coordinate name="pelvis_tilt"><default_value>0.1</default_value>
+</Coordinate></objects></CoordinateSet><SpatialTransform>
+<TransformAxis name="rotation1"><coordinates>pelvis_tilt</coordinates><axis>0 0 1</axis>
+<function><LinearFunction><coefficients>1 0</coefficients></LinearFunction></function>
+</TransformAxis></SpatialTransform></CustomJoint></Joint></Body>
+<Body name="femur_r"><Joint><PinJoint name="hip_r"><parent_body>pelvis</parent_body>
+<location_in_parent>0 -0.1 0.08</location_in_parent>
+<orientation_in_parent>0.1 0 0</orientation_in_parent><location>0 0 0</location>
+<orientation>0 0.2 0</orientation><CoordinateSet><objects><Coordinate name="hip_flexion_r">
+</Coordinate></objects></CoordinateSet></PinJoint></Joint></Body>
+</objects></BodySet></Model></OpenSimDocument>"""
+
+
+def test_opensim3_layout(tmp_path: Path) -> None:
+    """OpenSim 3.x models keep the joint inside its child body (e.g. older Lai-Arnold files)."""
+    path = tmp_path / "old.osim"
+    path.write_text(OSIM3)
+    m = load_model(path)
+    assert [j.name for j in m.chain("femur_r")] == ["ground_pelvis", "hip_r"]
+    q = {"hip_flexion_r": np.array([0.3])}  # pelvis_tilt takes its default 0.1
+    R, p = m.transform_in_ground("femur_r", q, 1)
+    expected = rot("z", 0.1) @ rot("x", 0.1) @ rot("z", 0.3) @ rot("y", 0.2).T
+    np.testing.assert_allclose(R[0], expected, atol=1e-12)
+    np.testing.assert_allclose(p[0], rot("z", 0.1) @ np.array([0, -0.1, 0.08]), atol=1e-12)

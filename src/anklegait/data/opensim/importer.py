@@ -16,6 +16,7 @@ convention; in short, for each recording:
 
 from __future__ import annotations
 
+import hashlib
 import time
 import warnings
 import zlib
@@ -31,7 +32,13 @@ from numpy.typing import NDArray
 from anklegait import __version__
 from anklegait.data.dataset import Dataset
 from anklegait.data.opensim import events as ev
-from anklegait.data.opensim.kinematics import BodyPose, body_poses, model_for, resolve_engine
+from anklegait.data.opensim.kinematics import (
+    ENGINES,
+    BodyPose,
+    body_poses,
+    model_for,
+    resolve_engine,
+)
 from anklegait.data.opensim.legs import PELVIS_COORDS, Leg, leg_of
 from anklegait.data.opensim.manifest import TrialSpec, read_manifest
 from anklegait.data.opensim.model import OsimModel
@@ -60,7 +67,8 @@ class ImportOptions:
     kinematic: ev.KinematicEventParams = field(default_factory=ev.KinematicEventParams)
 
     def __post_init__(self) -> None:
-        resolve_engine(self.engine) if self.engine != "opensim" else None
+        if self.engine not in ENGINES:
+            raise ValueError(f"engine must be one of {ENGINES}, got {self.engine!r}")
         if not (np.isfinite(self.rate_hz) and self.rate_hz > 0):
             raise ValueError(f"rate_hz must be > 0, got {self.rate_hz}")
         bad = [s for s in self.sides if s not in ("right", "left")]
@@ -273,6 +281,16 @@ def _side_frame(
     return frame
 
 
+def _file_info(spec: TrialSpec) -> dict[str, dict[str, Any]]:
+    """Path, size and SHA-256 of each input file (provenance)."""
+    out: dict[str, dict[str, Any]] = {}
+    for role, path in (("ik", spec.ik), ("model", spec.model), ("grf", spec.grf)):
+        if path is not None and path.is_file():
+            digest = hashlib.sha256(path.read_bytes()).hexdigest()
+            out[role] = {"path": str(path), "bytes": path.stat().st_size, "sha256": digest}
+    return out
+
+
 def _rng(seed: int, spec: TrialSpec) -> np.random.Generator:
     return np.random.default_rng([seed, zlib.crc32(spec.trial_id.encode())])
 
@@ -300,6 +318,7 @@ def import_spec(
     heading, heading_how = heading_from_pelvis(poses[pelvis_body], spec.treadmill, opt.min_travel_m)
     report: dict[str, Any] = {
         "trial_id": spec.trial_id,
+        "files": _file_info(spec),
         "task": task,
         "engine": engine,
         "heading_deg": float(np.rad2deg(heading)),
@@ -371,6 +390,7 @@ def import_specs(
 ) -> ImportResult:
     """Import several recordings; a failing one is listed in ``skipped`` and the rest go on."""
     opt = options or ImportOptions(engine=engine, rate_hz=rate_hz, sides=tuple(sides))
+    resolve_engine(opt.engine)  # a missing OpenSim package fails once, naming the pip extra
     imu = imu or VirtualImu()
     frames: list[pd.DataFrame] = []
     result = ImportResult(Dataset(pd.DataFrame(columns=list(REQUIRED_COLUMNS))))

@@ -169,6 +169,10 @@ def _offset(path: Path, el: ET.Element, t_tag: str, o_tag: str) -> tuple[Array, 
 
 def _function(path: Path, where: str, el: ET.Element) -> fn.Function:
     tag = el.tag
+    if tag == "function":  # OpenSim 3.x wraps the function in <function>
+        if len(el) == 0:
+            raise DataFormatError(f"{path}: {where}: empty <function>")
+        return _function(path, where, el[0])
     if tag == "LinearFunction":
         c = _floats(path, el.find("coefficients"), f"{where}/coefficients")
         return fn.Linear(float(c[0]), float(c[1]) if c.size > 1 else 0.0)
