@@ -1,0 +1,181 @@
+"""``anklegait spring``: draw, evaluate, convergence and study of the SEA's torsional spring."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import fields
+from pathlib import Path
+from typing import Any
+
+import typer
+from rich.console import Console
+from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from anklegait.spring.params import CONTROL, InvalidSpringError, SpringParams
+
+app = typer.Typer(help="Planar torsional spring of the SEA: parametric FEA (gmsh + scikit-fem).",
+                  no_args_is_help=True)
+console = Console()
+
+_C = CONTROL
+R_OUTER = typer.Option(_C.r_outer_mm, "--r-outer-mm", help="R_outer: U-turn outer radius (mm).")
+T_INNER = typer.Option(_C.t_inner_mm, "--t-inner-mm", help="T_inner: inner ring thickness (mm).")
+L_ARM = typer.Option(_C.l_mm, "--l-mm", help="L: pair-arm centre-line length (mm).")
+D_BRANCH = typer.Option(_C.d_mm, "--d-mm", help="d: branch width (mm).")
+WINDOW = typer.Option(_C.window_mm, "--window-mm", help="H: arm window height (mm).")
+BORE = typer.Option(_C.bore_radius_mm, "--bore-radius-mm", help="h: bore radius (mm).")
+RING = typer.Option(_C.ring_mm, "--ring-mm", help="D: outer ring width (mm).")
+ARMS = typer.Option(_C.n_arms, "--n-arms", help="Number of pair arms.")
+THICK = typer.Option(_C.thickness_mm, "--thickness-mm", help="Plate thickness (mm).")
+FILLET = typer.Option(_C.fillet_mm, "--fillet-mm", help="Root fillet radius (mm).")
+ROOT = typer.Option(_C.root_mm, "--root-mm", help="Root width on the mid radius (mm).")
+
+
+_FIELDS = frozenset(f.name for f in fields(SpringParams))
+
+
+def _params(values: dict[str, Any]) -> SpringParams:
+    """Build (from the geometry options among ``values``) and validate; exit with the reasons."""
+    p = SpringParams(**{k: v for k, v in values.items() if k in _FIELDS})
+    try:
+        return p.validate()
+    except InvalidSpringError as exc:
+        console.print(f"[red]{exc}[/red]")
+        raise typer.Exit(2) from exc
+
+
+@contextmanager
+def _spinner(text: str) -> Iterator[Callable[[str], None]]:
+    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                  console=console, transient=True) as prog:
+        task = prog.add_task(text, total=None)
+        yield lambda msg: prog.update(task, description=msg)
+
+
+def _print_table(title: str, header: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:
+    table = Table(title=title)
+    for h in header:
+        table.add_column(h)
+    for row in rows:
+        table.add_row(*(f"{v:.4g}" if isinstance(v, float) else str(v) for v in row))
+    console.print(table)
+
+
+def _write_json(path: Path, data: Any) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data, indent=2, default=_json_default), encoding="utf-8")
+
+
+def _json_default(o: Any) -> Any:
+    if isinstance(o, float) and math.isnan(o):
+        return None
+    return str(o)
+
+
+@app.command()
+def draw(
+    out: Path = typer.Option(Path("spring.png"), "--out", help="PNG to write."),
+    r_outer_mm: float = R_OUTER, t_inner_mm: float = T_INNER, l_mm: float = L_ARM,
+    d_mm: float = D_BRANCH, window_mm: float = WINDOW, bore_radius_mm: float = BORE,
+    ring_mm: float = RING, n_arms: int = ARMS, thickness_mm: float = THICK,
+    fillet_mm: float = FILLET, root_mm: float = ROOT,
+) -> None:
+    """Draw the geometry with every parameter labelled."""
+    from anklegait.spring.draw import draw_spring
+
+    p = _params(locals())
+    console.print(f"wrote {draw_spring(p, out)}")
+
+
+@app.command()
+def evaluate(
+    json_out: Path = typer.Option(None, "--json", help="Write the metrics as JSON here."),
+    stress_map: Path = typer.Option(None, "--stress-map", help="Also save a stress-map PNG."),
+    mesh_mm: float = typer.Option(0.5, "--mesh-mm", help="Nominal mesh size (mm)."),
+    torque_nm: float = typer.Option(20.0, "--torque-nm", help="Torque on the outer ring (Nm)."),
+    r_outer_mm: float = R_OUTER, t_inner_mm: float = T_INNER, l_mm: float = L_ARM,
+    d_mm: float = D_BRANCH, window_mm: float = WINDOW, bore_radius_mm: float = BORE,
+    ring_mm: float = RING, n_arms: int = ARMS, thickness_mm: float = THICK,
+    fillet_mm: float = FILLET, root_mm: float = ROOT,
+) -> None:
+    """Mesh, solve and post-process one design; print (and write) its metrics."""
+    from anklegait.spring import solve
+
+    p = _params(locals())
+    with _spinner("meshing and solving"):
+        sol = solve.evaluate(p, mesh_mm, torque_nm)
+    r = sol.result.to_dict()
+    _print_table("spring evaluation", ["metric", "value"], [[k, v] for k, v in r.items()])
+    if json_out is not None:
+        _write_json(json_out, {"params": p.to_dict(), **r})
+        console.print(f"wrote {json_out}")
+    if stress_map is not None:
+        from anklegait.spring.figures import stress_map as draw_map
+
+        console.print(f"wrote {draw_map(sol, stress_map)}")
+
+
+@app.command()
+def convergence(
+    sizes: str = typer.Option("1.6,1.2,0.8,0.5,0.35", "--sizes", help="Mesh sizes (mm), coarse first."),
+    json_out: Path = typer.Option(None, "--json", help="Write the table as JSON here."),
+    torque_nm: float = typer.Option(20.0, "--torque-nm"),
+    r_outer_mm: float = R_OUTER, t_inner_mm: float = T_INNER, l_mm: float = L_ARM,
+    d_mm: float = D_BRANCH, window_mm: float = WINDOW, bore_radius_mm: float = BORE,
+    ring_mm: float = RING, n_arms: int = ARMS, thickness_mm: float = THICK,
+    fillet_mm: float = FILLET, root_mm: float = ROOT,
+) -> None:
+    """Refine until the stiffness changes by < 3 % (the seed's criterion); print the table."""
+    from anklegait.spring.convergence import convergence_table, converged_size
+
+    p = _params(locals())
+    size_list = [float(s) for s in sizes.split(",") if s.strip()]
+    with _spinner(f"{len(size_list)} meshes"):
+        rows = convergence_table(p, size_list, torque_nm)
+    keys = list(rows[0])
+    _print_table("mesh convergence", keys, [[r[k] for k in keys] for r in rows])
+    size = converged_size(rows)
+    console.print(f"stiffness converged (< 3 % change) at mesh_mm = {size}")
+    if json_out is not None:
+        _write_json(json_out, {"params": p.to_dict(), "rows": rows, "converged_mesh_mm": size})
+
+
+@app.command()
+def study(
+    out: Path = typer.Option(..., "--out", help="Directory for study.json, tables and pictures."),
+    backend: str = typer.Option("process", "--backend", help="process | ray | serial"),
+    workers: int = typer.Option(None, "--workers", help="Parallel workers (default: CPUs)."),
+    mesh_mm: float = typer.Option(0.5, "--mesh-mm", help="Nominal mesh size (mm)."),
+    torque_nm: float = typer.Option(20.0, "--torque-nm"),
+    pictures: bool = typer.Option(True, "--pictures/--no-pictures"),
+) -> None:
+    """Single-factor sweeps + statistics, the L16 array, the stack count and fatigue."""
+    from anklegait.spring.report import write_study_outputs
+    from anklegait.spring.study import StudySettings, run_study
+
+    if backend not in ("process", "ray", "serial"):
+        raise typer.BadParameter(f"--backend must be process, ray or serial, got {backend!r}")
+    settings = StudySettings(mesh_mm=mesh_mm, torque_nm=torque_nm, backend=backend, workers=workers)
+    with _spinner("design study") as say:
+        res = run_study(settings, progress=say)
+        say("writing tables and pictures")
+        files = write_study_outputs(res, out, pictures=pictures)
+    for title, header, rows in res_tables(res):
+        _print_table(title, header, rows)
+    console.print(f"wrote {', '.join(str(f) for f in files)}")
+
+
+def res_tables(res: dict[str, Any]) -> list[tuple[str, list[str], list[list[Any]]]]:
+    """The study's printable tables (shared with the report)."""
+    from anklegait.spring.report import study_tables
+
+    return study_tables(res)
+
+
+def register(root: typer.Typer) -> None:
+    """Add ``spring`` to the root app."""
+    root.add_typer(app, name="spring")

@@ -1,0 +1,183 @@
+"""P2 plane-stress linear elasticity with scikit-fem: stiffness, von Mises, safety factor.
+
+Units are mm, N and MPa throughout (torques in N·mm inside, Nm at the interface). The bore is
+fixed; the torque acts as a uniform tangential traction τ = T / (2π R² t) on the outer edge of
+radius R (a deformable ring, as a moment load on a face). The rotation conjugate to that load
+is θ = ∫ u_t ds / (2π R²), and the stiffness is T / θ.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from anklegait._extras import require
+from anklegait.spring.material import MARAGING_300, Material
+from anklegait.spring.mesh import SpringMesh, mesh_spring
+from anklegait.spring.params import SpringParams
+
+#: Default mesh size (mm); with the root refinement the stiffness is converged to < 0.1 % and
+#: the peak stress to about 1.5 % (see docs/spring.md and ``anklegait spring convergence``).
+DEFAULT_MESH_MM = 0.5
+DEFAULT_TORQUE_NM = 20.0
+#: Reference-triangle P2 nodes: vertices then mid-edges (where stresses are sampled).
+_P2_NODES = np.array([[0.0, 1.0, 0.0, 0.5, 0.5, 0.0], [0.0, 0.0, 1.0, 0.0, 0.5, 0.5]])
+
+
+@dataclass(frozen=True)
+class SpringResult:
+    """Metrics of one evaluation (JSON-ready through :meth:`to_dict`)."""
+
+    stiffness_nm_per_deg: float
+    stiffness_nm_per_rad: float
+    rotation_deg: float
+    max_von_mises_mpa: float
+    max_von_mises_xy_mm: tuple[float, float]
+    max_von_mises_radius_mm: float
+    safety_factor: float
+    torque_nm: float
+    thickness_mm: float
+    mesh_mm: float
+    dofs: int
+    elements: int
+    mesh_seconds: float
+    solve_seconds: float
+    seconds: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict (tuples become lists)."""
+        out = asdict(self)
+        out["max_von_mises_xy_mm"] = list(self.max_von_mises_xy_mm)
+        return out
+
+
+@dataclass
+class Solution:
+    """A solved field for pictures: the mesh, displacement and vertex-averaged von Mises."""
+
+    mesh: Any
+    u: np.ndarray  # every P2 degree of freedom (mm)
+    displacement_mm: np.ndarray  # (2, n_vertices)
+    von_mises_mpa: np.ndarray  # (n_vertices,)
+    result: SpringResult
+
+
+def elasticity_matrix(basis: Any, material: Material) -> Any:
+    """Stiffness matrix (per mm thickness) with the plane-stress Lamé parameters."""
+    skfem = require("skfem", "spring")
+    from skfem.helpers import ddot, sym_grad, trace
+
+    lam, mu = material.lame_plane_stress_mpa, material.shear_mpa
+
+    @skfem.BilinearForm
+    def form(u: Any, v: Any, _: Any) -> Any:
+        eu = sym_grad(u)
+        return lam * trace(eu) * trace(sym_grad(v)) + 2.0 * mu * ddot(eu, sym_grad(v))
+
+    return form.assemble(basis)
+
+
+def _stresses(mesh: Any, element: Any, u: np.ndarray, material: Material) -> tuple[Any, ...]:
+    """von Mises (MPa) and positions at every element's six P2 nodes."""
+    skfem = require("skfem", "spring")
+    weights = np.full(_P2_NODES.shape[1], 1.0 / 12.0)
+    nodal = skfem.CellBasis(mesh, element, quadrature=(_P2_NODES, weights))
+    g = nodal.interpolate(u).grad  # (2, 2, n_elem, 6)
+    exx, eyy, exy = g[0, 0], g[1, 1], 0.5 * (g[0, 1] + g[1, 0])
+    lam, mu = material.lame_plane_stress_mpa, material.shear_mpa
+    sxx = lam * (exx + eyy) + 2 * mu * exx
+    syy = lam * (exx + eyy) + 2 * mu * eyy
+    sxy = 2 * mu * exy
+    vm = np.sqrt(sxx**2 - sxx * syy + syy**2 + 3.0 * sxy**2)
+    return vm, nodal.mapping.F(_P2_NODES)
+
+
+def _vertex_average(mesh: Any, vm: np.ndarray) -> np.ndarray:
+    """Average element-vertex values at the mesh vertices (as FE packages report)."""
+    n_vert = int(mesh.t.max()) + 1
+    total = np.zeros(n_vert)
+    count = np.zeros(n_vert)
+    np.add.at(total, mesh.t.ravel(), vm[:, :3].T.ravel())
+    np.add.at(count, mesh.t.ravel(), 1.0)
+    return total / count
+
+
+def solve_mesh(
+    sm: SpringMesh,
+    thickness_mm: float,
+    torque_nm: float = DEFAULT_TORQUE_NM,
+    material: Material = MARAGING_300,
+) -> Solution:
+    """Solve the fixed-bore, torqued-rim problem on ``sm``."""
+    skfem = require("skfem", "spring")
+    t0 = time.perf_counter()
+    element = skfem.ElementVector(skfem.ElementTriP2())
+    basis = skfem.CellBasis(sm.mesh, element, intorder=4)
+    rim = skfem.FacetBasis(sm.mesh, element, facets=sm.loaded_facets, intorder=4)
+    radius = sm.loaded_radius_mm
+    torque_nmm = 1000.0 * torque_nm
+    tau = torque_nmm / (2.0 * math.pi * radius**2 * thickness_mm)
+
+    @skfem.LinearForm
+    def traction(v: Any, w: Any) -> Any:
+        r = np.sqrt(w.x[0] ** 2 + w.x[1] ** 2)
+        return tau * (-w.x[1] * v[0] + w.x[0] * v[1]) / r
+
+    K = elasticity_matrix(basis, material)
+    f = traction.assemble(rim)
+    fixed = basis.get_dofs(sm.fixed_facets).all()
+    u = skfem.solve(*skfem.condense(K, f, D=fixed))
+
+    @skfem.Functional
+    def tangential(w: Any) -> Any:
+        r = np.sqrt(w.x[0] ** 2 + w.x[1] ** 2)
+        return (-w.x[1] * w["u"][0] + w.x[0] * w["u"][1]) / r
+
+    theta = float(tangential.assemble(rim, u=rim.interpolate(u))) / (2.0 * math.pi * radius**2)
+    vm_nodes, xy_nodes = _stresses(sm.mesh, element, u, material)
+    vm_vertex = _vertex_average(sm.mesh, vm_nodes)
+    i_max = int(np.argmax(vm_vertex))
+    xy = sm.mesh.p[:, i_max]
+    solve_s = time.perf_counter() - t0
+    k_rad = torque_nm / theta
+    result = SpringResult(
+        stiffness_nm_per_deg=k_rad * math.pi / 180.0,
+        stiffness_nm_per_rad=k_rad,
+        rotation_deg=math.degrees(theta),
+        max_von_mises_mpa=float(vm_vertex[i_max]),
+        max_von_mises_xy_mm=(float(xy[0]), float(xy[1])),
+        max_von_mises_radius_mm=float(np.hypot(*xy)),
+        safety_factor=material.yield_mpa / float(vm_vertex[i_max]),
+        torque_nm=torque_nm,
+        thickness_mm=thickness_mm,
+        mesh_mm=sm.mesh_mm,
+        dofs=int(basis.N),
+        elements=int(sm.mesh.t.shape[1]),
+        mesh_seconds=sm.seconds,
+        solve_seconds=solve_s,
+        seconds=sm.seconds + solve_s,
+    )
+    return Solution(sm.mesh, u, np.asarray(u[basis.nodal_dofs]), vm_vertex, result)
+
+
+def evaluate(
+    p: SpringParams,
+    mesh_mm: float = DEFAULT_MESH_MM,
+    torque_nm: float = DEFAULT_TORQUE_NM,
+    material: Material = MARAGING_300,
+) -> Solution:
+    """Mesh, solve and post-process one design (validated before meshing)."""
+    p.validate()
+    sm = mesh_spring(p, mesh_mm)
+    return solve_mesh(sm, p.thickness_mm, torque_nm, material)
+
+
+def evaluate_job(job: dict[str, Any]) -> dict[str, Any]:
+    """Picklable worker for ``parallel_map``: ``{"params": {...}, "mesh_mm", "torque_nm"}``."""
+    p = SpringParams(**job["params"])
+    sol = evaluate(p, job.get("mesh_mm", DEFAULT_MESH_MM), job.get("torque_nm", DEFAULT_TORQUE_NM))
+    return {"params": p.to_dict(), **sol.result.to_dict()}
