@@ -202,7 +202,7 @@ def c3d_events(
                 f"plate {plate}",
                 "force onset",
                 f"{t:.3f}",
-                str(round(t * rec.point_rate_hz) + rec.first_frame),
+                str(round(t * rec.point_rate_hz)),
             )
     for event in rec.events:
         table.add_row(

@@ -58,3 +58,19 @@ def test_cli_c3d_events() -> None:
     res = CliRunner().invoke(app, ["data", "c3d-events", str(path)])
     assert res.exit_code == 0, res.output
     assert "plate 1" in res.output and "Foot Strike" in res.output
+
+
+def test_imported_heel_strikes_match_c3d_foot_strike_events(shared_import: object) -> None:
+    """The whole event pipeline (plates given to the right foot + kinematic strikes) against
+    the 'Foot Strike' events stored in the raw C3D files, side by side."""
+    frame = shared_import.dataset.frame  # type: ignore[attr-defined]
+    for path in _c3d_files():
+        subject, trial = path.stem.split("_", 1)
+        rec = read_c3d(path)
+        for side, context in (("right", "Right"), ("left", "Left")):
+            rows = frame[(frame.subject == subject) & (frame.trial == trial) & (frame.side == side)]
+            ours = rows.time_s[rows.heel_strike].to_numpy()
+            stored = foot_strike_events(rec, context)
+            assert ours.size == stored.size >= 2, f"{path.name} {side}: {ours} vs {stored}"
+            gap_frames = np.abs(ours - stored) * rec.point_rate_hz
+            assert gap_frames.max() <= 5.0, f"{path.name} {side}: {ours} vs {stored}"

@@ -101,7 +101,7 @@ def read_c3d(path: str | Path) -> C3dRecording:
     file = Path(path)
     if not file.is_file():
         raise DataFormatError(f"{file}: file not found")
-    ezc3d = require("ezc3d", "c3d")
+    ezc3d = require("ezc3d", "opensim")
     try:
         c3d = ezc3d.c3d(str(file), extract_forceplat_data=True)
     except Exception as exc:  # ezc3d raises RuntimeError/IOError for corrupt files
