@@ -26,4 +26,5 @@ def default_baselines() -> dict[str, object]:
         "stance/swing state machine": StateMachineEstimator(),
         "adaptive oscillator": AdaptiveOscillatorEstimator(),
         "speed from cadence": CadenceSpeedEstimator(),
+        "speed from cadence x excursion": CadenceSpeedEstimator(features="cadence_range"),
     }

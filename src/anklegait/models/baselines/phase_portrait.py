@@ -47,7 +47,7 @@ class PhasePortraitEstimator:
         second: Literal["rate", "integral"] = "rate",
         window_s: float = 2.5,
         startup_s: float = 1.5,
-        calibrate: Literal["shift", "map"] = "shift",
+        calibrate: Literal["shift", "map"] = "map",
         n_bins: int = 20,
         integral_tau_s: float = 1.0,
     ) -> None:
