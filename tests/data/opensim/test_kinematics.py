@@ -73,9 +73,16 @@ def test_simple_chain_reproduces_sagittal_shank_angle(shared_import: object) -> 
         @ rot("y", d(frame.hip_rotation_deg))
         @ rot("z", -d(frame.knee_angle_deg))
     )
-    chain = np.rad2deg(euler_zxy(R)[:, 0])
-    diff = chain - frame.shank_angle_sagittal_deg.to_numpy()
+    chain = np.rad2deg(euler_zxy(R))
+    planes = ["shank_angle_sagittal_deg", "shank_angle_coronal_deg", "shank_angle_transverse_deg"]
+    diff = chain - frame[planes].to_numpy()
     for source in frame.source.unique():
-        sel = (frame.source == source).to_numpy()
-        rms = float(np.sqrt(np.mean(diff[sel] ** 2)))
-        assert rms < 3.0, f"{source}: chain vs model sagittal shank angle RMS {rms:.2f} deg"
+        for side in ("right", "left"):
+            sel = ((frame.source == source) & (frame.side == side)).to_numpy()
+            rms = np.sqrt(np.mean(diff[sel] ** 2, axis=0))
+            # measured: Gait2392 exact in all planes; Rajagopal 0.2 / 1.0 / 5.4 deg (its knee
+            # adds coupled ab/adduction and rotation with flexion)
+            assert rms[0] < 1.0, f"{source} {side}: sagittal RMS {rms[0]:.2f} deg"
+            assert rms[1] < 2.0, f"{source} {side}: coronal RMS {rms[1]:.2f} deg"
+            if source == "HamnerDelp2013":  # a pure hinge knee: the chain is exact
+                assert rms.max() < 0.01, f"{source} {side}: RMS {rms}"
