@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 from _opensim_synth import SHARED
 
-from anklegait.data.opensim.importer import coordinates_si
 from anklegait.data.opensim.kinematics import (
     body_poses,
     model_for,
     opensim_available,
     resolve_engine,
 )
+from anklegait.data.opensim.recording import coordinates_si
 from anklegait.data.opensim.storage import read_storage
 from anklegait.data.rotations import euler_zxy, rot, so3_log
 

@@ -33,47 +33,27 @@ from anklegait import __version__
 from anklegait.data.dataset import Dataset
 from anklegait.data.opensim import events as ev
 from anklegait.data.opensim.kinematics import (
-    ENGINES,
     BodyPose,
     body_poses,
     model_for,
     resolve_engine,
 )
-from anklegait.data.opensim.legs import PELVIS_COORDS, Leg, leg_of
+from anklegait.data.opensim.legs import Leg, leg_of
 from anklegait.data.opensim.manifest import TrialSpec, read_manifest
-from anklegait.data.opensim.model import OsimModel
-from anklegait.data.opensim.signals import derivative, lowpass, resample, uniform_grid
-from anklegait.data.opensim.storage import Storage, read_storage
+from anklegait.data.opensim.options import ImportOptions
+from anklegait.data.opensim.recording import (
+    Recording,
+    heading_from_pelvis,
+    load_recording,
+    pelvis_speed,
+)
+from anklegait.data.opensim.signals import derivative
+from anklegait.data.opensim.trial_events import choose_strikes, leg_events, plate_strikes
 from anklegait.data.rotations import euler_zxy, rot
 from anklegait.data.schema import REQUIRED_COLUMNS, DataFormatError, validate_frame
 from anklegait.data.virtual_imu import VirtualImu
 
 Array = NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class ImportOptions:
-    """Settings of an import (rates in Hz, lengths in m, speeds in m/s)."""
-
-    engine: str = "auto"
-    rate_hz: float = 100.0
-    sides: tuple[str, ...] = ("right", "left")
-    lowpass_hz: float | None = 15.0
-    min_travel_m: float = 0.5
-    plate_side_margin_m: float = 0.1
-    speed_warn_mps: float = 0.15
-    max_stride_s: float = 4.0
-    grf: ev.GrfThresholds = field(default_factory=ev.GrfThresholds)
-    kinematic: ev.KinematicEventParams = field(default_factory=ev.KinematicEventParams)
-
-    def __post_init__(self) -> None:
-        if self.engine not in ENGINES:
-            raise ValueError(f"engine must be one of {ENGINES}, got {self.engine!r}")
-        if not (np.isfinite(self.rate_hz) and self.rate_hz > 0):
-            raise ValueError(f"rate_hz must be > 0, got {self.rate_hz}")
-        bad = [s for s in self.sides if s not in ("right", "left")]
-        if bad or not self.sides:
-            raise ValueError(f"sides must be a non-empty subset of ('right', 'left'), got {bad}")
 
 
 @dataclass
@@ -86,155 +66,10 @@ class ImportResult:
     reports: list[dict[str, Any]] = field(default_factory=list)
 
 
-@dataclass(frozen=True)
-class _Recording:
-    time_s: Array
-    q: dict[str, Array]  # SI units (rad, m), resampled
-    q_deg: dict[str, Array]  # rotational coordinates in degrees, resampled
-    native_rate_hz: float
-
-
-def coordinates_si(storage: Storage, model: OsimModel) -> dict[str, Array]:
-    """Model coordinates present in the IK file, in rad (rotational) and m (translational);
-    non-coordinate columns (markers ...) are left out."""
-    out: dict[str, Array] = {}
-    for name in storage.columns:
-        coord = model.coordinates.get(name)
-        if coord is None:
-            continue
-        values = storage.column(name)
-        if coord.motion_type == "rotational" and storage.angles_in_degrees:
-            values = np.deg2rad(values)
-        out[name] = values
-    return out
-
-
-def _load_recording(
-    spec: TrialSpec, model: OsimModel, legs: list[Leg], opt: ImportOptions
-) -> _Recording:
-    storage = read_storage(spec.ik)
-    needed = [*PELVIS_COORDS, *[c for leg in legs for c in leg.coordinates]]
-    missing = [c for c in needed if not storage.has(c)]
-    if missing:
-        raise DataFormatError(f"{spec.ik}: missing coordinate column(s) {', '.join(missing)}")
-    if storage.time_s.size < 10:
-        raise DataFormatError(f"{spec.ik}: only {storage.time_s.size} rows; too short")
-    q_native = coordinates_si(storage, model)
-    rate = storage.rate_hz
-    grid = uniform_grid(storage.time_s, opt.rate_hz)
-    q: dict[str, Array] = {}
-    for name, values in q_native.items():
-        rotational = model.coordinates[name].motion_type != "translational"
-        v = np.unwrap(values) if rotational else values
-        cutoff = (
-            opt.lowpass_hz if opt.lowpass_hz is None else min(opt.lowpass_hz, 0.45 * opt.rate_hz)
-        )
-        q[name] = resample(storage.time_s, lowpass(v, rate, cutoff), grid)
-    q_deg = {
-        k: np.rad2deg(v) for k, v in q.items() if model.coordinates[k].motion_type == "rotational"
-    }
-    return _Recording(grid, q, q_deg, rate)
-
-
-def heading_from_pelvis(
-    pelvis: BodyPose, treadmill: bool, min_travel_m: float
-) -> tuple[float, str]:
-    """Direction of travel (rad about ground y, 0 = +x) and how it was found."""
-    disp = pelvis.p[-1] - pelvis.p[0]
-    travel = float(np.hypot(disp[0], disp[2]))
-    if not treadmill and travel >= min_travel_m:
-        return float(np.arctan2(-disp[2], disp[0])), "pelvis displacement"
-    forward = pelvis.R[:, :, 0]  # pelvis x axis in ground
-    yaw = np.arctan2(-forward[:, 2], forward[:, 0])
-    return float(np.angle(np.mean(np.exp(1j * yaw)))), "pelvis forward axis"
-
-
-def pelvis_speed(pelvis: BodyPose, rate_hz: float) -> float:
-    """Mean horizontal speed (m/s) of the pelvis origin (positions low-passed at 2 Hz to
-    remove the step-to-step sway before differentiating)."""
-    xz = lowpass(pelvis.p[:, [0, 2]], rate_hz, 2.0)
-    v = np.gradient(xz, 1.0 / rate_hz, axis=0)
-    return float(np.mean(np.hypot(v[:, 0], v[:, 1])))
-
-
-def plate_strikes(
-    spec: TrialSpec, time_s: Array, ahead: dict[str, Array], opt: ImportOptions
-) -> tuple[dict[str, Array] | None, list[str]]:
-    """Plate heel strikes per side, each checked against the kinematics: the striking foot
-    is the one whose heel is ahead (by more than ``plate_side_margin_m``); a strike the
-    kinematics put on the other foot is moved there, with a note (a plate's column name
-    says which plate it is, not which foot stepped on it)."""
-    columns = {"right": spec.grf_right_vy, "left": spec.grf_left_vy}
-    if spec.grf is None or not any(columns.values()):
-        return None, []
-    grf = read_storage(spec.grf)
-    out: dict[str, list[float]] = {"right": [], "left": []}
-    notes: list[str] = []
-    diff = ahead["right"] - ahead["left"]
-    for side, column in columns.items():
-        if column is None:
-            continue
-        for t in ev.grf_heel_strikes(grf.time_s, grf.column(column), opt.grf):
-            d = float(np.interp(t, time_s, diff))
-            foot = side
-            if abs(d) > opt.plate_side_margin_m:
-                foot = "right" if d > 0 else "left"
-            if foot != side:
-                notes.append(
-                    f"{spec.trial_id}: strike at {t:.3f} s on '{column}' is the {foot} foot "
-                    f"(its heel is {abs(d):.2f} m ahead); moved to the {foot} side"
-                )
-            out[foot].append(float(t))
-    return {k: np.sort(np.asarray(v)) for k, v in out.items()}, notes
-
-
-def _leg_events(
-    rec: _Recording, ahead: Array, height: Array, opt: ImportOptions, plate: Array | None
-) -> tuple[Array, Array | None, Array, dict[str, Any]]:
-    """Kinematic strikes, in-range plate strikes, their kinematic-minus-plate errors (s)."""
-    kin = ev.heel_landing_strikes(rec.time_s, ahead, height, opt.kinematic)
-    info: dict[str, Any] = {
-        "kinematic_strikes": int(kin.size),
-        "kinematic_method": opt.kinematic.method,
-    }
-    if plate is None:
-        return kin, None, np.zeros(0), info
-    t0, t1 = rec.time_s[0], rec.time_s[-1]
-    plate = plate[(plate >= t0) & (plate <= t1)]
-    err, _ = ev.match_events(plate, kin, opt.kinematic.match_tolerance_s)
-    info["plate_strikes"] = int(plate.size)
-    info["kinematic_minus_plate_frames"] = [float(e * opt.rate_hz) for e in err if np.isfinite(e)]
-    return kin, plate, err[np.isfinite(err)], info
-
-
-def _choose_strikes(
-    rec: _Recording,
-    kin: Array,
-    plate: Array | None,
-    bias_s: float,
-    opt: ImportOptions,
-    info: dict[str, Any],
-) -> Array:
-    """Plates alone where they cover every stride the kinematics see; else plates plus the
-    kinematic strikes no plate strike is near, shifted by ``-bias_s``."""
-    if plate is None:
-        info["event_source"] = "kinematics"
-        return kin
-    t0, t1 = rec.time_s[0], rec.time_s[-1]
-    _, back = ev.match_events(kin, plate, opt.kinematic.match_tolerance_s)
-    edge = (kin < t0 + 0.1) | (kin > t1 - 0.1)
-    if bool(np.all((back >= 0) | edge)) and plate.size >= 2:
-        info["event_source"] = "plates"
-        return plate
-    info["event_source"] = "plates + kinematics"
-    info["kinematic_bias_s"] = bias_s
-    return ev.merge_strikes(plate, kin, opt.kinematic.match_tolerance_s, bias_s)
-
-
 def _side_frame(
     spec: TrialSpec,
     leg: Leg,
-    rec: _Recording,
+    rec: Recording,
     poses: dict[str, BodyPose],
     heading: float,
     speed: float,
@@ -309,7 +144,7 @@ def import_spec(
     task = spec.task_label
     both = {side: leg_of(model, side) for side in ("right", "left")}
     legs = [both[side] for side in opt.sides]
-    rec = _load_recording(spec, model, list(both.values()), opt)
+    rec = load_recording(spec, model, list(both.values()), opt)
     pelvis_body = legs[0].pelvis
     bodies = tuple(
         dict.fromkeys([pelvis_body, *[b for lg in both.values() for b in (lg.tibia, lg.foot)]])
@@ -335,12 +170,12 @@ def import_spec(
     found = {}
     for side in both:
         plate = None if plates is None else plates[side]
-        found[side] = _leg_events(rec, ahead[side], poses[both[side].foot].p[:, 1], opt, plate)
+        found[side] = leg_events(rec, ahead[side], poses[both[side].foot].p[:, 1], opt, plate)
     errors = np.concatenate([f[2] for f in found.values()])
     bias = float(np.median(errors)) if errors.size else 0.0
     strikes: dict[str, Array] = {}
     for side, (kin, plate, _, info) in found.items():
-        strikes[side] = _choose_strikes(rec, kin, plate, bias, opt, info)
+        strikes[side] = choose_strikes(rec, kin, plate, bias, opt, info)
     frames = []
     for leg in legs:
         other = strikes["left" if leg.side == "right" else "right"]
