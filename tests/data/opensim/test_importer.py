@@ -212,3 +212,38 @@ def test_opensim_engine_gives_the_same_dataset() -> None:
     b = import_trial(ik, model, engine="opensim", **kw).dataset.frame  # type: ignore[arg-type]
     cols = ["shank_angle_sagittal_deg", "shank_angle_coronal_deg", "shank_angle_transverse_deg"]
     np.testing.assert_allclose(a[cols].to_numpy(), b[cols].to_numpy(), atol=1e-6)
+
+
+def test_each_bad_file_is_skipped_with_its_reason(tmp_path: Path) -> None:
+    root = _root(tmp_path)
+    text = (root / "walk.mot").read_text().splitlines()
+    (root / "trunc.mot").write_text("\n".join(text[:-40]) + "\n" + text[-40][:20] + "\n")
+    (root / "broken.osim").write_text("<OpenSimDocument><Model name='x'>")
+    rows = [
+        ["lab", "s3", "trunc", "overground walking", "", "trunc.mot", "", "m.osim", "", ""],
+        ["lab", "s3", "model", "overground walking", "", "walk.mot", "", "broken.osim", "", ""],
+        [
+            "lab",
+            "s3",
+            "grfcol",
+            "overground walking",
+            "",
+            "walk.mot",
+            "walk_grf.mot",
+            "m.osim",
+            "Fz_right",
+            "F2_vy",
+        ],
+        ["lab", "s3", "task", "overground hopping", "", "walk.mot", "", "m.osim", "", ""],
+        ["lab", "s3", "nospeed", "treadmill walking", "", "walk.mot", "", "m.osim", "", ""],
+    ]
+    with (root / "MANIFEST.tsv").open("a") as handle:
+        handle.write("\n".join("\t".join(r) for r in rows) + "\n")
+    result = import_manifest(root, engine="builtin")
+    reasons = dict(result.skipped)
+    assert "trunc.mot" in reasons["lab/s3/trunc"] and "truncated" in reasons["lab/s3/trunc"]
+    assert "broken.osim" in reasons["lab/s3/model"] and "XML" in reasons["lab/s3/model"]
+    assert "walk_grf.mot" in reasons["lab/s3/grfcol"] and "Fz_right" in reasons["lab/s3/grfcol"]
+    assert "neither walking nor running" in reasons["lab/s3/task"]
+    assert "without a speed" in reasons["lab/s3/nospeed"]
+    assert set(result.dataset.frame.trial) == {"T1"}
