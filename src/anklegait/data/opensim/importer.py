@@ -235,8 +235,11 @@ def import_specs(
             parts, report = import_spec(spec, opt, imu, seed)
             frames += parts
             result.reports.append(report)
-        except (DataFormatError, OSError, ValueError, KeyError) as exc:
+        except DataFormatError as exc:
             error = str(exc)
+            result.skipped.append((spec.trial_id, error))
+        except Exception as exc:  # one bad trial must never abort the others
+            error = f"{type(exc).__name__}: {exc} (while importing {spec.ik})"
             result.skipped.append((spec.trial_id, error))
         if progress is not None:
             progress(spec, error)
