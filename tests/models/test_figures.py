@@ -49,6 +49,7 @@ def test_paper_comparison_rows(tiny_frame: pd.DataFrame) -> None:
     assert by_name["phase |error| <= 5 % of cycle"][2:] == ["n/a", 70.0]
     merged = merge_fold_metrics([m, m])
     assert paper_comparison_rows(merged) == rows
+    assert paper_comparison_rows(merged, fold_mean=True)[2] == rows[2]  # equal folds
 
 
 def test_figures_and_report_section(tiny_frame: pd.DataFrame, tmp_path: Path) -> None:

@@ -75,14 +75,19 @@ def _num(value: Any, digits: int) -> Any:
     return "n/a" if value is None else round(float(value), digits)
 
 
-def paper_comparison_rows(metrics: Mapping[str, Any], digits: int = 3) -> list[list[Any]]:
+def paper_comparison_rows(
+    metrics: Mapping[str, Any], digits: int = 3, fold_mean: bool = False
+) -> list[list[Any]]:
     """Rows ``(quantity, unit, ours, paper)``: RMSE and MAE per output, then the paper's
-    relative-error shares (in %); "n/a" where our metrics lack the output."""
+    relative-error shares (in %); "n/a" where our metrics lack the output. For merged
+    folds, RMSE/MAE are pooled over all samples, or (``fold_mean=True``, the paper's way)
+    the mean over folds; the shares are always pooled."""
     m = _scored(metrics)
+    errors = metrics["fold_mean"] if fold_mean and "fold_mean" in metrics else m
     rows: list[list[Any]] = []
     for stat, paper in (("RMSE", PAPER_RMSE), ("MAE", PAPER_MAE)):
         for out in PAPER_ORDER:
-            ours = m[stat.lower()].get(out)
+            ours = errors[stat.lower()].get(out)
             rows.append([f"{stat} {out}", UNITS[out], _num(ours, digits), paper[out]])
     for label, path, paper_share in PAPER_SHARES:
         share = _dig(m["relative_error"], path)
