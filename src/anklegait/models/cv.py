@@ -16,6 +16,7 @@ whatever the backend.
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -25,7 +26,7 @@ from numpy.typing import NDArray
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import LABEL_COLUMNS, DataFormatError
-from anklegait.models.estimator import NetworkEstimator
+from anklegait.models.estimator import NetworkEstimator, OutOfRangeWarning
 from anklegait.models.features import check_frame
 from anklegait.models.metrics import compute_metrics, merge_fold_metrics
 from anklegait.parallel import parallel_map
@@ -49,13 +50,17 @@ def subject_labels(frame: pd.DataFrame) -> NDArray[np.str_]:
 
 def eligible_rows(frame: pd.DataFrame, test_source: list[str] | None) -> NDArray[np.bool_]:
     """Rows that may be tested: all, or those whose source matches one of ``test_source``
-    (exact name, or a substring such as ``real`` or ``Hamner``)."""
+    (a case-insensitive substring such as ``Hamner``; ``real`` means every source that is
+    not ``synthetic``)."""
     if not test_source:
         return np.ones(len(frame), dtype=bool)
     src = pd.Series(source_labels(frame))
     ok = np.zeros(len(frame), dtype=bool)
     for name in test_source:
-        ok |= src.str.contains(name, case=False, regex=False).to_numpy()
+        if name.lower() == "real":
+            ok |= (src.str.lower() != "synthetic").to_numpy()
+        else:
+            ok |= src.str.contains(name, case=False, regex=False).to_numpy()
     if not ok.any():
         raise DataFormatError(
             f"--test-source {test_source}: no rows of that source; sources are {sorted(set(src))}"
@@ -147,9 +152,12 @@ def run_fold(job: FoldJob) -> FoldResult:
         raise DataFormatError(f"fold {job.fold}: empty training split")
     est = NetworkEstimator(**job.params, seed=job.seed).fit(train_ds)
     test_frame = frame.loc[test_trials].reset_index(drop=True)
-    pred = est.predict(Dataset(test_frame))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", OutOfRangeWarning)
+        pred = est.predict(Dataset(test_frame))
     mask = test[test_trials]
     metrics = compute_metrics(test_frame, pred, mask)
+    metrics["warnings"] = [str(w.message) for w in caught if w.category is OutOfRangeWarning]
     keep_cols = ["subject", "trial", "side", "time_s", "task", *LABEL_COLUMNS, "stride_valid"]
     if "source" in test_frame.columns:
         keep_cols.append("source")

@@ -24,7 +24,13 @@ from anklegait.models.networks import (
     encode_targets,
     fit_target_normalizer,
 )
-from anklegait.models.training import torch_threads, train_network, validation_mask
+from anklegait.models.training import (
+    input_augmentation,
+    source_weights,
+    torch_threads,
+    train_network,
+    validation_mask,
+)
 
 PREDICT_BATCH = 65536
 #: How far (m/s) a trial's speed may lie outside the trained range before a warning.
@@ -58,6 +64,11 @@ class NetworkEstimator:
         val_fraction: float | None = None,
         val_group: str | None = None,
         velocity_mode: str | None = None,
+        signals: str | None = None,
+        aug_offset_deg: float | None = None,
+        aug_gain: float | None = None,
+        source_balance: float | None = None,
+        epoch_samples: int | None = None,
         threads: int | None = 1,
         progress: bool = False,
     ) -> None:
@@ -73,6 +84,11 @@ class NetworkEstimator:
         self.val_fraction = val_fraction
         self.val_group = val_group
         self.velocity_mode = velocity_mode
+        self.signals = signals
+        self.aug_offset_deg = aug_offset_deg
+        self.aug_gain = aug_gain
+        self.source_balance = source_balance
+        self.epoch_samples = epoch_samples
         self.threads = threads
         self.progress = progress
 
@@ -91,6 +107,11 @@ class NetworkEstimator:
             val_fraction=self.val_fraction,
             val_group=self.val_group,
             velocity_mode=self.velocity_mode,
+            signals=self.signals,
+            aug_offset_deg=self.aug_offset_deg,
+            aug_gain=self.aug_gain,
+            source_balance=self.source_balance,
+            epoch_samples=self.epoch_samples,
         )
 
     # ------------------------------------------------------------------ fitting
@@ -110,7 +131,18 @@ class NetworkEstimator:
             net = build_network(config, self.target_norm_)
             x = torch.from_numpy(self.input_norm_.apply(x_raw[usable]))
             y = torch.from_numpy(self.target_norm_.apply(y_raw[usable]))
-            self.history_ = train_network(net, x, y, val, config, self.seed, progress=self.progress)
+            augment = input_augmentation(config, self.input_norm_.mean, self.input_norm_.scale)
+            self.history_ = train_network(
+                net,
+                x,
+                y,
+                val,
+                config,
+                self.seed,
+                progress=self.progress,
+                augment=augment,
+                weights=source_weights(row_sources(frame)[usable], config.source_balance),
+            )
         net.eval()
         self.net_: PaperNet | OursNet = net
         self.config_ = config
@@ -171,6 +203,13 @@ def labelled_rows(frame: pd.DataFrame, targets: NDArray[np.float64]) -> NDArray[
     if not valid.any():
         raise DataFormatError("training data: no valid-stride samples with finite labels")
     return valid
+
+
+def row_sources(frame: pd.DataFrame) -> NDArray[np.str_]:
+    """Per-row source name (the ``source`` column, or ``"unknown"``)."""
+    if "source" in frame.columns:
+        return frame["source"].astype(str).to_numpy().astype(str)
+    return np.full(len(frame), "unknown")
 
 
 def training_provenance(dataset: Dataset) -> dict[str, Any]:

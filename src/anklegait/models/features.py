@@ -25,16 +25,21 @@ class WindowSpec:
     """A causal history window: ``history_s`` back from now, one tap every ``step_s``.
 
     ``history_s = 0`` is the paper's instantaneous input (six numbers per sample).
+    ``signals`` names the IMU columns used (default all six).
     """
 
     history_s: float = 0.0
     step_s: float = 0.04
+    signals: tuple[str, ...] = IMU_COLUMNS
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.history_s) and self.history_s >= 0):
             raise ValueError(f"history_s must be >= 0, got {self.history_s}")
         if not (np.isfinite(self.step_s) and self.step_s > 0):
             raise ValueError(f"step_s must be > 0, got {self.step_s}")
+        unknown = [c for c in self.signals if c not in IMU_COLUMNS]
+        if unknown or not self.signals:
+            raise ValueError(f"signals must be a non-empty subset of {IMU_COLUMNS}, got {unknown}")
 
     @property
     def lags_s(self) -> NDArray[np.float64]:
@@ -45,7 +50,7 @@ class WindowSpec:
     @property
     def n_inputs(self) -> int:
         """Input width: six signals per tap."""
-        return len(IMU_COLUMNS) * len(self.lags_s)
+        return len(self.signals) * len(self.lags_s)
 
 
 def check_frame(frame: pd.DataFrame, where: str = "data", labels: bool = True) -> None:
@@ -86,12 +91,12 @@ def trial_order(frame: pd.DataFrame) -> tuple[I64, I64, NDArray[np.float64]]:
 
 
 def window_inputs(frame: pd.DataFrame, spec: WindowSpec) -> F32:
-    """(n_rows, n_taps * 6) float32 inputs in ``frame`` row order: tap-major, newest first.
+    """(n_rows, n_taps * n_signals) float32 inputs in ``frame`` row order: tap-major, newest first.
 
     Each trial's rate sets its tap spacing in samples, so 100 and 120 Hz trials see the
     same history in seconds. Taps before a trial's first sample repeat that sample.
     """
-    signals = frame[list(IMU_COLUMNS)].to_numpy(dtype=np.float32)
+    signals = frame[list(spec.signals)].to_numpy(dtype=np.float32)
     order, start, rate = trial_order(frame)
     lags = np.rint(spec.lags_s[None, :] * rate[:, None]).astype(np.int64)
     pos = np.arange(len(order), dtype=np.int64)[:, None]

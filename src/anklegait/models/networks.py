@@ -26,9 +26,15 @@ import torch
 from numpy.typing import NDArray
 from torch import Tensor, nn
 
+from anklegait.data.schema import IMU_COLUMNS
 from anklegait.models.features import Normalizer, WindowSpec, phase_rate_pct_s
 
 ARCHS: tuple[str, ...] = ("paper", "ours")
+#: Named IMU input sets: all six signals (the paper) or the sagittal angle and rate only.
+SIGNAL_SETS: dict[str, tuple[str, ...]] = {
+    "all": IMU_COLUMNS,
+    "sagittal": ("shank_angle_sagittal_deg", "shank_rate_sagittal_dps"),
+}
 DEFAULT_ARCH = "ours"
 
 
@@ -50,6 +56,11 @@ class NetConfig:
     val_fraction: float = 0.3
     val_group: str = "trial"
     velocity_mode: str = "mean"
+    signals: str = "all"
+    aug_offset_deg: float = 0.0
+    aug_gain: float = 0.0
+    source_balance: float = 0.0
+    epoch_samples: int = 0
 
     def __post_init__(self) -> None:
         if self.arch not in ARCHS:
@@ -65,12 +76,20 @@ class NetConfig:
             raise ValueError(f"optimizer must be adam|adamw, got {self.optimizer!r}")
         if self.velocity_mode not in ("direct", "chain", "mean"):
             raise ValueError(f"velocity_mode must be direct|chain|mean, got {self.velocity_mode!r}")
-        WindowSpec(self.history_s, self.step_s)
+        if not 0.0 <= self.source_balance <= 1.0:
+            raise ValueError(f"source_balance must be in [0, 1], got {self.source_balance}")
+        if self.epoch_samples < 0:
+            raise ValueError(f"epoch_samples must be >= 0, got {self.epoch_samples}")
+        if self.aug_offset_deg < 0 or self.aug_gain < 0:
+            raise ValueError("aug_offset_deg and aug_gain must be >= 0")
+        if self.signals not in SIGNAL_SETS:
+            raise ValueError(f"signals must be one of {tuple(SIGNAL_SETS)}, got {self.signals!r}")
+        self.window  # noqa: B018 - validates the window
 
     @property
     def window(self) -> WindowSpec:
         """The input window."""
-        return WindowSpec(self.history_s, self.step_s)
+        return WindowSpec(self.history_s, self.step_s, SIGNAL_SETS[self.signals])
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form."""

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import copy
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
@@ -23,6 +23,36 @@ from anklegait.data.schema import DataFormatError
 from anklegait.models.networks import NetConfig, OursNet, PaperNet
 
 EVAL_BATCH = 65536
+Augment = Callable[[Tensor, torch.Generator], Tensor]
+
+
+def input_augmentation(
+    config: NetConfig, mean: tuple[float, ...], scale: tuple[float, ...]
+) -> Augment | None:
+    """Training-time input perturbation in normalised units, or ``None`` when off.
+
+    Each sample gets one random gain ``1 + N(0, aug_gain)`` on every input and one random
+    offset ``N(0, aug_offset_deg)`` on every angle tap: a differently strapped or built
+    wearer, so the network cannot lean on one cohort's absolute shank angles.
+    """
+    if config.aug_gain == 0 and config.aug_offset_deg == 0:
+        return None
+    spec = config.window
+    is_angle = torch.tensor(
+        [s.endswith("_deg") for _ in spec.lags_s for s in spec.signals], dtype=torch.float32
+    )
+    m = torch.tensor(mean, dtype=torch.float32)
+    sc = torch.tensor(scale, dtype=torch.float32)
+    n_sig = len(spec.signals)
+
+    def apply(x: Tensor, gen: torch.Generator) -> Tensor:
+        n = len(x)
+        gain = 1.0 + config.aug_gain * torch.randn(n, 1, generator=gen)
+        offset = config.aug_offset_deg * torch.randn(n, n_sig, generator=gen)
+        offset = offset.repeat(1, len(spec.lags_s)) * is_angle
+        return x * gain + ((gain - 1.0) * m + offset) / sc
+
+    return apply
 
 
 @contextmanager
@@ -87,9 +117,14 @@ def train_network(
     epochs: int | None = None,
     progress: bool = True,
     optimizer: torch.optim.Optimizer | None = None,
+    augment: Augment | None = None,
+    weights: NDArray[np.float64] | None = None,
 ) -> list[dict[str, Any]]:
     """Train ``net`` in place; keep the weights of the best validation epoch.
 
+    ``weights`` (one per row of ``x``) makes each epoch draw ``config.epoch_samples`` rows
+    (all rows when 0) with replacement in proportion to them; without weights an epoch is a
+    permutation (or its first ``epoch_samples`` rows).
     Returns the history: one ``{"epoch", "train_loss", "val_loss", "best"}`` per epoch.
     """
     val_t = torch.from_numpy(np.asarray(val, dtype=bool))
@@ -99,6 +134,7 @@ def train_network(
     n_epochs = epochs if epochs is not None else config.epochs
     opt = optimizer or make_optimizer(net, config)
     gen = torch.Generator().manual_seed(seed)
+    w_tr = None if weights is None else torch.from_numpy(np.asarray(weights)[~val]).double()
     history: list[dict[str, Any]] = []
     best, best_state = math.inf, copy.deepcopy(net.state_dict())
     bar = _progress(progress)
@@ -106,7 +142,8 @@ def train_network(
     try:
         for epoch in range(1, n_epochs + 1):
             net.train()
-            train_loss = _one_epoch(net, opt, x_tr, y_tr, config.batch_size, gen)
+            order = _epoch_order(len(x_tr), config.epoch_samples, w_tr, gen)
+            train_loss = _one_epoch(net, opt, x_tr, y_tr, order, config.batch_size, gen, augment)
             net.eval()
             val_loss = batched_loss(net, x_va, y_va) if len(x_va) else train_loss
             improved = math.isfinite(val_loss) and val_loss < best
@@ -133,20 +170,42 @@ def _one_epoch(
     opt: torch.optim.Optimizer,
     x: Tensor,
     y: Tensor,
+    perm: Tensor,
     batch_size: int,
     gen: torch.Generator,
+    augment: Augment | None = None,
 ) -> float:
-    perm = torch.randperm(len(x), generator=gen)
     total = 0.0
-    for i in range(0, len(x), batch_size):
+    for i in range(0, len(perm), batch_size):
         idx = perm[i : i + batch_size]
-        mid, final = net(x[idx])
+        xb = x[idx] if augment is None else augment(x[idx], gen)
+        mid, final = net(xb)
         loss = net.loss(mid, final, y[idx])
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
         total += float(loss.detach()) * len(idx)
-    return total / len(x)
+    return total / len(perm)
+
+
+def _epoch_order(
+    n: int, epoch_samples: int, weights: Tensor | None, gen: torch.Generator
+) -> Tensor:
+    """Row indices of one epoch: weighted draws with replacement, or a (truncated) permutation."""
+    size = epoch_samples or n
+    if weights is not None:
+        return torch.multinomial(weights, size, replacement=True, generator=gen)
+    return torch.randperm(n, generator=gen)[:size]
+
+
+def source_weights(sources: NDArray[np.str_], balance: float) -> NDArray[np.float64] | None:
+    """Row weights ``(1 / n_source) ** balance``: 1 gives every source the same total weight
+    (a small real dataset is not drowned by a large synthetic cohort); 0 gives ``None``."""
+    if balance == 0:
+        return None
+    names, inverse, counts = np.unique(sources, return_inverse=True, return_counts=True)
+    del names
+    return (1.0 / counts[inverse].astype(float)) ** balance
 
 
 def _progress(enabled: bool) -> Any:
