@@ -71,6 +71,8 @@ def synth(
             progress=lambda done, total: bar.update(task, completed=done / max(total, 1)),
         )  # fmt: skip
         bar.update(task, description="writing")
+        if template is not None:
+            ds.provenance["template_path"] = str(template)
         ds.provenance["command"] = (
             f"anklegait data synth --subjects {subjects} --speeds {speeds} "
             f"{'--ramps' if ramps else '--no-ramps'} --rate-hz {rate_hz} --noise {noise} "

@@ -87,18 +87,28 @@ class _Draws:
     stride_shift: Array  # (T, K)
 
 
+def _balanced(z: Array) -> Array:
+    """Standardise draws over subjects (axis 0) to mean 0 and sd 1 when there are at least
+    3 subjects, so that every cohort is centred on the template and has the calibrated
+    spread (a balanced sample rather than a luck-of-the-draw one)."""
+    if z.shape[0] < 3:
+        return z
+    return np.asarray((z - z.mean(axis=0)) / z.std(axis=0, ddof=1))
+
+
 def _draws(
     rng: np.random.Generator, n_subjects: int, n_trials: int, n_knots: int, tpl: GaitTemplate
 ) -> _Draws:
     c = len(CHANNELS)
     var = tpl.walk.variation
     return _Draws(
-        subj_offset=rng.standard_normal((n_subjects, c)),
-        subj_gain=rng.standard_normal((n_subjects, c)),
-        subj_shift=rng.standard_normal(n_subjects),
-        subj_cadence=rng.standard_normal(n_subjects),
+        subj_offset=_balanced(rng.standard_normal((n_subjects, c))),
+        subj_gain=_balanced(rng.standard_normal((n_subjects, c))),
+        subj_shift=_balanced(rng.standard_normal(n_subjects)),
+        subj_cadence=_balanced(rng.standard_normal(n_subjects)),
         leg_length_m=np.clip(
-            var.leg_length_mean_m + var.leg_length_sd_m * rng.standard_normal(n_subjects),
+            var.leg_length_mean_m
+            + var.leg_length_sd_m * _balanced(rng.standard_normal(n_subjects)),
             0.6 * var.leg_length_mean_m,
             1.4 * var.leg_length_mean_m,
         ),
@@ -174,14 +184,16 @@ def _knot_params(tpl: GaitTemplate, d: _Draws, plan: _Plan, v: Array, gk: IntArr
         ww = wk[:, None] if walk.ndim else wk
         return np.asarray((1.0 - ww) * walk + ww * run)
 
+    mult = (1.0 - wk) * tpl.walk.variation.stride_multiplier(vk)
+    mult += wk * tpl.run.variation.stride_multiplier(vk)
     out = np.empty((total, 2 * c + 2))
     out[:, 2 * c + 1] = wk
     out[:, :c] = sd("subject_offset_sd_deg") * d.subj_offset[subj]
-    out[:, :c] += sd("stride_offset_sd_deg") * d.stride_offset.reshape(total, c)
+    out[:, :c] += (sd("stride_offset_sd_deg") * mult[:, None]) * d.stride_offset.reshape(total, c)
     out[:, c : 2 * c] = 1.0 + sd("subject_gain_sd") * d.subj_gain[subj]
-    out[:, c : 2 * c] += sd("stride_gain_sd") * d.stride_gain.reshape(total, c)
+    out[:, c : 2 * c] += (sd("stride_gain_sd") * mult[:, None]) * d.stride_gain.reshape(total, c)
     out[:, 2 * c] = 0.01 * sd("subject_phase_shift_sd_pct") * d.subj_shift[subj]
-    out[:, 2 * c] += 0.01 * sd("stride_phase_shift_sd_pct") * d.stride_shift.ravel()
+    out[:, 2 * c] += 0.01 * sd("stride_phase_shift_sd_pct") * mult * d.stride_shift.ravel()
     return np.ascontiguousarray(out.T)
 
 

@@ -48,6 +48,8 @@ SHANK_COLUMNS = (
 )
 ProgressFn = Callable[[float, str], None]
 _SHIFTS = np.linspace(-0.08, 0.08, 65)
+#: Speeds (m/s) below / above which stride-to-stride variation may grow, per regime.
+STRIDE_SPEED_THRESHOLDS_MPS = {"walk": (1.0, 1.75), "run": (3.0, 4.0)}
 #: Cap on measured gain sds (a gain of 1 - 3 sd must stay positive).
 MAX_GAIN_SD = 0.25
 
@@ -217,25 +219,71 @@ def measure_variation(
     return VariationModel.from_dict(out), diag
 
 
+_GRID = np.linspace(0.0, 12.0, 61)
+
+
+def _within_fit(
+    var: VariationModel, speeds: Array, ratios: Array, weights: Array
+) -> tuple[Array, float, float]:
+    """Channel scales (C',) and the slow and fast stride gains that best give the wanted
+    stride sds ``sd * m(v) / ratio`` (weighted least squares in log over bins; ``ratios``
+    (C', B), ``weights`` (B,), e.g. the bins' degrees of freedom)."""
+    want = np.log(var.stride_multiplier(speeds))[None, :] - np.log(ratios)
+    xs = np.maximum(0.0, 1.0 - speeds / var.stride_slow_speed_mps)
+    xf = np.maximum(0.0, speeds / var.stride_fast_speed_mps - 1.0)
+    w = weights / weights.sum()
+    best: tuple[float, Array, float, float] = (np.inf, np.zeros(len(ratios)), 0.0, 0.0)
+    for gs in _GRID if xs.any() else _GRID[:1]:
+        for gf in _GRID if xf.any() else _GRID[:1]:
+            resid = want - np.log1p(gs * xs + gf * xf)[None, :]
+            scales = resid @ w
+            cost = float(np.sum(w * (resid - scales[:, None]) ** 2))
+            if cost < best[0] - 1e-12:
+                best = (cost, scales, float(gs), float(gf))
+    return np.exp(best[1]), best[2], best[3]
+
+
 def _rescale(tpl: GaitTemplate, rows: list[dict[str, Any]]) -> GaitTemplate:
-    """Scale the shank and ankle channel sds of each regime by real/synthetic spread."""
-    col_channel = {"shank_angle_sagittal_deg": "shank", "ankle_angle_deg": "ankle"}
+    """Scale the shank and ankle channel sds of each regime by real/synthetic spread: the
+    subject sds by the mean ratio over bins, the stride sds and the slow and fast stride
+    gains by :func:`_within_fit`; the subject and stride phase-shift sds (which move every
+    channel) by the geometric mean of the two channels' factors."""
+    cols = {"shank_angle_sagittal_deg": "shank", "ankle_angle_deg": "ankle"}
     regimes = {}
     for regime in (tpl.walk, tpl.run):
         var = regime.variation.to_dict()
-        for col, ch in col_channel.items():
+        mine = [r for r in rows if r["bin"].startswith(regime.name) and r["column"] in cols]
+        factors = []
+        for col, ch in cols.items():
             k = CHANNELS.index(ch)
-            mine = [r for r in rows if r["column"] == col and r["bin"].startswith(regime.name)]
-            for kind, fields in (
-                ("between_ratio", ("subject_offset_sd_deg", "subject_gain_sd")),
-                ("within_ratio", ("stride_offset_sd_deg", "stride_gain_sd")),
-            ):
-                ratios = [r[kind] for r in mine if np.isfinite(r[kind]) and r[kind] > 0]
-                if not ratios:
-                    continue
-                factor = float(np.clip(np.exp(-np.mean(np.log(ratios))), 0.33, 3.0))
-                for f in fields:
+            ratios = [r["between_ratio"] for r in mine if r["column"] == col]
+            good = [x for x in ratios if np.isfinite(x) and x > 0]
+            if good:
+                factor = float(np.clip(np.exp(-np.mean(np.log(good))), 0.33, 3.0))
+                factors.append(factor)
+                for f in ("subject_offset_sd_deg", "subject_gain_sd"):
                     var[f][k] *= factor
+        if factors:  # the phase shift moves every channel: scale it by the mean factor
+            var["subject_phase_shift_sd_pct"] *= float(np.exp(np.mean(np.log(factors))))
+        bins = sorted({r["bin"] for r in mine})
+        table = {(r["bin"], r["column"]): r for r in mine}
+        usable = [b for b in bins if all(
+            (b, c) in table and np.isfinite(table[(b, c)]["within_ratio"])
+            and table[(b, c)]["within_ratio"] > 0 for c in cols)]  # fmt: skip
+        if usable:
+            speeds = np.array([table[(b, next(iter(cols)))]["real_speed_mps"] for b in usable])
+            within = np.array([[table[(b, c)]["within_ratio"] for b in usable] for c in cols])
+            dof = np.array([max(table[(b, next(iter(cols)))]["real_strides"]
+                                - table[(b, next(iter(cols)))]["real_subjects"], 1)
+                            for b in usable], dtype=float)  # fmt: skip
+            scales, g_slow, g_fast = _within_fit(regime.variation, speeds, within, dof)
+            scales = np.clip(scales, 0.33, 3.0)
+            for (_, ch), scale in zip(cols.items(), scales, strict=True):
+                k = CHANNELS.index(ch)
+                for f in ("stride_offset_sd_deg", "stride_gain_sd"):
+                    var[f][k] *= float(scale)
+            var["stride_phase_shift_sd_pct"] *= float(np.exp(np.mean(np.log(scales))))
+            var["stride_slow_gain"], var["stride_fast_gain"] = g_slow, g_fast
         regimes[regime.name] = replace(regime, variation=VariationModel.from_dict(var))
     return replace(tpl, walk=regimes["walk"], run=regimes["run"])
 
@@ -247,7 +295,7 @@ def fit_template_to(
     progress: ProgressFn | None = None,
     n_harmonics: int = 8,
     degree: int = 2,
-    calibrate_iterations: int = 2,
+    calibrate_iterations: int = 4,
 ) -> tuple[GaitTemplate, list[str]]:
     """Fit a template to imported recordings; returns it and a human-readable report."""
     missing = [c for c in (*JOINT_COLUMNS, *SHANK_COLUMNS) if c not in data.frame.columns]
@@ -268,7 +316,13 @@ def fit_template_to(
         regime, resid = fit_regime(sub, name, n_harmonics, degree)
         frame = data.frame.loc[data.frame["task"].astype(str) == name]
         offset, before, after = fit_tibia_offset(frame)
-        var, _ = measure_variation(regime, sub, getattr(base, name).variation)
+        thresholds = STRIDE_SPEED_THRESHOLDS_MPS[name]
+        start = replace(
+            getattr(base, name).variation,
+            stride_slow_speed_mps=thresholds[0], stride_fast_speed_mps=thresholds[1],
+            stride_slow_gain=0.0, stride_fast_gain=0.0,
+        )  # fmt: skip
+        var, _ = measure_variation(regime, sub, start)
         regimes[name] = replace(regime, tibia_offset_zxy_deg=offset, variation=var)
         report.append(
             f"{name}: {sub.n_strides} strides of {len(set(sub.subject))} subjects, "

@@ -41,6 +41,16 @@ _PER_CHANNEL = (
 )
 
 
+_NOT_SCALED = {
+    "leg_length_mean_m",
+    "leg_length_sd_m",
+    "stride_slow_speed_mps",
+    "stride_slow_gain",
+    "stride_fast_speed_mps",
+    "stride_fast_gain",
+}
+
+
 def _channel_tuple(value: Any, name: str) -> tuple[float, ...]:
     vals = tuple(float(v) for v in value)
     if len(vals) != len(CHANNELS):
@@ -68,6 +78,10 @@ class VariationModel:
     leg_length_sd_m: float = 0.045
     subject_cadence_cv: float = 0.03
     stride_duration_cv: float = 0.015
+    stride_slow_speed_mps: float = 1.0
+    stride_slow_gain: float = 0.0
+    stride_fast_speed_mps: float = 4.0
+    stride_fast_gain: float = 0.0
 
     def __post_init__(self) -> None:
         for name in _PER_CHANNEL:
@@ -86,11 +100,19 @@ class VariationModel:
         if self.stride_duration_cv > 0.2 or self.subject_cadence_cv > 0.3:
             raise ValueError("VariationModel: cadence/duration variation must be small (< 20 %)")
 
+    def stride_multiplier(self, speed_mps: Array) -> Array:
+        """Factor on the stride-to-stride sds: ``1 + g_slow * max(0, 1 - v / v_slow)
+        + g_fast * max(0, v / v_fast - 1)``."""
+        v = np.asarray(speed_mps, dtype=float)
+        slow = np.maximum(0.0, 1.0 - v / max(self.stride_slow_speed_mps, 1e-6))
+        fast = np.maximum(0.0, v / max(self.stride_fast_speed_mps, 1e-6) - 1.0)
+        return np.asarray(1.0 + self.stride_slow_gain * slow + self.stride_fast_gain * fast)
+
     def scaled(self, factor: float) -> VariationModel:
         """The same model with every standard deviation except leg length times ``factor``."""
         data = self.to_dict()
         for key, value in data.items():
-            if key in ("leg_length_mean_m", "leg_length_sd_m"):
+            if key in _NOT_SCALED:
                 continue
             data[key] = [v * factor for v in value] if isinstance(value, list) else value * factor
         return VariationModel.from_dict(data)
