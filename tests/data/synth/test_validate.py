@@ -1,0 +1,62 @@
+"""Validation of the synthetic cohort: the metrics, the report section and, on the real
+recordings, the acceptance criteria."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from anklegait.data.dataset import Dataset
+from anklegait.data.synth import synthesize_cohort
+from anklegait.data.synth.curves import stride_curves
+from anklegait.data.synth.validate import (
+    RMS_LIMIT_DEG,
+    SPREAD_FACTOR,
+    VALIDATED,
+    bin_labels,
+    bin_stats,
+    compare,
+    passes,
+    validate_against,
+    validation_figures,
+)
+from anklegait.report import Report
+
+
+def test_bin_labels():
+    labels = bin_labels(np.array(["walk", "walk", "run", "run"]), np.array([0.3, 1.3, 2.0, 5.0]))
+    assert labels.tolist() == ["walk 0.00-0.60", "walk 1.25-1.75", "run 0.00-2.50", "run >4.50"]
+
+
+def test_a_cohort_compared_with_itself(small_cohort: Dataset):
+    stats = bin_stats(stride_curves(small_cohort.frame, VALIDATED))
+    rows = compare(stats, stats)
+    assert rows and all(r["rms_mean_deg"] == 0.0 for r in rows)
+    assert all(r["between_ratio"] == 1.0 and r["within_ratio"] == 1.0 for r in rows)
+    assert all(passes(r) for r in rows)
+    bad = dict(rows[0], within_ratio=SPREAD_FACTOR * 1.1)
+    assert not passes(bad)
+
+
+def test_synthetic_stand_in_for_real_data(small_cohort: Dataset, tmp_path):
+    """Another seed's cohort plays the real data: the machinery must find it close."""
+    stand_in = synthesize_cohort(n_subjects=4, speeds_mps=(1.0, 1.4, 3.0), ramps=False, seed=11)
+    rows, real, _synth = validate_against(stand_in, n_subjects=6, seed=5)
+    assert set(real) == {"walk 0.60-1.25", "walk 1.25-1.75", "run 2.50-3.50"}
+    assert max(r["rms_mean_deg"] for r in rows) < RMS_LIMIT_DEG
+    report = Report(tmp_path / "rep")
+    out = validation_figures(stand_in, small_cohort, report)
+    assert out["n_rows"] == len(out["rows"]) == 6
+    assert (tmp_path / "rep" / "synth_vs_real.png").stat().st_size > 10_000
+    assert report.sections[-1].title == "Synthetic cohort versus real recordings"
+
+
+def test_validation_on_the_real_recordings(real_dataset: Dataset):
+    """Per speed bin where real data exists: synthetic mean curves within 3 deg RMS, the
+    between-subject and stride-to-stride spreads within a factor 1.5 (seed 1, not the seed
+    the spreads were calibrated with)."""
+    rows, _real, _synth = validate_against(real_dataset, seed=1)
+    table = pd.DataFrame(rows)
+    assert len(table) >= 12, table
+    failing = table[[not passes(r) for r in rows]]
+    assert failing.empty, "\n" + failing.round(2).to_string()
