@@ -91,6 +91,9 @@ def fit_template(
     datasets: list[Path] = typer.Argument(..., help="Imported dataset folder(s)."),
     out: Path = typer.Option(..., "--out", help="Template JSON to write."),
     seed: int = typer.Option(0, "--seed", help="Seed of the variation calibration cohort."),
+    calibrate_iterations: int = typer.Option(
+        4, "--calibrate-iterations", min=0, help="Spread-calibration rounds (0: measured sds)."
+    ),
 ) -> None:
     """Fit the gait template (coefficients, cadence, tibia offset, variation) to recordings."""
     from anklegait.data.dataset import Dataset, read_dataset
@@ -101,12 +104,16 @@ def fit_template(
     except DataFormatError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
-    command = "anklegait data fit-template " + " ".join(str(d) for d in datasets) + f" --out {out}"
+    command = (
+        "anklegait data fit-template " + " ".join(str(d) for d in datasets) + f" --out {out}"
+        + (f" --seed {seed}" if seed else "")
+        + (f" --calibrate-iterations {calibrate_iterations}" if calibrate_iterations != 4 else "")
+    )  # fmt: skip
     with _progress() as bar:
         task = bar.add_task("fitting", total=1.0)
         try:
             tpl, report = fit_template_to(
-                data, command=command, seed=seed,
+                data, command=command, seed=seed, calibrate_iterations=calibrate_iterations,
                 progress=lambda f, what: bar.update(task, completed=f, description=what),
             )  # fmt: skip
         except FitError as exc:
