@@ -17,8 +17,10 @@ from rich.table import Table
 
 from anklegait.spring.params import CONTROL, InvalidSpringError, SpringParams
 
-app = typer.Typer(help="Planar torsional spring of the SEA: parametric FEA (gmsh + scikit-fem).",
-                  no_args_is_help=True)
+app = typer.Typer(
+    help="Planar torsional spring of the SEA: parametric FEA (gmsh + scikit-fem).",
+    no_args_is_help=True,
+)
 console = Console()
 
 _C = CONTROL
@@ -50,8 +52,13 @@ def _params(values: dict[str, Any]) -> SpringParams:
 
 @contextmanager
 def _spinner(text: str) -> Iterator[Callable[[str], None]]:
-    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
-                  console=console, transient=True) as prog:
+    with Progress(
+        SpinnerColumn(),
+        TextColumn("{task.description}"),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+    ) as prog:
         task = prog.add_task(text, total=None)
         yield lambda msg: prog.update(task, description=msg)
 
@@ -79,10 +86,17 @@ def _json_default(o: Any) -> Any:
 @app.command()
 def draw(
     out: Path = typer.Option(Path("spring.png"), "--out", help="PNG to write."),
-    r_outer_mm: float = R_OUTER, t_inner_mm: float = T_INNER, l_mm: float = L_ARM,
-    d_mm: float = D_BRANCH, window_mm: float = WINDOW, bore_radius_mm: float = BORE,
-    ring_mm: float = RING, n_arms: int = ARMS, thickness_mm: float = THICK,
-    fillet_mm: float = FILLET, root_mm: float = ROOT,
+    r_outer_mm: float = R_OUTER,
+    t_inner_mm: float = T_INNER,
+    l_mm: float = L_ARM,
+    d_mm: float = D_BRANCH,
+    window_mm: float = WINDOW,
+    bore_radius_mm: float = BORE,
+    ring_mm: float = RING,
+    n_arms: int = ARMS,
+    thickness_mm: float = THICK,
+    fillet_mm: float = FILLET,
+    root_mm: float = ROOT,
 ) -> None:
     """Draw the geometry with every parameter labelled."""
     from anklegait.spring.draw import draw_spring
@@ -97,10 +111,17 @@ def evaluate(
     stress_map: Path = typer.Option(None, "--stress-map", help="Also save a stress-map PNG."),
     mesh_mm: float = typer.Option(0.5, "--mesh-mm", help="Nominal mesh size (mm)."),
     torque_nm: float = typer.Option(20.0, "--torque-nm", help="Torque on the outer ring (Nm)."),
-    r_outer_mm: float = R_OUTER, t_inner_mm: float = T_INNER, l_mm: float = L_ARM,
-    d_mm: float = D_BRANCH, window_mm: float = WINDOW, bore_radius_mm: float = BORE,
-    ring_mm: float = RING, n_arms: int = ARMS, thickness_mm: float = THICK,
-    fillet_mm: float = FILLET, root_mm: float = ROOT,
+    r_outer_mm: float = R_OUTER,
+    t_inner_mm: float = T_INNER,
+    l_mm: float = L_ARM,
+    d_mm: float = D_BRANCH,
+    window_mm: float = WINDOW,
+    bore_radius_mm: float = BORE,
+    ring_mm: float = RING,
+    n_arms: int = ARMS,
+    thickness_mm: float = THICK,
+    fillet_mm: float = FILLET,
+    root_mm: float = ROOT,
 ) -> None:
     """Mesh, solve and post-process one design; print (and write) its metrics."""
     from anklegait.spring import solve
@@ -121,16 +142,25 @@ def evaluate(
 
 @app.command()
 def convergence(
-    sizes: str = typer.Option("1.6,1.2,0.8,0.5,0.35", "--sizes", help="Mesh sizes (mm), coarse first."),
+    sizes: str = typer.Option(
+        "1.6,1.2,0.8,0.5,0.35", "--sizes", help="Mesh sizes (mm), coarse first."
+    ),
     json_out: Path = typer.Option(None, "--json", help="Write the table as JSON here."),
     torque_nm: float = typer.Option(20.0, "--torque-nm"),
-    r_outer_mm: float = R_OUTER, t_inner_mm: float = T_INNER, l_mm: float = L_ARM,
-    d_mm: float = D_BRANCH, window_mm: float = WINDOW, bore_radius_mm: float = BORE,
-    ring_mm: float = RING, n_arms: int = ARMS, thickness_mm: float = THICK,
-    fillet_mm: float = FILLET, root_mm: float = ROOT,
+    r_outer_mm: float = R_OUTER,
+    t_inner_mm: float = T_INNER,
+    l_mm: float = L_ARM,
+    d_mm: float = D_BRANCH,
+    window_mm: float = WINDOW,
+    bore_radius_mm: float = BORE,
+    ring_mm: float = RING,
+    n_arms: int = ARMS,
+    thickness_mm: float = THICK,
+    fillet_mm: float = FILLET,
+    root_mm: float = ROOT,
 ) -> None:
     """Refine until the stiffness changes by < 3 % (the seed's criterion); print the table."""
-    from anklegait.spring.convergence import convergence_table, converged_size
+    from anklegait.spring.convergence import converged_size, convergence_table
 
     p = _params(locals())
     size_list = [float(s) for s in sizes.split(",") if s.strip()]
@@ -166,6 +196,10 @@ def study(
         files = write_study_outputs(res, out, pictures=pictures)
     for title, header, rows in res_tables(res):
         _print_table(title, header, rows)
+    from anklegait.spring.report import summary_lines
+
+    for line in summary_lines(res):
+        console.print(line)
     console.print(f"wrote {', '.join(str(f) for f in files)}")
 
 

@@ -20,8 +20,9 @@ DEFAULT_SIZES_MM = (1.6, 1.2, 0.8, 0.5, 0.35, 0.25)
 
 
 def convergence_table(
-    p: SpringParams, sizes_mm: Sequence[float] = DEFAULT_SIZES_MM,
-    torque_nm: float = DEFAULT_TORQUE_NM
+    p: SpringParams,
+    sizes_mm: Sequence[float] = DEFAULT_SIZES_MM,
+    torque_nm: float = DEFAULT_TORQUE_NM,
 ) -> list[dict[str, Any]]:
     """One row per mesh size (coarse to fine): stiffness, its change, max von Mises, DOFs."""
     rows: list[dict[str, Any]] = []
@@ -35,12 +36,14 @@ def convergence_table(
                 "stiffness_nm_per_deg": r.stiffness_nm_per_deg,
                 "stiffness_change_pct": (
                     100.0 * abs(r.stiffness_nm_per_deg / prev["stiffness_nm_per_deg"] - 1.0)
-                    if prev else math.nan
+                    if prev
+                    else math.nan
                 ),
                 "max_von_mises_mpa": r.max_von_mises_mpa,
                 "stress_change_pct": (
                     100.0 * abs(r.max_von_mises_mpa / prev["max_von_mises_mpa"] - 1.0)
-                    if prev else math.nan
+                    if prev
+                    else math.nan
                 ),
                 "seconds": r.seconds,
             }
@@ -56,8 +59,13 @@ def converged_size(rows: Sequence[dict[str, Any]], tolerance: float = SEED_TOLER
     raise RuntimeError(f"stiffness did not converge to {tolerance:.0%} over {len(rows)} meshes")
 
 
-def annulus_exact(inner_mm: float, outer_mm: float, thickness_mm: float, torque_nm: float,
-                  material: Material = MARAGING_300) -> dict[str, float]:
+def annulus_exact(
+    inner_mm: float,
+    outer_mm: float,
+    thickness_mm: float,
+    torque_nm: float,
+    material: Material = MARAGING_300,
+) -> dict[str, float]:
     """Exact torsion of an annulus (fixed inside, uniform shear outside): θ, k, max von Mises.
 
     T = 4π μ h θ / (1/a² − 1/b²); τ_rθ(r) = T / (2π r² h) is largest on the fixed radius a,
@@ -85,8 +93,12 @@ def _exact_grad(x: np.ndarray, y: np.ndarray, a: float, b_coef: float) -> np.nda
 
 
 def annulus_errors(
-    sizes_mm: Sequence[float], inner_mm: float = 5.0, outer_mm: float = 10.0,
-    torque_nm: float = 1.0, thickness_mm: float = 1.0, material: Material = MARAGING_300
+    sizes_mm: Sequence[float],
+    inner_mm: float = 5.0,
+    outer_mm: float = 10.0,
+    torque_nm: float = 1.0,
+    thickness_mm: float = 1.0,
+    material: Material = MARAGING_300,
 ) -> list[dict[str, float]]:
     """Relative H¹-seminorm error of the P2 displacement against the exact field per size."""
     skfem = require("skfem", "spring")
@@ -109,7 +121,8 @@ def annulus_errors(
                 "dofs": sol.result.dofs,
                 "h1_error_rel": err / norm,
                 "stiffness_error_rel": sol.result.stiffness_nm_per_deg
-                / exact["stiffness_nm_per_deg"] - 1.0,
+                / exact["stiffness_nm_per_deg"]
+                - 1.0,
             }
         )
     return rows

@@ -23,19 +23,27 @@ def stress_map(sol: Solution, out: Path, title: str = "", zoom_mm: float = 4.0) 
     r = sol.result
     fig, axes = plt.subplots(1, 2, figsize=(11, 5))
     for ax in axes:
-        pc = ax.tripcolor(tri, sol.von_mises_mpa, shading="gouraud", cmap="jet",
-                          vmin=0.0, vmax=r.max_von_mises_mpa)
+        pc = ax.tripcolor(
+            tri,
+            sol.von_mises_mpa,
+            shading="gouraud",
+            cmap="jet",
+            vmin=0.0,
+            vmax=r.max_von_mises_mpa,
+        )
         ax.plot(*r.max_von_mises_xy_mm, "k+", ms=12)
         ax.set_aspect("equal")
         ax.set_xlabel("x (mm)")
     x, y = r.max_von_mises_xy_mm
     axes[1].set_xlim(x - zoom_mm, x + zoom_mm)
     axes[1].set_ylim(y - zoom_mm, y + zoom_mm)
-    axes[1].set_title(f"peak {r.max_von_mises_mpa:.0f} MPa at r = {r.max_von_mises_radius_mm:.2f} mm",
-                      fontsize=10)
+    axes[1].set_title(
+        f"peak {r.max_von_mises_mpa:.0f} MPa at r = {r.max_von_mises_radius_mm:.2f} mm", fontsize=10
+    )
     axes[0].set_title(
-        title or f"{r.torque_nm:g} Nm: {r.stiffness_nm_per_deg:.2f} Nm/°, "
-        f"SF {r.safety_factor:.2f}", fontsize=10)
+        title or f"{r.torque_nm:g} Nm: {r.stiffness_nm_per_deg:.2f} Nm/°, SF {r.safety_factor:.2f}",
+        fontsize=10,
+    )
     fig.colorbar(pc, ax=axes, label="von Mises (MPa)", shrink=0.85)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=90)

@@ -62,9 +62,7 @@ def _sector(occ: Any, s: Sector) -> int:
     centre = occ.addPoint(s.cx, s.cy, 0.0)
 
     def ring(r: float) -> list[int]:
-        return [
-            occ.addPoint(s.cx + r * math.cos(a), s.cy + r * math.sin(a), 0.0) for a in angles
-        ]
+        return [occ.addPoint(s.cx + r * math.cos(a), s.cy + r * math.sin(a), 0.0) for a in angles]
 
     outer, inner = ring(s.r_out), ring(s.r_in)
     curves = [occ.addCircleArc(outer[i], centre, outer[i + 1]) for i in range(n)]
@@ -95,16 +93,16 @@ def _filleted_face(gmsh: Any, lay: Layout, fillet_mm: float) -> int:
     eps = 1e-4
     edges = []
     for x, y in lay.corners:
-        box = gmsh.model.getEntitiesInBoundingBox(x - eps, y - eps, -eps, x + eps, y + eps, 1 + eps, 1)
+        box = gmsh.model.getEntitiesInBoundingBox(
+            x - eps, y - eps, -eps, x + eps, y + eps, 1 + eps, 1
+        )
         edges += [t for _, t in box]
     if len(edges) != len(lay.corners):
         raise RuntimeError(f"found {len(edges)} of {len(lay.corners)} root edges to fillet")
     occ.fillet(volume, edges, [fillet_mm], removeVolume=True)
     occ.synchronize()
     big = 10.0 * lay.outer_r
-    bottom = [
-        t for _, t in gmsh.model.getEntitiesInBoundingBox(-big, -big, -eps, big, big, eps, 2)
-    ]
+    bottom = [t for _, t in gmsh.model.getEntitiesInBoundingBox(-big, -big, -eps, big, big, eps, 2)]
     if len(bottom) != 1:
         raise RuntimeError(f"expected one bottom face after filleting, found {len(bottom)}")
     occ.remove(gmsh.model.getEntities(3))
@@ -113,8 +111,14 @@ def _filleted_face(gmsh: Any, lay: Layout, fillet_mm: float) -> int:
     return int(bottom[0])
 
 
-def _refine_near(gmsh: Any, surface: int, points: Sequence[tuple[float, float]], size: float,
-                 near: float, radius: float) -> None:
+def _refine_near(
+    gmsh: Any,
+    surface: int,
+    points: Sequence[tuple[float, float]],
+    size: float,
+    near: float,
+    radius: float,
+) -> None:
     """Mesh size ``near`` within ``radius`` of the fillet curves, growing to ``size``."""
     curves = []
     for _, c in gmsh.model.getBoundary([(2, surface)], oriented=False):
@@ -160,7 +164,9 @@ def to_skfem(xy: np.ndarray, tri6: np.ndarray) -> Any:
     verts = np.unique(tri6[:, :3])
     renum = np.full(xy.shape[0], -1, dtype=np.int64)
     renum[verts] = np.arange(verts.size)
-    m1 = skfem.MeshTri1(np.ascontiguousarray(xy[verts].T), np.ascontiguousarray(renum[tri6[:, :3]].T))
+    m1 = skfem.MeshTri1(
+        np.ascontiguousarray(xy[verts].T), np.ascontiguousarray(renum[tri6[:, :3]].T)
+    )
     nv = verts.size
     a = renum[tri6[:, [0, 1, 2]]].ravel()
     b = renum[tri6[:, [1, 2, 0]]].ravel()
@@ -186,8 +192,9 @@ def _facets_on_circle(mesh: Any, radius: float) -> np.ndarray:
     return np.asarray(bf[on])
 
 
-def _finish(xy: np.ndarray, tri6: np.ndarray, r_fix: float, r_load: float, mesh_mm: float,
-            t0: float) -> SpringMesh:
+def _finish(
+    xy: np.ndarray, tri6: np.ndarray, r_fix: float, r_load: float, mesh_mm: float, t0: float
+) -> SpringMesh:
     mesh = to_skfem(xy, tri6)
     fixed, loaded = _facets_on_circle(mesh, r_fix), _facets_on_circle(mesh, r_load)
     if fixed.size == 0 or loaded.size == 0:
@@ -195,8 +202,9 @@ def _finish(xy: np.ndarray, tri6: np.ndarray, r_fix: float, r_load: float, mesh_
     return SpringMesh(mesh, fixed, loaded, r_fix, r_load, mesh_mm, time.perf_counter() - t0)
 
 
-def mesh_spring(p: SpringParams, mesh_mm: float, root_refinement: float = ROOT_REFINEMENT
-                ) -> SpringMesh:
+def mesh_spring(
+    p: SpringParams, mesh_mm: float, root_refinement: float = ROOT_REFINEMENT
+) -> SpringMesh:
     """Mesh the spring ``p`` with nominal size ``mesh_mm`` (finer near the root fillets)."""
     if not mesh_mm > 0:
         raise ValueError(f"mesh_mm must be > 0, got {mesh_mm}")

@@ -27,31 +27,58 @@ def _clean(o: Any) -> Any:
 def study_tables(res: dict[str, Any]) -> list[Table]:
     """Single factor, statistics, the L16 runs, chosen vs Table 3, stack and fatigue."""
     sf = [
-        [FACTOR_LABELS[r["factor"]], r["level"], r["stiffness_nm_per_deg"], r["max_von_mises_mpa"],
-         r["safety_factor"]]
+        [
+            FACTOR_LABELS[r["factor"]],
+            r["level"],
+            r["stiffness_nm_per_deg"],
+            r["max_von_mises_mpa"],
+            r["safety_factor"],
+        ]
         for r in res["single_factor"]
     ]
     st = [
-        [s["factor"], s["n"], s["shapiro_stiffness_p"], s["shapiro_stress_p"],
-         s["pearson_r_stiffness"], s["pearson_p_stiffness"], s["spearman_rho_stress"],
-         s["spearman_p_stress"]]
+        [
+            s["factor"],
+            s["n"],
+            s["shapiro_stiffness_p"],
+            s["shapiro_stress_p"],
+            s["pearson_r_stiffness"],
+            s["pearson_p_stiffness"],
+            s["spearman_rho_stress"],
+            s["spearman_p_stress"],
+        ]
         for s in res["statistics"]
     ]
     oa = [
-        [i + 1, *[r["params"][f] for f in FACTORS], r["stiffness_nm_per_deg"],
-         r["max_von_mises_mpa"]]
+        [
+            i + 1,
+            *[r["params"][f] for f in FACTORS],
+            r["stiffness_nm_per_deg"],
+            r["max_von_mises_mpa"],
+        ]
         for i, r in enumerate(res["orthogonal_array"]["runs"])
     ]
     return [
-        ("single-factor experiment", ["factor", "level (mm)", "k (Nm/°)", "max VM (MPa)", "SF"],
-         sf),
-        ("statistics (Shapiro–Wilk p, Pearson for stiffness, Spearman for stress)",
-         ["factor", "n", "SW p (k)", "SW p (VM)", "Pearson r", "p", "Spearman ρ", "p"], st),
-        ("L16 orthogonal array", ["run", "R_outer", "T_inner", "L", "d", "k (Nm/°)",
-                                  "max VM (MPa)"], oa),
-        ("chosen design beside the seed's Table 3", ["quantity", "seed Table 3",
-                                                    "our model of Table 3", "our choice"],
-         comparison_rows(res)),
+        (
+            "single-factor experiment",
+            ["factor", "level (mm)", "k (Nm/°)", "max VM (MPa)", "SF"],
+            sf,
+        ),
+        (
+            "statistics (Shapiro–Wilk p, Pearson for stiffness, Spearman for stress)",
+            ["factor", "n", "SW p (k)", "SW p (VM)", "Pearson r", "p", "Spearman ρ", "p"],
+            st,
+        ),
+        (
+            "L16 orthogonal array",
+            ["run", "R_outer", "T_inner", "L", "d", "k (Nm/°)", "max VM (MPa)"],
+            oa,
+        ),
+        (
+            "chosen design beside the seed's Table 3",
+            ["quantity", "seed Table 3", "our model of Table 3", "our choice"],
+            comparison_rows(res),
+        ),
     ]
 
 
@@ -60,27 +87,57 @@ def comparison_rows(res: dict[str, Any]) -> list[list[Any]]:
     ch, ours = res["chosen"], res["seed_table3"]["our_model"]
     seed = SEED_TABLE3.to_dict()
     rows: list[list[Any]] = []
-    for key, label in [("window_mm", "H (window)"), ("bore_radius_mm", "h (bore radius)"),
-                       ("ring_mm", "D (outer ring)")] + [(f, FACTOR_LABELS[f]) for f in FACTORS]:
-        rows.append([f"{label} (mm)", "n/a" if key == "d_mm" else seed[key],
-                     ours["params"][key], ch["params"][key]])
+    for key, label in [
+        ("window_mm", "H (window)"),
+        ("bore_radius_mm", "h (bore radius)"),
+        ("ring_mm", "D (outer ring)"),
+    ] + [(f, FACTOR_LABELS[f]) for f in FACTORS]:
+        rows.append(
+            [
+                f"{label} (mm)",
+                "n/a" if key == "d_mm" else seed[key],
+                ours["params"][key],
+                ch["params"][key],
+            ]
+        )
     rep = res["seed_table3"]["reported"]
-    rows.append(["stiffness (Nm/°)", rep["stiffness_nm_per_deg"], ours["stiffness_nm_per_deg"],
-                 ch["stiffness_nm_per_deg"]])
-    rows.append([f"max von Mises at {res['settings']['torque_nm']:g} Nm (MPa)",
-                 rep["max_von_mises_mpa"], ours["max_von_mises_mpa"], ch["max_von_mises_mpa"]])
-    rows.append(["safety factor (yield)", 1900.0 / rep["max_von_mises_mpa"],
-                 ours["safety_factor"], ch["safety_factor"]])
+    rows.append(
+        [
+            "stiffness (Nm/°)",
+            rep["stiffness_nm_per_deg"],
+            ours["stiffness_nm_per_deg"],
+            ch["stiffness_nm_per_deg"],
+        ]
+    )
+    rows.append(
+        [
+            f"max von Mises at {res['settings']['torque_nm']:g} Nm (MPa)",
+            rep["max_von_mises_mpa"],
+            ours["max_von_mises_mpa"],
+            ch["max_von_mises_mpa"],
+        ]
+    )
+    rows.append(
+        [
+            "safety factor (yield)",
+            1900.0 / rep["max_von_mises_mpa"],
+            ours["safety_factor"],
+            ch["safety_factor"],
+        ]
+    )
     return rows
 
 
 def summary_lines(res: dict[str, Any]) -> list[str]:
     """Plain sentences: the stack count and the fatigue verdicts."""
-    st = res["stack"]
+    st, fc = res["stack"], res["fatigue"]["chosen"]
     return [
         f"Stack: {st['springs']} springs of {res['chosen']['stiffness_nm_per_deg']:.2f} Nm/° give "
         f"{st['total_nm_per_deg']:.1f} Nm/° (target ≈ {st['target_nm_per_deg']:g} Nm/°).",
-        fatigue_verdict(res["fatigue"]["chosen"], "Our chosen design"),
+        fatigue_verdict(fc, "Our chosen design"),
+        f"Scaling linearly, our chosen spring first yields at {fc['yield_torque_nm']:.1f} Nm and "
+        f"reaches the 10^7-cycle Goodman limit at {fc['infinite_life_torque_nm']:.1f} Nm "
+        "(0-to-peak) per spring.",
         fatigue_verdict(res["fatigue"]["seed_table3_reported"], "The seed's reported design"),
     ]
 
@@ -92,8 +149,11 @@ def _markdown(tables: list[Table], lines: list[str]) -> str:
         out.append("| " + " | ".join(header) + " |")
         out.append("|" + "---|" * len(header))
         for row in rows:
-            out.append("| " + " | ".join(f"{v:.4g}" if isinstance(v, float) else str(v)
-                                         for v in row) + " |")
+            out.append(
+                "| "
+                + " | ".join(f"{v:.4g}" if isinstance(v, float) else str(v) for v in row)
+                + " |"
+            )
         out.append("")
     out += [f"- {line}" for line in lines]
     return "\n".join(out) + "\n"

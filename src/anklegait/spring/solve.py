@@ -81,8 +81,20 @@ def elasticity_matrix(basis: Any, material: Material) -> Any:
     return form.assemble(basis)
 
 
-def _stresses(mesh: Any, element: Any, u: np.ndarray, material: Material) -> tuple[Any, ...]:
-    """von Mises (MPa) and positions at every element's six P2 nodes."""
+def _solve_spd(K: Any, f: np.ndarray, fixed: np.ndarray) -> np.ndarray:
+    """Sparse LU of the condensed symmetric system with a symmetric (A+Aᵀ) ordering."""
+    skfem = require("skfem", "spring")
+    from scipy.sparse.linalg import splu
+
+    A, b, x, interior = skfem.condense(K, f, D=fixed)
+    lu = splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+    x = np.asarray(x, dtype=float).copy()
+    x[interior] = lu.solve(np.asarray(b, dtype=float))
+    return x
+
+
+def _stresses(mesh: Any, element: Any, u: np.ndarray, material: Material) -> np.ndarray:
+    """von Mises (MPa) at every element's six P2 nodes, shape (n_elements, 6)."""
     skfem = require("skfem", "spring")
     weights = np.full(_P2_NODES.shape[1], 1.0 / 12.0)
     nodal = skfem.CellBasis(mesh, element, quadrature=(_P2_NODES, weights))
@@ -93,7 +105,7 @@ def _stresses(mesh: Any, element: Any, u: np.ndarray, material: Material) -> tup
     syy = lam * (exx + eyy) + 2 * mu * eyy
     sxy = 2 * mu * exy
     vm = np.sqrt(sxx**2 - sxx * syy + syy**2 + 3.0 * sxy**2)
-    return vm, nodal.mapping.F(_P2_NODES)
+    return np.asarray(vm)
 
 
 def _vertex_average(mesh: Any, vm: np.ndarray) -> np.ndarray:
@@ -130,7 +142,7 @@ def solve_mesh(
     K = elasticity_matrix(basis, material)
     f = traction.assemble(rim)
     fixed = basis.get_dofs(sm.fixed_facets).all()
-    u = skfem.solve(*skfem.condense(K, f, D=fixed))
+    u = _solve_spd(K, f, fixed)
 
     @skfem.Functional
     def tangential(w: Any) -> Any:
@@ -138,7 +150,7 @@ def solve_mesh(
         return (-w.x[1] * w["u"][0] + w.x[0] * w["u"][1]) / r
 
     theta = float(tangential.assemble(rim, u=rim.interpolate(u))) / (2.0 * math.pi * radius**2)
-    vm_nodes, xy_nodes = _stresses(sm.mesh, element, u, material)
+    vm_nodes = _stresses(sm.mesh, element, u, material)
     vm_vertex = _vertex_average(sm.mesh, vm_nodes)
     i_max = int(np.argmax(vm_vertex))
     xy = sm.mesh.p[:, i_max]

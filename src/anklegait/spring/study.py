@@ -74,9 +74,7 @@ class StudySettings:
     oa_levels: dict[str, tuple[float, ...]] = field(default_factory=lambda: dict(OA_LEVELS))
 
 
-def _evaluate_all(
-    designs: Sequence[SpringParams], s: StudySettings
-) -> list[dict[str, Any]]:
+def _evaluate_all(designs: Sequence[SpringParams], s: StudySettings) -> list[dict[str, Any]]:
     """Evaluate distinct designs once each (in parallel), returning rows in input order."""
     unique: dict[tuple[Any, ...], SpringParams] = {}
     for p in designs:
@@ -130,8 +128,11 @@ def _main_effects(codes: np.ndarray, y: np.ndarray) -> tuple[float, np.ndarray]:
 
 
 def choose_from_array(
-    codes: np.ndarray, stiffness: np.ndarray, stress: np.ndarray,
-    target: float = TARGET_STIFFNESS_NM_PER_DEG, tolerance: float = TARGET_TOLERANCE
+    codes: np.ndarray,
+    stiffness: np.ndarray,
+    stress: np.ndarray,
+    target: float = TARGET_STIFFNESS_NM_PER_DEG,
+    tolerance: float = TARGET_TOLERANCE,
 ) -> dict[str, Any]:
     """Additive (Taguchi main-effect) models of stiffness and log stress; the level set whose
     predicted stiffness is within ``tolerance`` of ``target`` with the lowest predicted stress
@@ -159,7 +160,9 @@ def choose_from_array(
     }
 
 
-def stack_count(stiffness_nm_per_deg: float, total: float = TARGET_TOTAL_NM_PER_DEG) -> dict[str, Any]:
+def stack_count(
+    stiffness_nm_per_deg: float, total: float = TARGET_TOTAL_NM_PER_DEG
+) -> dict[str, Any]:
     """Springs stacked axially act in parallel: n = round(total / k) (at least 1)."""
     n = max(1, round(total / stiffness_nm_per_deg))
     return {"springs": n, "total_nm_per_deg": n * stiffness_nm_per_deg, "target_nm_per_deg": total}
@@ -251,7 +254,8 @@ def run_study(
         "chosen": chosen,
         "stack": stack_count(confirm["stiffness_nm_per_deg"]),
         "fatigue": {
-            "chosen": fatigue_check(confirm["max_von_mises_mpa"]),
+            "chosen": fatigue_check(confirm["max_von_mises_mpa"])
+            | _torque_limits(confirm["max_von_mises_mpa"], s.torque_nm),
             "seed_table3_reported": fatigue_check(SEED_MAX_VON_MISES_MPA),
         },
         "seed_table3": {
@@ -261,10 +265,19 @@ def run_study(
             },
             "our_model": {"params": SEED_TABLE3.to_dict(), **_metrics(seed_row)},
         },
-        "designs": [
-            {"params": r["params"], **_metrics(r)} for r in _unique_rows(rows + [confirm])
-        ],
+        "designs": [{"params": r["params"], **_metrics(r)} for r in _unique_rows([*rows, confirm])],
         "seconds": time.perf_counter() - t0,
+    }
+
+
+def _torque_limits(
+    max_stress_mpa: float, torque_nm: float, material: Material = MARAGING_300
+) -> dict[str, float]:
+    """Per-spring torques (linear scaling) at first yield and at the 10⁷-cycle Goodman limit."""
+    pulsating = fatigue_check(max_stress_mpa, material)["allowable_peak_pulsating_mpa"]
+    return {
+        "yield_torque_nm": torque_nm * material.yield_mpa / max_stress_mpa,
+        "infinite_life_torque_nm": torque_nm * pulsating / max_stress_mpa,
     }
 
 

@@ -1,0 +1,79 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+from typer.testing import CliRunner
+
+import anklegait.spring.study as study_mod
+from anklegait.cli import app
+
+runner = CliRunner()
+
+
+def test_evaluate_writes_the_contract(tmp_path: Path) -> None:
+    out = tmp_path / "e.json"
+    res = runner.invoke(
+        app, ["spring", "evaluate", "--mesh-mm", "1.6", "--torque-nm", "10", "--json", str(out)]
+    )
+    assert res.exit_code == 0, res.output
+    data = json.loads(out.read_text())
+    for key in ("stiffness_nm_per_deg", "max_von_mises_mpa", "safety_factor", "dofs", "seconds"):
+        assert key in data
+    assert data["torque_nm"] == 10.0
+    assert data["params"]["r_outer_mm"] == 4.0
+
+
+def test_evaluate_rejects_invalid_parameters_with_the_reason() -> None:
+    res = runner.invoke(app, ["spring", "evaluate", "--t-inner-mm", "0.3"])
+    assert res.exit_code == 2
+    assert "inner ring thinner than the fillet" in res.output
+
+
+def test_draw(tmp_path: Path) -> None:
+    out = tmp_path / "d.png"
+    res = runner.invoke(app, ["spring", "draw", "--out", str(out), "--n-arms", "3"])
+    assert res.exit_code == 0, res.output
+    assert out.stat().st_size > 10_000
+
+
+def _surrogate(job: dict[str, Any]) -> dict[str, Any]:
+    """A fast analytic stand-in for the FE evaluation (tests the study plumbing only)."""
+    p = job["params"]
+    k = 6.5 * (p["d_mm"] / 1.5) ** 3 * (9.0 / p["l_mm"]) * (4.0 / p["r_outer_mm"])
+    k *= 1.0 + 0.05 * (p["t_inner_mm"] - 1.0)
+    vm = 3500.0 * (1.5 / p["d_mm"]) * (1 + 0.1 * (1.0 - p["t_inner_mm"]))
+    return {
+        "params": p,
+        "stiffness_nm_per_deg": k,
+        "max_von_mises_mpa": vm,
+        "safety_factor": 1900 / vm,
+        "dofs": 1,
+        "seconds": 0.0,
+        "max_von_mises_xy_mm": [0.0, 0.0],
+    }
+
+
+def test_study_writes_study_json_with_chosen(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(study_mod, "evaluate_job", _surrogate)
+    res = runner.invoke(
+        app, ["spring", "study", "--out", str(tmp_path), "--backend", "serial", "--no-pictures"]
+    )
+    assert res.exit_code == 0, res.output
+    data = json.loads((tmp_path / "study.json").read_text())
+    assert len(data["single_factor"]) == 21
+    assert len(data["orthogonal_array"]["runs"]) == 16
+    chosen = data["chosen"]
+    assert {"params", "stiffness_nm_per_deg", "max_von_mises_mpa", "safety_factor"} <= set(chosen)
+    assert abs(chosen["stiffness_nm_per_deg"] / 7.5 - 1) < 0.2
+    assert len(data["designs"]) >= 30
+    assert (tmp_path / "tables.md").exists()
+
+
+def test_study_rejects_unknown_backend(tmp_path: Path) -> None:
+    res = runner.invoke(app, ["spring", "study", "--out", str(tmp_path), "--backend", "mpi"])
+    assert res.exit_code != 0
