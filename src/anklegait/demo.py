@@ -111,23 +111,21 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
 
 
 def _import_real(cfg: DemoConfig, result: DemoResult, report: Report, work: Path) -> Dataset | None:
-    if cfg.real_data is None or not (cfg.real_data / "MANIFEST.tsv").exists():
+    root = cfg.real_data
+    if root is None or not (root / "MANIFEST.tsv").exists():
         report.section("Dataset: real recordings").warning(
-            f"No real recordings found at {cfg.real_data}; the report uses the synthetic "
-            "cohort only."
+            f"No real recordings found at {root}; the report uses the synthetic cohort only."
         )
         return None
     from anklegait.data.opensim import import_manifest
 
-    imported = _timed(
-        result, "real recordings", lambda: import_manifest(cfg.real_data, seed=cfg.seed)
-    )
+    imported = _timed(result, "real recordings", lambda: import_manifest(root, seed=cfg.seed))
     write_dataset(imported.dataset, work / "real")
     _dataset_section(
         report,
         "real recordings",
         imported.dataset,
-        f"Imported from {cfg.real_data} with `anklegait data import-opensim` "
+        f"Imported from {root} with `anklegait data import-opensim` "
         "(OpenSim IK + GRF; HamnerDelp2013 running, SchreiberMoissenet2019 walking).",
     )
     if imported.skipped:
