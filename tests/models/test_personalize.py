@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+import torch
 from models_toydata import toy_trial
 
 from anklegait.data.dataset import Dataset
@@ -51,3 +52,10 @@ def test_personalize_records_provenance_and_rejects_bad_data(cohort: Dataset) ->
         personalize(est, Dataset(calib.frame.iloc[:0]))
     with pytest.raises(ValueError, match="calib_fraction"):
         PersonalizeConfig(calib_fraction=1.0)
+    with pytest.raises(ValueError, match="layers"):
+        PersonalizeConfig(layers="some")
+    frozen = personalize(est, calib, PersonalizeConfig(epochs=2, layers="stage2"))
+    assert all(
+        torch.equal(a, b)
+        for a, b in zip(frozen.net_.stage1.parameters(), est.net_.stage1.parameters(), strict=True)
+    )

@@ -10,7 +10,13 @@ from anklegait.data.dataset import Dataset
 from anklegait.data.schema import DataFormatError
 from anklegait.models.features import Normalizer
 from anklegait.models.networks import build_network, default_config
-from anklegait.models.training import train_network, validation_mask
+from anklegait.models.training import (
+    _epoch_order,
+    input_augmentation,
+    source_weights,
+    train_network,
+    validation_mask,
+)
 
 
 def test_validation_hold_out_is_grouped_by_trial(cohort: Dataset) -> None:
@@ -63,3 +69,28 @@ def test_training_without_training_rows_is_an_error() -> None:
     net = build_network(cfg, Normalizer((0.0,) * 4, (1.0,) * 4))
     with pytest.raises(DataFormatError, match="no training samples"):
         train_network(net, x, y, np.ones(10, bool), cfg, 0, epochs=1, progress=False)
+
+
+def test_source_weights_balance_sources() -> None:
+    src = np.array(["synthetic"] * 90 + ["real"] * 10)
+    w = source_weights(src, 1.0)
+    assert w is not None
+    assert w[src == "real"].sum() == pytest.approx(w[src == "synthetic"].sum())
+    assert source_weights(src, 0.0) is None and source_weights(src[:90], 1.0) is None
+    gen = torch.Generator().manual_seed(0)
+    order = _epoch_order(100, 50, torch.from_numpy(w), gen)
+    assert len(order) == 50 and 15 < int((order >= 90).sum()) < 35
+    assert len(_epoch_order(100, 0, None, gen)) == 100
+    assert len(_epoch_order(100, 500, None, gen)) == 100
+
+
+def test_augmentation_offsets_only_the_angle_taps() -> None:
+    cfg = default_config("ours", signals="sagittal", aug_offset_deg=5.0, history_s=0.08)
+    assert input_augmentation(default_config("ours"), (0.0,) * 6, (1.0,) * 6) is None
+    n_in = cfg.window.n_inputs  # 3 taps x (angle, rate)
+    aug = input_augmentation(cfg, (0.0,) * n_in, (1.0,) * n_in)
+    assert aug is not None
+    x = torch.zeros(4, n_in)
+    out = aug(x, torch.Generator().manual_seed(0))
+    assert torch.all(out[:, 1::2] == 0)  # rates untouched
+    assert torch.all(out[:, 0] == out[:, 2]) and torch.any(out[:, 0] != 0)  # same offset per tap

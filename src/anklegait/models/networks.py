@@ -51,7 +51,7 @@ class NetConfig:
     optimizer: str = "adamw"
     lr: float = 3e-3
     weight_decay: float = 1e-4
-    epochs: int = 30
+    epochs: int = 20
     batch_size: int = 512
     val_fraction: float = 0.3
     val_group: str = "trial"
@@ -121,7 +121,7 @@ PAPER = NetConfig(
     batch_size=512,
     val_group="frame",
 )
-OURS = NetConfig()
+OURS = NetConfig(signals="sagittal", source_balance=1.0, epoch_samples=60_000)
 
 
 def default_config(arch: str = DEFAULT_ARCH, **overrides: Any) -> NetConfig:

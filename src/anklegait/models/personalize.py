@@ -38,12 +38,15 @@ class PersonalizeConfig:
     batch_size: int = 128
     val_tail: float = 0.2
     calib_fraction: float = 0.4
+    layers: str = "all"
 
     def __post_init__(self) -> None:
         if self.epochs < 1 or self.batch_size < 1:
             raise ValueError("epochs and batch_size must be >= 1")
         if not 0.0 <= self.val_tail < 1.0:
             raise ValueError(f"val_tail must be in [0, 1), got {self.val_tail}")
+        if self.layers not in ("all", "heads", "stage2"):
+            raise ValueError(f"layers must be all|heads|stage2, got {self.layers!r}")
         if not 0.0 < self.calib_fraction < 1.0:
             raise ValueError(f"calib_fraction must be in (0, 1), got {self.calib_fraction}")
 
@@ -92,7 +95,8 @@ def personalize(
             seed,
             epochs=cfg.epochs,
             progress=progress,
-            optimizer=make_optimizer(new.net_, net_cfg),
+            optimizer=_optimizer(new, net_cfg, cfg.layers),
+            keep_initial=True,
         )
     new.net_.eval()
     new.history_ = [*est.history_, *({**h, "stage": "personalize"} for h in hist)]
@@ -106,6 +110,18 @@ def personalize(
         },
     }
     return new
+
+
+def _optimizer(est: NetworkEstimator, net_cfg: Any, layers: str) -> torch.optim.Optimizer:
+    """AdamW over all weights, each stage's output layer only (``heads``) or stage 2 only."""
+    net = est.net_
+    if layers == "all":
+        return make_optimizer(net, net_cfg)
+    if layers == "stage2":
+        params = list(net.stage2.parameters())
+    else:
+        params = [*net.stage1[-1].parameters(), *net.stage2[-1].parameters()]
+    return torch.optim.AdamW(params, lr=net_cfg.lr, weight_decay=net_cfg.weight_decay)
 
 
 def personalize_subjects(

@@ -119,12 +119,15 @@ def train_network(
     optimizer: torch.optim.Optimizer | None = None,
     augment: Augment | None = None,
     weights: NDArray[np.float64] | None = None,
+    keep_initial: bool = False,
 ) -> list[dict[str, Any]]:
     """Train ``net`` in place; keep the weights of the best validation epoch.
 
-    ``weights`` (one per row of ``x``) makes each epoch draw ``config.epoch_samples`` rows
+    ``weights`` (one per row of ``x``) makes each epoch draw ``min(epoch_samples, n)`` rows
     (all rows when 0) with replacement in proportion to them; without weights an epoch is a
     permutation (or its first ``epoch_samples`` rows).
+    ``keep_initial`` makes the starting weights a candidate too (fine-tuning never ends
+    worse on validation than it started).
     Returns the history: one ``{"epoch", "train_loss", "val_loss", "best"}`` per epoch.
     """
     val_t = torch.from_numpy(np.asarray(val, dtype=bool))
@@ -137,6 +140,9 @@ def train_network(
     w_tr = None if weights is None else torch.from_numpy(np.asarray(weights)[~val]).double()
     history: list[dict[str, Any]] = []
     best, best_state = math.inf, copy.deepcopy(net.state_dict())
+    if keep_initial and len(x_va):
+        net.eval()
+        best = batched_loss(net, x_va, y_va)
     bar = _progress(progress)
     task = bar.add_task("training", total=n_epochs) if bar else None
     try:
@@ -191,8 +197,9 @@ def _one_epoch(
 def _epoch_order(
     n: int, epoch_samples: int, weights: Tensor | None, gen: torch.Generator
 ) -> Tensor:
-    """Row indices of one epoch: weighted draws with replacement, or a (truncated) permutation."""
-    size = epoch_samples or n
+    """Row indices of one epoch (at most ``epoch_samples`` of them, all ``n`` when 0): weighted
+    draws with replacement, or a (truncated) permutation."""
+    size = min(epoch_samples, n) if epoch_samples else n
     if weights is not None:
         return torch.multinomial(weights, size, replacement=True, generator=gen)
     return torch.randperm(n, generator=gen)[:size]
@@ -200,12 +207,11 @@ def _epoch_order(
 
 def source_weights(sources: NDArray[np.str_], balance: float) -> NDArray[np.float64] | None:
     """Row weights ``(1 / n_source) ** balance``: 1 gives every source the same total weight
-    (a small real dataset is not drowned by a large synthetic cohort); 0 gives ``None``."""
-    if balance == 0:
+    (a small real dataset is not drowned by a large synthetic cohort); 0 or a single source gives ``None``."""
+    _, inverse, counts = np.unique(sources, return_inverse=True, return_counts=True)
+    if balance == 0 or len(counts) < 2:
         return None
-    names, inverse, counts = np.unique(sources, return_inverse=True, return_counts=True)
-    del names
-    return (1.0 / counts[inverse].astype(float)) ** balance
+    return np.asarray((1.0 / counts[inverse].astype(float)) ** balance, dtype=float)
 
 
 def _progress(enabled: bool) -> Any:
