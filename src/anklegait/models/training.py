@@ -207,7 +207,8 @@ def _epoch_order(
 
 def source_weights(sources: NDArray[np.str_], balance: float) -> NDArray[np.float64] | None:
     """Row weights ``(1 / n_source) ** balance``: 1 gives every source the same total weight
-    (a small real dataset is not drowned by a large synthetic cohort); 0 or a single source gives ``None``."""
+    (a small real dataset is not drowned by a large synthetic cohort); ``None`` when
+    ``balance`` is 0 or there is a single source."""
     _, inverse, counts = np.unique(sources, return_inverse=True, return_counts=True)
     if balance == 0 or len(counts) < 2:
         return None
