@@ -45,6 +45,7 @@ def _surrogate(job: dict[str, Any]) -> dict[str, Any]:
     k = 6.5 * (p["d_mm"] / 1.5) ** 3 * (9.0 / p["l_mm"]) * (4.0 / p["r_outer_mm"])
     k *= 1.0 + 0.05 * (p["t_inner_mm"] - 1.0)
     vm = 3500.0 * (1.5 / p["d_mm"]) * (1 + 0.1 * (1.0 - p["t_inner_mm"]))
+    vm *= (p["l_mm"] / 9.0) ** 0.2 * (p["r_outer_mm"] / 4.0) ** 0.5
     return {
         "params": p,
         "stiffness_nm_per_deg": k,

@@ -5,6 +5,7 @@ from pathlib import Path
 import pytest
 
 import anklegait.spring.demo as demo
+import anklegait.spring.mesh as mesh_mod
 import anklegait.spring.study as study_mod
 from anklegait.report import Report
 
@@ -22,6 +23,8 @@ def test_run_demo_reduced(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> No
     )
     monkeypatch.setattr(demo, "DEMO_SIZES_MM", (1.6, 1.0))
     monkeypatch.setattr(demo, "DEMO_MESH_MM", 1.6)
+    monkeypatch.setattr(demo, "DEFAULT_MESH_MM", 1.6)
+    monkeypatch.setattr(mesh_mod, "FILLET_DIVISIONS", 2.0)  # a coarse smoke run
     report = Report(tmp_path / "report")
     res = demo.run_demo(report, tmp_path / "work", backend="process")
     index = report.write()

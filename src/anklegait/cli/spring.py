@@ -182,6 +182,9 @@ def study(
     mesh_mm: float = typer.Option(0.5, "--mesh-mm", help="Nominal mesh size (mm)."),
     torque_nm: float = typer.Option(20.0, "--torque-nm"),
     pictures: bool = typer.Option(True, "--pictures/--no-pictures"),
+    ray_address: str = typer.Option(
+        None, "--ray-address", help="Existing Ray cluster ('auto' or ray://host:port)."
+    ),
 ) -> None:
     """Single-factor sweeps + statistics, the L16 array, the stack count and fatigue."""
     from anklegait.spring.report import write_study_outputs

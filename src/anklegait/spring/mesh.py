@@ -25,6 +25,8 @@ from anklegait.spring.params import SpringParams
 _LOCK = threading.Lock()
 #: Mesh size near the root fillets, as a fraction of the nominal mesh size.
 ROOT_REFINEMENT = 0.2
+#: ... but never coarser than the fillet radius divided by this.
+FILLET_DIVISIONS = 5.0
 
 
 @dataclass
@@ -212,7 +214,7 @@ def mesh_spring(
     lay = layout(p)
     with gmsh_session("spring") as gmsh:
         surface = _filleted_face(gmsh, lay, p.fillet_mm)
-        near = min(mesh_mm * root_refinement, p.fillet_mm / 5.0)
+        near = min(mesh_mm * root_refinement, p.fillet_mm / FILLET_DIVISIONS)
         _refine_near(gmsh, surface, lay.corners, mesh_mm, near, p.fillet_mm)
         xy, tri6 = _generate(gmsh, surface, mesh_mm)
     return _finish(xy, tri6, lay.bore_r, lay.outer_r, mesh_mm, t0)

@@ -68,6 +68,7 @@ class StudySettings:
     torque_nm: float = DEFAULT_TORQUE_NM
     backend: str = "process"
     workers: int | None = None
+    ray_address: str | None = None
     single_levels: dict[str, tuple[float, ...]] = field(
         default_factory=lambda: dict(SINGLE_FACTOR_LEVELS)
     )
@@ -83,7 +84,9 @@ def _evaluate_all(designs: Sequence[SpringParams], s: StudySettings) -> list[dic
         {"params": p.to_dict(), "mesh_mm": s.mesh_mm, "torque_nm": s.torque_nm}
         for p in unique.values()
     ]
-    rows = parallel_map(evaluate_job, jobs, backend=s.backend, workers=s.workers)
+    rows = parallel_map(
+        evaluate_job, jobs, backend=s.backend, workers=s.workers, ray_address=s.ray_address
+    )
     by_key = {tuple(r["params"].values()): r for r in rows}
     return [by_key[tuple(p.to_dict().values())] for p in designs]
 
