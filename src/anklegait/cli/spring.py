@@ -16,6 +16,7 @@ from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from anklegait.spring.params import CONTROL, InvalidSpringError, SpringParams
+from anklegait.spring.solve import DEFAULT_MESH_MM, DEFAULT_TORQUE_NM
 
 app = typer.Typer(
     help="Planar torsional spring of the SEA: parametric FEA (gmsh + scikit-fem).",
@@ -109,8 +110,10 @@ def draw(
 def evaluate(
     json_out: Path = typer.Option(None, "--json", help="Write the metrics as JSON here."),
     stress_map: Path = typer.Option(None, "--stress-map", help="Also save a stress-map PNG."),
-    mesh_mm: float = typer.Option(0.5, "--mesh-mm", help="Nominal mesh size (mm)."),
-    torque_nm: float = typer.Option(20.0, "--torque-nm", help="Torque on the outer ring (Nm)."),
+    mesh_mm: float = typer.Option(DEFAULT_MESH_MM, "--mesh-mm", help="Nominal mesh size (mm)."),
+    torque_nm: float = typer.Option(
+        DEFAULT_TORQUE_NM, "--torque-nm", help="Torque on the outer ring (Nm)."
+    ),
     r_outer_mm: float = R_OUTER,
     t_inner_mm: float = T_INNER,
     l_mm: float = L_ARM,
@@ -146,7 +149,7 @@ def convergence(
         "1.6,1.2,0.8,0.5,0.35", "--sizes", help="Mesh sizes (mm), coarse first."
     ),
     json_out: Path = typer.Option(None, "--json", help="Write the table as JSON here."),
-    torque_nm: float = typer.Option(20.0, "--torque-nm"),
+    torque_nm: float = typer.Option(DEFAULT_TORQUE_NM, "--torque-nm"),
     r_outer_mm: float = R_OUTER,
     t_inner_mm: float = T_INNER,
     l_mm: float = L_ARM,
@@ -179,8 +182,8 @@ def study(
     out: Path = typer.Option(..., "--out", help="Directory for study.json, tables and pictures."),
     backend: str = typer.Option("process", "--backend", help="process | ray | serial"),
     workers: int = typer.Option(None, "--workers", help="Parallel workers (default: CPUs)."),
-    mesh_mm: float = typer.Option(0.5, "--mesh-mm", help="Nominal mesh size (mm)."),
-    torque_nm: float = typer.Option(20.0, "--torque-nm"),
+    mesh_mm: float = typer.Option(DEFAULT_MESH_MM, "--mesh-mm", help="Nominal mesh size (mm)."),
+    torque_nm: float = typer.Option(DEFAULT_TORQUE_NM, "--torque-nm"),
     pictures: bool = typer.Option(True, "--pictures/--no-pictures"),
     ray_address: str = typer.Option(
         None, "--ray-address", help="Existing Ray cluster ('auto' or ray://host:port)."
