@@ -22,8 +22,8 @@ def stride_ids(frame: pd.DataFrame) -> NDArray[np.int64]:
     """
     valid = frame["stride_valid"].to_numpy(dtype=bool)
     phase = frame["phase_pct"].to_numpy(dtype=float)
-    keys = frame[list(TRIAL_KEY)].astype(str).agg("\x1f".join, axis=1).to_numpy()
-    new_trial = np.r_[True, keys[1:] != keys[:-1]]
+    trial = frame.groupby(list(TRIAL_KEY), sort=False, observed=True).ngroup().to_numpy()
+    new_trial = np.r_[True, trial[1:] != trial[:-1]]
     prev_valid = np.r_[False, valid[:-1]]
     wrapped = np.r_[False, np.diff(phase) < -50.0]
     start = valid & (new_trial | ~prev_valid | wrapped)
