@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS
-from anklegait.data.synth.kinematics import CHAIN_COLUMNS, tibia_orientation
+from anklegait.data.synth.kinematics import CHAIN_COLUMNS, offset_matrix, tibia_orientation
 from anklegait.data.synth.profiles import DEFAULT_RAMPS, DEFAULT_SPEEDS, SpeedProfile, constant
 from anklegait.data.synth.template import JOINTS, GaitTemplate, basis_rows, load_template
 from anklegait.data.synth.variation import (
@@ -214,6 +214,8 @@ def _template_chunk(
             continue
         idx: slice | IntArray = slice(None) if sel.size == n else sel
         rq, rm, rdq, rvq, rvm = regime.evaluate(basis[:, idx], v[idx])
+        if sel.size == n and np.all(weight == 1.0) and not dw.any():
+            return rq, rm, rdq, np.zeros((2, n)), rvq, rvm
         ww, dww = weight[idx], sign * dw[idx]
         q[:, idx] += ww * rq
         mean[:, idx] += ww * rm
@@ -298,17 +300,16 @@ def synthesize_cohort(
     joints, ankle_v = np.empty((8, n)), np.empty(n)
     knots = _knot_params(tpl, draws, plan, v, gk)
     w_stride = np.empty(n)
+    R = np.empty((n, 3, 3))
     for lo in range(0, n, _CHUNK):
         sl = slice(lo, min(lo + _CHUNK, n))
         joints[:, sl], ankle_v[sl], w_stride[sl] = _angles_chunk(
             tpl, sl, v, acc, phi, rate, gk, knots
         )
+        R[sl] = _tibia(tpl, joints[:7, sl].T, w_stride[sl])
         if progress is not None:
             progress(sl.stop // 2, n)
-    offset = np.asarray((1 - w_stride)[:, None] * np.asarray(tpl.walk.tibia_offset_zxy_deg)
-                        + w_stride[:, None] * np.asarray(tpl.run.tibia_offset_zxy_deg))  # fmt: skip
-    R = _tibia(joints[:7].T, offset)
-    imu_cols = _measure(imu, R, plan, rate_hz, rng)
+    imu_cols = _measure(imu, R, plan, rng)
     if progress is not None:
         progress(n, n)
     frame = _frame(plan, v, w_stride, phi, gk, joints, ankle_v, imu_cols, rate_hz)
@@ -332,42 +333,64 @@ def synthesize_cohort(
 _TRIAL_GAP_S = 1.0e6
 
 
-def _measure(
-    imu: VirtualImu, R: Array, plan: _Plan, rate_hz: float, rng: np.random.Generator
-) -> dict[str, Array]:
+def _measure(imu: VirtualImu, R: Array, plan: _Plan, rng: np.random.Generator) -> dict[str, Array]:
     """The six IMU signals of every trial.
 
-    An ideal sensor measures all trials in one call on a time axis with a huge gap between
-    trials: the central-difference rate at a trial's first (last) sample then averages the
-    one-sided rate with a rate across the gap that is ~1e-4 deg/s, so doubling it gives the
-    one-sided rate a trial on its own gets. With noise each trial is measured on its own
-    with its own generator (slower)."""
+    An ideal sensor measures groups of consecutive trials (about :data:`_CHUNK` samples) in
+    one call each, on a time axis with a huge gap between trials: the central-difference
+    rate at a trial's first (last) sample then averages the one-sided rate with a rate
+    across the gap that is ~1e-4 deg/s, so doubling it gives the one-sided rate the trial
+    gets on its own. With noise each trial is measured alone with its own generator."""
     n_trials = len(plan.profiles)
+    cols = {c: np.empty(R.shape[0]) for c in IMU_COLUMNS}
     if not imu.noise.is_ideal:
         rngs = rng.spawn(n_trials)
-        cols = {c: np.empty(R.shape[0]) for c in IMU_COLUMNS}
         for i in range(n_trials):
             sl = slice(plan.start[i], plan.start[i + 1])
             sig = imu.measure(R[sl], plan.time_s[sl], 0.0, "right", rngs[i])
             for c in IMU_COLUMNS:
                 cols[c][sl] = sig[c]
         return cols
-    t_global = plan.time_s + plan.trial_of * _TRIAL_GAP_S
-    cols = imu.measure(R, t_global, 0.0, "right")
-    edges = np.r_[plan.start[1:-1], plan.start[1:-1] - 1]
-    for c in IMU_COLUMNS[3:]:
-        cols[c][edges] *= 2.0
+    first = 0
+    while first < n_trials:
+        last = int(np.searchsorted(plan.start, plan.start[first] + _CHUNK, side="right"))
+        last = min(max(last - 1, first + 1), n_trials)
+        lo, hi = int(plan.start[first]), int(plan.start[last])
+        t = plan.time_s[lo:hi] + (plan.trial_of[lo:hi] - first) * _TRIAL_GAP_S
+        sig = imu.measure(R[lo:hi], t, 0.0, "right")
+        inner = plan.start[first + 1 : last] - lo
+        edges = np.r_[inner, inner - 1]
+        for c in IMU_COLUMNS:
+            if c in IMU_COLUMNS[3:]:
+                sig[c][edges] *= 2.0
+            cols[c][lo:hi] = sig[c]
+        first = last
     for c in IMU_COLUMNS[:3]:  # undo unwrapping carried across trials
         trial_mean = np.bincount(plan.trial_of, weights=cols[c]) / np.diff(plan.start)
         cols[c] -= 360.0 * np.round(trial_mean / 360.0)[plan.trial_of]
     return cols
 
 
-def _tibia(chain: Array, offset: Array) -> Array:
-    """Tibia orientations; the offset is per sample (regime blend) but usually constant."""
-    if np.allclose(offset, offset[0]):
-        return tibia_orientation(chain, offset[0])
-    return tibia_orientation(chain, offset)
+def _tibia(tpl: GaitTemplate, chain: Array, w: Array) -> Array:
+    """Tibia orientations (n, 3, 3) with each regime's constant offset (one matrix product
+    over all rows) and the exact blended offset where the run weight is between 0 and 1."""
+    R = tibia_orientation(chain)
+    flat = R.reshape(-1, 3)
+    out = np.empty_like(R)
+    walk, run = w <= 0.0, w >= 1.0
+    for mask, regime in ((walk, tpl.walk), (run, tpl.run)):
+        if mask.all():
+            return np.asarray((flat @ offset_matrix(regime.tibia_offset_zxy_deg)).reshape(R.shape))
+        if mask.any():
+            out[mask] = R[mask] @ offset_matrix(regime.tibia_offset_zxy_deg)
+    mixed = ~(walk | run)
+    if mixed.any():
+        wm = w[mixed][:, None]
+        off = (1 - wm) * np.asarray(tpl.walk.tibia_offset_zxy_deg) + wm * np.asarray(
+            tpl.run.tibia_offset_zxy_deg
+        )
+        out[mixed] = tibia_orientation(chain[mixed], off)
+    return out
 
 
 def _profiles(

@@ -335,10 +335,18 @@ def fit_template_to(
             f"a constant tibia offset of {np.round(offset, 2).tolist()} deg (Z-X-Y)"
         )
     recordings = sorted({f"{s}/{t}" for s, t in zip(curves.subject, curves.trial, strict=True)})
+    parts = data.provenance.get("pooled", [data.provenance])
+    imports = [
+        {k: p[k] for k in ("importer", "root") if k in p}
+        | ({"engine": p["options"].get("engine")} if isinstance(p.get("options"), dict) else {})
+        for p in parts
+        if isinstance(p, dict)
+    ]
     source = {
         "kind": "fitted to recordings",
         "recordings": recordings,
         "datasets": sorted({str(s) for s in data.frame.get("source", pd.Series(["?"])).unique()}),
+        "imported_with": imports,
         "command": command,
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d"),
         "n_harmonics": n_harmonics,
