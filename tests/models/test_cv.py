@@ -32,7 +32,7 @@ def test_too_few_subjects_and_unknown_source_are_errors(cohort: Dataset) -> None
     with pytest.raises(DataFormatError, match=r"4 group.*cannot make 5 folds"):
         make_folds(cohort.frame, 5, "subjects")
     with pytest.raises(DataFormatError, match="no rows of that source"):
-        make_folds(cohort.frame, 2, "subjects", test_source=["real"])
+        make_folds(cohort.frame, 2, "subjects", test_source=["nosuch"])
     with pytest.raises(ValueError, match="split"):
         make_folds(cohort.frame, 2, "random")
 
@@ -40,13 +40,15 @@ def test_too_few_subjects_and_unknown_source_are_errors(cohort: Dataset) -> None
 def test_test_source_keeps_other_sources_in_training(cohort: Dataset) -> None:
     real = toy_cohort(2, seed=7).frame.assign(source="real-lab", subject=lambda f: "r" + f.subject)
     pooled = pd.concat([cohort.frame, real], ignore_index=True)
-    folds = make_folds(pooled, 2, "subjects", test_source=["real"])
+    folds = make_folds(pooled, 2, "subjects", test_source=["LAB"])  # substring, any case
     tested = np.logical_or.reduce(folds)
     assert (pooled.loc[tested, "source"] == "real-lab").all()
     assert tested.sum() == len(real)
-    res = cross_validate(
-        Dataset(pooled), TINY, 2, "subjects", backend="serial", test_source=["real"]
-    )
+    synthetic = cohort.frame.assign(source="synthetic")
+    both = pd.concat([synthetic, real], ignore_index=True)
+    real_rows = np.logical_or.reduce(make_folds(both, 2, "subjects", test_source=["real"]))
+    assert (both.loc[real_rows, "source"] == "real-lab").all()  # "real": not synthetic
+    res = cross_validate(Dataset(both), TINY, 2, "subjects", backend="serial", test_source=["real"])
     assert res.merged["pooled"]["n_samples"] == len(real)
     assert set(res.predictions["subject"]) == {"rp0", "rp1"}
 

@@ -105,8 +105,9 @@ class NetConfig:
         return NetConfig(**d)
 
 
-#: The paper's width: chosen by the search in ``docs/models.md`` (32/64/128, subjects CV).
-PAPER_WIDTH = 64
+#: The paper's width (not given there): chosen by the search in ``docs/models.md``
+#: (32/64/128): the widest whose 5-fold x 200-epoch protocol fits 30 min on 2 cores.
+PAPER_WIDTH = 32
 
 PAPER = NetConfig(
     arch="paper",

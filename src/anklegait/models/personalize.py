@@ -121,7 +121,7 @@ def _optimizer(est: NetworkEstimator, net_cfg: Any, layers: str) -> torch.optim.
         params = list(net.stage2.parameters())
     else:
         params = [*net.stage1[-1].parameters(), *net.stage2[-1].parameters()]
-    return torch.optim.AdamW(params, lr=net_cfg.lr, weight_decay=net_cfg.weight_decay)
+    return torch.optim.AdamW(params, lr=net_cfg.lr, weight_decay=net_cfg.weight_decay, fused=True)
 
 
 def personalize_subjects(
