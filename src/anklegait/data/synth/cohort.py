@@ -9,6 +9,7 @@ subject and stride variation, forward kinematics to the tibia, then the shank IM
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -36,7 +37,7 @@ IntArray = NDArray[np.int64]
 DEFAULT_STRIDES_PER_TRIAL = 16
 #: ... but never less than this (s).
 MIN_TRIAL_S = 8.0
-_CHUNK = 1 << 16
+_CHUNK = 1 << 14  # samples per chunk: small enough to stay in cache
 _KNOT_OFFSET = 1.0e4  # separates trials on the concatenated phase axis
 ProgressFn = Callable[[int, int], None]
 
@@ -197,6 +198,18 @@ def _knot_params(tpl: GaitTemplate, d: _Draws, plan: _Plan, v: Array, gk: IntArr
     return np.ascontiguousarray(out.T)
 
 
+def _chunks(knots: Array, gk: IntArray) -> list[slice]:
+    """Sample ranges of at most :data:`_CHUNK` samples that never mix pure walking, pure
+    running and regime blends (so a pure chunk evaluates one regime without indexing)."""
+    w_here, w_next = knots[-1][gk], knots[-1][gk + 1]
+    kind = np.where((w_here <= 0) & (w_next <= 0), 0, np.where((w_here >= 1) & (w_next >= 1), 1, 2))
+    cuts = np.r_[0, np.flatnonzero(np.diff(kind)) + 1, kind.size]
+    out: list[slice] = []
+    for a, b in itertools.pairwise(cuts):
+        out.extend(slice(lo, min(lo + _CHUNK, int(b))) for lo in range(int(a), int(b), _CHUNK))
+    return out
+
+
 def _template_chunk(
     tpl: GaitTemplate, theta: Array, v: Array, w: Array, dw: Array
 ) -> tuple[Array, Array, Array, Array, Array, Array]:
@@ -301,8 +314,7 @@ def synthesize_cohort(
     knots = _knot_params(tpl, draws, plan, v, gk)
     w_stride = np.empty(n)
     R = np.empty((n, 3, 3))
-    for lo in range(0, n, _CHUNK):
-        sl = slice(lo, min(lo + _CHUNK, n))
+    for sl in _chunks(knots, gk):
         joints[:, sl], ankle_v[sl], w_stride[sl] = _angles_chunk(
             tpl, sl, v, acc, phi, rate, gk, knots
         )
@@ -456,4 +468,4 @@ def _frame(
     }
     for i, name in enumerate(CHAIN_COLUMNS):
         cols[name] = joints[i]
-    return pd.DataFrame(cols)
+    return pd.DataFrame(cols, copy=False)  # fresh arrays: skip the block consolidation

@@ -37,13 +37,18 @@ def offset_matrix(offset_zxy_deg: tuple[float, float, float] | Array) -> Array:
     return rot("z", a) @ rot("x", b) @ rot("y", c)
 
 
-def _post_rotate(R: Array, axis: str, angle_rad: Array) -> None:
-    """In place ``R <- R @ R_axis(angle)`` for ``R`` laid out (3, 3, N): two columns change."""
+def _post_rotate(R: Array, axis: str, angle_rad: Array, tmp: Array) -> None:
+    """In place ``R <- R @ R_axis(angle)`` for ``R`` laid out (3, 3, N): two columns change
+    (``tmp`` is scratch of shape (3, N))."""
     i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
     c, s = np.cos(angle_rad), np.sin(angle_rad)
-    ci, cj = R[:, i].copy(), R[:, j].copy()
-    R[:, i] = c * ci + s * cj
-    R[:, j] = c * cj - s * ci
+    old_i = R[:, i].copy()
+    R[:, i] *= c
+    np.multiply(R[:, j], s, out=tmp)
+    R[:, i] += tmp
+    R[:, j] *= c
+    np.multiply(old_i, s, out=tmp)
+    R[:, j] -= tmp
 
 
 def _chain(q_rad: Array, n_joints: int, extra: Array | None = None) -> Array:
@@ -51,12 +56,14 @@ def _chain(q_rad: Array, n_joints: int, extra: Array | None = None) -> Array:
     (N, 3)); returns (N, 3, 3)."""
     n = q_rad.shape[0]
     R = np.zeros((3, 3, n))
-    R[0, 0] = R[1, 1] = R[2, 2] = 1.0
-    for k in range(n_joints):
-        _post_rotate(R, _AXES[k], _SIGNS[k] * q_rad[:, k])
+    c, s = np.cos(q_rad[:, 0]), np.sin(q_rad[:, 0])  # the first rotation, Rz, directly
+    R[0, 0], R[0, 1], R[1, 0], R[1, 1], R[2, 2] = c, -s, s, c, 1.0
+    tmp = np.empty((3, n))
+    for k in range(1, n_joints):
+        _post_rotate(R, _AXES[k], _SIGNS[k] * q_rad[:, k], tmp)
     if extra is not None:
         for k, axis in enumerate("zxy"):
-            _post_rotate(R, axis, extra[:, k])
+            _post_rotate(R, axis, extra[:, k], tmp)
     return np.ascontiguousarray(R.transpose(2, 0, 1))
 
 
