@@ -185,10 +185,13 @@ class RegimeTemplate:
             dq_du = dq_du * u + q[a_j]
             q = q * u + y[d * n_j : (d + 1) * n_j]
             dq_dp = dq_dp * u + y[d1 * n_j + d]
-        c0 = self.coefficients[:, 0, :]  # (J, D1)
-        mean = np.asarray(np.polynomial.polynomial.polyval(u, c0.T), dtype=float)  # (J, N)
-        dmean = np.polynomial.polynomial.polyval(u, np.polynomial.polynomial.polyder(c0[a_j]))
-        return q, mean, dq_dp, dq_du * dudv, np.asarray(dmean) * dudv
+        c0 = self.coefficients[:, 0, :]  # (J, D1): cycle means
+        mean = np.repeat(c0[:, d1 - 1 : d1], u.size, axis=1)
+        dmean = np.zeros_like(u)
+        for d in range(d1 - 2, -1, -1):
+            dmean = dmean * u + mean[a_j]
+            mean = mean * u + c0[:, d : d + 1]
+        return q, mean, dq_dp, dq_du * dudv, dmean * dudv
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready representation."""

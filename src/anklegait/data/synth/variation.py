@@ -141,17 +141,32 @@ class VariationModel:
         return VariationModel(**kwargs)
 
 
+#: The linear map joints (template order) -> channels: pt, pt + hf, pt + hf - knee, ankle,
+#: list, rotation, hip adduction, hip rotation.
+JOINTS_TO_CHANNELS = np.array(
+    [
+        [1, 0, 0, 0, 0, 0, 0, 0],
+        [1, 0, 0, 1, 0, 0, 0, 0],
+        [1, 0, 0, 1, 0, 0, -1, 0],
+        [0, 0, 0, 0, 0, 0, 0, 1],
+        [0, 1, 0, 0, 0, 0, 0, 0],
+        [0, 0, 1, 0, 0, 0, 0, 0],
+        [0, 0, 0, 0, 1, 0, 0, 0],
+        [0, 0, 0, 0, 0, 1, 0, 0],
+    ],
+    dtype=float,
+)
+CHANNELS_TO_JOINTS = np.linalg.inv(JOINTS_TO_CHANNELS)
+
+
 def joints_to_channels(q: Array) -> Array:
     """Joint angles (8, ...) in template order -> variation channels (8, ...) (row layout)."""
-    pt, pl, pr, hf, ha, hr, kn, an = q
-    thigh = pt + hf
-    return np.stack([pt, thigh, thigh - kn, an, pl, pr, ha, hr])
+    return np.asarray(np.tensordot(JOINTS_TO_CHANNELS, q, axes=1))
 
 
 def channels_to_joints(c: Array) -> Array:
     """Inverse of :func:`joints_to_channels`."""
-    pt, th, sh, an, pl, pr, ha, hr = c
-    return np.stack([pt, pl, pr, th - pt, ha, hr, th - sh, an])
+    return np.asarray(np.tensordot(CHANNELS_TO_JOINTS, c, axes=1))
 
 
 def stride_blend(frac: Array) -> tuple[Array, Array]:
