@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from models_toydata import toy_cohort
+from tests.models.models_toydata import toy_cohort
 
 from anklegait.data.dataset import Dataset
 

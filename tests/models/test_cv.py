@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-from models_toydata import toy_cohort
+from tests.models.models_toydata import toy_cohort
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import DataFormatError

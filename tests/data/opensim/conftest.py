@@ -5,7 +5,7 @@ from __future__ import annotations
 import warnings
 
 import pytest
-from _opensim_synth import SHARED
+from tests.data.opensim._opensim_synth import SHARED
 
 from anklegait.data.opensim import ImportResult, import_manifest
 

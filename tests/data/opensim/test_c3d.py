@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _opensim_synth import SHARED
+from tests.data.opensim._opensim_synth import SHARED
 from typer.testing import CliRunner
 
 from anklegait.cli import app

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _opensim_synth import gait, model_xml, write_storage
+from tests.data.opensim._opensim_synth import gait, model_xml, write_storage
 from typer.testing import CliRunner
 
 from anklegait.cli import app
@@ -193,7 +193,7 @@ def test_bad_engine_and_options(tmp_path: Path) -> None:
 
 def test_opensim_engine_gives_the_same_dataset() -> None:
     pytest.importorskip("opensim")
-    from _opensim_synth import SHARED
+    from tests.data.opensim._opensim_synth import SHARED
 
     if not SHARED.is_dir():
         pytest.skip(f"shared data not found at {SHARED}")

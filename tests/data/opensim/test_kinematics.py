@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _opensim_synth import SHARED
+from tests.data.opensim._opensim_synth import SHARED
 
 from anklegait.data.opensim.kinematics import (
     body_poses,

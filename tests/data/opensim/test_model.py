@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _opensim_synth import SHARED, model_xml
+from tests.data.opensim._opensim_synth import SHARED, model_xml
 
 from anklegait.data.opensim.functions import simm_spline
 from anklegait.data.opensim.legs import leg_of

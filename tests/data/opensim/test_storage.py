@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _opensim_synth import SHARED, gait, write_storage
+from tests.data.opensim._opensim_synth import SHARED, gait, write_storage
 
 from anklegait.data.opensim.storage import read_storage
 from anklegait.data.schema import DataFormatError

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from gaitdata import SPEEDS, gait_cohort
+from tests.models.baselines.gaitdata import SPEEDS, gait_cohort
 
 from anklegait.data.dataset import Dataset
 

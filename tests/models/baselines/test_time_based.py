@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from gaitdata import assert_causal, assert_row_order, first_trial
+from tests.models.baselines.gaitdata import assert_causal, assert_row_order, first_trial
 
 from anklegait.data.dataset import Dataset
 from anklegait.models.baselines.time_based import (
