@@ -67,11 +67,18 @@ def fourier_basis(phase_frac: Array, n_harmonics: int) -> tuple[Array, Array]:
     return basis, dbasis
 
 
+def _floating(x: Array) -> Array:
+    """``x`` as an array, float64 unless it already is a float32/float64 array."""
+    a = np.asarray(x)
+    return a if a.dtype in (np.float32, np.float64) else a.astype(float)
+
+
 def basis_rows(phase_frac: Array, n_harmonics: int) -> Array:
     """The same basis as :func:`fourier_basis` laid out (2K+1, N), by the Chebyshev
-    recurrences ``cos kx = 2 cos x cos (k-1)x - cos (k-2)x`` (and the same for sin)."""
-    p = np.asarray(phase_frac, dtype=float)
-    out = np.empty((2 * n_harmonics + 1, p.shape[0]))
+    recurrences ``cos kx = 2 cos x cos (k-1)x - cos (k-2)x`` (and the same for sin); in the
+    precision of ``phase_frac`` (float32 or float64)."""
+    p = _floating(phase_frac)
+    out = np.empty((2 * n_harmonics + 1, p.shape[0]), dtype=p.dtype)
     out[0] = 1.0
     x = 2.0 * np.pi * p
     out[1], out[2] = np.cos(x), np.sin(x)
@@ -143,10 +150,11 @@ class RegimeTemplate:
 
     def normalised_speed(self, speed_mps: Array) -> tuple[Array, Array]:
         """``u`` in [-1, 1] and ``du/dv`` (zero where the speed is clamped)."""
-        v = np.asarray(speed_mps, dtype=float)
+        v = _floating(speed_mps)
         inside = (v >= self.speed_min_mps) & (v <= self.speed_max_mps)
         u = (np.clip(v, self.speed_min_mps, self.speed_max_mps) - self.center_mps) / self.scale_mps
-        return u, np.where(inside, 1.0 / self.scale_mps, 0.0)
+        one = v.dtype.type(1.0 / self.scale_mps)
+        return u, np.where(inside, one, v.dtype.type(0.0))
 
     def cadence_spm(self, speed_mps: Array) -> Array:
         """Cadence (strides per minute) at ``speed_mps``."""
@@ -167,6 +175,11 @@ class RegimeTemplate:
         rows = [coef[:, :, d] for d in range(d1)] + [deriv[:, d][None, :] for d in range(d1)]
         return np.ascontiguousarray(np.concatenate(rows, axis=0))
 
+    @cached_property
+    def _stacked32(self) -> NDArray[np.float32]:
+        """:attr:`_stacked` in single precision (the synthesis computes in float32)."""
+        return self._stacked.astype(np.float32)
+
     def evaluate(
         self, basis_rows: Array, speed_mps: Array
     ) -> tuple[Array, Array, Array, Array, Array]:
@@ -177,7 +190,8 @@ class RegimeTemplate:
         u, dudv = self.normalised_speed(speed_mps)
         n_j, _, d1 = self.coefficients.shape
         a_j = JOINTS.index("ankle_angle")
-        y = self._stacked @ basis_rows
+        stacked = self._stacked if basis_rows.dtype == np.float64 else self._stacked32
+        y = stacked @ basis_rows
         q: Array = y[(d1 - 1) * n_j : d1 * n_j].copy()
         dq_dp: Array = y[d1 * n_j + d1 - 1].copy()
         dq_du: Array = np.zeros_like(dq_dp)
@@ -185,7 +199,7 @@ class RegimeTemplate:
             dq_du = dq_du * u + q[a_j]
             q = q * u + y[d * n_j : (d + 1) * n_j]
             dq_dp = dq_dp * u + y[d1 * n_j + d]
-        c0 = self.coefficients[:, 0, :]  # (J, D1): cycle means
+        c0 = self.coefficients[:, 0, :].astype(u.dtype)  # (J, D1): cycle means
         mean = np.repeat(c0[:, d1 - 1 : d1], u.size, axis=1)
         dmean = np.zeros_like(u)
         for d in range(d1 - 2, -1, -1):

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
+FloatArray = NDArray[np.floating[Any]]
 
 #: Variation channels (see module docstring).
 CHANNELS: tuple[str, ...] = (
@@ -161,16 +162,18 @@ CHANNELS_TO_JOINTS = np.linalg.inv(JOINTS_TO_CHANNELS)
 
 def joints_to_channels(q: Array) -> Array:
     """Joint angles (8, ...) in template order -> variation channels (8, ...) (row layout)."""
-    return np.asarray(np.tensordot(JOINTS_TO_CHANNELS, q, axes=1))
+    return np.asarray(np.tensordot(JOINTS_TO_CHANNELS.astype(q.dtype), q, axes=1))
 
 
 def channels_to_joints(c: Array) -> Array:
     """Inverse of :func:`joints_to_channels`."""
-    return np.asarray(np.tensordot(CHANNELS_TO_JOINTS, c, axes=1))
+    return np.asarray(np.tensordot(CHANNELS_TO_JOINTS.astype(c.dtype), c, axes=1))
 
 
-def stride_blend(frac: Array) -> tuple[Array, Array]:
+def stride_blend(frac: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Weight of the next stride's values within a stride (0 until 1 - STRIDE_BLEND, then a
     smoothstep to 1 at the next heel strike) and its derivative wrt phase (per cycle)."""
-    x = np.clip((np.asarray(frac, dtype=float) - (1.0 - STRIDE_BLEND)) / STRIDE_BLEND, 0, 1)
+    f = np.asarray(frac)
+    f = f if f.dtype in (np.float32, np.float64) else f.astype(float)
+    x = np.clip((f - (1.0 - STRIDE_BLEND)) / STRIDE_BLEND, 0, 1)
     return x * x * (3.0 - 2.0 * x), 6.0 * x * (1.0 - x) / STRIDE_BLEND
