@@ -66,11 +66,15 @@ def _plan(n_subjects: int, profiles: list[SpeedProfile], rate_hz: float) -> _Pla
 
 
 def _speed(plan: _Plan) -> tuple[Array, Array]:
-    v = np.empty_like(plan.time_s)
-    a = np.empty_like(plan.time_s)
+    """Speed (m/s) and acceleration per sample: constant trials by one repeat, the others
+    from their profiles."""
+    first = np.array([p.speeds_mps[0] for p in plan.profiles])
+    v = np.repeat(first, np.diff(plan.start))
+    a = np.zeros_like(v)
     for i, prof in enumerate(plan.profiles):
-        sl = slice(plan.start[i], plan.start[i + 1])
-        v[sl], a[sl] = prof.evaluate(plan.time_s[sl])
+        if not prof.is_constant:
+            sl = slice(plan.start[i], plan.start[i + 1])
+            v[sl], a[sl] = prof.evaluate(plan.time_s[sl])
     return v, a
 
 
