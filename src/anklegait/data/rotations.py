@@ -62,9 +62,21 @@ def body_angular_velocity(R: Array, time_s: Array) -> Array:
     n = R.shape[0]
     if n < 2:
         return np.zeros((n, 3))
-    rel = np.einsum("nji,njk->nik", R[:-1], R[1:])
+    A, B = R[:-1], R[1:]
+    # relative rotation rel = A^T B; only its trace and skew part are needed (elementwise,
+    # much faster than a batched 3x3 product)
+    trace = np.einsum("nij,nij->n", A, B)
+
+    def rel(i: int, j: int) -> Array:
+        return A[:, 0, i] * B[:, 0, j] + A[:, 1, i] * B[:, 1, j] + A[:, 2, i] * B[:, 2, j]
+
+    vee = np.stack([rel(2, 1) - rel(1, 2), rel(0, 2) - rel(2, 0), rel(1, 0) - rel(0, 1)], axis=-1)
+    angle = np.arccos(np.clip((trace - 1.0) / 2.0, -1.0, 1.0))
+    sin = np.sin(angle)
+    small = sin < 1e-9
+    scale = np.where(small, 0.5, angle / (2.0 * np.where(small, 1.0, sin)))
     dt = np.diff(np.asarray(time_s, dtype=float))
-    omega_mid = so3_log(rel) / dt[:, None]
+    omega_mid = vee * (scale / dt)[:, None]
     omega = np.empty((n, 3))
     omega[0] = omega_mid[0]
     omega[-1] = omega_mid[-1]

@@ -92,8 +92,11 @@ class VirtualImu:
         ``heading_rad`` is the direction of travel as a rotation about ground y (0 = +x).
         """
         R_gs = np.asarray(R_ground_tibia, dtype=float) @ self.mount_matrix()
-        heading = np.broadcast_to(np.asarray(heading_rad, dtype=float), (R_gs.shape[0],))
-        R_ts = np.swapaxes(rot("y", heading), -1, -2) @ R_gs
+        heading = np.asarray(heading_rad, dtype=float)
+        if heading.ndim == 0:  # one heading for the whole trial: one matrix, broadcast
+            R_ts = rot("y", float(heading)).T @ R_gs
+        else:
+            R_ts = np.swapaxes(rot("y", heading), -1, -2) @ R_gs
         angles = np.rad2deg(np.unwrap(euler_zxy(R_ts), axis=0))
         rates = np.rad2deg(body_angular_velocity(R_ts, time_s))
         # sensor axes x (forward), y (long axis), z (lateral) -> planes coronal, transverse,
