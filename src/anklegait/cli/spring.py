@@ -209,6 +209,52 @@ def study(
     console.print(f"wrote {', '.join(str(f) for f in files)}")
 
 
+@app.command()
+def feasibility(
+    json_out: Path = typer.Option(..., "--json", help="Write the search result as JSON here."),
+    target_k_nm_per_deg: float = typer.Option(7.5, "--target-k-nm-per-deg"),
+    torque_nm: float = typer.Option(DEFAULT_TORQUE_NM, "--torque-nm", help="Torque (Nm)."),
+    max_stress_fraction: float = typer.Option(
+        0.5, "--max-stress-fraction", help="Allowed peak von Mises as a fraction of yield."
+    ),
+    samples: int = typer.Option(40, "--samples", help="Latin-hypercube designs."),
+    refine: int = typer.Option(16, "--refine", help="Local-refinement designs."),
+    verify: int = typer.Option(6, "--verify", help="Best designs re-run on --verify-mesh-mm."),
+    mesh_mm: float = typer.Option(1.0, "--mesh-mm", help="Search mesh size (mm)."),
+    verify_mesh_mm: float = typer.Option(0.35, "--verify-mesh-mm"),
+    seed: int = typer.Option(0, "--seed", help="Seed of the sampling and the refinement."),
+    backend: str = typer.Option("process", "--backend", help="process | ray | serial"),
+    workers: int = typer.Option(None, "--workers", help="Parallel workers (default: CPUs)."),
+) -> None:
+    """Search an extended design family for the seed's stress target (Pareto fronts, verdict)."""
+    from anklegait.spring.feasibility import FeasibilitySettings, run_feasibility, summary_rows
+
+    if backend not in ("process", "ray", "serial"):
+        raise typer.BadParameter(f"--backend must be process, ray or serial, got {backend!r}")
+    try:
+        settings = FeasibilitySettings(
+            target_k_nm_per_deg=target_k_nm_per_deg,
+            torque_nm=torque_nm,
+            max_stress_fraction=max_stress_fraction,
+            n_samples=samples,
+            n_refine=refine,
+            n_verify=verify,
+            mesh_mm=mesh_mm,
+            verify_mesh_mm=verify_mesh_mm,
+            seed=seed,
+            backend=backend,
+            workers=workers,
+        )
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from exc
+    with _spinner("feasibility search") as say:
+        res = run_feasibility(settings, progress=say)
+    for title, header, rows in summary_rows(res):
+        _print_table(title, header, rows)
+    _write_json(json_out, res)
+    console.print(f"wrote {json_out}")
+
+
 def res_tables(res: dict[str, Any]) -> list[tuple[str, list[str], list[list[Any]]]]:
     """The study's printable tables (shared with the report)."""
     from anklegait.spring.report import study_tables

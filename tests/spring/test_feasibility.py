@@ -1,0 +1,159 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from anklegait.cli import app
+from anklegait.spring.feasibility import (
+    DEFAULT_BOUNDS,
+    RESULT_KEYS,
+    FeasibilitySettings,
+    at_target,
+    design_from_unit,
+    evaluate_design,
+    latin_hypercube,
+    pareto_front,
+    run_feasibility,
+)
+from anklegait.spring.params import SEED_TABLE3
+
+#: A tiny, fast budget: coarse meshes, serial, a little refinement and one verification.
+TINY = FeasibilitySettings(
+    n_samples=3,
+    n_refine=1,
+    n_verify=1,
+    mesh_mm=1.6,
+    verify_mesh_mm=1.2,
+    slot_divisions=0.0,
+    backend="serial",
+    seed=3,
+)
+
+
+@pytest.fixture(scope="module")
+def tiny_result() -> dict[str, Any]:
+    return run_feasibility(TINY)
+
+
+def test_sampling_is_seeded() -> None:
+    a, b = latin_hypercube(TINY), latin_hypercube(TINY)
+    c = latin_hypercube(FeasibilitySettings(n_samples=3, seed=4))
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+    assert a.shape == (3, 10) and a.min() >= 0.0 and a.max() <= 1.0
+
+
+def test_search_is_reproducible(tiny_result: dict[str, Any]) -> None:
+    again = run_feasibility(TINY)
+    first = [(d["params"], d["max_von_mises_at_target_mpa"]) for d in tiny_result["designs"]]
+    second = [(d["params"], d["max_von_mises_at_target_mpa"]) for d in again["designs"]]
+    assert first == second
+    assert len(first) >= 3
+
+
+def test_result_has_the_documented_keys(tiny_result: dict[str, Any]) -> None:
+    assert set(RESULT_KEYS) <= set(tiny_result)
+    c = tiny_result["counts"]
+    assert c["candidates"] == TINY.n_samples + TINY.n_refine
+    assert c["evaluated"] + c["rejected"] + c["failed"] == c["candidates"]
+    d = tiny_result["designs"][0]
+    for key in (
+        "stiffness_nm_per_deg",
+        "max_von_mises_at_target_mpa",
+        "safety_factor_at_target",
+        "mass_g",
+        "stack_springs",
+        "thickness_at_target_mm",
+        "outer_diameter_mm",
+        "meets_stress",
+        "meets_fatigue",
+    ):
+        assert key in d
+    assert tiny_result["pareto_mass"] and tiny_result["pareto_diameter"]
+    v = tiny_result["verification"][0]
+    assert v["mesh_mm"] == 1.2 and v["search_mesh_mm"] == 1.6
+    json.dumps(tiny_result)
+
+
+def test_stiffness_is_proportional_to_thickness() -> None:
+    rows = [
+        evaluate_design(
+            {"params": SEED_TABLE3.with_(thickness_mm=t).to_dict(), "mesh_mm": 1.6, "torque_nm": 20}
+        )
+        for t in (1.0, 3.0)
+    ]
+    k1, k3 = (r["stiffness_nm_per_deg"] for r in rows)
+    assert k3 / k1 == pytest.approx(3.0, rel=0.01)
+    # ... so both give the same stress and thickness once scaled to the target stiffness
+    s1, s3 = (at_target(r, TINY) for r in rows)
+    assert s3["max_von_mises_at_target_mpa"] == pytest.approx(
+        s1["max_von_mises_at_target_mpa"], rel=0.01
+    )
+    assert s3["thickness_at_target_mm"] == pytest.approx(s1["thickness_at_target_mm"], rel=0.01)
+    assert rows[0]["area_mm2"] == pytest.approx(rows[1]["area_mm2"], rel=1e-9)
+
+
+def test_rejected_designs_are_counted_with_reasons() -> None:
+    # fillets up to 2.5 mm cannot fit a <= 2 mm inner ring: many samples must be rejected
+    bounds = {**DEFAULT_BOUNDS, "fillet_mm": (1.9, 2.5)}
+    s = FeasibilitySettings(
+        n_samples=4, n_refine=0, n_verify=0, mesh_mm=1.6, backend="serial", bounds=bounds
+    )
+    res = run_feasibility(s)
+    c = res["counts"]
+    assert c["rejected"] == 4 and c["evaluated"] == 0
+    assert c["rejected_reasons"]["inner ring thinner than the fillet"] == 4
+    assert res["verdict"]["any_meets_stress"] is False
+
+
+def test_mapping_respects_validation_for_plain_bounds() -> None:
+    units = latin_hypercube(FeasibilitySettings(n_samples=32, seed=1))
+    designs = [design_from_unit(u[:-1], 1.5, DEFAULT_BOUNDS) for u in units]
+    assert sum(not p.problems() for p in designs) >= 24
+    assert {p.n_arms for p in designs} <= set(range(2, 9))
+
+
+def test_pareto_front_keeps_only_non_dominated() -> None:
+    rows = [
+        {"max_von_mises_at_target_mpa": s, "mass_g": m}
+        for s, m in [(900, 50), (800, 60), (950, 70), (700, 100), (800, 55)]
+    ]
+    assert pareto_front(rows, "mass_g") == [0, 4, 3]
+
+
+def test_cli_feasibility_writes_json(tmp_path: Path) -> None:
+    out = tmp_path / "f.json"
+    args = ["spring", "feasibility", "--json", str(out), "--samples", "2", "--refine", "0"]
+    args += ["--verify", "0", "--mesh-mm", "1.6", "--backend", "serial", "--seed", "5"]
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code == 0, res.output
+    data = json.loads(out.read_text())
+    assert set(RESULT_KEYS) <= set(data)
+    assert data["settings"]["seed"] == 5
+
+
+def test_cli_feasibility_rejects_bad_settings(tmp_path: Path) -> None:
+    args = ["spring", "feasibility", "--json", str(tmp_path / "f.json"), "--samples", "0"]
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code != 0
+    assert "n_samples" in res.output
+
+
+def test_cli_defaults_match_the_settings() -> None:
+    import inspect
+
+    from anklegait.cli.spring import feasibility
+
+    s = FeasibilitySettings()
+    opts = {k: v.default.default for k, v in inspect.signature(feasibility).parameters.items()}
+    pairs = {"samples": "n_samples", "refine": "n_refine", "verify": "n_verify"}
+    for opt in ("target_k_nm_per_deg", "torque_nm", "max_stress_fraction", "mesh_mm", "seed"):
+        pairs[opt] = opt
+    pairs["verify_mesh_mm"] = "verify_mesh_mm"
+    for opt, name in pairs.items():
+        assert opts[opt] == getattr(s, name), opt
