@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
-from tests.models.models_toydata import toy_cohort
 
 from anklegait.data.dataset import Dataset
+from tests.models.models_toydata import toy_cohort
 
 
 @pytest.fixture

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-from tests.models.models_toydata import toy_cohort
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import DataFormatError
 from anklegait.models.cv import cross_validate, make_folds, sweep
+from tests.models.models_toydata import toy_cohort
 
 TINY = {"epochs": 2, "width": 16}
 

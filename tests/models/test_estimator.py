@@ -7,13 +7,13 @@ import warnings
 import numpy as np
 import pandas as pd
 import pytest
-from models_toydata import toy_cohort
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import LABEL_COLUMNS, DataFormatError
 from anklegait.models.base import GaitEstimator
 from anklegait.models.estimator import NetworkEstimator, OutOfRangeWarning
 from anklegait.models.metrics import compute_metrics
+from tests.models.models_toydata import toy_cohort
 
 
 def _rmse(truth: Dataset, pred: pd.DataFrame) -> dict[str, float]:

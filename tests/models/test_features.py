@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-from models_toydata import toy_trial
 
 from anklegait.data.schema import IMU_COLUMNS, DataFormatError
 from anklegait.models.features import (
@@ -15,6 +14,7 @@ from anklegait.models.features import (
     phase_rate_pct_s,
     window_inputs,
 )
+from tests.models.models_toydata import toy_trial
 
 
 def _two_trials() -> pd.DataFrame:

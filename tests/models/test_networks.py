@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
-from models_toydata import toy_trial
 from torch import nn
 
 from anklegait.models.features import Normalizer
@@ -20,6 +19,7 @@ from anklegait.models.networks import (
     encode_targets,
     fit_target_normalizer,
 )
+from tests.models.models_toydata import toy_trial
 
 
 def test_paper_config_is_table_2() -> None:

@@ -6,7 +6,6 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
-from models_toydata import toy_trial
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import DataFormatError
@@ -17,6 +16,7 @@ from anklegait.models.personalize import (
     personalize,
     time_fraction,
 )
+from tests.models.models_toydata import toy_trial
 
 
 def test_time_fraction_spans_each_trial(cohort: Dataset) -> None:

@@ -69,6 +69,7 @@ class NetworkEstimator:
         aug_gain: float | None = None,
         source_balance: float | None = None,
         epoch_samples: int | None = None,
+        normalize_targets: bool | None = None,
         threads: int | None = 1,
         progress: bool = False,
     ) -> None:
@@ -89,6 +90,7 @@ class NetworkEstimator:
         self.aug_gain = aug_gain
         self.source_balance = source_balance
         self.epoch_samples = epoch_samples
+        self.normalize_targets = normalize_targets
         self.threads = threads
         self.progress = progress
 
@@ -112,6 +114,7 @@ class NetworkEstimator:
             aug_gain=self.aug_gain,
             source_balance=self.source_balance,
             epoch_samples=self.epoch_samples,
+            normalize_targets=self.normalize_targets,
         )
 
     # ------------------------------------------------------------------ fitting
