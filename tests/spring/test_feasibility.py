@@ -157,3 +157,35 @@ def test_cli_defaults_match_the_settings() -> None:
     pairs["verify_mesh_mm"] = "verify_mesh_mm"
     for opt, name in pairs.items():
         assert opts[opt] == getattr(s, name), opt
+
+
+def test_energy_fraction_of_a_uniformly_stressed_volume_is_one() -> None:
+    from anklegait.spring.feasibility import energy_fraction
+    from anklegait.spring.material import MARAGING_300 as M
+
+    # 20 Nm through 1 rad stores 10 J; 10 000 mm³ at σ with σ²/2E = 1 N/mm² holds 10 J too
+    sigma = (2.0 * M.youngs_mpa) ** 0.5
+    frac = energy_fraction(20.0, float(np.degrees(1.0)), 10_000.0, sigma, M)
+    assert frac == pytest.approx(1.0)
+
+
+def test_demo_section_evaluates_the_example() -> None:
+    from anklegait.spring.feasibility import add_demo_section
+
+    class Sec:
+        def __init__(self) -> None:
+            self.tables: list[Any] = []
+            self.texts: list[str] = []
+
+        def table(self, header: Any, rows: Any, caption: str = "") -> None:
+            self.tables.append((header, rows, caption))
+
+        def text(self, t: str) -> None:
+            self.texts.append(t)
+
+    sec = Sec()
+    rows = add_demo_section(sec, mesh_mm=1.2)
+    assert len(sec.tables) == 1 and len(rows) == 2
+    seed, example = rows
+    assert example["max_von_mises_at_target_mpa"] < 0.5 * seed["max_von_mises_at_target_mpa"]
+    assert example["mass_g"] > seed["mass_g"]

@@ -217,9 +217,9 @@ def feasibility(
     max_stress_fraction: float = typer.Option(
         0.5, "--max-stress-fraction", help="Allowed peak von Mises as a fraction of yield."
     ),
-    samples: int = typer.Option(40, "--samples", help="Latin-hypercube designs."),
+    samples: int = typer.Option(32, "--samples", help="Latin-hypercube designs."),
     refine: int = typer.Option(16, "--refine", help="Local-refinement designs."),
-    verify: int = typer.Option(6, "--verify", help="Best designs re-run on --verify-mesh-mm."),
+    verify: int = typer.Option(4, "--verify", help="Best designs re-run on --verify-mesh-mm."),
     mesh_mm: float = typer.Option(1.0, "--mesh-mm", help="Search mesh size (mm)."),
     verify_mesh_mm: float = typer.Option(0.35, "--verify-mesh-mm"),
     seed: int = typer.Option(0, "--seed", help="Seed of the sampling and the refinement."),

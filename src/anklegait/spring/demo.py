@@ -69,6 +69,9 @@ def run_demo(report: Any, workdir: Path, backend: str = "process") -> dict[str, 
     sec.figure("spring_chosen_stress.png", "von Mises at 20 Nm, chosen design (cf. Fig. 4d).")
     for line in summary_lines(res):
         sec.text(line)
+    from anklegait.spring.feasibility import add_demo_section
+
+    res["feasibility_example"] = add_demo_section(sec)
     res["demo_seconds"] = time.perf_counter() - t0
     from anklegait.spring.report import write_study_outputs
 

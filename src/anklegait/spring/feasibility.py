@@ -82,9 +82,9 @@ class FeasibilitySettings:
     torque_nm: float = DEFAULT_TORQUE_NM
     max_stress_fraction: float = 0.5
     total_k_nm_per_deg: float = TARGET_TOTAL_NM_PER_DEG
-    n_samples: int = 40
+    n_samples: int = 32
     n_refine: int = 16
-    n_verify: int = 6
+    n_verify: int = 4
     seed: int = 0
     mesh_mm: float = 1.0
     verify_mesh_mm: float = 0.35
@@ -230,12 +230,24 @@ def at_target(row: dict[str, Any], s: FeasibilitySettings, m: Material = MARAGIN
         "stack_nm_per_deg": stack["total_nm_per_deg"],
         "stack_mass_g": stack["springs"] * mass_g,
         "goodman_factor": fatigue["goodman_factor_pulsating"],
+        "energy_fraction": energy_fraction(
+            s.torque_nm, s.target_rotation_deg, row["area_mm2"] * t_star, stress_star, m
+        ),
         "meets_stress": bool(stress_star <= s.max_stress_fraction * m.yield_mpa),
         "meets_fatigue": bool(fatigue["safe_pulsating"]),
         "plates_per_spring": max(1, math.ceil(t_star / s.max_plate_mm)),
         "stack_axial_mm": stack["springs"] * t_star,
         "thickness_ok": bool(t_star >= s.min_thickness_mm),
     }
+
+
+def energy_fraction(
+    torque_nm: float, rotation_deg: float, volume_mm3: float, peak_mpa: float, m: Material
+) -> float:
+    """Stored energy ½Tθ over what the plate would hold at the peak stress everywhere
+    (volume · σ²/2E): how evenly a shape uses its material (1 is a uniform stress)."""
+    energy_nmm = 0.5 * 1000.0 * torque_nm * math.radians(rotation_deg)
+    return energy_nmm / (volume_mm3 * peak_mpa**2 / (2.0 * m.youngs_mpa))
 
 
 def pareto_front(rows: Sequence[dict[str, Any]], cost: str) -> list[int]:
@@ -319,7 +331,8 @@ def _verify_picks(best: dict[str, Any], rows: Sequence[dict[str, Any]], n: int) 
     ok = [r for r in rows if r["meets_stress"]]
     light = sorted(ok, key=lambda r: r["mass_g"])
     small = sorted(ok, key=lambda r: r["outer_diameter_mm"])
-    picks = [best.get("lowest_stress")] + [r for pair in zip(light, small, strict=True) for r in pair]
+    pairs = [r for pair in zip(light, small, strict=True) for r in pair]
+    picks = [best.get("lowest_stress"), *pairs]
     unique = {id(r): r for r in picks if r is not None}
     return list(unique.values())[:n]
 
@@ -516,3 +529,59 @@ def summary_rows(res: dict[str, Any]) -> list[tuple[str, list[str], list[list[An
 
 def _rows(rows: Sequence[dict[str, Any]]) -> list[list[Any]]:
     return [front_row(r) for r in rows]
+
+
+#: A design found by the default search (``anklegait spring feasibility --json f.json``,
+#: seed 0: the lightest one that meets the stress target on the verification mesh). Only its
+#: parameters are kept here; the demo evaluates it afresh.
+FEASIBLE_EXAMPLE = SpringParams(
+    r_outer_mm=7.49,
+    t_inner_mm=1.31,
+    l_mm=19.29,
+    d_mm=1.05,
+    window_mm=19.52,
+    bore_radius_mm=12.77,
+    n_arms=5,
+    thickness_mm=1.5,
+    fillet_mm=0.7,
+    root_mm=3.8,
+)
+
+
+def add_demo_section(sec: Any, mesh_mm: float = DEFAULT_MESH_MM) -> list[dict[str, Any]]:
+    """Add the feasibility answer to a report section: the seed's Table 3 design beside
+    :data:`FEASIBLE_EXAMPLE`, both evaluated now and scaled to 7.5 Nm/° at 20 Nm."""
+    s = FeasibilitySettings()
+    rows = []
+    for p in (SEED_TABLE3, FEASIBLE_EXAMPLE):
+        mesh = design_mesh_mm(p, mesh_mm, s.slot_divisions)
+        row = evaluate_design({"params": p.to_dict(), "mesh_mm": mesh, "torque_nm": s.torque_nm})
+        rows.append({**row, **at_target(row, s)})
+    sec.table(
+        ["design", "N", "⌀ (mm)", "t* (mm)", "mass (g)", "VM* (MPa)", "SF", "Goodman", "mesh"],
+        [
+            [
+                name,
+                r["params"]["n_arms"],
+                round(r["outer_diameter_mm"], 1),
+                round(r["thickness_at_target_mm"], 2),
+                round(r["mass_g"], 1),
+                round(r["max_von_mises_at_target_mpa"]),
+                round(r["safety_factor_at_target"], 2),
+                round(r["goodman_factor"], 2),
+                round(r["mesh_mm"], 3),
+            ]
+            for name, r in zip(("seed Table 3 (our model)", "search result"), rows, strict=True)
+        ],
+        caption=(
+            f"Is the seed's 972 MPa reachable? Both scaled to {s.target_k_nm_per_deg} Nm/° "
+            f"(plate thickness t*) at {s.torque_nm} Nm; allowed "
+            f"{s.max_stress_fraction * MARAGING_300.yield_mpa:.0f} MPa."
+        ),
+    )
+    sec.text(
+        "Stress at a fixed stiffness and torque depends only on the in-plane shape, so a lower "
+        "stress costs size and mass: `anklegait spring feasibility` searches the extended "
+        "family (docs/spring.md, 'Is the seed's 972 MPa reachable?')."
+    )
+    return rows
