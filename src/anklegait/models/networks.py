@@ -122,7 +122,7 @@ PAPER = NetConfig(
     batch_size=512,
     val_group="frame",
 )
-OURS = NetConfig(signals="sagittal", source_balance=1.0, epoch_samples=60_000)
+OURS = NetConfig(width=192, epochs=40, signals="sagittal", source_balance=1.0, epoch_samples=60_000)
 
 
 def default_config(arch: str = DEFAULT_ARCH, **overrides: Any) -> NetConfig:

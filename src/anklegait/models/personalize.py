@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import time
+import warnings
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -21,7 +22,7 @@ import torch
 from numpy.typing import NDArray
 
 from anklegait.data.dataset import TRIAL_KEY, Dataset
-from anklegait.models.estimator import NetworkEstimator, labelled_rows
+from anklegait.models.estimator import NetworkEstimator, OutOfRangeWarning, labelled_rows
 from anklegait.models.features import check_frame, window_inputs
 from anklegait.models.metrics import compute_metrics
 from anklegait.models.networks import encode_targets
@@ -139,6 +140,18 @@ def personalize_subjects(
     frame = frame.reset_index(drop=True)
     frac = time_fraction(frame)
     calib = frac < cfg.calib_fraction
+    with warnings.catch_warnings():  # range warnings are reported by the caller's own predict
+        warnings.simplefilter("ignore", OutOfRangeWarning)
+        return _personalize_each(est, frame, calib, cfg, seed)
+
+
+def _personalize_each(
+    est: NetworkEstimator,
+    frame: pd.DataFrame,
+    calib: NDArray[np.bool_],
+    cfg: PersonalizeConfig,
+    seed: int,
+) -> dict[str, Any]:
     population = est.predict(Dataset(frame))
     personal = population.copy()
     wall: dict[str, float] = {}
