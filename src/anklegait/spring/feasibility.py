@@ -309,8 +309,11 @@ class _Search:
         fronts += pareto_front([self.rows[i] for i in ok], "outer_diameter_mm")
         parents = [self.units[ok[i]] for i in dict.fromkeys(fronts)] or self.units[:1]
         picks = [parents[i % len(parents)] for i in range(self.s.n_refine)]
-        steps = rng.normal(0.0, 0.08, size=(len(picks), len(DIMENSIONS) + 1))
-        return np.clip(np.asarray(picks) + steps, 0.0, 1.0) if picks else np.empty((0, 10))
+        width = len(DIMENSIONS) + 1
+        if not picks:
+            return np.empty((0, width))
+        steps = rng.normal(0.0, 0.08, size=(len(picks), width))
+        return np.clip(np.asarray(picks) + steps, 0.0, 1.0)
 
 
 def _best(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
