@@ -5,9 +5,9 @@ from __future__ import annotations
 import warnings
 
 import pytest
-from tests.data.opensim._opensim_synth import SHARED
 
 from anklegait.data.opensim import ImportResult, import_manifest
+from tests.data.opensim._opensim_synth import SHARED
 
 
 @pytest.fixture(scope="session")

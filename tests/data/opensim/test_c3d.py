@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.data.opensim._opensim_synth import SHARED
 from typer.testing import CliRunner
 
 from anklegait.cli import app
@@ -14,6 +13,7 @@ from anklegait.data.opensim.c3d import c3d_heel_strikes, foot_strike_events, rea
 from anklegait.data.opensim.events import grf_heel_strikes
 from anklegait.data.opensim.storage import read_storage
 from anklegait.data.schema import DataFormatError
+from tests.data.opensim._opensim_synth import SHARED
 
 pytest.importorskip("ezc3d")
 

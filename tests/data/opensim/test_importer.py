@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.data.opensim._opensim_synth import gait, model_xml, write_storage
 from typer.testing import CliRunner
 
 from anklegait.cli import app
@@ -14,6 +13,7 @@ from anklegait.data.dataset import read_dataset
 from anklegait.data.opensim import import_manifest, import_trial
 from anklegait.data.opensim.manifest import MANIFEST_COLUMNS
 from anklegait.data.schema import REQUIRED_COLUMNS, DataFormatError, validate_frame
+from tests.data.opensim._opensim_synth import gait, model_xml, write_storage
 
 
 def _grf(path: Path, t_ik: np.ndarray, q: dict[str, np.ndarray]) -> Path:

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.data.opensim._opensim_synth import SHARED
 
 from anklegait.data.opensim.kinematics import (
     body_poses,
@@ -16,6 +15,7 @@ from anklegait.data.opensim.kinematics import (
 from anklegait.data.opensim.recording import coordinates_si
 from anklegait.data.opensim.storage import read_storage
 from anklegait.data.rotations import euler_zxy, rot, so3_log
+from tests.data.opensim._opensim_synth import SHARED
 
 CASES = {
     "gait2392": (

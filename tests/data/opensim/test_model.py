@@ -6,13 +6,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.data.opensim._opensim_synth import SHARED, model_xml
 
 from anklegait.data.opensim.functions import simm_spline
 from anklegait.data.opensim.legs import leg_of
 from anklegait.data.opensim.model import load_model
 from anklegait.data.rotations import axis_angle, rot
 from anklegait.data.schema import DataFormatError
+from tests.data.opensim._opensim_synth import SHARED, model_xml
 
 
 def _model(tmp_path: Path, **kw: object) -> Path:

@@ -6,10 +6,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.data.opensim._opensim_synth import SHARED, gait, write_storage
 
 from anklegait.data.opensim.storage import read_storage
 from anklegait.data.schema import DataFormatError
+from tests.data.opensim._opensim_synth import SHARED, gait, write_storage
 
 
 def test_storage_dialect_degrees_yes(tmp_path: Path) -> None:

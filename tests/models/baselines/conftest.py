@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
-from tests.models.baselines.gaitdata import SPEEDS, gait_cohort
 
 from anklegait.data.dataset import Dataset
+from tests.models.baselines.gaitdata import SPEEDS, gait_cohort
 
 
 @pytest.fixture(scope="session")

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.models.baselines.gaitdata import assert_causal, assert_row_order, first_trial
 
 from anklegait.data.dataset import Dataset
 from anklegait.models.baselines.adaptive_oscillator import (
@@ -12,6 +11,7 @@ from anklegait.models.baselines.adaptive_oscillator import (
     run_oscillator,
 )
 from anklegait.models.metrics import compute_metrics
+from tests.models.baselines.gaitdata import assert_causal, assert_row_order, first_trial
 
 
 def test_oscillator_locks_to_a_sine_frequency() -> None:

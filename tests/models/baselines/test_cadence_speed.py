@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.models.baselines.gaitdata import assert_causal, assert_row_order
 
 from anklegait.data.dataset import Dataset
 from anklegait.models.baselines.cadence_speed import CadenceSpeedEstimator, stride_features
 from anklegait.models.metrics import compute_metrics
+from tests.models.baselines.gaitdata import assert_causal, assert_row_order
 
 
 def test_stride_features() -> None:

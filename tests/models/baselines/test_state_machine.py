@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.models.baselines.gaitdata import assert_causal, assert_row_order
 
 from anklegait.data.dataset import Dataset
 from anklegait.models.baselines.state_machine import (
@@ -13,6 +12,7 @@ from anklegait.models.baselines.state_machine import (
     state_machine_phase,
 )
 from anklegait.models.metrics import compute_metrics
+from tests.models.baselines.gaitdata import assert_causal, assert_row_order
 
 
 def test_alternating_events_drop_repeats() -> None:

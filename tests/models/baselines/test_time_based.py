@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.models.baselines.gaitdata import assert_causal, assert_row_order, first_trial
 
 from anklegait.data.dataset import Dataset
 from anklegait.models.baselines.time_based import (
@@ -14,6 +13,7 @@ from anklegait.models.baselines.time_based import (
     time_based_phase,
 )
 from anklegait.models.metrics import compute_metrics
+from tests.models.baselines.gaitdata import assert_causal, assert_row_order, first_trial
 
 
 def test_detector_finds_one_event_per_cycle() -> None:
