@@ -38,9 +38,11 @@ TARGETS: dict[str, dict[str, float]] = {
     },
 }
 
-#: Quick mode: fewer samples per epoch and epochs (documented in docs/models.md).
-QUICK_OURS: dict[str, Any] = {"epochs": 8, "epoch_samples": 40_000}
-QUICK_PAPER: dict[str, Any] = {"arch": "paper", "epochs": 8, "epoch_samples": 40_000}
+#: Quick mode (the demo's default): our network with its documented defaults, so the report
+#: shows the numbers we quote; the paper's network for 20 epochs instead of 200 (it has
+#: collapsed to a near-constant output long before, see docs/models.md).
+QUICK_OURS: dict[str, Any] = {}
+QUICK_PAPER: dict[str, Any] = {"arch": "paper", "epochs": 20}
 
 
 def run_demo(
@@ -60,7 +62,7 @@ def run_demo(
     frame = pooled.frame.reset_index(drop=True)
     test_source = ["real"] if real is not None else None
     n_groups = _n_test_subjects(frame, test_source)
-    folds = min(n_groups, 3 if quick else 6 if real is not None else 5)
+    folds = min(n_groups, 6 if real is not None else 5)
     ours_p = dict(QUICK_OURS) if quick else {}
     paper_p = dict(QUICK_PAPER) if quick else {"arch": "paper"}
     ds = Dataset(frame, pooled.provenance)
@@ -167,7 +169,11 @@ def _report(
         f"{proto['test_source']}; each fold trains on every other subject (synthetic cohort "
         "included) and metrics are pooled over all held-out samples. Our network: "
         f"{json.dumps(proto['ours_params'] or 'documented defaults')}; "
-        + ("quick mode (fewer epochs and samples per epoch)." if proto["quick"] else "full.")
+        + (
+            "quick mode: the paper network trains 20 epochs instead of 200 (--full)."
+            if proto["quick"]
+            else "full protocols."
+        )
     )
     header, rows = comparison_table(results)
     sec.table(header, rows, "same folds, same metrics; n/a: the estimator has no such output")
