@@ -125,3 +125,14 @@ def test_bad_arguments_fail_clearly(tiny_frame: pd.DataFrame, tmp_path: Path) ->
     res = runner.invoke(app, ["evaluate", "--model", str(broken), "--data", str(train)])
     assert res.exit_code != 0
     assert "model.json: missing file" in str(res.exception)
+
+
+def test_refit_template_needs_subject_split(tmp_path):
+    from anklegait.data import write_dataset
+    from anklegait.data.synth import synthesize_cohort
+
+    ds = synthesize_cohort(n_subjects=2, speeds_mps=(1.0,), ramps=False, seed=0)
+    folder = write_dataset(ds, tmp_path / "ds")
+    res = runner.invoke(app, ["cv", "--data", str(folder), "--refit-template", "--split", "frames"])
+    assert res.exit_code == 2
+    assert "--refit-template folds over real subjects" in " ".join(res.output.split())

@@ -19,7 +19,7 @@ def test_run_demo_adds_sections_and_a_model(
     report = Report(tmp_path / "report")
     out = demo.run_demo(report, [cohort], None, tmp_path / "work", seed=0, quick=True,
                         backend="serial")  # fmt: skip
-    assert out["protocol"]["folds"] == 3
+    assert out["protocol"]["folds"] == 4  # one per subject of the 4-subject cohort (max 5)
     assert {"ours (default)", "paper network", "oracle (true phase+speed)"} <= set(out["rmse"])
     assert out["personalized_last60"]["phase_pct"] is not None
     assert (Path(out["model_dir"]) / "weights.safetensors").exists()

@@ -113,6 +113,13 @@ def cv(
     personalize: bool = typer.Option(
         False, "--personalize", help="Also run the 40/60 personalisation protocol per fold."
     ),
+    refit_template: bool = typer.Option(
+        False,
+        "--refit-template",
+        help="Strict unseen-subject protocol: drop the synthetic rows, and in every fold "
+        "re-fit the synthetic template on the training real subjects and synthesise the "
+        "default cohort from it (folds over real subjects).",
+    ),
     seed: int = typer.Option(0, "--seed", help="Seed of folds and training."),
 ) -> None:
     """k-fold cross-validation; pooled and per-fold metrics."""
@@ -131,6 +138,9 @@ def cv(
     ds = load_datasets(data)
     params = _params(arch, epochs, width, history_s)
     console = Console()
+    if refit_template:
+        _refit_template_cv(ds, params, folds, split, seed, backend, workers, json_out, console)
+        return
     with console.status(f"{folds}-fold CV ({split}) of {arch} on backend {backend}"):
         res = cross_validate(
             ds, params, folds, split, seed, backend, workers, test_source, ray_address, personalize
@@ -148,6 +158,36 @@ def cv(
     console.print(f"wall time {res.wall_s:.1f} s")
     if json_out:
         _write_json(json_out, res.to_json())
+
+
+def _refit_template_cv(
+    ds: Dataset,
+    params: dict[str, Any],
+    folds: int,
+    split: str,
+    seed: int,
+    backend: str,
+    workers: int | None,
+    json_out: Path | None,
+    console: Any,
+) -> None:
+    from anklegait.models.metrics import (
+        FOLD_SUMMARY_HEADER,
+        fold_summary_rows,
+        print_metrics,
+        print_table,
+    )
+    from anklegait.models.template_cv import refit_template_cv
+
+    if split != "subjects":
+        raise typer.BadParameter("--refit-template folds over real subjects: use --split subjects")
+    with console.status(f"{folds}-fold CV over real subjects, template re-fitted per fold"):
+        res = refit_template_cv(ds, params, folds, seed, backend, workers)
+    print_metrics(res["pooled"], title="CV, template re-fitted per fold: pooled", console=console)
+    print_table(FOLD_SUMMARY_HEADER, fold_summary_rows(res), "per-fold", console)
+    console.print(f"wall time {res['wall_s']:.1f} s")
+    if json_out:
+        _write_json(json_out, res)
 
 
 def personalize_cmd(

@@ -38,6 +38,9 @@ TARGETS: dict[str, dict[str, float]] = {
     },
 }
 
+#: Row name of the strict protocol (template re-fitted per fold, no leakage).
+STRICT = "ours, template re-fitted per fold (strict)"
+
 #: Quick mode (the demo's default): our network with its documented defaults, so the report
 #: shows the numbers we quote; the paper's network for 20 epochs instead of 200 (it has
 #: collapsed to a near-constant output long before, see docs/models.md).
@@ -71,6 +74,11 @@ def run_demo(
     paper = cross_validate(ds, paper_p, test_source=test_source, **kw)
     others = _baselines_and_oracle(ds, folds, seed, test_source)
     results = {"ours (default)": ours.merged, "paper network": paper.merged, **others}
+    if real is not None:
+        from anklegait.models.template_cv import refit_template_cv
+
+        strict = refit_template_cv(ds, ours_p, folds, seed, backend)
+        results = {"ours (default)": ours.merged, STRICT: strict, **results}
     model_dir = _train_default(ds, ours_p, seed, workdir)
     summary = _summary(ours, paper, results, folds, test_source, quick, model_dir)
     _report(report, ours, results, summary)
@@ -177,6 +185,14 @@ def _report(
     )
     header, rows = comparison_table(results)
     sec.table(header, rows, "same folds, same metrics; n/a: the estimator has no such output")
+    if STRICT in results:
+        sec.warning(
+            "The shipped synthetic template is fitted on every real subject, so the 'ours "
+            "(default)' row (and every other row trained with the synthetic cohort) has seen "
+            "the held-out subject's mean curves through it. The strict row re-fits the "
+            "template on the training real subjects of each fold (`anklegait cv "
+            "--refit-template`): that is the unseen-subject figure to quote."
+        )
     warns = sorted({w for f in ours.folds for w in f.get("warnings", [])})
     for w in warns[:5]:
         sec.warning(w)

@@ -1,0 +1,53 @@
+"""The strict protocol: the template is re-fitted on the training real subjects per fold."""
+
+import numpy as np
+import pytest
+
+from anklegait.data import Dataset
+from anklegait.data.schema import DataFormatError
+from anklegait.data.synth import synthesize_cohort
+from anklegait.models.template_cv import real_rows, refit_template_cv
+
+
+def _stand_in_real(n: int = 4) -> Dataset:
+    """Synthetic subjects relabelled as a lab's recordings (walking and running)."""
+    ds = synthesize_cohort(n_subjects=n, speeds_mps=(1.2, 3.0), ramps=False, seed=5)
+    frame = ds.frame.assign(source="lab", subject=lambda f: "r" + f["subject"].astype(str))
+    return Dataset(frame)
+
+
+def test_synthetic_rows_are_dropped_and_real_required():
+    real = _stand_in_real(3)
+    cohort = synthesize_cohort(n_subjects=2, speeds_mps=(1.0,), ramps=False, seed=1)
+    pooled = Dataset.concat([cohort, real])
+    assert len(real_rows(pooled).frame) == len(real.frame)
+    with pytest.raises(DataFormatError, match="real"):
+        real_rows(cohort)
+
+
+def test_each_fold_fits_on_training_subjects_only(monkeypatch):
+    import anklegait.data.synth.fit as fit
+
+    real = _stand_in_real(4)
+    fitted_on: list[set[str]] = []
+    original = fit.fit_template_to
+
+    def spy(data, **kw):
+        fitted_on.append(set(data.frame["subject"].astype(str)))
+        return original(data, **kw)
+
+    monkeypatch.setattr(fit, "fit_template_to", spy)
+    out = refit_template_cv(
+        real,
+        {"epochs": 1, "width": 16, "epoch_samples": 2000},
+        folds=2,
+        backend="serial",
+        synth_kwargs={"n_subjects": 3, "speeds_mps": (1.2, 3.0), "ramps": False},
+    )
+    tested = [set(f["test_subjects"]) for f in out["folds"]]
+    assert len(fitted_on) == 2
+    for fit_subjects, test_subjects in zip(fitted_on, tested, strict=True):
+        assert fit_subjects and test_subjects and not fit_subjects & test_subjects
+    assert set().union(*tested) == set(real.subjects)
+    assert out["n_folds"] == 2 and out["pooled"]["n_samples"] > 0
+    assert np.isfinite(out["pooled"]["rmse"]["ankle_angle_deg"])
