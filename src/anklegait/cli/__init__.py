@@ -32,17 +32,13 @@ def _root(
 def _register() -> None:
     from anklegait.cli import data as data_cli
     from anklegait.cli import demo as demo_cli
+    from anklegait.cli import models as models_cli
+    from anklegait.cli import spring as spring_cli
 
     app.add_typer(data_cli.app, name="data")
     demo_cli.register(app)
-    for optional in ("models", "spring"):
-        try:
-            module = __import__(f"anklegait.cli.{optional}", fromlist=["register"])
-        except ModuleNotFoundError as exc:  # pragma: no cover - only while a module is absent
-            if exc.name != f"anklegait.cli.{optional}":
-                raise
-            continue
-        module.register(app)
+    models_cli.register(app)
+    spring_cli.register(app)
 
 
 _register()
