@@ -5,6 +5,8 @@ subject); every fold trains on the synthetic cohort plus the other real subjects
 scored on its held-out real subjects; metrics are pooled over all their samples. Without
 real data the held-out subjects are synthetic ones. The same folds score the paper's
 network, the baselines and the oracle; each fold also runs the 40/60 personalisation.
+With real data the strict protocol (template re-fitted per fold, :mod:`.template_cv`) runs
+too, since the shipped template has seen every real subject.
 """
 
 from __future__ import annotations
