@@ -13,7 +13,7 @@ from typing import Any
 import typer
 
 from anklegait.data.dataset import Dataset, read_dataset
-from anklegait.models.networks import ARCHS, DEFAULT_ARCH
+from anklegait.models.archs import ARCHS, DEFAULT_ARCH
 
 _DATA = typer.Option(..., "--data", help="Dataset folder; repeat to pool several.")
 

@@ -27,15 +27,14 @@ from numpy.typing import NDArray
 from torch import Tensor, nn
 
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.models.archs import ARCHS, DEFAULT_ARCH
 from anklegait.models.features import Normalizer, WindowSpec, phase_rate_pct_s
 
-ARCHS: tuple[str, ...] = ("paper", "ours")
 #: Named IMU input sets: all six signals (the paper) or the sagittal angle and rate only.
 SIGNAL_SETS: dict[str, tuple[str, ...]] = {
     "all": IMU_COLUMNS,
     "sagittal": ("shank_angle_sagittal_deg", "shank_rate_sagittal_dps"),
 }
-DEFAULT_ARCH = "ours"
 
 
 @dataclass(frozen=True)
