@@ -9,8 +9,9 @@ import argparse
 from pathlib import Path
 
 from anklegait.data import read_dataset, write_dataset
-from anklegait.data.summary import plot_phase, summarize, summary_rows
+from anklegait.data.summary import summarize
 from anklegait.data.synth import synthesize_cohort
+from anklegait.report.sections.data import plot_phase, summary_rows
 
 
 def main() -> None:

@@ -1,7 +1,9 @@
 """The main job: the whole pipeline on the built-in defaults, written as an HTML report.
 
-Stages: synthetic cohort → real recordings (when present) → dataset sections →
-gait recognition (train, evaluate, baselines, personalisation) → SEA spring design study.
+Stages: synthetic cohort → real recordings (when present) → synthetic vs real → gait
+recognition (train, evaluate, baselines, personalisation) → SEA spring design study.
+Each stage is one guarded, timed call of a ``report.sections`` function that computes with
+the domain packages and adds its sections; this module only orders them.
 """
 
 from __future__ import annotations
@@ -14,8 +16,6 @@ from typing import Any
 
 from rich.console import Console
 
-from anklegait.data.dataset import Dataset, write_dataset
-from anklegait.data.summary import plot_phase, summarize, summary_rows
 from anklegait.report import Report
 
 console = Console(stderr=True)
@@ -23,7 +23,13 @@ console = Console(stderr=True)
 
 @dataclass(frozen=True)
 class DemoConfig:
-    """What ``anklegait demo`` runs."""
+    """What ``anklegait demo`` runs.
+
+    ``tiny`` is a smoke run of every stage's real code path (a couple of epochs per network,
+    the real recordings skipped unless ``real_data`` is set explicitly): minutes become
+    seconds, the numbers mean nothing. ``screenshot`` renders ``report/screenshot.png`` with
+    headless Chromium when it is installed.
+    """
 
     out: Path = Path("report")
     real_data: Path | None = Path("../shared/data/opensim")
@@ -32,6 +38,13 @@ class DemoConfig:
     models: bool = True
     spring: bool = True
     backend: str = "process"
+    tiny: bool = False
+    screenshot: bool = True
+
+
+#: Network settings of a ``tiny`` run (the path is real, the training is not).
+TINY_OURS: dict[str, Any] = {"epochs": 2, "width": 16}
+TINY_PAPER: dict[str, Any] = {"arch": "paper", "epochs": 1, "width": 8}
 
 
 @dataclass
@@ -52,47 +65,40 @@ def _timed(result: DemoResult, name: str, fn: Callable[[], Any]) -> Any:
     return value
 
 
-def _dataset_section(report: Report, name: str, ds: Dataset, note: str) -> None:
-    sec = report.section(f"Dataset: {name}")
-    sec.text(note)
-    sec.table(["quantity", "value"], summary_rows(summarize(ds)))
-    png = f"data_{name.split()[0].lower()}_phase.png"
-    plot_phase(ds, report.path(png), title=f"{name}: mean ± sd over strides per speed")
-    sec.figure(png, f"{name}: shank and ankle signals against gait phase, one colour per speed")
-
-
 def run_demo(cfg: DemoConfig) -> DemoResult:
-    """Run every stage and write ``cfg.out/index.html``."""
-    from anklegait.data.synth import synthesize_cohort
+    """Run every enabled stage and write ``cfg.out/index.html``."""
+    from anklegait.report.sections import data as data_sec
 
     report = Report(cfg.out, title="anklegait demo report")
     result = DemoResult(index=cfg.out / "index.html")
     work = cfg.out / "work"
-    synth: Dataset = _timed(result, "synthetic cohort", lambda: synthesize_cohort(seed=cfg.seed))
-    write_dataset(synth, work / "synthetic")
-    _dataset_section(
-        report,
+    seed, root = cfg.seed, cfg.real_data
+    synth = _timed(
+        result,
         "synthetic cohort",
-        synth,
-        f"The embedded default: `anklegait data synth --seed {cfg.seed}` (10 subjects, the "
-        "seed's 14 speeds plus speed ramps, 100 Hz). Written to work/synthetic.",
+        lambda: data_sec.add_synthetic_cohort_section(report, seed, work / "synthetic"),
     )
-    real = _import_real(cfg, result, report, work)
+    real = _timed(
+        result,
+        "real recordings",
+        lambda: data_sec.add_real_recordings_section(report, root, seed, work / "real"),
+    )
     if real is not None:
-        from anklegait.data.synth.validate import validation_figures
-
         result.results["synth_validation"] = _timed(
-            result, "synthetic vs real", lambda: validation_figures(real, synth, report)
+            result,
+            "synthetic vs real",
+            lambda: data_sec.add_synthetic_vs_real_section(report, real, synth),
         )
     if cfg.models:
-        from anklegait.models.demo import run_demo as models_demo
+        from anklegait.report.sections.models import add_gait_recognition_section
 
         train = [synth] if real is None else [synth, real]
+        tiny = {"ours_params": TINY_OURS, "paper_params": TINY_PAPER} if cfg.tiny else {}
         result.results["models"] = _timed(
             result,
             "gait recognition",
-            lambda: models_demo(
-                report, train, real, work / "models", seed=cfg.seed, quick=not cfg.full
+            lambda: add_gait_recognition_section(
+                report, train, real, work / "models", cfg.seed, not cfg.full, cfg.backend, **tiny
             ),
         )
     if cfg.spring:
@@ -103,33 +109,19 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
             "spring design study",
             lambda: spring_demo(report, work / "spring", backend=cfg.backend),
         )
-    sec = report.section("Run")
-    sec.table(["stage", "wall time (s)"], list(result.timings_s.items()))
-    sec.text(f"seed {cfg.seed}; full protocols: {cfg.full}; backend: {cfg.backend}")
-    report.write()
+    _finish(report, cfg, result)
     return result
 
 
-def _import_real(cfg: DemoConfig, result: DemoResult, report: Report, work: Path) -> Dataset | None:
-    root = cfg.real_data
-    if root is None or not (root / "MANIFEST.tsv").exists():
-        report.section("Dataset: real recordings").warning(
-            f"No real recordings found at {root}; the report uses the synthetic cohort only."
-        )
-        return None
-    from anklegait.data.opensim import import_manifest
+def _finish(report: Report, cfg: DemoConfig, result: DemoResult) -> None:
+    """The run section, the page, and its screenshot (when asked for and Chromium exists)."""
+    from anklegait.report.sections.run import add_run_section
 
-    imported = _timed(result, "real recordings", lambda: import_manifest(root, seed=cfg.seed))
-    write_dataset(imported.dataset, work / "real")
-    _dataset_section(
-        report,
-        "real recordings",
-        imported.dataset,
-        f"Imported from {root} with `anklegait data import-opensim` "
-        "(OpenSim IK + GRF; HamnerDelp2013 running, SchreiberMoissenet2019 walking).",
-    )
-    if imported.skipped:
-        report.sections[-1].warning(
-            "Skipped trials: " + "; ".join(f"{t}: {why}" for t, why in imported.skipped)
-        )
-    return imported.dataset
+    add_run_section(report, result.timings_s, cfg.seed, cfg.full, cfg.backend, cfg.tiny)
+    report.write()
+    if cfg.screenshot:
+        from anklegait.report.browser import screenshot
+
+        shot = screenshot(result.index, cfg.out / "screenshot.png")
+        if shot is not None:
+            result.results["screenshot"] = str(shot)

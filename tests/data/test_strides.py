@@ -2,7 +2,7 @@ import numpy as np
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.strides import mean_sd_by_speed, phase_curves, stride_ids
-from anklegait.data.summary import plot_phase, summarize
+from anklegait.data.summary import summarize
 
 
 def test_stride_ids_follow_phase_wraps(tiny_frame):
@@ -25,10 +25,8 @@ def test_phase_curves_recover_the_sine(tiny_frame):
     assert np.max(np.abs(mean - expected)) < 0.6
 
 
-def test_summary_and_plot(tmp_path, tiny_frame):
+def test_summary(tiny_frame):
     s = summarize(Dataset(tiny_frame))
     assert s["subjects"] == 2 and s["trials"] == 4 and s["samples"] == len(tiny_frame)
     assert 0.49 < s["walk_share"] < 0.51
     assert s["strides"] == len(np.unique(stride_ids(tiny_frame)[stride_ids(tiny_frame) >= 0]))
-    png = plot_phase(Dataset(tiny_frame), tmp_path / "p.png")
-    assert png.stat().st_size > 10_000

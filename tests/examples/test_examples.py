@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import os
+import re
 import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+REPO = Path(__file__).resolve().parents[2]
+EXAMPLES = REPO / "examples"
 
 CASES = {
     "synthesize_and_plot.py": ["--subjects", "2"],
@@ -20,17 +21,42 @@ def test_every_example_is_covered():
     assert {p.name for p in EXAMPLES.glob("*.py")} == set(CASES)
 
 
-@pytest.mark.parametrize("name", sorted(CASES))
-def test_example_runs(name, tmp_path):
+def _run(name: str, tmp_path: Path) -> str:
+    """Run an example from ``tmp_path`` against this checkout's package; its stdout."""
     args = list(CASES[name])
     if "--out" in (EXAMPLES / name).read_text():
         args += ["--out", str(tmp_path / "out")]
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(REPO / "src"), env.get("PYTHONPATH", "")])
     proc = subprocess.run(
         [sys.executable, str(EXAMPLES / name), *args],
         capture_output=True,
         text=True,
         timeout=600,
         cwd=tmp_path,
+        env=env,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert proc.stdout.strip()
+    return proc.stdout
+
+
+def test_synthesize_and_plot(tmp_path: Path) -> None:
+    """It saves a dataset folder, prints its summary and writes the phase plot."""
+    out = _run("synthesize_and_plot.py", tmp_path)
+    summary = dict(re.findall(r"^(\S.*?)\s{2,}(\S.*)$", out, re.M))
+    assert summary["subjects"] == "2"
+    assert summary["trial mean speeds (m/s)"] == "0.8, 1.5, 3, 4.5"
+    assert list((tmp_path / "out" / "dataset").glob("*.parquet"))
+    png = tmp_path / "out" / "phase.png"
+    assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 10_000
+
+
+def test_train_and_evaluate(tmp_path: Path) -> None:
+    """It trains on three synthetic subjects and prints the RMSE of every output on the
+    fourth, unseen one."""
+    out = _run("train_and_evaluate.py", tmp_path)
+    n = re.search(r"held-out subject (\S+): (\d+) samples", out)
+    assert n and int(n.group(2)) > 1000
+    rmse = dict(re.findall(r"RMSE (\w+)\s+([-\d.naif]+)", out))
+    assert set(rmse) == {"phase_pct", "speed_mps", "ankle_angle_deg", "ankle_velocity_dps"}
+    assert all(0.0 < float(v) < 1e3 for v in rmse.values())

@@ -9,13 +9,9 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.compare import (
-    compare_cv,
-    compare_estimators,
-    comparison_rows,
-    comparison_table,
-)
+from anklegait.models.compare import compare_cv, compare_estimators
 from anklegait.models.oracle import OracleEstimator
+from anklegait.report.sections.models_tables import comparison_rows, comparison_table
 
 
 class _LateSpeed:

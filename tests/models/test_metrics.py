@@ -11,13 +11,9 @@ import pytest
 
 from anklegait.models.metrics import (
     compute_metrics,
-    fold_summary_rows,
     merge_fold_metrics,
-    metrics_table_rows,
     pool_fold_metrics,
     pool_metrics,
-    print_metrics,
-    relative_error_rows,
     wrap_phase_error_pct,
 )
 
@@ -148,17 +144,3 @@ def test_fold_pooling_equals_pooling_the_samples() -> None:
     assert merged["fold_mean"]["rmse"]["speed_mps"] == pytest.approx(np.mean(rmses))
     assert merged["fold_sd"]["rmse"]["speed_mps"] == pytest.approx(np.std(rmses, ddof=1))
     json.dumps(merged, allow_nan=False)
-    assert len(fold_summary_rows(merged)) == 4
-
-
-def test_table_rows_and_printing() -> None:
-    from rich.console import Console
-
-    truth, pred = _random_pair(3, 40)
-    m = compute_metrics(truth, pred.drop(columns=["ankle_velocity_dps"]))
-    rows = metrics_table_rows(m)
-    assert [r[0] for r in rows] == ["phase_pct", "speed_mps", "ankle_angle_deg"]
-    assert len(relative_error_rows(m)) == 2 + 6 + 4
-    console = Console(record=True, width=120)
-    print_metrics(m, "test", console=console)
-    assert "phase_pct" in console.export_text()

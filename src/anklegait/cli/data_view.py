@@ -10,7 +10,8 @@ from rich.table import Table
 
 from anklegait.data.dataset import Dataset, read_dataset
 from anklegait.data.schema import DataFormatError
-from anklegait.data.summary import plot_phase, summarize, summary_rows
+from anklegait.data.summary import summarize
+from anklegait.report.sections.data import plot_phase, summary_rows
 
 
 def _load(directory: Path) -> Dataset:

@@ -5,13 +5,13 @@ Their shapes are a contract other tools script against (``docs/models.md``).
 
 from __future__ import annotations
 
-import json
 import warnings
 from pathlib import Path
 from typing import Any
 
 import typer
 
+from anklegait.cli._common import print_table, write_json
 from anklegait.data.dataset import Dataset, read_dataset
 from anklegait.models.archs import ARCHS, DEFAULT_ARCH
 
@@ -36,9 +36,19 @@ def _params(arch: str, epochs: int | None, width: int | None, history_s: float |
     return {"arch": arch, "epochs": epochs, "width": width, "history_s": history_s}
 
 
-def _write_json(path: Path, obj: Any) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(obj, indent=2, default=str))
+def print_metrics(metrics: dict[str, Any], title: str = "metrics", console: Any = None) -> None:
+    """Print the per-output table and the relative-error shares of ``metrics``."""
+    from anklegait.report.sections.models_tables import (
+        METRICS_HEADER,
+        RELATIVE_HEADER,
+        metrics_table_rows,
+        relative_error_rows,
+    )
+
+    print_table(METRICS_HEADER, metrics_table_rows(metrics), title, console)
+    rel = relative_error_rows(metrics)
+    if rel:
+        print_table(RELATIVE_HEADER, rel, f"{title}: relative-error shares", console)
 
 
 def train(
@@ -74,7 +84,7 @@ def evaluate(
     """Evaluate a saved model on labelled data; print a table and write the metrics JSON."""
     from anklegait.models.estimator import OutOfRangeWarning
     from anklegait.models.io import load_model
-    from anklegait.models.metrics import compute_metrics, print_metrics
+    from anklegait.models.metrics import compute_metrics
 
     est = load_model(model)
     ds = load_datasets(data)
@@ -89,7 +99,7 @@ def evaluate(
     metrics["model"] = str(model)
     print_metrics(metrics, title=f"{model} on {', '.join(map(str, data))}")
     if json_out:
-        _write_json(json_out, metrics)
+        write_json(json_out, metrics)
 
 
 def cv(
@@ -126,12 +136,7 @@ def cv(
     from rich.console import Console
 
     from anklegait.models.cv import SPLITS, cross_validate
-    from anklegait.models.metrics import (
-        FOLD_SUMMARY_HEADER,
-        fold_summary_rows,
-        print_metrics,
-        print_table,
-    )
+    from anklegait.report.sections.models_tables import FOLD_SUMMARY_HEADER, fold_summary_rows
 
     if split not in SPLITS:
         raise typer.BadParameter(f"--split must be one of {', '.join(SPLITS)}, got {split!r}")
@@ -157,7 +162,7 @@ def cv(
         print_metrics(res.personal["personalized"], "personalised (first 40 %)", console)
     console.print(f"wall time {res.wall_s:.1f} s")
     if json_out:
-        _write_json(json_out, res.to_json())
+        write_json(json_out, res.to_json())
 
 
 def _refit_template_cv(
@@ -171,13 +176,8 @@ def _refit_template_cv(
     json_out: Path | None,
     console: Any,
 ) -> None:
-    from anklegait.models.metrics import (
-        FOLD_SUMMARY_HEADER,
-        fold_summary_rows,
-        print_metrics,
-        print_table,
-    )
     from anklegait.models.template_cv import refit_template_cv
+    from anklegait.report.sections.models_tables import FOLD_SUMMARY_HEADER, fold_summary_rows
 
     if split != "subjects":
         raise typer.BadParameter("--refit-template folds over real subjects: use --split subjects")
@@ -187,7 +187,7 @@ def _refit_template_cv(
     print_table(FOLD_SUMMARY_HEADER, fold_summary_rows(res), "per-fold", console)
     console.print(f"wall time {res['wall_s']:.1f} s")
     if json_out:
-        _write_json(json_out, res)
+        write_json(json_out, res)
 
 
 def personalize_cmd(

@@ -9,7 +9,7 @@ slowest baseline are dropped for all).
 from __future__ import annotations
 
 import copy
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -17,7 +17,7 @@ import pandas as pd
 
 from anklegait.data.dataset import Dataset
 from anklegait.models.base import GaitEstimator
-from anklegait.models.metrics import OUTPUTS, UNITS, compute_metrics, merge_fold_metrics
+from anklegait.models.metrics import OUTPUTS, compute_metrics, merge_fold_metrics
 
 
 def predictions_of(
@@ -96,47 +96,3 @@ def compare_cv(
         for name, pred in preds.items():
             per_fold[name].append(compute_metrics(test.frame, pred, scored))
     return {name: merge_fold_metrics(f) for name, f in per_fold.items()}
-
-
-def _coverage_cell(m: Mapping[str, Any]) -> Any:
-    cov = m.get("coverage")
-    return "n/a" if cov is None else f"{100 * cov:.0f} %"
-
-
-def comparison_header(stat: str = "rmse") -> list[str]:
-    """Header of :func:`comparison_rows`."""
-    return ["estimator", "n", "coverage", *[f"{stat.upper()} {o} ({UNITS[o]})" for o in OUTPUTS]]
-
-
-def comparison_rows(
-    results: Mapping[str, Mapping[str, Any]], stat: str = "rmse", digits: int = 3
-) -> list[list[Any]]:
-    """One row per estimator: name, n_samples, coverage (share of the labelled samples it
-    estimated) and ``stat`` per output ("n/a" if absent);
-    ``results`` values are :func:`compute_metrics` dicts or merged folds (``pooled`` used)."""
-    rows: list[list[Any]] = []
-    for name, m in results.items():
-        m = m.get("pooled", m)
-        cells: list[Any] = [name, int(m["n_samples"]), _coverage_cell(m)]
-        for out in OUTPUTS:
-            value = m[stat].get(out)
-            cells.append("n/a" if value is None else round(float(value), digits))
-        rows.append(cells)
-    return rows
-
-
-def comparison_table(
-    results: Mapping[str, Mapping[str, Any]], stats: Sequence[str] = ("rmse", "mae")
-) -> tuple[list[str], list[list[Any]]]:
-    """Header and rows with ``stat output`` columns for every stat (RMSE then MAE)."""
-    header = ["estimator", "n", "coverage"]
-    for stat in stats:
-        header += [f"{stat.upper()} {o} ({UNITS[o]})" for o in OUTPUTS]
-    rows = []
-    for name, m in results.items():
-        m = m.get("pooled", m)
-        row: list[Any] = [name, int(m["n_samples"]), _coverage_cell(m)]
-        for stat in stats:
-            row += comparison_rows({name: m}, stat)[0][3:]
-        rows.append(row)
-    return header, rows

@@ -18,9 +18,8 @@ from anklegait.data.synth.validate import (
     compare,
     passes,
     validate_against,
-    validation_figures,
+    validate_cohort,
 )
-from anklegait.report import Report
 
 
 def test_bin_labels():
@@ -38,17 +37,15 @@ def test_a_cohort_compared_with_itself(small_cohort: Dataset):
     assert not passes(bad)
 
 
-def test_synthetic_stand_in_for_real_data(small_cohort: Dataset, tmp_path):
+def test_synthetic_stand_in_for_real_data(small_cohort: Dataset):
     """Another seed's cohort plays the real data: the machinery must find it close."""
     stand_in = synthesize_cohort(n_subjects=4, speeds_mps=(1.0, 1.4, 3.0), ramps=False, seed=11)
     rows, real, _synth = validate_against(stand_in, n_subjects=6, seed=5)
     assert set(real) == {"walk 0.60-1.25", "walk 1.25-1.75", "run 2.50-3.50"}
     assert max(r["rms_mean_deg"] for r in rows) < RMS_LIMIT_DEG
-    report = Report(tmp_path / "rep")
-    out = validation_figures(stand_in, small_cohort, report)
-    assert out["n_rows"] == len(out["rows"]) == 6
-    assert (tmp_path / "rep" / "synth_vs_real.png").stat().st_size > 10_000
-    assert report.sections[-1].title == "Synthetic cohort versus real recordings"
+    val = validate_cohort(stand_in, small_cohort)
+    assert len(val.rows) == 6 and val.n_pass == sum(passes(r) for r in val.rows)
+    assert val.summary()["n_rows"] == 6 and val.not_compared == []
 
 
 def test_validation_on_the_real_recordings(real_dataset: Dataset):

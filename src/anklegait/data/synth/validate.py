@@ -209,44 +209,41 @@ def validate_against(
     return compare(real_stats, synth_stats), real_stats, synth_stats
 
 
-def _figure(real: dict[str, BinStats], synth: dict[str, BinStats], path: Any) -> None:
-    import matplotlib
+@dataclass(frozen=True)
+class CohortValidation:
+    """Result of :func:`validate_cohort`: one row per (bin, column), the per-bin statistics of
+    both sides, the pass count and the real bins without synthetic strides."""
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    rows: list[dict[str, Any]]
+    real: dict[str, BinStats]
+    synth: dict[str, BinStats]
 
-    labels = [b for b in real if b in synth]
-    fig, axes = plt.subplots(
-        len(labels), 2, figsize=(9, 1.9 * len(labels) + 0.6), sharex=True, squeeze=False
-    )
-    names = {"shank_angle_sagittal_deg": "shank sagittal (deg)", "ankle_angle_deg": "ankle (deg)"}
-    for i, lab in enumerate(labels):
-        for j, col in enumerate(VALIDATED):
-            ax = axes[i, j]
-            for st, colour, name in ((real[lab], "k", "real"), (synth[lab], "tab:red", "synth")):
-                x = np.linspace(0.0, 100.0, st.mean[col].size, endpoint=False)
-                ax.plot(x, st.mean[col], color=colour, lw=1.5, label=name)
-                ax.fill_between(x, st.mean[col] - st.sd[col], st.mean[col] + st.sd[col],
-                                color=colour, alpha=0.15, lw=0)  # fmt: skip
-            ax.set_title(f"{lab} m/s ({real[lab].n_subjects} real subj.): {names[col]}",
-                         fontsize=8)  # fmt: skip
-            ax.tick_params(labelsize=7)
-    axes[0, 0].legend(fontsize=7)
-    for ax in axes[-1]:
-        ax.set_xlabel("gait phase (%)", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    @property
+    def n_pass(self) -> int:
+        """Rows that meet the acceptance test (:func:`passes`)."""
+        return sum(passes(r) for r in self.rows)
+
+    @property
+    def not_compared(self) -> list[str]:
+        """Real bins with no synthetic strides (e.g. walking above the walk-run transition)."""
+        return [b for b in self.real if b not in self.synth]
+
+    def summary(self) -> dict[str, Any]:
+        """The JSON-ready summary: rows, their count, the pass count, the bins not compared."""
+        return {
+            "rows": self.rows,
+            "n_rows": len(self.rows),
+            "n_pass": self.n_pass,
+            "not_compared": self.not_compared,
+        }
 
 
-def validation_figures(real: Dataset, synth: Dataset, report: Any) -> dict[str, Any]:
-    """Add a "synthetic vs real" section to ``report`` (an :class:`anklegait.report.Report`):
-    a per-speed figure of mean ± sd shank sagittal and ankle angle against phase and a table
-    of RMS differences and spread ratios; returns the rows and the pass count.
+def validate_cohort(real: Dataset, synth: Dataset) -> CohortValidation:
+    """Compare ``real`` with a speed-matched cohort drawn like ``synth``.
 
-    The comparison is speed-matched (see the module docstring): the synthetic side is a
-    cohort drawn from the same template and seed as ``synth`` (its provenance) at the real
-    subjects' speeds, with as many subjects as ``synth`` has.
+    The synthetic side is a cohort drawn from the same template and seed as ``synth`` (its
+    provenance) at the real subjects' speeds, with as many subjects as ``synth`` has (at
+    least 3).
     """
     from anklegait.data.synth.template import load_template
 
@@ -256,43 +253,4 @@ def validation_figures(real: Dataset, synth: Dataset, report: Any) -> dict[str, 
     rows, real_stats, synth_stats = validate_against(
         real, template, n_subjects=n_subjects, seed=int(prov.get("seed", 0))
     )
-    sec = report.section("Synthetic cohort versus real recordings")
-    sec.text(
-        "Per speed bin, a speed-matched synthetic cohort (same template and seed as the "
-        "synthetic dataset) against the imported recordings: group-mean curves (mean of "
-        "subject means) with ± sd over strides, RMS of the mean difference, and the ratios "
-        "synthetic/real of the between-subject and stride-to-stride spreads (RMS over phase "
-        f"of the sds). Acceptance: RMS ≤ {RMS_LIMIT_DEG:g}°, ratios within "
-        f"{1 / SPREAD_FACTOR:.2f}-{SPREAD_FACTOR:g} (not judged where the real spread cannot "
-        "be measured: one subject, or one stride per subject)."
-    )
-    fig = "synth_vs_real.png"
-    _figure(real_stats, synth_stats, report.path(fig))
-    sec.figure(fig, "Real (black) and synthetic (red) mean ± sd per speed bin.")
-    header = ["bin", "signal", "real subj.", "real strides", "RMS mean (deg)",
-              "between real/synth (deg)", "between ratio", "within real/synth (deg)",
-              "within ratio", "pass"]  # fmt: skip
-    table = [
-        [
-            r["bin"],
-            r["column"].removesuffix("_deg"),
-            r["real_subjects"],
-            r["real_strides"],
-            r["rms_mean_deg"],
-            f"{r['between_real_deg']:.2f} / {r['between_synth_deg']:.2f}",
-            r["between_ratio"],
-            f"{r['within_real_deg']:.2f} / {r['within_synth_deg']:.2f}",
-            r["within_ratio"],
-            "yes" if passes(r) else "NO",
-        ]
-        for r in rows
-    ]
-    sec.table(header, table)
-    missing = [b for b in real_stats if b not in synth_stats]
-    if missing:
-        sec.warning(
-            "Not compared (no synthetic strides of that task at those speeds, e.g. walking "
-            f"above the template's walk-run transition): {', '.join(missing)}."
-        )
-    n_pass = sum(passes(r) for r in rows)
-    return {"rows": rows, "n_rows": len(rows), "n_pass": n_pass, "not_compared": missing}
+    return CohortValidation(rows, real_stats, synth_stats)

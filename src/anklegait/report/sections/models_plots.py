@@ -1,4 +1,4 @@
-"""The paper's Fig. 5 as pictures, error histograms, and the table against the paper's figures.
+"""Figures of the gait-recognition results: the paper's Fig. 5 as colour maps, error histograms.
 
 Fig. 5 of the seed paper shows the ankle angle and angular velocity as surfaces over gait
 phase and speed, measured and predicted. :func:`plot_fig5` draws them as colour maps of the
@@ -9,100 +9,13 @@ drawn with :class:`matplotlib.figure.Figure` (no pyplot state, any backend).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from anklegait.models.metrics import OUTPUTS, UNITS, output_error, print_table
-
-#: The seed paper's figures (§III.B RMSE/MAE, §IV.B relative-error shares in %).
-PAPER_RMSE: dict[str, float] = {
-    "speed_mps": 0.443,
-    "phase_pct": 2.610,
-    "ankle_angle_deg": 5.059,
-    "ankle_velocity_dps": 53.089,
-}
-PAPER_MAE: dict[str, float] = {
-    "speed_mps": 0.331,
-    "phase_pct": 1.2387,
-    "ankle_angle_deg": 3.886,
-    "ankle_velocity_dps": 37.041,
-}
-#: (label, path into ``relative_error``, paper share in %).
-PAPER_SHARES: tuple[tuple[str, tuple[str, ...], float], ...] = (
-    ("phase |error| <= 5 % of cycle", ("phase_pct", "within_5"), 70.0),
-    ("phase |error| <= 10 % of cycle", ("phase_pct", "within_10"), 84.0),
-    ("speed rel. error <= 10 %, 0-2 m/s", ("speed_mps", "0-2", "within_10"), 43.0),
-    ("speed rel. error <= 25 %, 0-2 m/s", ("speed_mps", "0-2", "within_25"), 76.0),
-    ("speed rel. error <= 10 %, 2-5 m/s", ("speed_mps", "2-5", "within_10"), 56.0),
-    ("speed rel. error <= 25 %, 2-5 m/s", ("speed_mps", "2-5", "within_25"), 91.0),
-    ("angle rel. error <= 10 %, all", ("ankle_angle_deg", "all", "within_10"), 41.0),
-    ("angle rel. error <= 25 %, all", ("ankle_angle_deg", "all", "within_25"), 63.0),
-    (
-        "angle rel. error <= 10 %, |angle| > 15 deg",
-        ("ankle_angle_deg", "abs_gt_15", "within_10"),
-        87.0,
-    ),
-    (
-        "angle rel. error <= 25 %, |angle| > 15 deg",
-        ("ankle_angle_deg", "abs_gt_15", "within_25"),
-        96.0,
-    ),
-)
-PAPER_ORDER: tuple[str, ...] = ("speed_mps", "phase_pct", "ankle_angle_deg", "ankle_velocity_dps")
-PAPER_COMPARISON_HEADER: tuple[str, ...] = ("quantity", "unit", "ours", "paper")
-
-
-def _scored(metrics: Mapping[str, Any]) -> Mapping[str, Any]:
-    """A :func:`compute_metrics` dict, or the ``pooled`` part of a merged-folds dict."""
-    return metrics.get("pooled", metrics)
-
-
-def _dig(tree: Mapping[str, Any], path: tuple[str, ...]) -> Any:
-    node: Any = tree
-    for key in path:
-        if not isinstance(node, Mapping) or key not in node:
-            return None
-        node = node[key]
-    return node
-
-
-def _num(value: Any, digits: int) -> Any:
-    return "n/a" if value is None else round(float(value), digits)
-
-
-def paper_comparison_rows(
-    metrics: Mapping[str, Any], digits: int = 3, fold_mean: bool = False
-) -> list[list[Any]]:
-    """Rows ``(quantity, unit, ours, paper)``: RMSE and MAE per output, then the paper's
-    relative-error shares (in %); "n/a" where our metrics lack the output. For merged
-    folds, RMSE/MAE are pooled over all samples, or (``fold_mean=True``, the paper's way)
-    the mean over folds; the shares are always pooled."""
-    m = _scored(metrics)
-    errors = metrics["fold_mean"] if fold_mean and "fold_mean" in metrics else m
-    rows: list[list[Any]] = []
-    for stat, paper in (("RMSE", PAPER_RMSE), ("MAE", PAPER_MAE)):
-        for out in PAPER_ORDER:
-            ours = errors[stat.lower()].get(out)
-            rows.append([f"{stat} {out}", UNITS[out], _num(ours, digits), paper[out]])
-    for label, path, paper_share in PAPER_SHARES:
-        share = _dig(m["relative_error"], path)
-        rows.append(
-            [label, "% of samples", _num(None if share is None else 100 * share, 1), paper_share]
-        )
-    return rows
-
-
-def print_paper_comparison(
-    metrics: Mapping[str, Any], title: str = "ours vs the seed paper", console: Any = None
-) -> None:
-    """Print :func:`paper_comparison_rows` with rich."""
-    print_table(PAPER_COMPARISON_HEADER, paper_comparison_rows(metrics), title, console)
-
+from anklegait.models.metrics import OUTPUTS, UNITS, output_error
 
 # --- Fig. 5 ---------------------------------------------------------------------------------
 
@@ -231,22 +144,3 @@ def plot_error_histograms(
     out_path = Path(path)
     fig.savefig(out_path, dpi=90)
     return out_path
-
-
-def add_gait_section(
-    report: Any,
-    title: str,
-    truth: pd.DataFrame,
-    pred: pd.DataFrame,
-    metrics: Mapping[str, Any],
-    prefix: str = "gait",
-) -> Any:
-    """Add a section to an :class:`anklegait.report.Report`: the paper comparison table,
-    Fig. 5 and the error histograms (saved as ``<prefix>_fig5.png``/``<prefix>_errors.png``)."""
-    section = report.section(title)
-    section.table(PAPER_COMPARISON_HEADER, paper_comparison_rows(metrics), "ours vs the seed paper")
-    fig5 = plot_fig5(truth, pred, report.path(f"{prefix}_fig5.png"), title)
-    section.figure(fig5.name, "ankle angle and velocity over phase x speed (cf. paper Fig. 5)")
-    hist = plot_error_histograms(truth, pred, report.path(f"{prefix}_errors.png"), title)
-    section.figure(hist.name, "error histograms per output")
-    return section

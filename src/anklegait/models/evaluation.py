@@ -1,4 +1,4 @@
-"""The gait-recognition part of ``anklegait demo``: honest evaluation, comparison, report.
+"""The gait-recognition evaluation of ``anklegait demo``: every estimator on the same folds.
 
 Protocol: folds over the *real* subjects only (``test_source=["real"]``, grouped by
 subject); every fold trains on the synthetic cohort plus the other real subjects and is
@@ -6,7 +6,8 @@ scored on its held-out real subjects; metrics are pooled over all their samples.
 real data the held-out subjects are synthetic ones. The same folds score the paper's
 network, the baselines and the oracle; each fold also runs the 40/60 personalisation.
 With real data the strict protocol (template re-fitted per fold, :mod:`.template_cv`) runs
-too, since the shipped template has seen every real subject.
+too, since the shipped template has seen every real subject. The report section that shows
+the result is :mod:`anklegait.report.sections.models`.
 """
 
 from __future__ import annotations
@@ -14,15 +15,15 @@ from __future__ import annotations
 import copy
 import json
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
 from anklegait.models.cv import CvResult, cross_validate, eligible_rows, make_folds
-from anklegait.models.metrics import OUTPUTS, UNITS, compute_metrics, merge_fold_metrics
+from anklegait.models.metrics import compute_metrics, merge_fold_metrics
 
 #: Issue 3 targets on unseen real subjects (RMSE).
 TARGETS: dict[str, dict[str, float]] = {
@@ -50,16 +51,30 @@ QUICK_OURS: dict[str, Any] = {}
 QUICK_PAPER: dict[str, Any] = {"arch": "paper", "epochs": 20}
 
 
-def run_demo(
-    report: Any,
+@dataclass
+class GaitEvaluation:
+    """Result of :func:`evaluate_gait_recognition`: the network's CV, every estimator's merged
+    metrics (same folds) and the JSON summary (also written to ``workdir``)."""
+
+    ours: CvResult
+    results: dict[str, dict[str, Any]]
+    summary: dict[str, Any]
+
+
+def evaluate_gait_recognition(
     train_datasets: list[Dataset],
     real: Dataset | None,
     workdir: Path,
     seed: int = 0,
     quick: bool = True,
     backend: str = "process",
-) -> dict[str, Any]:
-    """Evaluate, compare, personalise and train the default model; add report sections."""
+    ours_params: dict[str, Any] | None = None,
+    paper_params: dict[str, Any] | None = None,
+) -> GaitEvaluation:
+    """Evaluate, compare, personalise and train the default model (saved in ``workdir``).
+
+    ``ours_params``/``paper_params`` replace the networks' settings of the chosen mode (e.g.
+    a few epochs for a smoke run of the whole path)."""
     t0 = time.perf_counter()
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
@@ -70,6 +85,8 @@ def run_demo(
     folds = min(n_groups, 6 if real is not None else 5)
     ours_p = dict(QUICK_OURS) if quick else {}
     paper_p = dict(QUICK_PAPER) if quick else {"arch": "paper"}
+    ours_p = ours_p if ours_params is None else dict(ours_params)
+    paper_p = paper_p if paper_params is None else dict(paper_params)
     ds = Dataset(frame, pooled.provenance)
     kw: dict[str, Any] = {"folds": folds, "seed": seed, "backend": backend}
     ours = cross_validate(ds, ours_p, test_source=test_source, personalize=True, **kw)
@@ -83,10 +100,9 @@ def run_demo(
         results = {"ours (default)": ours.merged, STRICT: strict, **results}
     model_dir = _train_default(ds, ours_p, seed, workdir)
     summary = _summary(ours, paper, results, folds, test_source, quick, model_dir)
-    _report(report, ours, results, summary)
     summary["wall_s"] = time.perf_counter() - t0
     (workdir / "models_demo.json").write_text(json.dumps(summary, indent=2, default=str))
-    return summary
+    return GaitEvaluation(ours, results, summary)
 
 
 def _n_test_subjects(frame: pd.DataFrame, test_source: list[str] | None) -> int:
@@ -160,66 +176,3 @@ def _summary(
         "personalize_wall_s_per_subject": personal.get("wall_s_per_subject"),
         "model_dir": str(model_dir),
     }
-
-
-def _cell(v: float | None) -> Any:
-    return "n/a" if v is None else round(float(v), 3)
-
-
-def _report(
-    report: Any, ours: CvResult, results: dict[str, dict[str, Any]], summary: dict[str, Any]
-) -> None:
-    from anklegait.models.compare import comparison_table
-    from anklegait.models.figures import add_gait_section
-
-    proto = summary["protocol"]
-    sec = report.section("Gait recognition: held-out subjects")
-    sec.text(
-        f"{proto['folds']}-fold cross-validation grouped by subject; test subjects from "
-        f"{proto['test_source']}; each fold trains on every other subject (synthetic cohort "
-        "included) and metrics are pooled over all held-out samples. Our network: "
-        f"{json.dumps(proto['ours_params'] or 'documented defaults')}; "
-        + (
-            "quick mode: the paper network trains 20 epochs instead of 200 (--full)."
-            if proto["quick"]
-            else "full protocols."
-        )
-    )
-    header, rows = comparison_table(results)
-    sec.table(header, rows, "same folds, same metrics; n/a: the estimator has no such output")
-    if STRICT in results:
-        sec.warning(
-            "The shipped synthetic template is fitted on every real subject, so the 'ours "
-            "(default)' row (and every other row trained with the synthetic cohort) has seen "
-            "the held-out subject's mean curves through it. The strict row re-fits the "
-            "template on the training real subjects of each fold (`anklegait cv "
-            "--refit-template`): that is the unseen-subject figure to quote."
-        )
-    warns = sorted({w for f in ours.folds for w in f.get("warnings", [])})
-    for w in warns[:5]:
-        sec.warning(w)
-    _targets_table(sec, summary)
-    pred = ours.predictions
-    truth = pred[[c for c in pred.columns if not c.startswith("pred_")]]
-    guess = pred[[f"pred_{c}" for c in OUTPUTS]].rename(columns=lambda c: c[5:])
-    add_gait_section(report, "Gait recognition: ours on held-out subjects", truth, guess,
-                     ours.merged["pooled"], prefix="gait_ours")  # fmt: skip
-
-
-def _targets_table(sec: Any, summary: dict[str, Any]) -> None:
-    rows = []
-    for kind, key in (("population", "population_last60"), ("personalized", "personalized_last60")):
-        got = summary.get(key) or {}
-        for out in OUTPUTS:
-            value, target = got.get(out), TARGETS[kind][out]
-            ok = value is not None and value <= target
-            rows.append([kind, out, UNITS[out], _cell(value), target, "yes" if ok else "no"])
-    sec.table(
-        ["model", "output", "unit", "RMSE (last 60 % of each trial)", "target", "met"],
-        rows,
-        "personalisation: first 40 % of each held-out trial calibrates, last 60 % tests",
-    )
-    walls = summary.get("personalize_wall_s_per_subject") or {}
-    if walls:
-        sec.text(f"fine-tuning time per wearer: max {max(walls.values()):.1f} s "
-                 f"(mean {np.mean(list(walls.values())):.1f} s)")  # fmt: skip

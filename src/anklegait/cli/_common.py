@@ -1,0 +1,78 @@
+"""Pieces every command module shares: JSON output, rich tables, the seed and backend options.
+
+Options are built by functions (a fresh ``typer.Option`` per command) so each command can say
+what its seed seeds.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from anklegait.parallel import BACKENDS
+
+
+def seed_option(what: str = "every random source") -> Any:
+    """``--seed`` (default 0) with a help text naming what it seeds."""
+    return typer.Option(0, "--seed", help=f"Seed of {what}.")
+
+
+def choice_option(flag: str, choices: Sequence[str], default: str, help: str) -> Any:
+    """An option that accepts only ``choices``; anything else is a usage error naming
+    ``flag`` and the choices (one ``error:`` line at the command line)."""
+    names = tuple(choices)
+
+    def check(value: str) -> str:
+        if value not in names:
+            raise typer.BadParameter(f"{value!r} is not one of {', '.join(names)}")
+        return value
+
+    return typer.Option(default, flag, callback=check, help=f"{help} One of: {', '.join(names)}.")
+
+
+def backend_option(default: str = "process") -> Any:
+    """``--backend``: where independent jobs run, one of :data:`anklegait.parallel.BACKENDS`."""
+    return choice_option("--backend", BACKENDS, default, "Where independent jobs run.")
+
+
+def json_option(what: str = "the results") -> Any:
+    """``--json PATH``: where to write ``what`` as JSON (optional)."""
+    return typer.Option(None, "--json", help=f"Write {what} as JSON here.")
+
+
+def write_json(path: Path, obj: Any) -> Path:
+    """Write ``obj`` as indented JSON (non-JSON values as strings), creating the folder."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(obj, indent=2, default=str), encoding="utf-8")
+    return path
+
+
+def cell_text(value: Any) -> str:
+    """A table cell: floats with four significant digits, None as "n/a"."""
+    if value is None:
+        return "n/a"
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
+
+
+def print_table(
+    header: Sequence[str],
+    rows: Sequence[Sequence[Any]],
+    title: str = "",
+    console: Console | None = None,
+) -> None:
+    """Print a rich table: first column left-aligned, the others right-aligned."""
+    table = Table(title=title or None)
+    for i, h in enumerate(header):
+        table.add_column(h, justify="left" if i == 0 else "right")
+    for row in rows:
+        table.add_row(*[cell_text(v) for v in row])
+    (console or Console()).print(table)

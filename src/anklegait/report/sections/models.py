@@ -1,0 +1,138 @@
+"""The gait-recognition sections of the report: held-out-subject results of every estimator,
+the personalisation targets, the paper comparison, Fig. 5 and the error histograms.
+
+The numbers come from :func:`anklegait.models.evaluation.evaluate_gait_recognition`; this
+module only turns them into tables, figures and text.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from anklegait.data.dataset import Dataset
+from anklegait.models.evaluation import STRICT, TARGETS, GaitEvaluation, evaluate_gait_recognition
+from anklegait.models.metrics import OUTPUTS, UNITS
+from anklegait.report.html import Report, Section
+from anklegait.report.sections.models_plots import plot_error_histograms, plot_fig5
+from anklegait.report.sections.models_tables import (
+    PAPER_COMPARISON_HEADER,
+    comparison_table,
+    paper_comparison_rows,
+)
+
+#: What to look for in the figures (their captions).
+FIG5_CAPTION = (
+    "Ankle angle (top) and velocity (bottom) over gait phase × speed, measured (left) and "
+    "predicted (right; cf. paper Fig. 5). Look for the same stripes at the same phases: a "
+    "predicted map that is smoother or shifted along the phase axis means the network lags "
+    "or averages over speeds."
+)
+HIST_CAPTION = (
+    "Signed error (predicted − true) per output, all held-out samples. Look for a narrow peak "
+    "centred on 0: an offset peak is a bias, heavy tails are phase slips or speed changes."
+)
+
+
+def add_gait_recognition_section(
+    report: Report,
+    train_datasets: list[Dataset],
+    real: Dataset | None,
+    workdir: Path,
+    seed: int = 0,
+    quick: bool = True,
+    backend: str = "process",
+    ours_params: dict[str, Any] | None = None,
+    paper_params: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """Evaluate every estimator on held-out subjects and add the gait-recognition sections;
+    returns the evaluation's JSON summary."""
+    ev = evaluate_gait_recognition(
+        train_datasets, real, workdir, seed, quick, backend, ours_params, paper_params
+    )
+    _results_section(report, ev)
+    pred = ev.ours.predictions
+    truth = pred[[c for c in pred.columns if not c.startswith("pred_")]]
+    guess = pred[[f"pred_{c}" for c in OUTPUTS]].rename(columns=lambda c: c[5:])
+    title = "Gait recognition: ours on held-out subjects"
+    add_gait_figures(report, title, truth, guess, ev.ours.merged["pooled"], prefix="gait_ours")
+    return ev.summary
+
+
+def _results_section(report: Report, ev: GaitEvaluation) -> None:
+    proto = ev.summary["protocol"]
+    sec = report.section("Gait recognition: held-out subjects")
+    mode = (
+        "quick mode: the paper network trains 20 epochs instead of 200 (--full)."
+        if proto["quick"]
+        else "full protocols."
+    )
+    sec.text(
+        f"{proto['folds']}-fold cross-validation grouped by subject; test subjects from "
+        f"{proto['test_source']}; each fold trains on every other subject (synthetic cohort "
+        "included) and metrics are pooled over all held-out samples. Our network: "
+        f"{json.dumps(proto['ours_params'] or 'documented defaults')}; " + mode
+    )
+    header, rows = comparison_table(ev.results)
+    sec.table(header, rows, "same folds, same metrics; n/a: the estimator has no such output")
+    if STRICT in ev.results:
+        sec.warning(
+            "The shipped synthetic template is fitted on every real subject, so the 'ours "
+            "(default)' row (and every other row trained with the synthetic cohort) has seen "
+            "the held-out subject's mean curves through it. The strict row re-fits the "
+            "template on the training real subjects of each fold (`anklegait cv "
+            "--refit-template`): that is the unseen-subject figure to quote."
+        )
+    warns = sorted({w for f in ev.ours.folds for w in f.get("warnings", [])})
+    for w in warns[:5]:
+        sec.warning(w)
+    _targets_table(sec, ev.summary)
+
+
+def _cell(v: float | None) -> Any:
+    return "n/a" if v is None else round(float(v), 3)
+
+
+def _targets_table(sec: Section, summary: Mapping[str, Any]) -> None:
+    rows = []
+    for kind, key in (("population", "population_last60"), ("personalized", "personalized_last60")):
+        got = summary.get(key) or {}
+        for out in OUTPUTS:
+            value, target = got.get(out), TARGETS[kind][out]
+            ok = value is not None and value <= target
+            rows.append([kind, out, UNITS[out], _cell(value), target, "yes" if ok else "no"])
+    sec.table(
+        ["model", "output", "unit", "RMSE (last 60 % of each trial)", "target", "met"],
+        rows,
+        "personalisation: first 40 % of each held-out trial calibrates, last 60 % tests",
+    )
+    walls = summary.get("personalize_wall_s_per_subject") or {}
+    if walls:
+        sec.text(
+            f"fine-tuning time per wearer: max {max(walls.values()):.1f} s "
+            f"(mean {np.mean(list(walls.values())):.1f} s)"
+        )
+
+
+def add_gait_figures(
+    report: Report,
+    title: str,
+    truth: pd.DataFrame,
+    pred: pd.DataFrame,
+    metrics: Mapping[str, Any],
+    prefix: str = "gait",
+) -> Section:
+    """Add a section: the paper comparison table, Fig. 5 and the error histograms (saved as
+    ``<prefix>_fig5.png``/``<prefix>_errors.png`` next to the page)."""
+    section = report.section(title)
+    section.table(PAPER_COMPARISON_HEADER, paper_comparison_rows(metrics), "ours vs the seed paper")
+    fig5 = plot_fig5(truth, pred, report.path(f"{prefix}_fig5.png"), title)
+    section.figure(fig5.name, FIG5_CAPTION)
+    hist = plot_error_histograms(truth, pred, report.path(f"{prefix}_errors.png"), title)
+    section.figure(hist.name, HIST_CAPTION)
+    return section
