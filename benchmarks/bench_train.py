@@ -91,12 +91,13 @@ def bench_paper_protocol(measure_epochs: int, workers: int) -> dict[str, Any]:
     from anklegait.data.synth import synthesize_cohort
     from anklegait.models.cv import make_folds
     from anklegait.models.estimator import NetworkEstimator
+    from anklegait.models.networks import default_config
 
     ds = synthesize_cohort(seed=0)
     test = make_folds(ds.frame, 5, "frames", seed=0)[0]
     train = ds.select(~test)
     t0 = time.perf_counter()
-    est = NetworkEstimator(arch="paper", epochs=measure_epochs, seed=0).fit(train)
+    est = NetworkEstimator(config=default_config("paper", epochs=measure_epochs), seed=0).fit(train)
     fit_s = time.perf_counter() - t0
     per_epoch = fit_s / measure_epochs
     total = per_epoch * 200 * 5 / workers

@@ -10,6 +10,7 @@ import argparse
 from anklegait.data.synth import synthesize_cohort
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.metrics import compute_metrics
+from anklegait.models.networks import default_config
 
 
 def main() -> None:
@@ -24,7 +25,8 @@ def main() -> None:
     is_test = cohort.frame["subject"].astype(str) == test_subject
     train, test = cohort.select(~is_test), cohort.select(is_test)
 
-    model = NetworkEstimator(epochs=args.epochs, seed=args.seed).fit(train)
+    config = default_config("ours", epochs=args.epochs)
+    model = NetworkEstimator(config=config, seed=args.seed).fit(train)
     metrics = compute_metrics(test.frame, model.predict(test))
     print(f"held-out subject {test_subject}: {metrics['n_samples']} samples")
     for output, rmse in metrics["rmse"].items():

@@ -9,12 +9,13 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
+from anklegait.models.base import BaseEstimator
 from anklegait.models.compare import compare_cv, compare_estimators
 from anklegait.models.oracle import OracleEstimator
 from anklegait.report.sections.models_tables import comparison_rows, comparison_table
 
 
-class _LateSpeed:
+class _LateSpeed(BaseEstimator):
     """Predicts the training mean speed, NaN for the first 100 samples of the frame."""
 
     outputs_ = ("speed_mps",)

@@ -9,9 +9,11 @@ import pytest
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import DataFormatError
 from anklegait.models.cv import cross_validate, make_folds, sweep
+from anklegait.models.estimator import NetworkEstimator
+from anklegait.models.networks import default_config
 from tests.models.models_toydata import toy_cohort
 
-TINY = {"epochs": 2, "width": 16}
+TINY = NetworkEstimator(config=default_config("ours", epochs=2, width=16))
 
 
 def test_subject_folds_are_disjoint_and_never_split_a_subject(cohort: Dataset) -> None:
@@ -48,14 +50,14 @@ def test_test_source_keeps_other_sources_in_training(cohort: Dataset) -> None:
     both = pd.concat([synthetic, real], ignore_index=True)
     real_rows = np.logical_or.reduce(make_folds(both, 2, "subjects", test_source=["real"]))
     assert (both.loc[real_rows, "source"] == "real-lab").all()  # "real": not synthetic
-    res = cross_validate(Dataset(both), TINY, 2, "subjects", backend="serial", test_source=["real"])
+    res = cross_validate(TINY, Dataset(both), 2, "subjects", backend="serial", test_source=["real"])
     assert res.merged["pooled"]["n_samples"] == len(real)
     assert set(res.predictions["subject"]) == {"rp0", "rp1"}
 
 
 def test_serial_and_process_backends_give_identical_results(cohort: Dataset) -> None:
-    a = cross_validate(cohort, TINY, 2, "subjects", seed=1, backend="serial")
-    b = cross_validate(cohort, TINY, 2, "subjects", seed=1, backend="process", workers=2)
+    a = cross_validate(TINY, cohort, 2, "subjects", seed=1, backend="serial")
+    b = cross_validate(TINY, cohort, 2, "subjects", seed=1, backend="process", workers=2)
     assert a.folds == b.folds
     pd.testing.assert_frame_equal(a.predictions, b.predictions)
     assert set(a.merged) >= {"pooled", "fold_mean", "fold_sd", "folds"}
@@ -63,14 +65,14 @@ def test_serial_and_process_backends_give_identical_results(cohort: Dataset) -> 
 
 
 def test_frames_split_tests_every_frame_once(cohort: Dataset) -> None:
-    res = sweep(cohort, [TINY], 2, "frames", seed=0, backend="serial")[0]
+    res = sweep([TINY], cohort, 2, "frames", seed=0, backend="serial")[0]
     assert res.merged["pooled"]["n_samples"] == len(cohort.frame)
 
 
 def test_ray_backend_matches_serial() -> None:
     pytest.importorskip("ray")
     small = toy_cohort(2, speeds=(1.0,), seed=3)
-    params = {"epochs": 1, "width": 8}
-    a = cross_validate(small, params, 2, "subjects", backend="serial")
-    b = cross_validate(small, params, 2, "subjects", backend="ray", workers=1)
+    est = NetworkEstimator(config=default_config("ours", epochs=1, width=8))
+    a = cross_validate(est, small, 2, "subjects", backend="serial")
+    b = cross_validate(est, small, 2, "subjects", backend="ray", workers=1)
     assert a.folds == b.folds

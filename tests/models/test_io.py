@@ -12,11 +12,13 @@ from anklegait import __version__
 from anklegait.data.dataset import Dataset
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.io import FILES, ModelFormatError, load_model, save_model
+from anklegait.models.networks import default_config
 
 
 @pytest.fixture
 def saved(cohort: Dataset, tmp_path: Path) -> tuple[NetworkEstimator, Path]:
-    est = NetworkEstimator(epochs=2, width=16, seed=1).fit(cohort)
+    est = NetworkEstimator(config=default_config("ours", epochs=2, width=16), seed=1)
+    est.fit(cohort)
     return est, save_model(est, tmp_path / "model")
 
 
@@ -64,3 +66,25 @@ def test_corrupt_weights_are_named(saved: tuple[NetworkEstimator, Path]) -> None
     (folder / "weights.safetensors").write_bytes(b"\x00garbage")
     with pytest.raises(ModelFormatError, match=r"weights.safetensors: unreadable"):
         load_model(folder)
+
+
+def test_loaded_model_keeps_every_saved_parameter(cohort: Dataset, tmp_path: Path) -> None:
+    config = default_config("ours", epochs=1, width=48, history_s=0.2)
+    est = NetworkEstimator(config=config, seed=7, threads=2).fit(cohort)
+    loaded = load_model(save_model(est, tmp_path / "m48"))
+    assert loaded.get_params() == est.get_params()
+    assert loaded.get_params()["width"] == 48 and loaded.get_params()["seed"] == 7
+    refit = loaded.clone().fit(cohort)  # fitting the loaded settings again trains width 48
+    assert refit.config_.width == 48 and refit.config_.history_s == 0.2
+    assert refit.net_.stage1[0][0].out_features == 48
+
+
+def test_folders_without_saved_params_load_their_config(
+    saved: tuple[NetworkEstimator, Path],
+) -> None:
+    est, folder = saved
+    meta = json.loads((folder / "model.json").read_text())
+    del meta["params"]  # a folder written before the parameters were saved
+    (folder / "model.json").write_text(json.dumps(meta))
+    loaded = load_model(folder)
+    assert loaded.config == est.config_ and loaded.seed == est.seed

@@ -9,6 +9,7 @@ from torch import nn
 
 from anklegait.models.features import Normalizer
 from anklegait.models.networks import (
+    OURS,
     PAPER,
     NetConfig,
     OursNet,
@@ -72,6 +73,9 @@ def test_config_validation_and_round_trip() -> None:
         NetConfig(val_fraction=1.5)
     with pytest.raises(ValueError, match="unknown config"):
         NetConfig.from_dict({"arch": "ours", "colour": 1})
-    cfg = default_config("ours", width=16, epochs=None)
-    assert cfg.width == 16 and cfg.epochs == default_config("ours").epochs
+    cfg = default_config("ours", width=16)
+    assert cfg.width == 16 and cfg.epochs == default_config("ours").epochs == OURS.epochs
+    assert NetConfig() == OURS and default_config("paper") == PAPER
+    with pytest.raises(ValueError, match="width must be an integer"):
+        default_config("ours", width=None)
     assert NetConfig.from_dict(cfg.to_dict()) == cfg

@@ -10,6 +10,7 @@ import torch
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import DataFormatError
 from anklegait.models.estimator import NetworkEstimator
+from anklegait.models.networks import default_config
 from anklegait.models.personalize import (
     PersonalizeConfig,
     personalization_protocol,
@@ -27,7 +28,7 @@ def test_time_fraction_spans_each_trial(cohort: Dataset) -> None:
 
 
 def test_personalisation_helps_an_odd_wearer(cohort: Dataset) -> None:
-    est = NetworkEstimator(epochs=6, seed=0).fit(cohort)
+    est = NetworkEstimator(config=default_config("ours", epochs=6), seed=0).fit(cohort)
     odd = pd.concat(
         [toy_trial("odd", v, gain=1.3, offset_deg=8.0, seed=9) for v in (1.0, 3.0)],
         ignore_index=True,
@@ -43,7 +44,7 @@ def test_personalisation_helps_an_odd_wearer(cohort: Dataset) -> None:
 
 
 def test_personalize_records_provenance_and_rejects_bad_data(cohort: Dataset) -> None:
-    est = NetworkEstimator(epochs=1, width=16).fit(cohort)
+    est = NetworkEstimator(config=default_config("ours", epochs=1, width=16)).fit(cohort)
     calib = Dataset(toy_trial("w", 1.0, duration_s=3.0))
     tuned = personalize(est, calib, PersonalizeConfig(epochs=2))
     assert tuned.provenance_["personalized_on"]["subjects"] == ["w"]

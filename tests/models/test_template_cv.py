@@ -6,6 +6,8 @@ import pytest
 from anklegait.data import Dataset
 from anklegait.data.schema import DataFormatError
 from anklegait.data.synth import synthesize_cohort
+from anklegait.models.estimator import NetworkEstimator
+from anklegait.models.networks import default_config
 from anklegait.models.template_cv import real_rows, refit_template_cv
 
 
@@ -37,9 +39,10 @@ def test_each_fold_fits_on_training_subjects_only(monkeypatch):
         return original(data, **kw)
 
     monkeypatch.setattr(fit, "fit_template_to", spy)
+    net = NetworkEstimator(config=default_config("ours", epochs=1, width=16, epoch_samples=2000))
     out = refit_template_cv(
+        net,
         real,
-        {"epochs": 1, "width": 16, "epoch_samples": 2000},
         folds=2,
         backend="serial",
         synth_kwargs={"n_subjects": 3, "speeds_mps": (1.2, 3.0), "ramps": False},

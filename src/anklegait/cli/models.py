@@ -11,29 +11,40 @@ from typing import Any
 
 import typer
 
-from anklegait.cli._common import print_table, write_json
-from anklegait.data.dataset import Dataset, read_dataset
+from anklegait.cli._common import backend_option, print_table, write_json
+from anklegait.data.dataset import Dataset, read_datasets
 from anklegait.models.archs import ARCHS, DEFAULT_ARCH
 
 _DATA = typer.Option(..., "--data", help="Dataset folder; repeat to pool several.")
 
 
 def load_datasets(dirs: list[Path]) -> Dataset:
-    """Read and pool dataset folders; each row's ``source`` defaults to its folder name."""
-    parts = []
-    for d in dirs:
-        ds = read_dataset(d)
-        if "source" not in ds.frame.columns:
-            ds.frame["source"] = Path(d).name
-        ds.provenance = {"path": str(d), **ds.provenance}
-        parts.append(ds)
-    return parts[0] if len(parts) == 1 else Dataset.concat(parts)
+    """Read and pool dataset folders (:func:`anklegait.data.dataset.read_datasets`: each
+    row's ``source`` defaults to its folder name)."""
+    return read_datasets(dirs)
 
 
-def _params(arch: str, epochs: int | None, width: int | None, history_s: float | None) -> dict:
+def _estimator(
+    arch: str,
+    epochs: int | None,
+    width: int | None,
+    history_s: float | None,
+    seed: int,
+    threads: int | None = 1,
+    progress: bool = False,
+) -> Any:
+    """A ``NetworkEstimator`` of ``arch``'s documented defaults with the flags given."""
     if arch not in ARCHS:
-        raise typer.BadParameter(f"--arch must be one of {', '.join(ARCHS)}, got {arch!r}")
-    return {"arch": arch, "epochs": epochs, "width": width, "history_s": history_s}
+        raise typer.BadParameter(f"{arch!r} is not one of {', '.join(ARCHS)}", param_hint="--arch")
+    from anklegait.models.estimator import NetworkEstimator
+    from anklegait.models.networks import default_config
+
+    flags = {"epochs": epochs, "width": width, "history_s": history_s}
+    try:
+        config = default_config(arch, **{k: v for k, v in flags.items() if v is not None})
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from exc
+    return NetworkEstimator(config=config, seed=seed, threads=threads, progress=progress)
 
 
 def print_metrics(metrics: dict[str, Any], title: str = "metrics", console: Any = None) -> None:
@@ -62,12 +73,10 @@ def train(
     threads: int = typer.Option(1, "--threads", help="torch threads."),
 ) -> None:
     """Train a network on one or more datasets and save it as a model folder."""
-    from anklegait.models.estimator import NetworkEstimator
     from anklegait.models.io import save_model
 
     ds = load_datasets(data)
-    params = _params(arch, epochs, width, history_s)
-    est = NetworkEstimator(**params, seed=seed, threads=threads, progress=True).fit(ds)
+    est = _estimator(arch, epochs, width, history_s, seed, threads, progress=True).fit(ds)
     save_model(est, out)
     best = min(h["val_loss"] for h in est.history_)
     typer.echo(
@@ -82,7 +91,7 @@ def evaluate(
     json_out: Path | None = typer.Option(None, "--json", help="Write the metrics JSON here."),
 ) -> None:
     """Evaluate a saved model on labelled data; print a table and write the metrics JSON."""
-    from anklegait.models.estimator import OutOfRangeWarning
+    from anklegait.models.base import OutOfRangeWarning
     from anklegait.models.io import load_model
     from anklegait.models.metrics import compute_metrics
 
@@ -111,7 +120,7 @@ def cv(
     width: int | None = typer.Option(None, "--width", help="Hidden width (default: the arch's)."),
     history_s: float | None = typer.Option(None, "--history-s", help="Input history (s)."),
     json_out: Path | None = typer.Option(None, "--json", help="Write the CV JSON here."),
-    backend: str = typer.Option("process", "--backend", help="process | ray | serial."),
+    backend: str = backend_option(),
     workers: int | None = typer.Option(None, "--workers", help="Parallel workers."),
     ray_address: str | None = typer.Option(None, "--ray-address", help="Existing Ray cluster."),
     test_source: list[str] | None = typer.Option(
@@ -139,16 +148,18 @@ def cv(
     from anklegait.report.sections.models_tables import FOLD_SUMMARY_HEADER, fold_summary_rows
 
     if split not in SPLITS:
-        raise typer.BadParameter(f"--split must be one of {', '.join(SPLITS)}, got {split!r}")
+        raise typer.BadParameter(
+            f"{split!r} is not one of {', '.join(SPLITS)}", param_hint="--split"
+        )
     ds = load_datasets(data)
-    params = _params(arch, epochs, width, history_s)
+    est = _estimator(arch, epochs, width, history_s, seed)
     console = Console()
     if refit_template:
-        _refit_template_cv(ds, params, folds, split, seed, backend, workers, json_out, console)
+        _refit_template_cv(ds, est, folds, split, seed, backend, workers, json_out, console)
         return
     with console.status(f"{folds}-fold CV ({split}) of {arch} on backend {backend}"):
         res = cross_validate(
-            ds, params, folds, split, seed, backend, workers, test_source, ray_address, personalize
+            est, ds, folds, split, seed, backend, workers, test_source, ray_address, personalize
         )
     print_metrics(res.merged["pooled"], title=f"CV {split}, {arch}: pooled", console=console)
     print_table(
@@ -167,7 +178,7 @@ def cv(
 
 def _refit_template_cv(
     ds: Dataset,
-    params: dict[str, Any],
+    est: Any,
     folds: int,
     split: str,
     seed: int,
@@ -182,7 +193,7 @@ def _refit_template_cv(
     if split != "subjects":
         raise typer.BadParameter("--refit-template folds over real subjects: use --split subjects")
     with console.status(f"{folds}-fold CV over real subjects, template re-fitted per fold"):
-        res = refit_template_cv(ds, params, folds, seed, backend, workers)
+        res = refit_template_cv(est, ds, folds, seed, backend, workers)
     print_metrics(res["pooled"], title="CV, template re-fitted per fold: pooled", console=console)
     print_table(FOLD_SUMMARY_HEADER, fold_summary_rows(res), "per-fold", console)
     console.print(f"wall time {res['wall_s']:.1f} s")

@@ -8,18 +8,20 @@ from __future__ import annotations
 
 import json
 import re
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
+from numpy.typing import NDArray
 
 from anklegait import __version__
 from anklegait.data.schema import REQUIRED_COLUMNS, DataFormatError, validate_frame
 
 SIDECAR = "_dataset.json"
+#: The columns that identify one trial (one side of one recording).
 TRIAL_KEY: tuple[str, str, str] = ("subject", "trial", "side")
 FORMAT_VERSION = 1
 
@@ -55,6 +57,13 @@ class Dataset:
             raise DataFormatError("no datasets to pool")
         frame = pd.concat([d.frame for d in datasets], ignore_index=True)
         return Dataset(frame, {"pooled": [d.provenance for d in datasets]})
+
+
+def source_labels(frame: pd.DataFrame) -> NDArray[np.str_]:
+    """Per-row source name (the ``source`` column, or ``"unknown"``)."""
+    if "source" in frame.columns:
+        return frame["source"].astype(str).to_numpy().astype(str)
+    return np.full(len(frame), "unknown")
 
 
 def _safe(name: str) -> str:
@@ -119,3 +128,19 @@ def read_dataset(directory: str | Path) -> Dataset:
         provenance = meta.get("provenance", {})
     frame = pd.concat(frames, ignore_index=True)
     return Dataset(frame, provenance)
+
+
+def read_datasets(directories: Sequence[str | Path]) -> Dataset:
+    """Read and pool dataset folders. A folder whose rows have no ``source`` column gets its
+    folder name as the source (the networks balance sources, ``NetConfig.source_balance``,
+    and ``--test-source`` selects by it); each part's provenance records its path."""
+    if not directories:
+        raise DataFormatError("no dataset folders given")
+    parts = []
+    for d in directories:
+        ds = read_dataset(d)
+        if "source" not in ds.frame.columns:
+            ds.frame["source"] = Path(d).resolve().name
+        ds.provenance = {"path": str(d), **ds.provenance}
+        parts.append(ds)
+    return parts[0] if len(parts) == 1 else Dataset.concat(parts)

@@ -8,7 +8,6 @@ slowest baseline are dropped for all).
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Mapping
 from typing import Any
 
@@ -16,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.base import GaitEstimator
+from anklegait.models.base import BaseEstimator, GaitEstimator
 from anklegait.models.metrics import OUTPUTS, compute_metrics, merge_fold_metrics
 
 
@@ -58,41 +57,41 @@ def compare_estimators(
     return {name: compute_metrics(truth, pred, mask) for name, pred in preds.items()}
 
 
-def fold_split(dataset: Dataset, test: np.ndarray) -> tuple[Dataset, Dataset, np.ndarray]:
-    """Training set, test trials and the test mask within them, for one fold's test mask.
-
-    Like the networks' CV: trials stay whole (estimators are causal per trial); the test rows
-    of a trial that also has training rows (``frames`` split) lose their labels in training.
-    """
-    frame = dataset.frame.reset_index(drop=True)
-    trial_id = frame.groupby(["subject", "trial", "side"], observed=True).ngroup().to_numpy()
-    train_frame = frame.copy()
-    train_frame["stride_valid"] = frame["stride_valid"].to_numpy(dtype=bool) & ~test
-    train_rows = np.isin(trial_id, np.unique(trial_id[~test]))
-    test_rows = np.isin(trial_id, np.unique(trial_id[test]))
-    train = Dataset(train_frame.loc[train_rows].reset_index(drop=True), dict(dataset.provenance))
-    test_ds = Dataset(frame.loc[test_rows].reset_index(drop=True), dict(dataset.provenance))
-    return train, test_ds, test[test_rows]
-
-
 def compare_cv(
-    estimators: Mapping[str, GaitEstimator],
+    estimators: Mapping[str, BaseEstimator],
     dataset: Dataset,
     folds: int = 5,
     split: str = "subjects",
     seed: int = 0,
     common_rows: bool = True,
+    backend: str = "serial",
+    test_source: list[str] | None = None,
 ) -> dict[str, dict[str, Any]]:
-    """k-fold comparison on the networks' folds (``anklegait.models.cv.make_folds``): a fresh
-    copy of every (unfitted) estimator per fold; ``{name: merge_fold_metrics(...)}``."""
-    from anklegait.models.cv import make_folds
+    """k-fold comparison on the same folds (:func:`anklegait.models.cv.sweep`: a clone of
+    every estimator per fold); ``{name: merge_fold_metrics(...)}``, with ``common_rows``
+    re-scored on the test rows where every estimator gives all of its outputs."""
+    from anklegait.models.cv import sweep
 
-    per_fold: dict[str, list[dict[str, Any]]] = {name: [] for name in estimators}
-    for test_mask in make_folds(dataset.frame.reset_index(drop=True), folds, split, seed):
-        train, test, mask = fold_split(dataset, test_mask)
-        fresh = {name: copy.deepcopy(est) for name, est in estimators.items()}
-        preds = predictions_of(fresh, train, test)
-        scored = mask & common_mask(preds, len(mask)) if common_rows else mask
-        for name, pred in preds.items():
-            per_fold[name].append(compute_metrics(test.frame, pred, scored))
-    return {name: merge_fold_metrics(f) for name, f in per_fold.items()}
+    names = list(estimators)
+    results = sweep(
+        [estimators[n] for n in names], dataset, folds, split, seed, backend,
+        test_source=test_source,
+    )  # fmt: skip
+    if not common_rows:
+        return {name: res.merged for name, res in zip(names, results, strict=True)}
+    truth = results[0].truth()
+    preds = {name: res.estimates() for name, res in zip(names, results, strict=True)}
+    mask = common_mask(preds, len(truth))
+    fold = truth["fold"].to_numpy()
+    out = {}
+    for name, pred in preds.items():
+        per_fold = [
+            compute_metrics(
+                truth.loc[fold == i].reset_index(drop=True),
+                pred.loc[fold == i].reset_index(drop=True),
+                mask[fold == i],
+            )
+            for i in np.unique(fold)
+        ]
+        out[name] = merge_fold_metrics(per_fold)
+    return out

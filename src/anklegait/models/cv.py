@@ -1,4 +1,4 @@
-"""k-fold cross-validation (and sweeps) of :class:`NetworkEstimator`, fold jobs in parallel.
+"""k-fold cross-validation (and sweeps) of any estimator, fold jobs in parallel.
 
 Splits (``docs/models.md``):
 
@@ -9,14 +9,18 @@ Splits (``docs/models.md``):
 
 ``test_source`` restricts the test folds to rows of some sources (e.g. the real recordings):
 folds are formed over those rows only, every other row (e.g. the synthetic cohort) is
-always training data. Fold ``i`` trains with seed ``seed + i``, so results are identical
-whatever the backend.
+always training data. Every fold fits a :meth:`~anklegait.models.base.BaseEstimator.clone`
+of the estimator; an estimator with a ``seed`` parameter trains fold ``i`` with
+``seed + i``, so results are identical whatever the backend. This module is the one place
+that splits data into folds (:func:`make_folds`) and a fold into training and test data
+(:func:`fold_split`).
 """
 
 from __future__ import annotations
 
 import time
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -24,22 +28,15 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from anklegait.data.dataset import Dataset
+from anklegait.data.dataset import TRIAL_KEY, Dataset, source_labels
 from anklegait.data.schema import LABEL_COLUMNS, DataFormatError
-from anklegait.models.estimator import NetworkEstimator, OutOfRangeWarning
+from anklegait.models.base import BaseEstimator, OutOfRangeWarning
 from anklegait.models.features import check_frame
 from anklegait.models.metrics import compute_metrics, merge_fold_metrics
 from anklegait.parallel import parallel_map
 
 SPLITS: tuple[str, ...] = ("frames", "trials", "subjects")
 DEFAULT_SPLIT = "subjects"
-
-
-def source_labels(frame: pd.DataFrame) -> NDArray[np.str_]:
-    """Per-row source name (the ``source`` column, or ``"unknown"``)."""
-    if "source" in frame.columns:
-        return frame["source"].astype(str).to_numpy().astype(str)
-    return np.full(len(frame), "unknown")
 
 
 def subject_labels(frame: pd.DataFrame) -> NDArray[np.str_]:
@@ -106,14 +103,61 @@ def make_folds(
     return [fold_of == i for i in range(k)]
 
 
+def fold_split(
+    dataset: Dataset, test: NDArray[np.bool_]
+) -> tuple[Dataset, Dataset, NDArray[np.bool_]]:
+    """Training data, test trials and the test mask within them, for one fold's test mask.
+
+    Trials stay whole (estimators are causal per trial): a trial with any training row is
+    training data, with the test rows' labels masked (``stride_valid`` false, inputs kept
+    so history windows stay intact: the ``frames`` split); a trial with any test row is
+    test data."""
+    frame = dataset.frame.reset_index(drop=True)
+    test = np.asarray(test, dtype=bool)
+    if not test.any():
+        raise DataFormatError("fold: empty test split")
+    trial_id = frame.groupby(list(TRIAL_KEY), observed=True).ngroup().to_numpy()
+    train_frame = frame.copy()
+    train_frame["stride_valid"] = frame["stride_valid"].to_numpy(dtype=bool) & ~test
+    train_rows = np.isin(trial_id, np.unique(trial_id[~test]))
+    test_rows = np.isin(trial_id, np.unique(trial_id[test]))
+    train = Dataset(train_frame.loc[train_rows].reset_index(drop=True), dict(dataset.provenance))
+    if not train.frame["stride_valid"].any():
+        raise DataFormatError("fold: empty training split")
+    test_ds = Dataset(frame.loc[test_rows].reset_index(drop=True), dict(dataset.provenance))
+    return train, test_ds, test[test_rows]
+
+
+def fold_estimator(estimator: BaseEstimator, fold: int) -> BaseEstimator:
+    """An unfitted clone of ``estimator`` for fold ``fold`` (``seed + fold`` if it has a
+    ``seed`` parameter)."""
+    if not isinstance(estimator, BaseEstimator):
+        raise TypeError(
+            f"cross-validation needs an estimator with clone() (a BaseEstimator), "
+            f"got {type(estimator).__name__}"
+        )
+    est = estimator.clone()
+    if "seed" in est.param_names():
+        est.set_params(seed=int(est.get_params()["seed"]) + fold)
+    return est
+
+
+def estimator_params(estimator: BaseEstimator) -> dict[str, Any]:
+    """JSON form of an estimator's parameters: its class and ``get_params(deep=False)``
+    (dataclass values as dicts)."""
+    out: dict[str, Any] = {"estimator": type(estimator).__name__}
+    for name, value in estimator.get_params(deep=False).items():
+        out[name] = value.to_dict() if hasattr(value, "to_dict") else value
+    return out
+
+
 @dataclass(frozen=True)
 class FoldJob:
-    """One training/evaluation job: a parameter set on one fold (picklable)."""
+    """One training/evaluation job: an (unfitted) estimator on one fold (picklable)."""
 
-    frame: pd.DataFrame
+    dataset: Dataset
     test: NDArray[np.bool_]
-    params: dict[str, Any]
-    seed: int
+    estimator: BaseEstimator
     fold: int
     config_index: int = 0
     personalize: bool = False
@@ -133,53 +177,51 @@ class FoldResult:
 
 
 def run_fold(job: FoldJob) -> FoldResult:
-    """Train on the rows outside ``job.test`` and evaluate on ``job.test`` (module level so
+    """Fit on the rows outside ``job.test`` and evaluate on ``job.test`` (module level so
     the process and Ray backends can pickle it)."""
     t0 = time.perf_counter()
-    frame = job.frame
-    test = job.test
-    if not test.any():
-        raise DataFormatError(f"fold {job.fold}: empty test split")
-    trial_id = frame.groupby(["subject", "trial", "side"], observed=True).ngroup().to_numpy()
-    test_trials = np.isin(trial_id, np.unique(trial_id[test]))
-    train_frame = frame.copy()
-    # label-mask the test rows (inputs stay, so history windows are intact for frames split)
-    train_frame["stride_valid"] = train_frame["stride_valid"].to_numpy(dtype=bool) & ~test
-    # trials with any training row stay whole (frames split), the others are dropped
-    train_rows = np.isin(trial_id, np.unique(trial_id[~test]))
-    train_ds = Dataset(train_frame.loc[train_rows].reset_index(drop=True))
-    if not train_ds.frame["stride_valid"].any():
-        raise DataFormatError(f"fold {job.fold}: empty training split")
-    est = NetworkEstimator(**job.params, seed=job.seed).fit(train_ds)
-    test_frame = frame.loc[test_trials].reset_index(drop=True)
+    try:
+        train, test, mask = fold_split(job.dataset, job.test)
+    except DataFormatError as exc:
+        raise DataFormatError(f"fold {job.fold}: {str(exc).removeprefix('fold: ')}") from exc
+    est = fold_estimator(job.estimator, job.fold).fit(train)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", OutOfRangeWarning)
-        pred = est.predict(Dataset(test_frame))
-    mask = test[test_trials]
-    metrics = compute_metrics(test_frame, pred, mask)
+        pred = est.predict(test)
+    if len(pred) != len(test.frame):
+        name = type(est).__name__
+        raise ValueError(f"{name}: predicted {len(pred)} rows for {len(test.frame)}")
+    pred = pred.reset_index(drop=True)
+    metrics = compute_metrics(test.frame, pred, mask)
     metrics["warnings"] = [str(w.message) for w in caught if w.category is OutOfRangeWarning]
     keep_cols = ["subject", "trial", "side", "time_s", "task", *LABEL_COLUMNS, "stride_valid"]
-    if "source" in test_frame.columns:
+    if "source" in test.frame.columns:
         keep_cols.append("source")
-    out = test_frame.loc[mask, keep_cols].copy()
+    out = test.frame.loc[mask, keep_cols].copy()
     for c in LABEL_COLUMNS:
-        out[f"pred_{c}"] = pred.loc[mask, c].to_numpy()
+        if c in pred.columns:
+            out[f"pred_{c}"] = pred.loc[mask, c].to_numpy()
     out["fold"] = job.fold
-    personal = _personal_fold(est, test_frame.loc[mask]) if job.personalize else None
+    personal = _personal_fold(est, test.frame.loc[mask]) if job.personalize else None
+    n_train = getattr(est, "n_train_", int(train.frame["stride_valid"].sum()))
     return FoldResult(
         job.fold,
         job.config_index,
         metrics,
         out.reset_index(drop=True),
         time.perf_counter() - t0,
-        est.n_train_,
+        int(n_train),
         personal,
     )
 
 
-def _personal_fold(est: NetworkEstimator, test_frame: pd.DataFrame) -> dict[str, Any]:
+def _personal_fold(est: BaseEstimator, test_frame: pd.DataFrame) -> dict[str, Any]:
     """The 40/60 personalisation protocol on a fold's held-out subjects."""
+    from anklegait.models.estimator import NetworkEstimator
     from anklegait.models.personalize import personalize_subjects
+
+    if not isinstance(est, NetworkEstimator):
+        raise TypeError(f"personalize: needs a NetworkEstimator, got {type(est).__name__}")
 
     frame = test_frame.reset_index(drop=True)
     out = personalize_subjects(est, frame, seed=est.seed)
@@ -203,6 +245,16 @@ class CvResult:
     fold_wall_s: list[float] = field(default_factory=list)
     personal: dict[str, Any] | None = None
 
+    def truth(self) -> pd.DataFrame:
+        """The scored test rows with their labels (``predictions`` without ``pred_*``)."""
+        return self.predictions[[c for c in self.predictions.columns if not c.startswith("pred_")]]
+
+    def estimates(self) -> pd.DataFrame:
+        """The estimates of the scored test rows, under the label names (``pred_x`` -> ``x``);
+        an output the estimator does not give is absent."""
+        cols = [f"pred_{c}" for c in LABEL_COLUMNS if f"pred_{c}" in self.predictions.columns]
+        return self.predictions[cols].rename(columns=lambda c: c.removeprefix("pred_"))
+
     def to_json(self) -> dict[str, Any]:
         """The JSON written by ``anklegait cv``: metrics layout under ``pooled``."""
         return {
@@ -216,8 +268,8 @@ class CvResult:
 
 
 def cross_validate(
+    estimator: BaseEstimator,
     dataset: Dataset,
-    params: dict[str, Any] | None = None,
     folds: int = 5,
     split: str = DEFAULT_SPLIT,
     seed: int = 0,
@@ -227,14 +279,15 @@ def cross_validate(
     ray_address: str | None = None,
     personalize: bool = False,
 ) -> CvResult:
-    """k-fold CV of ``NetworkEstimator(**params)``; folds run on ``backend``.
+    """k-fold CV of ``estimator`` (any :class:`BaseEstimator`); folds run on ``backend``.
 
-    With ``personalize`` each fold also runs the 40/60 personalisation protocol on its
-    held-out subjects (``CvResult.personal``: merged population and personalised metrics).
+    ``seed`` seeds the folds; fold ``i`` fits a clone with ``seed + i`` when the estimator
+    has a ``seed``. With ``personalize`` (networks only) each fold also runs the 40/60
+    personalisation protocol on its held-out subjects (``CvResult.personal``).
     """
     return sweep(
+        [estimator],
         dataset,
-        [params or {}],
         folds,
         split,
         seed,
@@ -247,8 +300,8 @@ def cross_validate(
 
 
 def sweep(
+    estimators: Sequence[BaseEstimator],
     dataset: Dataset,
-    param_sets: list[dict[str, Any]],
     folds: int = 5,
     split: str = DEFAULT_SPLIT,
     seed: int = 0,
@@ -258,13 +311,14 @@ def sweep(
     ray_address: str | None = None,
     personalize: bool = False,
 ) -> list[CvResult]:
-    """CV of several parameter sets on the same folds; all (set, fold) jobs run in parallel."""
+    """CV of several estimators on the same folds; all (estimator, fold) jobs in parallel."""
     frame = dataset.frame.reset_index(drop=True)
     check_frame(frame, where="cross-validation data")
+    data = Dataset(frame, dict(dataset.provenance))
     masks = make_folds(frame, folds, split, seed, test_source)
     jobs = [
-        FoldJob(frame, m, dict(p), seed + i, i, j, personalize)
-        for j, p in enumerate(param_sets)
+        FoldJob(data, m, est, i, j, personalize)
+        for j, est in enumerate(estimators)
         for i, m in enumerate(masks)
     ]
     t0 = time.perf_counter()
@@ -273,7 +327,7 @@ def sweep(
     )
     wall = time.perf_counter() - t0
     out = []
-    for j, p in enumerate(param_sets):
+    for j, est in enumerate(estimators):
         mine = sorted((r for r in results if r.config_index == j), key=lambda r: r.fold)
         fold_metrics = [r.metrics for r in mine]
         out.append(
@@ -282,7 +336,7 @@ def sweep(
                 folds=fold_metrics,
                 merged=merge_fold_metrics(fold_metrics),
                 predictions=pd.concat([r.predictions for r in mine], ignore_index=True),
-                params=dict(p),
+                params=estimator_params(est),
                 wall_s=wall,
                 fold_wall_s=[r.wall_s for r in mine],
                 personal=_merge_personal(mine) if personalize else None,

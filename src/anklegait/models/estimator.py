@@ -10,17 +10,17 @@ import pandas as pd
 import torch
 from numpy.typing import NDArray
 
-from anklegait.data.dataset import Dataset
+from anklegait.data.dataset import TRIAL_KEY, Dataset, source_labels
 from anklegait.data.schema import LABEL_COLUMNS, DataFormatError
+from anklegait.models.base import BaseEstimator, OutOfRangeWarning
 from anklegait.models.features import Normalizer, check_frame, window_inputs
 from anklegait.models.networks import (
-    DEFAULT_ARCH,
+    OURS,
     NetConfig,
     OursNet,
     PaperNet,
     build_network,
     decode,
-    default_config,
     encode_targets,
     fit_target_normalizer,
 )
@@ -32,97 +32,47 @@ from anklegait.models.training import (
     validation_mask,
 )
 
+__all__ = ["NetworkEstimator", "OutOfRangeWarning", "labelled_rows", "training_provenance"]
+
 PREDICT_BATCH = 65536
 #: How far (m/s) a trial's speed may lie outside the trained range before a warning.
 SPEED_MARGIN_MPS = 0.25
 
 
-class OutOfRangeWarning(UserWarning):
-    """Data outside what the model was trained on: its estimates there are extrapolations."""
+class NetworkEstimator(BaseEstimator):
+    """Two-stage network estimator.
 
-
-class NetworkEstimator:
-    """Two-stage network estimator (``arch`` ``"ours"`` by default, or ``"paper"``).
-
-    Keyword arguments left ``None`` take the architecture's documented defaults
-    (:data:`anklegait.models.networks.PAPER`, :data:`~anklegait.models.networks.OURS`).
-    ``threads`` sets torch's intra-op threads while fitting and predicting.
+    config: the network and its training (:class:`~anklegait.models.networks.NetConfig`,
+        validated, frozen); the default is our architecture's documented defaults
+        (:data:`~anklegait.models.networks.OURS`); the seed paper's is
+        :data:`~anklegait.models.networks.PAPER`; change single fields with
+        ``default_config("paper", epochs=20)`` or ``set_params(width=48)``.
+    seed: seed of the initial weights, the validation hold-out and the batches.
+    threads: torch intra-op threads while fitting and predicting (``None``: torch's own).
+    progress: show a progress bar while training.
     """
 
     def __init__(
         self,
         *,
-        arch: str = DEFAULT_ARCH,
-        epochs: int | None = None,
+        config: NetConfig = OURS,
         seed: int = 0,
-        width: int | None = None,
-        depth: int | None = None,
-        history_s: float | None = None,
-        lr: float | None = None,
-        weight_decay: float | None = None,
-        batch_size: int | None = None,
-        val_fraction: float | None = None,
-        val_group: str | None = None,
-        velocity_mode: str | None = None,
-        signals: str | None = None,
-        aug_offset_deg: float | None = None,
-        aug_gain: float | None = None,
-        source_balance: float | None = None,
-        epoch_samples: int | None = None,
-        normalize_targets: bool | None = None,
         threads: int | None = 1,
         progress: bool = False,
     ) -> None:
-        self.arch = arch
-        self.epochs = epochs
+        self.config = config
         self.seed = seed
-        self.width = width
-        self.depth = depth
-        self.history_s = history_s
-        self.lr = lr
-        self.weight_decay = weight_decay
-        self.batch_size = batch_size
-        self.val_fraction = val_fraction
-        self.val_group = val_group
-        self.velocity_mode = velocity_mode
-        self.signals = signals
-        self.aug_offset_deg = aug_offset_deg
-        self.aug_gain = aug_gain
-        self.source_balance = source_balance
-        self.epoch_samples = epoch_samples
-        self.normalize_targets = normalize_targets
         self.threads = threads
         self.progress = progress
-
-    # ------------------------------------------------------------------ configuration
-    def make_config(self) -> NetConfig:
-        """The full network/training configuration these parameters give."""
-        return default_config(
-            self.arch,
-            epochs=self.epochs,
-            width=self.width,
-            depth=self.depth,
-            history_s=self.history_s,
-            lr=self.lr,
-            weight_decay=self.weight_decay,
-            batch_size=self.batch_size,
-            val_fraction=self.val_fraction,
-            val_group=self.val_group,
-            velocity_mode=self.velocity_mode,
-            signals=self.signals,
-            aug_offset_deg=self.aug_offset_deg,
-            aug_gain=self.aug_gain,
-            source_balance=self.source_balance,
-            epoch_samples=self.epoch_samples,
-            normalize_targets=self.normalize_targets,
-        )
 
     # ------------------------------------------------------------------ fitting
     def fit(self, dataset: Dataset) -> Self:
         """Train on every valid-stride sample of ``dataset``; return ``self``."""
+        config = self.config
+        if not isinstance(config, NetConfig):
+            raise TypeError(f"NetworkEstimator: config must be a NetConfig, got {config!r}")
         frame = dataset.frame
         check_frame(frame, where="training data")
-        config = self.make_config()
         x_raw = window_inputs(frame, config.window)
         y_raw = encode_targets(config.arch, frame)
         usable = labelled_rows(frame, y_raw)
@@ -144,7 +94,7 @@ class NetworkEstimator:
                 self.seed,
                 progress=self.progress,
                 augment=augment,
-                weights=source_weights(row_sources(frame)[usable], config.source_balance),
+                weights=source_weights(source_labels(frame)[usable], config.source_balance),
             )
         net.eval()
         self.net_: PaperNet | OursNet = net
@@ -179,6 +129,22 @@ class NetworkEstimator:
         self.check_speed_range(frame, pred)
         return pred
 
+    def fitted_copy(self) -> Self:
+        """An independent copy of this fitted estimator: equal parameters, the fitted state
+        with its own copy of the weights (fine-tuning the copy leaves ``self`` as it is)."""
+        if not hasattr(self, "net_"):
+            raise RuntimeError("NetworkEstimator.fitted_copy called before fit() or load_model()")
+        new = self.clone()
+        for name, value in self.fitted_attributes().items():
+            setattr(new, name, value)  # normalisers and ranges are immutable
+        net = build_network(self.config_, self.target_norm_)
+        net.load_state_dict(self.net_.state_dict())  # copies the tensors
+        net.eval()
+        new.net_ = net
+        new.history_ = [dict(h) for h in self.history_]
+        new.provenance_ = dict(self.provenance_)
+        return new
+
     def check_speed_range(self, frame: pd.DataFrame, pred: pd.DataFrame) -> list[str]:
         """Warn (:class:`OutOfRangeWarning`) for trials whose speed lies outside the trained
         range (true speed when labelled, else the estimate); return the messages."""
@@ -186,8 +152,7 @@ class NetworkEstimator:
         col = "speed_mps" if "speed_mps" in frame.columns else None
         speed = frame[col] if col else pred["speed_mps"]
         speed = pd.to_numeric(speed, errors="coerce").fillna(pred["speed_mps"])
-        keys = ["subject", "trial", "side"]
-        per_trial = speed.groupby([frame[k] for k in keys], observed=True).median()
+        per_trial = speed.groupby([frame[k] for k in TRIAL_KEY], observed=True).median()
         messages = []
         for key, value in per_trial.items():
             if value < lo - SPEED_MARGIN_MPS or value > hi + SPEED_MARGIN_MPS:
@@ -208,13 +173,6 @@ def labelled_rows(frame: pd.DataFrame, targets: NDArray[np.float64]) -> NDArray[
     return valid
 
 
-def row_sources(frame: pd.DataFrame) -> NDArray[np.str_]:
-    """Per-row source name (the ``source`` column, or ``"unknown"``)."""
-    if "source" in frame.columns:
-        return frame["source"].astype(str).to_numpy().astype(str)
-    return np.full(len(frame), "unknown")
-
-
 def training_provenance(dataset: Dataset) -> dict[str, Any]:
     """What the model was trained on: subjects, trials, sources, the datasets' provenance."""
     frame = dataset.frame
@@ -222,7 +180,7 @@ def training_provenance(dataset: Dataset) -> dict[str, Any]:
     return {
         "n_samples": len(frame),
         "subjects": sorted(frame["subject"].astype(str).unique()),
-        "n_trials": int(frame.groupby(["subject", "trial", "side"], observed=True).ngroups),
+        "n_trials": int(frame.groupby(list(TRIAL_KEY), observed=True).ngroups),
         "sources": sources,
         "datasets": dataset.provenance,
     }

@@ -12,18 +12,19 @@ the result is :mod:`anklegait.report.sections.models`.
 
 from __future__ import annotations
 
-import copy
 import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.cv import CvResult, cross_validate, eligible_rows, make_folds
-from anklegait.models.metrics import compute_metrics, merge_fold_metrics
+from anklegait.models.cv import CvResult, cross_validate, eligible_rows
+
+if TYPE_CHECKING:
+    from anklegait.models.estimator import NetworkEstimator
 
 #: Issue 3 targets on unseen real subjects (RMSE).
 TARGETS: dict[str, dict[str, float]] = {
@@ -44,10 +45,9 @@ TARGETS: dict[str, dict[str, float]] = {
 #: Row name of the strict protocol (template re-fitted per fold, no leakage).
 STRICT = "ours, template re-fitted per fold (strict)"
 
-#: Quick mode (the demo's default): our network with its documented defaults, so the report
-#: shows the numbers we quote; the paper's network for 20 epochs instead of 200 (it has
-#: collapsed to a near-constant output long before, see docs/models.md).
-QUICK_OURS: dict[str, Any] = {}
+#: Quick mode (the demo's default) changes only the paper's network: 20 epochs instead of
+#: 200 (it has collapsed to a near-constant output long before, see docs/models.md); ours
+#: keeps its documented defaults, so the report shows the numbers we quote.
 QUICK_PAPER: dict[str, Any] = {"arch": "paper", "epochs": 20}
 
 
@@ -74,7 +74,9 @@ def evaluate_gait_recognition(
     """Evaluate, compare, personalise and train the default model (saved in ``workdir``).
 
     ``ours_params``/``paper_params`` replace the networks' settings of the chosen mode (e.g.
-    a few epochs for a smoke run of the whole path)."""
+    a few epochs for a smoke run of the whole path): fields of
+    :class:`~anklegait.models.networks.NetConfig` changed from the defaults of their
+    ``arch`` (:func:`network`)."""
     t0 = time.perf_counter()
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
@@ -83,23 +85,24 @@ def evaluate_gait_recognition(
     test_source = ["real"] if real is not None else None
     n_groups = _n_test_subjects(frame, test_source)
     folds = min(n_groups, 6 if real is not None else 5)
-    ours_p = dict(QUICK_OURS) if quick else {}
-    paper_p = dict(QUICK_PAPER) if quick else {"arch": "paper"}
-    ours_p = ours_p if ours_params is None else dict(ours_params)
+    ours_p = {} if ours_params is None else dict(ours_params)
+    paper_p = dict(QUICK_PAPER if quick else {"arch": "paper"})
     paper_p = paper_p if paper_params is None else dict(paper_params)
+    ours_net, paper_net = network(ours_p, seed), network(paper_p, seed)
     ds = Dataset(frame, pooled.provenance)
     kw: dict[str, Any] = {"folds": folds, "seed": seed, "backend": backend}
-    ours = cross_validate(ds, ours_p, test_source=test_source, personalize=True, **kw)
-    paper = cross_validate(ds, paper_p, test_source=test_source, **kw)
-    others = _baselines_and_oracle(ds, folds, seed, test_source)
+    ours = cross_validate(ours_net, ds, test_source=test_source, personalize=True, **kw)
+    paper = cross_validate(paper_net, ds, test_source=test_source, **kw)
+    others, errors = _baselines_and_oracle(ds, test_source, kw)
     results = {"ours (default)": ours.merged, "paper network": paper.merged, **others}
     if real is not None:
         from anklegait.models.template_cv import refit_template_cv
 
-        strict = refit_template_cv(ds, ours_p, folds, seed, backend)
+        strict = refit_template_cv(ours_net, ds, folds, seed, backend)
         results = {"ours (default)": ours.merged, STRICT: strict, **results}
-    model_dir = _train_default(ds, ours_p, seed, workdir)
-    summary = _summary(ours, paper, results, folds, test_source, quick, model_dir)
+    model_dir = _train_default(ds, ours_net, workdir)
+    summary = _summary(ours, results, folds, test_source, quick, model_dir, ours_p, paper_p)
+    summary["errors"] = errors
     summary["wall_s"] = time.perf_counter() - t0
     (workdir / "models_demo.json").write_text(json.dumps(summary, indent=2, default=str))
     return GaitEvaluation(ours, results, summary)
@@ -110,41 +113,41 @@ def _n_test_subjects(frame: pd.DataFrame, test_source: list[str] | None) -> int:
     return int(frame.loc[ok, "subject"].astype(str).nunique())
 
 
+def network(params: dict[str, Any], seed: int) -> NetworkEstimator:
+    """A network of ``params["arch"]`` (default ours) with its other ``NetConfig`` fields
+    changed from that architecture's documented defaults."""
+    from anklegait.models.estimator import NetworkEstimator
+    from anklegait.models.networks import DEFAULT_ARCH, default_config
+
+    rest = {k: v for k, v in params.items() if k != "arch"}
+    config = default_config(params.get("arch", DEFAULT_ARCH), **rest)
+    return NetworkEstimator(config=config, seed=seed)
+
+
 def _baselines_and_oracle(
-    ds: Dataset, folds: int, seed: int, test_source: list[str] | None
-) -> dict[str, dict[str, Any]]:
-    """Every baseline and the oracle on the networks' folds (their own rows scored)."""
+    ds: Dataset, test_source: list[str] | None, kw: dict[str, Any]
+) -> tuple[dict[str, dict[str, Any]], dict[str, str]]:
+    """Every baseline and the oracle, cross-validated on the networks' folds (each scored
+    on its own rows); a baseline that fails is reported in the errors, not the table."""
     from anklegait.models.baselines import default_baselines
-    from anklegait.models.compare import fold_split, predictions_of
     from anklegait.models.oracle import OracleEstimator
 
-    estimators: dict[str, Any] = {**default_baselines(), "oracle (true phase+speed)": None}
-    per: dict[str, list[dict[str, Any]]] = {name: [] for name in estimators}
-    for mask in make_folds(ds.frame, folds, "subjects", seed, test_source):
-        train, test, test_mask = fold_split(ds, mask)
-        for name, est in estimators.items():
-            fresh = OracleEstimator() if est is None else copy.deepcopy(est)
-            try:
-                pred = predictions_of({name: fresh}, train, test)[name]
-            except Exception as exc:  # a baseline failing must not sink the demo
-                per[name].append({"error": f"{type(exc).__name__}: {exc}"})
-                continue
-            per[name].append(compute_metrics(test.frame, pred, test_mask))
-    out = {}
-    for name, fold_metrics in per.items():
-        ok = [m for m in fold_metrics if "error" not in m]
-        if ok:
-            out[name] = merge_fold_metrics(ok)
-    return out
+    estimators = {**default_baselines(), "oracle (true phase+speed)": OracleEstimator()}
+    out: dict[str, dict[str, Any]] = {}
+    errors: dict[str, str] = {}
+    for name, est in estimators.items():
+        try:
+            out[name] = cross_validate(est, ds, test_source=test_source, **kw).merged
+        except Exception as exc:  # a baseline failing must not sink the demo
+            errors[name] = f"{type(exc).__name__}: {exc}"
+    return out, errors
 
 
-def _train_default(ds: Dataset, params: dict[str, Any], seed: int, workdir: Path) -> Path:
+def _train_default(ds: Dataset, est: NetworkEstimator, workdir: Path) -> Path:
     """The deliverable: the default architecture trained on everything, saved."""
-    from anklegait.models.estimator import NetworkEstimator
     from anklegait.models.io import save_model
 
-    est = NetworkEstimator(**params, seed=seed).fit(ds)
-    return save_model(est, workdir / "model")
+    return save_model(est.clone().fit(ds), workdir / "model")
 
 
 def _rmse(m: dict[str, Any]) -> dict[str, float | None]:
@@ -153,12 +156,13 @@ def _rmse(m: dict[str, Any]) -> dict[str, float | None]:
 
 def _summary(
     ours: CvResult,
-    paper: CvResult,
     results: dict[str, dict[str, Any]],
     folds: int,
     test_source: list[str] | None,
     quick: bool,
     model_dir: Path,
+    ours_params: dict[str, Any],
+    paper_params: dict[str, Any],
 ) -> dict[str, Any]:
     personal = ours.personal or {}
     return {
@@ -167,8 +171,8 @@ def _summary(
             "split": "subjects",
             "test_source": test_source or "all (synthetic)",
             "quick": quick,
-            "ours_params": ours.params,
-            "paper_params": paper.params,
+            "ours_params": ours_params,
+            "paper_params": paper_params,
         },
         "rmse": {name: _rmse(m) for name, m in results.items()},
         "population_last60": _rmse(personal["population"]) if personal else None,

@@ -1,6 +1,7 @@
 """Model folders: what a trained :class:`NetworkEstimator` is saved as (``docs/models.md``).
 
-A folder holds ``model.json`` (format, versions, full config, trained speed range),
+A folder holds ``model.json`` (format, versions, full config, the estimator's parameters,
+trained speed range),
 ``weights.safetensors``, ``normalization.json`` (input and target scaling),
 ``history.json`` (per-epoch losses) and ``provenance.json`` (training data).
 """
@@ -15,6 +16,7 @@ import torch
 from safetensors.torch import load_file, save_file
 
 from anklegait import __version__
+from anklegait.errors import AnkleGaitError
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.features import Normalizer
 from anklegait.models.networks import NetConfig, build_network
@@ -30,7 +32,7 @@ FILES: tuple[str, ...] = (
 )
 
 
-class ModelFormatError(ValueError):
+class ModelFormatError(AnkleGaitError, ValueError):
     """A model folder is missing, incomplete, corrupt or from another format version."""
 
 
@@ -46,6 +48,12 @@ def save_model(est: NetworkEstimator, directory: str | Path) -> Path:
         "anklegait_version": __version__,
         "torch_version": torch.__version__,
         "config": est.config_.to_dict(),
+        "params": {
+            "config": est.config.to_dict(),
+            "seed": est.seed,
+            "threads": est.threads,
+            "progress": est.progress,
+        },
         "seed": est.seed,
         "threads": est.threads,
         "outputs": list(est.outputs_),
@@ -81,6 +89,7 @@ def load_model(directory: str | Path) -> NetworkEstimator:
         )
     try:
         config = NetConfig.from_dict(meta["config"])
+        params = _saved_params(meta)
         norm = _read_json(path / "normalization.json")
         input_norm = Normalizer.from_dict(norm["input"])
         target_norm = Normalizer.from_dict(norm["target"])
@@ -99,8 +108,7 @@ def load_model(directory: str | Path) -> NetworkEstimator:
     except Exception as exc:  # safetensors and torch raise several types
         raise ModelFormatError(f"{weights}: unreadable or mismatched weights ({exc})") from exc
     net.eval()
-    est = NetworkEstimator(arch=config.arch, seed=int(meta.get("seed", 0)))
-    est.threads = meta.get("threads", 1)
+    est = NetworkEstimator(**params)
     est.net_ = net
     est.config_ = config
     est.input_norm_ = input_norm
@@ -113,6 +121,20 @@ def load_model(directory: str | Path) -> NetworkEstimator:
     est.n_val_ = int(meta.get("n_val", 0))
     est.outputs_ = tuple(meta["outputs"])
     return est
+
+
+def _saved_params(meta: dict[str, Any]) -> dict[str, Any]:
+    """The estimator's ``__init__`` parameters from ``model.json`` (folders written before
+    ``params`` was saved: the fitted config, ``seed`` and ``threads``)."""
+    saved = meta.get("params") or {
+        "config": meta["config"],
+        "seed": meta.get("seed", 0),
+        "threads": meta.get("threads", 1),
+    }
+    unknown = set(saved) - set(NetworkEstimator.param_names())
+    if unknown:
+        raise ValueError(f"unknown parameter(s) {sorted(unknown)}")
+    return {**saved, "config": NetConfig.from_dict(saved["config"])}
 
 
 def _write_json(path: Path, obj: Any) -> None:

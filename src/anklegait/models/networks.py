@@ -17,6 +17,7 @@ estimate and d(alpha)/d(phase) x phase rate.
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
@@ -39,10 +40,31 @@ SIGNAL_SETS: dict[str, tuple[str, ...]] = {
 
 @dataclass(frozen=True)
 class NetConfig:
-    """Everything that defines a network and its training (stored in a model folder)."""
+    """Everything that defines a network and its training (stored in a model folder).
+
+    The field defaults are the ``ours`` architecture's documented defaults (``OURS`` is
+    ``NetConfig()``); :data:`PAPER` holds the seed paper's. Start from one of them and
+    change fields with :func:`dataclasses.replace` or :func:`default_config`.
+
+    arch: ``"ours"`` or ``"paper"`` (network and target encoding).
+    width, depth: hidden units per layer and hidden layers per stage.
+    history_s, step_s: causal input history (s) and the spacing of its taps (s).
+    normalize_targets: standardise the training targets (ours) or train in physical units.
+    optimizer, lr, weight_decay: ``"adam"`` (L2) or ``"adamw"`` (decoupled), learning rate,
+        weight decay.
+    epochs, batch_size: training epochs and mini-batch size.
+    val_fraction, val_group: share of frames/trials/subjects held out for the
+        best-on-validation choice, and which of those is held out whole.
+    velocity_mode: ours' ankle velocity: ``"direct"``, ``"chain"`` (d alpha / d phase x
+        phase rate) or ``"mean"`` of both.
+    signals: input set of :data:`SIGNAL_SETS` (``"all"`` six, ``"sagittal"`` two).
+    aug_offset_deg, aug_gain: training-time input perturbation (0: off).
+    source_balance: 0..1, how far each source gets equal weight in training (``source``).
+    epoch_samples: rows drawn per epoch (0: every row once).
+    """
 
     arch: str = DEFAULT_ARCH
-    width: int = 128
+    width: int = 192
     depth: int = 2
     history_s: float = 0.4
     step_s: float = 0.04
@@ -50,22 +72,26 @@ class NetConfig:
     optimizer: str = "adamw"
     lr: float = 3e-3
     weight_decay: float = 1e-4
-    epochs: int = 20
+    epochs: int = 40
     batch_size: int = 512
     val_fraction: float = 0.3
     val_group: str = "trial"
     velocity_mode: str = "mean"
-    signals: str = "all"
+    signals: str = "sagittal"
     aug_offset_deg: float = 0.0
     aug_gain: float = 0.0
-    source_balance: float = 0.0
-    epoch_samples: int = 0
+    source_balance: float = 1.0
+    epoch_samples: int = 60_000
 
     def __post_init__(self) -> None:
         if self.arch not in ARCHS:
             raise ValueError(f"arch must be one of {ARCHS}, got {self.arch!r}")
+        for name in ("width", "depth", "epochs", "batch_size", "epoch_samples"):
+            value = getattr(self, name)
+            if not isinstance(value, numbers.Integral) or isinstance(value, bool):
+                raise ValueError(f"{name} must be an integer, got {value!r}")
         for name in ("width", "depth", "epochs", "batch_size"):
-            if int(getattr(self, name)) < 1:
+            if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not 0.0 <= self.val_fraction < 1.0:
             raise ValueError(f"val_fraction must be in [0, 1), got {self.val_fraction}")
@@ -108,6 +134,7 @@ class NetConfig:
 #: (32/64/128): the widest whose 5-fold x 200-epoch protocol fits 30 min on 2 cores.
 PAPER_WIDTH = 32
 
+#: The seed paper's network and training (seed Table 2; the width is ours, see above).
 PAPER = NetConfig(
     arch="paper",
     width=PAPER_WIDTH,
@@ -120,16 +147,22 @@ PAPER = NetConfig(
     epochs=200,
     batch_size=512,
     val_group="frame",
+    signals="all",
+    source_balance=0.0,
+    epoch_samples=0,
 )
-OURS = NetConfig(width=192, epochs=40, signals="sagittal", source_balance=1.0, epoch_samples=60_000)
+#: Our network's defaults (the field defaults of :class:`NetConfig`).
+OURS = NetConfig()
+#: The documented defaults per architecture.
+ARCH_CONFIGS: dict[str, NetConfig] = {"paper": PAPER, "ours": OURS}
 
 
 def default_config(arch: str = DEFAULT_ARCH, **overrides: Any) -> NetConfig:
-    """The documented defaults of ``arch`` with ``overrides`` applied (``None`` ignored)."""
-    base = {"paper": PAPER, "ours": OURS}.get(arch)
+    """The documented defaults of ``arch`` (:data:`ARCH_CONFIGS`) with ``overrides``."""
+    base = ARCH_CONFIGS.get(arch)
     if base is None:
         raise ValueError(f"arch must be one of {ARCHS}, got {arch!r}")
-    return replace(base, **{k: v for k, v in overrides.items() if v is not None})
+    return replace(base, **overrides)
 
 
 def mlp(n_in: int, width: int, depth: int) -> nn.Sequential:
@@ -152,11 +185,6 @@ OURS_TARGETS = (
     "ankle_velocity_dps",
     "ankle_dangle_dphase_deg_pct",
 )
-
-
-def target_names(arch: str) -> tuple[str, ...]:
-    """Training-target columns of ``arch``, middle outputs first."""
-    return PAPER_TARGETS if arch == "paper" else OURS_TARGETS
 
 
 def encode_targets(arch: str, frame: pd.DataFrame) -> NDArray[np.float64]:

@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
+from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import FloatArray, circular_mean_pct, labelled
 
 TARGETS: tuple[str, ...] = ("ankle_angle_deg", "ankle_velocity_dps")
@@ -38,8 +39,12 @@ def phase_bin_means(
     return centres, means
 
 
-class OracleEstimator:
-    """Per-speed population mean curves of the ankle, read at the true phase and speed."""
+class OracleEstimator(BaseEstimator):
+    """Per-speed population mean curves of the ankle, read at the true phase and speed.
+
+    n_phase_bins: phase bins of the mean curves (>= 2).
+    speed_step_mps: speed levels (m/s) the training speeds are rounded to (> 0).
+    """
 
     outputs_: tuple[str, ...] = TARGETS
 

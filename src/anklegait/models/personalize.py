@@ -10,7 +10,6 @@ in time of each trial calibrates, the last 60 % tests.
 
 from __future__ import annotations
 
-import copy
 import time
 import warnings
 from dataclasses import dataclass, replace
@@ -22,7 +21,8 @@ import torch
 from numpy.typing import NDArray
 
 from anklegait.data.dataset import TRIAL_KEY, Dataset
-from anklegait.models.estimator import NetworkEstimator, OutOfRangeWarning, labelled_rows
+from anklegait.models.base import OutOfRangeWarning
+from anklegait.models.estimator import NetworkEstimator, labelled_rows
 from anklegait.models.features import check_frame, window_inputs
 from anklegait.models.metrics import compute_metrics
 from anklegait.models.networks import encode_targets
@@ -73,7 +73,7 @@ def personalize(
     cfg = config or PersonalizeConfig()
     frame = calibration.frame.reset_index(drop=True)
     check_frame(frame, where="calibration data")
-    new = copy.deepcopy(est)
+    new = est.fitted_copy()
     net_cfg = replace(est.config_, lr=cfg.lr, weight_decay=cfg.weight_decay)
     net_cfg = replace(net_cfg, batch_size=cfg.batch_size, optimizer="adamw")
     x_raw = window_inputs(frame, net_cfg.window)

@@ -3,8 +3,8 @@
 The shipped template is fitted on every real subject, so a cohort made from it carries the
 held-out subject's mean curves into training. Here each fold fits the template on its
 *training* real subjects only (:func:`anklegait.data.synth.fit.fit_template_to`),
-synthesises the cohort from it, trains ``NetworkEstimator(**params)`` on cohort + training
-real subjects and scores the held-out real subjects: the strictly unseen-subject protocol.
+synthesises the cohort from it, fits a clone of the estimator on cohort + training real
+subjects and scores the held-out real subjects: the strictly unseen-subject protocol.
 """
 
 from __future__ import annotations
@@ -15,13 +15,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from anklegait.data.dataset import Dataset
+from anklegait.data.dataset import Dataset, source_labels
 from anklegait.data.schema import DataFormatError
-from anklegait.models.cv import make_folds, source_labels
+from anklegait.models.base import BaseEstimator
+from anklegait.models.cv import fold_estimator, make_folds
 from anklegait.models.metrics import compute_metrics, merge_fold_metrics
 from anklegait.parallel import parallel_map
 
-Job = tuple[Dataset, NDArray[np.bool_], dict[str, Any], int, dict[str, Any]]
+Job = tuple[Dataset, NDArray[np.bool_], BaseEstimator, int, int, dict[str, Any]]
 
 
 def real_rows(dataset: Dataset) -> Dataset:
@@ -35,14 +36,13 @@ def real_rows(dataset: Dataset) -> Dataset:
 def _fold(job: Job) -> dict[str, Any]:
     from anklegait.data.synth import synthesize_cohort
     from anklegait.data.synth.fit import fit_template_to
-    from anklegait.models.estimator import NetworkEstimator
 
-    real, test_mask, params, seed, synth_kwargs = job
+    real, test_mask, estimator, fold, seed, synth_kwargs = job
     train_real, test = real.select(~test_mask), real.select(test_mask)
     t0 = time.perf_counter()
     template, _ = fit_template_to(train_real, seed=seed)
     cohort = synthesize_cohort(seed=seed, template=template, **synth_kwargs)
-    est = NetworkEstimator(**{**params, "seed": seed}).fit(Dataset.concat([cohort, train_real]))
+    est = fold_estimator(estimator, fold).fit(Dataset.concat([cohort, train_real]))
     metrics = compute_metrics(test.frame, est.predict(test))
     metrics["test_subjects"] = sorted(test.frame["subject"].astype(str).unique())
     metrics["wall_s"] = time.perf_counter() - t0
@@ -50,8 +50,8 @@ def _fold(job: Job) -> dict[str, Any]:
 
 
 def refit_template_cv(
+    estimator: BaseEstimator,
     dataset: Dataset,
-    params: dict[str, Any] | None = None,
     folds: int | None = None,
     seed: int = 0,
     backend: str = "process",
@@ -61,14 +61,15 @@ def refit_template_cv(
     """Merged fold metrics (``pooled``, ``fold_mean``, ...) of the strict protocol.
 
     Synthetic rows of ``dataset`` are dropped (each fold makes its own cohort); ``folds``
-    defaults to one per real subject. Fold ``i`` uses seed ``seed + i`` on every backend.
+    defaults to one per real subject. ``seed`` seeds the folds and fold ``i``'s template and
+    cohort with ``seed + i``; the estimator's own ``seed`` (if any) trains fold ``i`` with
+    ``seed + i`` (:func:`~anklegait.models.cv.fold_estimator`), on every backend.
     """
     real = real_rows(dataset)
     k = folds or len(real.subjects)
     masks = make_folds(real.frame, k, "subjects", seed)
     jobs: list[Job] = [
-        (real, m, dict(params or {}), seed + i, dict(synth_kwargs or {}))
-        for i, m in enumerate(masks)
+        (real, m, estimator, i, seed + i, dict(synth_kwargs or {})) for i, m in enumerate(masks)
     ]
     t0 = time.perf_counter()
     per_fold = parallel_map(_fold, jobs, backend=backend, workers=workers)

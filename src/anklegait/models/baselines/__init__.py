@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines.adaptive_oscillator import AdaptiveOscillatorEstimator
 from anklegait.models.baselines.cadence_speed import CadenceSpeedEstimator
 from anklegait.models.baselines.phase_portrait import PhasePortraitEstimator
@@ -18,7 +19,7 @@ __all__ = [
 ]
 
 
-def default_baselines() -> dict[str, object]:
+def default_baselines() -> dict[str, BaseEstimator]:
     """The baselines of the comparison table, by display name (fresh, unfitted)."""
     return {
         "phase portrait": PhasePortraitEstimator(),

@@ -17,6 +17,7 @@ import pandas as pd
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import (
     FloatArray,
     PhaseMap,
@@ -73,8 +74,18 @@ def run_oscillator(
     )
 
 
-class AdaptiveOscillatorEstimator:
-    """Gait phase from an adaptive oscillator locked to the shank sagittal angle."""
+class AdaptiveOscillatorEstimator(BaseEstimator):
+    """Gait phase from an adaptive oscillator locked to the shank sagittal angle.
+
+    n_harmonics: oscillators in the bank (the fundamental and its harmonics).
+    nu_phase, nu_freq: coupling gains of the reconstruction error into the phases and the
+        frequency (1/s).
+    eta: learning rate of the amplitudes and the offset (1/s).
+    startup_s: lock-in time (s) at the start of each trial without an estimate.
+    calibrate: ``"shift"`` (one constant offset) or ``"map"`` (an offset per raw-phase bin)
+        from the oscillator phase to the labelled phase.
+    n_bins: raw-phase bins of the ``"map"`` calibration.
+    """
 
     outputs_: tuple[str, ...] = ("phase_pct",)
 

@@ -21,6 +21,7 @@ import pandas as pd
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS, TASKS
+from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import FloatArray, IntArray, require_columns, trial_rows
 from anklegait.models.baselines.time_based import EventDetector, TimeBasedEstimator
 
@@ -49,8 +50,19 @@ def _design(features: FloatArray, kind: str) -> FloatArray:
     return np.hstack([ones, features[:, :1]] if kind == "cadence" else [ones, features])
 
 
-class CadenceSpeedEstimator:
-    """Walking/running speed from stride frequency (and shank excursion)."""
+class CadenceSpeedEstimator(BaseEstimator):
+    """Walking/running speed from stride frequency (and shank excursion).
+
+    features: ``"cadence"`` (``v = a + b f``) or ``"cadence_range"`` (adds ``c f R``).
+    regime: walking/running from a learned discriminant (``"auto"``), from the ``task``
+        column (``"task"``), or one line for both (``"none"``).
+    n_strides: strides averaged for the features.
+    min_stride_s: shortest time (s) between two detected events (refractory time).
+    hysteresis: the rate must first exceed this share of its running half-range on the other
+        side of zero before a crossing counts.
+    depth: the angle must lie this share of its running half-range beyond its running
+        centre at the event (0: off); rejects running's stance wiggles.
+    """
 
     outputs_: tuple[str, ...] = ("speed_mps",)
 

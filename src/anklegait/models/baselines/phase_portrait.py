@@ -15,6 +15,7 @@ from scipy.signal import lfilter
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import (
     FloatArray,
     PhaseMap,
@@ -36,8 +37,17 @@ def _leaky_integral(x: FloatArray, dt_s: float, tau_s: float) -> FloatArray:
     return np.asarray(lfilter([dt_s], [1.0, -a], x), dtype=float)
 
 
-class PhasePortraitEstimator:
-    """Gait phase from atan2 of the normalised shank angle and its rate or integral."""
+class PhasePortraitEstimator(BaseEstimator):
+    """Gait phase from atan2 of the normalised shank angle and its rate or integral.
+
+    second: the portrait's second axis: the shank ``"rate"`` or its leaky ``"integral"``.
+    window_s: length (s) of the causal running range that centres and scales both axes.
+    startup_s: samples (s) needed before a trial's first estimate (``<= window_s``).
+    calibrate: ``"shift"`` (one constant offset) or ``"map"`` (an offset per raw-phase bin)
+        from the raw phase to the labelled phase.
+    n_bins: raw-phase bins of the ``"map"`` calibration.
+    integral_tau_s: forgetting time constant (s) of the leaky integral.
+    """
 
     outputs_: tuple[str, ...] = ("phase_pct",)
 

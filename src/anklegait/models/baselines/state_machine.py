@@ -20,6 +20,7 @@ import pandas as pd
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import (
     FloatArray,
     IntArray,
@@ -72,8 +73,16 @@ def state_machine_phase(
     return out
 
 
-class StateMachineEstimator:
-    """Gait phase from a stance/swing state machine driven by two shank events."""
+class StateMachineEstimator(BaseEstimator):
+    """Gait phase from a stance/swing state machine driven by two shank events.
+
+    n_strides: completed visits to a state averaged for its duration.
+    min_stride_s: shortest time (s) between two detected events (refractory time).
+    hysteresis: the rate must first exceed this share of its running half-range on the other
+        side of zero before a crossing counts.
+    depth: the angle must lie this share of its running half-range beyond its running
+        centre at the event (0: off); rejects running's stance wiggles.
+    """
 
     outputs_: tuple[str, ...] = ("phase_pct",)
 

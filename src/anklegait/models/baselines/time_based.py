@@ -18,6 +18,7 @@ import pandas as pd
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import (
     FloatArray,
     IntArray,
@@ -104,8 +105,20 @@ def time_based_phase(
     return out
 
 
-class TimeBasedEstimator:
-    """Gait phase from the time since the last detected shank event."""
+class TimeBasedEstimator(BaseEstimator):
+    """Gait phase from the time since the last detected shank event.
+
+    event: ``"max"`` (forward peak), ``"min"`` (backward peak) or ``"auto"`` (the one whose
+        labelled phase is steadiest in training).
+    n_strides: strides averaged for the stride-time estimate.
+    min_stride_s: shortest time (s) between two detected events (refractory time).
+    hysteresis: the rate must first exceed this share of its running half-range on the other
+        side of zero before a crossing counts.
+    depth: the angle must lie this share of its running half-range beyond its running
+        centre at the event (0: off); rejects running's stance wiggles.
+    use_prior: before the first stride is timed, use the training median stride time
+        instead of giving no estimate.
+    """
 
     outputs_: tuple[str, ...] = ("phase_pct",)
 
