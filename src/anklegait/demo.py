@@ -98,7 +98,14 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
             result,
             "gait recognition",
             lambda: add_gait_recognition_section(
-                report, train, real, work / "models", cfg.seed, not cfg.full, cfg.backend, **tiny
+                report,
+                train,
+                real,
+                work / "models",
+                seed=cfg.seed,
+                quick=not cfg.full,
+                backend=cfg.backend,
+                **tiny,
             ),
         )
     if cfg.spring:

@@ -50,14 +50,14 @@ def test_test_source_keeps_other_sources_in_training(cohort: Dataset) -> None:
     both = pd.concat([synthetic, real], ignore_index=True)
     real_rows = np.logical_or.reduce(make_folds(both, 2, "subjects", test_source=["real"]))
     assert (both.loc[real_rows, "source"] == "real-lab").all()  # "real": not synthetic
-    res = cross_validate(TINY, Dataset(both), 2, "subjects", backend="serial", test_source=["real"])
+    res = cross_validate(TINY, Dataset(both), folds=2, backend="serial", test_source=["real"])
     assert res.merged["pooled"]["n_samples"] == len(real)
     assert set(res.predictions["subject"]) == {"rp0", "rp1"}
 
 
 def test_serial_and_process_backends_give_identical_results(cohort: Dataset) -> None:
-    a = cross_validate(TINY, cohort, 2, "subjects", seed=1, backend="serial")
-    b = cross_validate(TINY, cohort, 2, "subjects", seed=1, backend="process", workers=2)
+    a = cross_validate(TINY, cohort, folds=2, seed=1, backend="serial")
+    b = cross_validate(TINY, cohort, folds=2, seed=1, backend="process", workers=2)
     assert a.folds == b.folds
     pd.testing.assert_frame_equal(a.predictions, b.predictions)
     assert set(a.merged) >= {"pooled", "fold_mean", "fold_sd", "folds"}
@@ -73,6 +73,6 @@ def test_ray_backend_matches_serial() -> None:
     pytest.importorskip("ray")
     small = toy_cohort(2, speeds=(1.0,), seed=3)
     est = NetworkEstimator(config=default_config("ours", epochs=1, width=8))
-    a = cross_validate(est, small, 2, "subjects", backend="serial")
-    b = cross_validate(est, small, 2, "subjects", backend="ray", workers=1)
+    a = cross_validate(est, small, folds=2, backend="serial")
+    b = cross_validate(est, small, folds=2, backend="ray", workers=1)
     assert a.folds == b.folds

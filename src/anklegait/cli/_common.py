@@ -6,7 +6,6 @@ what its seed seeds.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -15,6 +14,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from anklegait import _json
 from anklegait.parallel import BACKENDS
 
 
@@ -47,11 +47,8 @@ def json_option(what: str = "the results") -> Any:
 
 
 def write_json(path: Path, obj: Any) -> Path:
-    """Write ``obj`` as indented JSON (non-JSON values as strings), creating the folder."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(obj, indent=2, default=str), encoding="utf-8")
-    return path
+    """Write ``obj`` as indented JSON, creating the folder (:func:`anklegait._json.write_json`)."""
+    return _json.write_json(path, obj)
 
 
 def cell_text(value: Any) -> str:

@@ -159,7 +159,16 @@ def cv(
         return
     with console.status(f"{folds}-fold CV ({split}) of {arch} on backend {backend}"):
         res = cross_validate(
-            est, ds, folds, split, seed, backend, workers, test_source, ray_address, personalize
+            est,
+            ds,
+            folds=folds,
+            split=split,
+            seed=seed,
+            backend=backend,
+            workers=workers,
+            test_source=test_source,
+            ray_address=ray_address,
+            personalize=personalize,
         )
     print_metrics(res.merged["pooled"], title=f"CV {split}, {arch}: pooled", console=console)
     print_table(

@@ -1,1 +1,123 @@
-"""Gait recognition: estimators from the six shank IMU signals to phase, speed and the ankle."""
+"""Gait recognition: estimators from the shank IMU signals to phase, speed and the ankle.
+
+The public API is importable from here; names load lazily (PEP 562), so
+``import anklegait.models`` and the baselines, cross-validation and metrics do not import
+torch: only a network name (``NetworkEstimator``, ``NetConfig``, ``load_model``, ...) does.
+The fine-tuning function is ``anklegait.models.personalize.personalize`` (its module has the
+same name, so it is not re-exported here).
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+#: Public name -> the module that defines it.
+_EXPORTS: dict[str, str] = {
+    # the contract
+    "BaseEstimator": "anklegait.models.base",
+    "GaitEstimator": "anklegait.models.base",
+    "OutOfRangeWarning": "anklegait.models.base",
+    # networks (torch)
+    "NetworkEstimator": "anklegait.models.estimator",
+    "NetConfig": "anklegait.models.networks",
+    "OURS": "anklegait.models.networks",
+    "PAPER": "anklegait.models.networks",
+    "default_config": "anklegait.models.networks",
+    "load_model": "anklegait.models.io",
+    "save_model": "anklegait.models.io",
+    "ModelFormatError": "anklegait.models.io",
+    "PersonalizeConfig": "anklegait.models.personalize",
+    "ARCHS": "anklegait.models.archs",
+    "DEFAULT_ARCH": "anklegait.models.archs",
+    # baselines and the oracle
+    "AdaptiveOscillatorEstimator": "anklegait.models.baselines",
+    "CadenceSpeedEstimator": "anklegait.models.baselines",
+    "PhasePortraitEstimator": "anklegait.models.baselines",
+    "StateMachineEstimator": "anklegait.models.baselines",
+    "TimeBasedEstimator": "anklegait.models.baselines",
+    "default_baselines": "anklegait.models.baselines",
+    "OracleEstimator": "anklegait.models.oracle",
+    # evaluation
+    "cross_validate": "anklegait.models.cv",
+    "sweep": "anklegait.models.cv",
+    "make_folds": "anklegait.models.cv",
+    "fold_split": "anklegait.models.cv",
+    "CvResult": "anklegait.models.cv",
+    "SPLITS": "anklegait.models.cv",
+    "refit_template_cv": "anklegait.models.template_cv",
+    "compare_estimators": "anklegait.models.compare",
+    "compare_cv": "anklegait.models.compare",
+    "compute_metrics": "anklegait.models.metrics",
+    "merge_fold_metrics": "anklegait.models.metrics",
+}
+
+__all__ = [
+    "ARCHS",
+    "DEFAULT_ARCH",
+    "OURS",
+    "PAPER",
+    "SPLITS",
+    "AdaptiveOscillatorEstimator",
+    "BaseEstimator",
+    "CadenceSpeedEstimator",
+    "CvResult",
+    "GaitEstimator",
+    "ModelFormatError",
+    "NetConfig",
+    "NetworkEstimator",
+    "OracleEstimator",
+    "OutOfRangeWarning",
+    "PersonalizeConfig",
+    "PhasePortraitEstimator",
+    "StateMachineEstimator",
+    "TimeBasedEstimator",
+    "compare_cv",
+    "compare_estimators",
+    "compute_metrics",
+    "cross_validate",
+    "default_baselines",
+    "default_config",
+    "fold_split",
+    "load_model",
+    "make_folds",
+    "merge_fold_metrics",
+    "refit_template_cv",
+    "save_model",
+    "sweep",
+]
+
+if TYPE_CHECKING:
+    from anklegait.models.archs import ARCHS, DEFAULT_ARCH
+    from anklegait.models.base import BaseEstimator, GaitEstimator, OutOfRangeWarning
+    from anklegait.models.baselines import (
+        AdaptiveOscillatorEstimator,
+        CadenceSpeedEstimator,
+        PhasePortraitEstimator,
+        StateMachineEstimator,
+        TimeBasedEstimator,
+        default_baselines,
+    )
+    from anklegait.models.compare import compare_cv, compare_estimators
+    from anklegait.models.cv import SPLITS, CvResult, cross_validate, fold_split, make_folds, sweep
+    from anklegait.models.estimator import NetworkEstimator
+    from anklegait.models.io import ModelFormatError, load_model, save_model
+    from anklegait.models.metrics import compute_metrics, merge_fold_metrics
+    from anklegait.models.networks import OURS, PAPER, NetConfig, default_config
+    from anklegait.models.oracle import OracleEstimator
+    from anklegait.models.personalize import PersonalizeConfig
+    from anklegait.models.template_cv import refit_template_cv
+
+
+def __getattr__(name: str) -> Any:
+    """Import the module that defines ``name`` on first use (PEP 562)."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'anklegait.models' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

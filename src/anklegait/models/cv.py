@@ -22,7 +22,7 @@ import time
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypedDict, Unpack
 
 import numpy as np
 import pandas as pd
@@ -194,7 +194,7 @@ def run_fold(job: FoldJob) -> FoldResult:
     pred = pred.reset_index(drop=True)
     metrics = compute_metrics(test.frame, pred, mask)
     metrics["warnings"] = [str(w.message) for w in caught if w.category is OutOfRangeWarning]
-    keep_cols = ["subject", "trial", "side", "time_s", "task", *LABEL_COLUMNS, "stride_valid"]
+    keep_cols = [*TRIAL_KEY, "time_s", "task", *LABEL_COLUMNS, "stride_valid"]
     if "source" in test.frame.columns:
         keep_cols.append("source")
     out = test.frame.loc[mask, keep_cols].copy()
@@ -267,36 +267,24 @@ class CvResult:
         }
 
 
-def cross_validate(
-    estimator: BaseEstimator,
-    dataset: Dataset,
-    folds: int = 5,
-    split: str = DEFAULT_SPLIT,
-    seed: int = 0,
-    backend: str = "process",
-    workers: int | None = None,
-    test_source: list[str] | None = None,
-    ray_address: str | None = None,
-    personalize: bool = False,
-) -> CvResult:
-    """k-fold CV of ``estimator`` (any :class:`BaseEstimator`); folds run on ``backend``.
+class CvOptions(TypedDict, total=False):
+    """The keyword arguments of :func:`sweep` after the dataset (defaults there)."""
 
-    ``seed`` seeds the folds; fold ``i`` fits a clone with ``seed + i`` when the estimator
-    has a ``seed``. With ``personalize`` (networks only) each fold also runs the 40/60
-    personalisation protocol on its held-out subjects (``CvResult.personal``).
-    """
-    return sweep(
-        [estimator],
-        dataset,
-        folds,
-        split,
-        seed,
-        backend,
-        workers,
-        test_source,
-        ray_address,
-        personalize,
-    )[0]
+    folds: int
+    split: str
+    seed: int
+    backend: str
+    workers: int | None
+    test_source: list[str] | None
+    ray_address: str | None
+    personalize: bool
+
+
+def cross_validate(
+    estimator: BaseEstimator, dataset: Dataset, **options: Unpack[CvOptions]
+) -> CvResult:
+    """k-fold CV of ``estimator`` (any :class:`BaseEstimator`): :func:`sweep` of one."""
+    return sweep([estimator], dataset, **options)[0]
 
 
 def sweep(
@@ -311,7 +299,14 @@ def sweep(
     ray_address: str | None = None,
     personalize: bool = False,
 ) -> list[CvResult]:
-    """CV of several estimators on the same folds; all (estimator, fold) jobs in parallel."""
+    """k-fold CV of several estimators on the same folds, all (estimator, fold) jobs in
+    parallel on ``backend`` (``workers``, ``ray_address``: :func:`anklegait.parallel.parallel_map`).
+
+    ``seed`` seeds the folds; fold ``i`` fits a clone with ``seed + i`` when the estimator
+    has a ``seed``. ``test_source`` limits the test folds to those sources. With
+    ``personalize`` (networks only) each fold also runs the 40/60 personalisation protocol
+    on its held-out subjects (``CvResult.personal``).
+    """
     frame = dataset.frame.reset_index(drop=True)
     check_frame(frame, where="cross-validation data")
     data = Dataset(frame, dict(dataset.provenance))

@@ -12,21 +12,21 @@ the result is :mod:`anklegait.report.sections.models`.
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypedDict
 
 import pandas as pd
 
+from anklegait._json import write_json
 from anklegait.data.dataset import Dataset
 from anklegait.models.cv import CvResult, cross_validate, eligible_rows
 
 if TYPE_CHECKING:
     from anklegait.models.estimator import NetworkEstimator
 
-#: Issue 3 targets on unseen real subjects (RMSE).
+#: Accuracy targets on unseen real subjects (RMSE; ``docs/models.md``).
 TARGETS: dict[str, dict[str, float]] = {
     "population": {
         "phase_pct": 2.5,
@@ -49,6 +49,17 @@ STRICT = "ours, template re-fitted per fold (strict)"
 #: 200 (it has collapsed to a near-constant output long before, see docs/models.md); ours
 #: keeps its documented defaults, so the report shows the numbers we quote.
 QUICK_PAPER: dict[str, Any] = {"arch": "paper", "epochs": 20}
+
+
+class EvaluationOptions(TypedDict, total=False):
+    """The keyword arguments of :func:`evaluate_gait_recognition` after ``workdir`` (defaults
+    there), for callers that pass them on."""
+
+    seed: int
+    quick: bool
+    backend: str
+    ours_params: dict[str, Any] | None
+    paper_params: dict[str, Any] | None
 
 
 @dataclass
@@ -104,7 +115,7 @@ def evaluate_gait_recognition(
     summary = _summary(ours, results, folds, test_source, quick, model_dir, ours_p, paper_p)
     summary["errors"] = errors
     summary["wall_s"] = time.perf_counter() - t0
-    (workdir / "models_demo.json").write_text(json.dumps(summary, indent=2, default=str))
+    write_json(workdir / "models_demo.json", summary)
     return GaitEvaluation(ours, results, summary)
 
 

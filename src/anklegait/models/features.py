@@ -24,8 +24,9 @@ I64 = NDArray[np.int64]
 class WindowSpec:
     """A causal history window: ``history_s`` back from now, one tap every ``step_s``.
 
-    ``history_s = 0`` is the paper's instantaneous input (six numbers per sample).
-    ``signals`` names the IMU columns used (default all six).
+    ``history_s = 0`` is an instantaneous input (one tap). ``signals`` names the IMU columns
+    used: the window's own default is all six (the paper's input); the networks choose theirs
+    through ``NetConfig.signals`` (ours: the two sagittal signals).
     """
 
     history_s: float = 0.0
@@ -49,7 +50,7 @@ class WindowSpec:
 
     @property
     def n_inputs(self) -> int:
-        """Input width: six signals per tap."""
+        """Input width: ``len(signals)`` values per tap (2 for ours, 6 for the paper's)."""
         return len(self.signals) * len(self.lags_s)
 
 

@@ -16,6 +16,7 @@ import torch
 from safetensors.torch import load_file, save_file
 
 from anklegait import __version__
+from anklegait._json import write_json
 from anklegait.errors import AnkleGaitError
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.features import Normalizer
@@ -64,10 +65,10 @@ def save_model(est: NetworkEstimator, directory: str | Path) -> Path:
     state = {k: v.detach().contiguous() for k, v in est.net_.state_dict().items()}
     save_file(state, str(out / "weights.safetensors"))
     norm = {"input": est.input_norm_.to_dict(), "target": est.target_norm_.to_dict()}
-    _write_json(out / "normalization.json", norm)
-    _write_json(out / "history.json", est.history_)
-    _write_json(out / "provenance.json", est.provenance_)
-    _write_json(out / "model.json", meta)  # last: a folder with model.json is complete
+    write_json(out / "normalization.json", norm)
+    write_json(out / "history.json", est.history_)
+    write_json(out / "provenance.json", est.provenance_)
+    write_json(out / "model.json", meta)  # last: a folder with model.json is complete
     return out
 
 
@@ -135,10 +136,6 @@ def _saved_params(meta: dict[str, Any]) -> dict[str, Any]:
     if unknown:
         raise ValueError(f"unknown parameter(s) {sorted(unknown)}")
     return {**saved, "config": NetConfig.from_dict(saved["config"])}
-
-
-def _write_json(path: Path, obj: Any) -> None:
-    path.write_text(json.dumps(obj, indent=2, default=str))
 
 
 def _read_json(path: Path) -> Any:

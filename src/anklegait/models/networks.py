@@ -8,8 +8,9 @@ Both map IMU inputs to a *middle* output (phase, speed) and from it to a *final*
 plus final in physical units (as the paper's reported losses imply); Adam lr 1e-2, weight
 decay 1e-2, 200 epochs, batch 512. The width is not given by the paper (see ``docs/models.md``).
 
-``ours``: a causal 0.4 s IMU history; phase as (cos, sin) so the loss wraps around;
-standardised targets so alpha-dot's large numbers do not drown the others; the phase rate
+``ours``: a causal 0.4 s history of the shank's sagittal angle and rate; phase as (cos, sin)
+so the loss wraps around; standardised targets so alpha-dot's large numbers do not drown the
+others; the phase rate
 (%/s) as an extra middle output; stage 2 sees the IMU window as well as the middle outputs and
 predicts alpha, alpha-dot and d(alpha)/d(phase), and alpha-dot is the mean of the direct
 estimate and d(alpha)/d(phase) x phase rate.

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -176,12 +178,20 @@ def test_pelvis_speed_disagreeing_with_manifest_warns(tmp_path: Path) -> None:
     manifest.write_text(
         manifest.read_text().replace("overground walking\t1.2", "overground walking\t2.0")
     )
-    with pytest.warns(
-        UserWarning, match=r"pelvis speed 1\.[12]\d m/s differs from the given 2\.00"
-    ):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # collected in the result, not raised
         result = import_manifest(root, engine="builtin")
     assert result.dataset.frame.speed_mps.iloc[0] == pytest.approx(1.2, abs=0.05)
     assert result.reports[0]["warnings"]
+    pattern = r"pelvis speed 1\.[12]\d m/s differs from the given 2\.00"
+    assert [t for t, m in result.warnings if re.search(pattern, m)] == ["lab/s1/T1"]
+    assert result.dataset.provenance["warnings"][0]["trial"] == "lab/s1/T1"
+    out = tmp_path / "out"
+    res = CliRunner().invoke(
+        app, ["data", "import-opensim", str(root), "--out", str(out), "--engine", "builtin"]
+    )
+    assert res.exit_code == 0, res.output
+    assert re.search(r"warning: lab/s1/T1: " + pattern, res.output)
 
 
 def test_bad_engine_and_options(tmp_path: Path) -> None:

@@ -23,7 +23,7 @@ import zlib
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict, Unpack
 
 import numpy as np
 import pandas as pd
@@ -58,12 +58,27 @@ Array = NDArray[np.float64]
 
 @dataclass
 class ImportResult:
-    """The imported dataset, the trials that were skipped (trial id, reason) and one report
-    per imported recording (heading, speed, events, timing)."""
+    """The imported dataset, the trials that were skipped (trial id, reason), one report
+    per imported recording (heading, speed, events, timing) and every warning raised while
+    importing a trial (trial id, message), collected instead of printed."""
 
     dataset: Dataset
     skipped: list[tuple[str, str]] = field(default_factory=list)
     reports: list[dict[str, Any]] = field(default_factory=list)
+    warnings: list[tuple[str, str]] = field(default_factory=list)
+
+
+class ImportKwargs(TypedDict, total=False):
+    """The keyword arguments of :func:`import_specs` that :func:`import_manifest` and
+    :func:`import_trial` pass on (defaults there)."""
+
+    engine: str
+    rate_hz: float
+    sides: Sequence[str]
+    imu: VirtualImu | None
+    seed: int
+    options: ImportOptions | None
+    progress: Callable[[TrialSpec, str | None], None] | None
 
 
 def _side_frame(
@@ -223,7 +238,8 @@ def import_specs(
     options: ImportOptions | None = None,
     progress: Callable[[TrialSpec, str | None], None] | None = None,
 ) -> ImportResult:
-    """Import several recordings; a failing one is listed in ``skipped`` and the rest go on."""
+    """Import several recordings; a failing one is listed in ``skipped`` and the rest go on.
+    Warnings raised while importing a trial go to ``ImportResult.warnings``."""
     opt = options or ImportOptions(engine=engine, rate_hz=rate_hz, sides=tuple(sides))
     resolve_engine(opt.engine)  # a missing OpenSim package fails once, naming the pip extra
     imu = imu or VirtualImu()
@@ -231,16 +247,20 @@ def import_specs(
     result = ImportResult(Dataset(pd.DataFrame(columns=list(REQUIRED_COLUMNS))))
     for spec in specs:
         error: str | None = None
-        try:
-            parts, report = import_spec(spec, opt, imu, seed)
-            frames += parts
-            result.reports.append(report)
-        except DataFormatError as exc:
-            error = str(exc)
-            result.skipped.append((spec.trial_id, error))
-        except Exception as exc:  # one bad trial must never abort the others
-            error = f"{type(exc).__name__}: {exc} (while importing {spec.ik})"
-            result.skipped.append((spec.trial_id, error))
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                parts, report = import_spec(spec, opt, imu, seed)
+                frames += parts
+                result.reports.append(report)
+            except DataFormatError as exc:
+                error = str(exc)
+                result.skipped.append((spec.trial_id, error))
+            except Exception as exc:  # one bad trial must never abort the others
+                error = f"{type(exc).__name__}: {exc} (while importing {spec.ik})"
+                result.skipped.append((spec.trial_id, error))
+        for msg in dict.fromkeys(str(w.message) for w in caught):  # once each, in order
+            result.warnings.append((spec.trial_id, msg))
         if progress is not None:
             progress(spec, error)
     if frames:
@@ -267,6 +287,7 @@ def _provenance(
         "seed": seed,
         "trials": result.reports,
         "skipped": [{"trial": t, "reason": r} for t, r in result.skipped],
+        "warnings": [{"trial": t, "message": m} for t, m in result.warnings],
         "kinematic_event_error_frames": {
             "n": len(errors),
             "mean": float(np.mean(errors)) if errors else None,
@@ -276,29 +297,10 @@ def _provenance(
     }
 
 
-def import_manifest(
-    root: str | Path,
-    *,
-    engine: str = "auto",
-    rate_hz: float = 100.0,
-    sides: Sequence[str] = ("right", "left"),
-    imu: VirtualImu | None = None,
-    seed: int = 0,
-    options: ImportOptions | None = None,
-    progress: Callable[[TrialSpec, str | None], None] | None = None,
-) -> ImportResult:
-    """Import every trial of ``root/MANIFEST.tsv`` (see :mod:`.manifest`)."""
-    specs = read_manifest(root)
-    result = import_specs(
-        specs,
-        engine=engine,
-        rate_hz=rate_hz,
-        sides=sides,
-        imu=imu,
-        seed=seed,
-        options=options,
-        progress=progress,
-    )
+def import_manifest(root: str | Path, **kwargs: Unpack[ImportKwargs]) -> ImportResult:
+    """Import every trial of ``root/MANIFEST.tsv`` (see :mod:`.manifest`); the keyword
+    arguments are :func:`import_specs`'."""
+    result = import_specs(read_manifest(root), **kwargs)
     result.dataset.provenance["root"] = str(Path(root).resolve())
     return result
 
@@ -316,16 +318,12 @@ def import_trial(
     grf_right_vy: str | None = None,
     grf_left_vy: str | None = None,
     treadmill: bool | None = None,
-    engine: str = "auto",
-    rate_hz: float = 100.0,
-    sides: Sequence[str] = ("right", "left"),
-    imu: VirtualImu | None = None,
-    seed: int = 0,
-    options: ImportOptions | None = None,
+    **kwargs: Unpack[ImportKwargs],
 ) -> ImportResult:
     """Import one recording from explicit files. With ``speed_mps`` and ``treadmill`` not
     false, the trial is treated as a treadmill trial at that speed; otherwise the speed is the
-    pelvis's. Unlike :func:`import_manifest` a bad file raises :class:`DataFormatError`."""
+    pelvis's. The other keyword arguments are :func:`import_specs`'. Unlike
+    :func:`import_manifest` a bad file raises :class:`DataFormatError`."""
     on_treadmill = speed_mps is not None if treadmill is None else treadmill
     task_text = f"{'treadmill' if on_treadmill else 'overground'} {task}"
     spec = TrialSpec(
@@ -340,9 +338,7 @@ def import_trial(
         grf_right_vy=grf_right_vy,
         grf_left_vy=grf_left_vy,
     )
-    result = import_specs(
-        [spec], engine=engine, rate_hz=rate_hz, sides=sides, imu=imu, seed=seed, options=options
-    )
+    result = import_specs([spec], **kwargs)
     if result.skipped:
         raise DataFormatError(result.skipped[0][1])
     return result

@@ -83,7 +83,7 @@ def stride_curves(
     vmax = pd.Series(speed).groupby(sid).max().to_numpy()[strides]
     vmin = pd.Series(speed).groupby(sid).min().to_numpy()[strides]
     span = np.maximum(phase[last] - phase[first], 1.0) / 100.0
-    meta = {c: sub[c].astype(str).to_numpy()[first] for c in ("subject", "trial", "side", "task")}
+    meta = {c: sub[c].astype(str).to_numpy()[first] for c in (*TRIAL_KEY, "task")}
     return StrideCurves(
         grid, values, meta["subject"], meta["trial"], meta["side"], meta["task"],
         sums / counts[strides], vmax - vmin, (time[last] - time[first]) / span,

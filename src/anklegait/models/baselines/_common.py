@@ -1,5 +1,5 @@
 """Shared pieces of the baselines: per-trial row indices, sample rates, running ranges,
-zero-crossing events and a learned map from a raw phase to the labelled gait phase."""
+circular statistics and a learned map from a raw phase to the labelled gait phase."""
 
 from __future__ import annotations
 
@@ -10,6 +10,12 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from anklegait.data.dataset import TRIAL_KEY, Dataset
+from anklegait.data.schema import IMU_COLUMNS
+from anklegait.models.metrics import wrap_phase_error_pct
+
+#: The two shank signals the baselines use: sagittal angle (deg) and rate (deg/s).
+ANGLE = IMU_COLUMNS[0]
+RATE = IMU_COLUMNS[3]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -47,11 +53,6 @@ def running_range(
     return (hi + lo) / 2.0, (hi - lo) / 2.0
 
 
-def falling_zero_crossings(rate: FloatArray) -> IntArray:
-    """Indices ``k`` where ``rate`` goes from > 0 at ``k - 1`` to <= 0 at ``k``."""
-    return np.flatnonzero((rate[:-1] > 0) & (rate[1:] <= 0)).astype(np.int64) + 1
-
-
 def circular_mean_pct(values_pct: FloatArray) -> float:
     """Circular mean of phases (%) in ``[0, 100)``; 0 for an empty input."""
     if values_pct.size == 0:
@@ -68,11 +69,6 @@ def circular_spread_pct(values_pct: FloatArray) -> float:
     ang = values_pct * (2 * np.pi / 100.0)
     r = float(np.hypot(np.sin(ang).mean(), np.cos(ang).mean()))
     return float(np.sqrt(-2.0 * np.log(max(r, 1e-12))) * 100.0 / (2 * np.pi))
-
-
-def wrap_pct(values: FloatArray) -> FloatArray:
-    """Wrap into ``[-50, 50)``."""
-    return np.mod(values + 50.0, 100.0) - 50.0
 
 
 @dataclass(frozen=True)
@@ -106,7 +102,9 @@ def learn_phase_map(raw_pct: FloatArray, true_pct: FloatArray, n_bins: int = 1) 
     for b in range(n_bins):
         sel = diff[which == b]
         if sel.size:
-            offsets[b] = overall + wrap_pct(np.array([circular_mean_pct(sel) - overall]))[0]
+            offsets[b] = (
+                overall + wrap_phase_error_pct(np.array([circular_mean_pct(sel) - overall]))[0]
+            )
     return PhaseMap((edges[:-1] + edges[1:]) / 2.0, offsets)
 
 

@@ -16,9 +16,9 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
-from anklegait.data.schema import IMU_COLUMNS
 from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import (
+    ANGLE,
     FloatArray,
     PhaseMap,
     labelled,
@@ -27,7 +27,6 @@ from anklegait.models.baselines._common import (
     trial_rows,
 )
 
-ANGLE = IMU_COLUMNS[0]
 TWO_PI = 2.0 * np.pi
 
 

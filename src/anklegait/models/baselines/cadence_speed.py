@@ -20,13 +20,17 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
-from anklegait.data.schema import IMU_COLUMNS, TASKS
+from anklegait.data.schema import TASKS
 from anklegait.models.base import BaseEstimator
-from anklegait.models.baselines._common import FloatArray, IntArray, require_columns, trial_rows
+from anklegait.models.baselines._common import (
+    ANGLE,
+    RATE,
+    FloatArray,
+    IntArray,
+    require_columns,
+    trial_rows,
+)
 from anklegait.models.baselines.time_based import EventDetector, TimeBasedEstimator
-
-ANGLE = IMU_COLUMNS[0]
-RATE = IMU_COLUMNS[3]
 
 
 def stride_features(

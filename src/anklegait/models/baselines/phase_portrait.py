@@ -14,9 +14,10 @@ import pandas as pd
 from scipy.signal import lfilter
 
 from anklegait.data.dataset import Dataset
-from anklegait.data.schema import IMU_COLUMNS
 from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import (
+    ANGLE,
+    RATE,
     FloatArray,
     PhaseMap,
     labelled,
@@ -26,9 +27,6 @@ from anklegait.models.baselines._common import (
     sample_rate_hz,
     trial_rows,
 )
-
-ANGLE = IMU_COLUMNS[0]
-RATE = IMU_COLUMNS[3]
 
 
 def _leaky_integral(x: FloatArray, dt_s: float, tau_s: float) -> FloatArray:

@@ -19,9 +19,10 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
-from anklegait.data.schema import IMU_COLUMNS
 from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import (
+    ANGLE,
+    RATE,
     FloatArray,
     IntArray,
     circular_mean_pct,
@@ -30,9 +31,6 @@ from anklegait.models.baselines._common import (
     trial_rows,
 )
 from anklegait.models.baselines.time_based import EventDetector
-
-ANGLE = IMU_COLUMNS[0]
-RATE = IMU_COLUMNS[3]
 
 
 def alternating_events(max_events: IntArray, min_events: IntArray) -> tuple[IntArray, IntArray]:

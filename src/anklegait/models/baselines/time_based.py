@@ -17,9 +17,10 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
-from anklegait.data.schema import IMU_COLUMNS
 from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import (
+    ANGLE,
+    RATE,
     FloatArray,
     IntArray,
     circular_mean_pct,
@@ -31,8 +32,6 @@ from anklegait.models.baselines._common import (
     trial_rows,
 )
 
-ANGLE = IMU_COLUMNS[0]
-RATE = IMU_COLUMNS[3]
 EventKind = Literal["max", "min"]
 
 

@@ -10,13 +10,19 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, Unpack
 
 import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.evaluation import STRICT, TARGETS, GaitEvaluation, evaluate_gait_recognition
+from anklegait.models.evaluation import (
+    STRICT,
+    TARGETS,
+    EvaluationOptions,
+    GaitEvaluation,
+    evaluate_gait_recognition,
+)
 from anklegait.models.metrics import OUTPUTS, UNITS
 from anklegait.report.html import Report, Section
 from anklegait.report.sections.models_plots import plot_error_histograms, plot_fig5
@@ -44,17 +50,11 @@ def add_gait_recognition_section(
     train_datasets: list[Dataset],
     real: Dataset | None,
     workdir: Path,
-    seed: int = 0,
-    quick: bool = True,
-    backend: str = "process",
-    ours_params: dict[str, Any] | None = None,
-    paper_params: dict[str, Any] | None = None,
+    **options: Unpack[EvaluationOptions],
 ) -> dict[str, Any]:
-    """Evaluate every estimator on held-out subjects and add the gait-recognition sections;
-    returns the evaluation's JSON summary."""
-    ev = evaluate_gait_recognition(
-        train_datasets, real, workdir, seed, quick, backend, ours_params, paper_params
-    )
+    """Evaluate every estimator on held-out subjects (:func:`evaluate_gait_recognition`, its
+    keyword arguments) and add the gait-recognition sections; returns the JSON summary."""
+    ev = evaluate_gait_recognition(train_datasets, real, workdir, **options)
     _results_section(report, ev)
     pred = ev.ours.predictions
     truth = pred[[c for c in pred.columns if not c.startswith("pred_")]]

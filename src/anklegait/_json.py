@@ -1,0 +1,41 @@
+"""The one JSON writer of the package: indented UTF-8, numpy values as numbers.
+
+Model folders, dataset sidecars, demo summaries and the ``--json`` output of the command
+line all go through :func:`write_json`, so they read back the same way.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def json_default(value: Any) -> Any:
+    """JSON form of what :mod:`json` cannot write: numpy scalars and arrays as numbers and
+    lists, dataclasses as dicts, sets as sorted lists, anything else (paths) as text."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return dataclasses.asdict(value)
+    if isinstance(value, set | frozenset):
+        return sorted(value, key=str)
+    return str(value)
+
+
+def dumps(obj: Any, indent: int | None = 2) -> str:
+    """``obj`` as JSON text (see :func:`json_default`)."""
+    return json.dumps(obj, indent=indent, default=json_default)
+
+
+def write_json(path: str | Path, obj: Any, indent: int | None = 2) -> Path:
+    """Write ``obj`` to ``path`` as JSON (its folder created); return the path."""
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(dumps(obj, indent), encoding="utf-8")
+    return out

@@ -1,0 +1,48 @@
+"""``anklegait.models`` exports its API lazily: importing it does not import torch."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import anklegait.models
+
+SRC = Path(__file__).resolve().parents[2] / "src"
+
+
+def _run(code: str) -> str:
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={"PYTHONPATH": str(SRC), "PATH": ""},
+    )
+    return out.stdout.strip()
+
+
+def test_import_and_torch_free_names_do_not_load_torch() -> None:
+    code = (
+        "import sys, anklegait.models as m\n"
+        "m.cross_validate, m.TimeBasedEstimator, m.OracleEstimator, m.compute_metrics\n"
+        "m.BaseEstimator, m.ARCHS\n"
+        "print('torch' in sys.modules)\n"
+        "m.NetworkEstimator\n"
+        "print('torch' in sys.modules)\n"
+    )
+    assert _run(code).split() == ["False", "True"]
+
+
+def test_every_export_resolves_to_its_definition() -> None:
+    for name in anklegait.models.__all__:
+        value = getattr(anklegait.models, name)
+        assert value is getattr(sys.modules[anklegait.models._EXPORTS[name]], name)
+    assert set(dir(anklegait.models)) >= set(anklegait.models.__all__)
+    assert sorted(anklegait.models.__all__) == sorted(anklegait.models._EXPORTS)
+    try:
+        anklegait.models.no_such_name  # noqa: B018
+    except AttributeError as exc:
+        assert "no_such_name" in str(exc)
+    else:
+        raise AssertionError("unknown names must raise AttributeError")

@@ -1,0 +1,39 @@
+"""The package's one JSON writer: numpy values as numbers, folders created."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from anklegait._json import write_json
+
+
+@dataclass(frozen=True)
+class _Point:
+    x_m: float
+    y_m: float
+
+
+def test_numpy_dataclasses_sets_and_paths_are_written_as_json(tmp_path: Path) -> None:
+    obj = {
+        "n": np.int64(3),
+        "rmse": np.float32(0.5),
+        "curve": np.arange(3.0),
+        "at": _Point(1.0, 2.0),
+        "tags": {"b", "a"},
+        "where": tmp_path,
+    }
+    out = write_json(tmp_path / "new" / "deep" / "x.json", obj)
+    back = json.loads(out.read_text(encoding="utf-8"))
+    assert back == {
+        "n": 3,
+        "rmse": 0.5,
+        "curve": [0.0, 1.0, 2.0],
+        "at": {"x_m": 1.0, "y_m": 2.0},
+        "tags": ["a", "b"],
+        "where": str(tmp_path),
+    }
+    assert isinstance(back["n"], int) and out.read_text().startswith("{\n  ")
