@@ -5,8 +5,10 @@ from __future__ import annotations
 import importlib
 from types import ModuleType
 
+from anklegait.errors import AnkleGaitError
 
-class MissingExtraError(ImportError):
+
+class MissingExtraError(AnkleGaitError, ImportError):
     """An optional dependency is not installed; the message names the pip command."""
 
 

@@ -1,6 +1,6 @@
 from typer.testing import CliRunner
 
-from anklegait.cli import app
+from anklegait.cli import app, run
 from anklegait.data.dataset import write_dataset
 
 runner = CliRunner()
@@ -17,7 +17,6 @@ def test_info_and_plot(tmp_path, tiny_frame):
     assert png.exists()
 
 
-def test_info_on_bad_folder_is_a_clear_error(tmp_path):
-    res = runner.invoke(app, ["data", "info", str(tmp_path)])
-    assert res.exit_code == 2
-    assert "no .parquet files" in res.output
+def test_info_on_bad_folder_is_a_clear_error(tmp_path, capsys):
+    assert run(["data", "info", str(tmp_path)]) == 1
+    assert capsys.readouterr().err == f"error: {tmp_path}: no .parquet files\n"

@@ -8,7 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 import anklegait.spring.study as study_mod
-from anklegait.cli import app
+from anklegait.cli import app, run
 
 runner = CliRunner()
 
@@ -26,10 +26,12 @@ def test_evaluate_writes_the_contract(tmp_path: Path) -> None:
     assert data["params"]["r_outer_mm"] == 4.0
 
 
-def test_evaluate_rejects_invalid_parameters_with_the_reason() -> None:
-    res = runner.invoke(app, ["spring", "evaluate", "--t-inner-mm", "0.3"])
-    assert res.exit_code == 2
-    assert "inner ring thinner than the fillet" in res.output
+def test_evaluate_rejects_invalid_parameters_with_the_reason(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert run(["spring", "evaluate", "--t-inner-mm", "0.3"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and "inner ring thinner than the fillet" in err
 
 
 def test_draw(tmp_path: Path) -> None:

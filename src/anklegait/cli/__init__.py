@@ -1,10 +1,28 @@
-"""The ``anklegait`` command line. Each capability adds its own sub-command module."""
+"""The ``anklegait`` command line. Each capability adds its own sub-command module.
+
+A bad input (any :class:`anklegait.errors.AnkleGaitError`, or a usage error such as an
+unknown choice) ends as one line ``error: <file or field>: <what is wrong>`` on stderr and
+exit status 2 (usage) or 1 (input); ``--debug`` or ``ANKLEGAIT_DEBUG=1`` shows the traceback.
+"""
 
 from __future__ import annotations
 
+import os
+import sys
+from collections.abc import Sequence
+
 import typer
 
+# typer >= 0.20 parses with its own copy of click, whose exceptions these are.
+from typer._click.exceptions import (
+    BadParameter,
+    MissingParameter,
+    NoArgsIsHelpError,
+    UsageError,
+)
+
 from anklegait import __version__
+from anklegait.errors import AnkleGaitError
 
 app = typer.Typer(
     name="anklegait",
@@ -25,8 +43,13 @@ def _root(
     version: bool = typer.Option(
         False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
     ),
+    debug: bool = typer.Option(
+        False, "--debug", help="Show the Python traceback of an error (or ANKLEGAIT_DEBUG=1)."
+    ),
 ) -> None:
     """anklegait command line."""
+    if debug:
+        os.environ["ANKLEGAIT_DEBUG"] = "1"
 
 
 def _register() -> None:
@@ -44,6 +67,46 @@ def _register() -> None:
 _register()
 
 
+def _debugging() -> bool:
+    return os.environ.get("ANKLEGAIT_DEBUG", "") not in ("", "0")
+
+
+def _usage_message(exc: UsageError) -> str:
+    """``<option>: <what is wrong>`` for a bad parameter, else click's own message."""
+    if isinstance(exc, BadParameter) and not isinstance(exc, MissingParameter) and exc.message:
+        hint = exc.param_hint
+        if hint is None and exc.param is not None:
+            hint = (getattr(exc.param, "opts", None) or [exc.param.name])[0]
+        if isinstance(hint, list | tuple):
+            hint = hint[0]
+        return f"{hint}: {exc.message}" if hint else exc.message
+    return exc.format_message()
+
+
+def run(argv: Sequence[str] | None = None) -> int:
+    """Run the command line on ``argv`` (default ``sys.argv[1:]``); the exit status."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    try:
+        result = app(args=args, prog_name="anklegait", standalone_mode=False)
+    except NoArgsIsHelpError as exc:
+        typer.echo(exc.format_message())
+        return 2
+    except UsageError as exc:
+        if _debugging():
+            raise
+        typer.echo(f"error: {_usage_message(exc)}", err=True)
+        return 2
+    except AnkleGaitError as exc:
+        if _debugging():
+            raise
+        typer.echo(f"error: {exc}", err=True)
+        return 1
+    except typer.Abort:
+        typer.echo("error: aborted", err=True)
+        return 130
+    return result if isinstance(result, int) else 0
+
+
 def main() -> None:
     """Console-script entry point."""
-    app()
+    sys.exit(run())

@@ -125,12 +125,19 @@ def import_opensim(
         )
     _print_tables(console, result)
     if not result.reports:
-        typer.echo("error: no trial could be imported", err=True)
-        raise typer.Exit(1)
+        raise DataFormatError(_nothing_imported(result.skipped, root or ik))
     if root is not None:
         result.dataset.provenance["root"] = str(root.resolve())
     write_dataset(result.dataset, out)
     console.print(f"wrote {out} ({len(result.dataset.frame)} samples)")
+
+
+def _nothing_imported(skipped: list[tuple[str, str]], source: Path | None) -> str:
+    """The error when every trial failed: the reason itself when there was one trial."""
+    if len(skipped) == 1:
+        return skipped[0][1]
+    first = f"; first: {skipped[0][0]}: {skipped[0][1]}" if skipped else ""
+    return f"{source}: no trial could be imported ({len(skipped)} skipped{first})"
 
 
 def _print_tables(console: Console, result: object) -> None:

@@ -8,23 +8,14 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from anklegait.data.dataset import Dataset, read_dataset
-from anklegait.data.schema import DataFormatError
+from anklegait.data.dataset import read_dataset
 from anklegait.data.summary import summarize
 from anklegait.report.sections.data import plot_phase, summary_rows
 
 
-def _load(directory: Path) -> Dataset:
-    try:
-        return read_dataset(directory)
-    except DataFormatError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from exc
-
-
 def info(directory: Path = typer.Argument(..., help="Dataset folder (Parquet files).")) -> None:
     """Print subjects, trials, speeds, samples, strides and the walk/run share."""
-    ds = _load(directory)
+    ds = read_dataset(directory)
     table = Table(title=f"dataset {directory}")
     table.add_column("quantity")
     table.add_column("value")
@@ -38,7 +29,7 @@ def plot(
     out: Path = typer.Option(Path("phase.png"), "--out", help="PNG file to write."),
 ) -> None:
     """Draw shank and ankle angle against phase, one colour per speed (mean ± sd)."""
-    ds = _load(directory)
+    ds = read_dataset(directory)
     path = plot_phase(ds, out, title=f"{directory}")
     typer.echo(f"wrote {path}")
 

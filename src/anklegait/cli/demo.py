@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from anklegait.parallel import BACKENDS
+from anklegait.cli._common import backend_option, seed_option
 
 
 def demo(
@@ -16,19 +16,17 @@ def demo(
         "--real-data",
         help="Folder with MANIFEST.tsv of real OpenSim recordings; skipped when absent.",
     ),
-    seed: int = typer.Option(0, "--seed", help="Seed of every random source."),
+    seed: int = seed_option(),
     full: bool = typer.Option(
         False, "--full", help="The paper's full protocols (200 epochs, ...): much longer."
     ),
     models: bool = typer.Option(True, "--models/--no-models", help="Run gait recognition."),
     spring: bool = typer.Option(True, "--spring/--no-spring", help="Run the spring study."),
-    backend: str = typer.Option("process", "--backend", help=f"One of {', '.join(BACKENDS)}."),
+    backend: str = backend_option(),
 ) -> None:
     """Run the whole pipeline on the built-in defaults and write an HTML report."""
     from anklegait.demo import DemoConfig, run_demo
 
-    if backend not in BACKENDS:
-        raise typer.BadParameter(f"--backend must be one of {BACKENDS}")
     result = run_demo(DemoConfig(out, real_data, seed, full, models, spring, backend))
     typer.echo(
         f"wrote {result.index}  ("

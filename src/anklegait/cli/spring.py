@@ -15,7 +15,7 @@ from rich.console import Console
 from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from anklegait.spring.params import CONTROL, InvalidSpringError, SpringParams
+from anklegait.spring.params import CONTROL, SpringParams
 from anklegait.spring.solve import DEFAULT_MESH_MM, DEFAULT_TORQUE_NM
 
 app = typer.Typer(
@@ -42,13 +42,10 @@ _FIELDS = frozenset(f.name for f in fields(SpringParams))
 
 
 def _params(values: dict[str, Any]) -> SpringParams:
-    """Build (from the geometry options among ``values``) and validate; exit with the reasons."""
+    """Build (from the geometry options among ``values``) and validate; an
+    :class:`InvalidSpringError` (every reason) ends as one ``error:`` line (``anklegait.cli``)."""
     p = SpringParams(**{k: v for k, v in values.items() if k in _FIELDS})
-    try:
-        return p.validate()
-    except InvalidSpringError as exc:
-        console.print(f"[red]{exc}[/red]")
-        raise typer.Exit(2) from exc
+    return p.validate()
 
 
 @contextmanager

@@ -127,6 +127,8 @@ def read_dataset(directory: str | Path) -> Dataset:
             raise DataFormatError(f"{sidecar}: invalid JSON ({exc})") from exc
         provenance = meta.get("provenance", {})
     frame = pd.concat(frames, ignore_index=True)
+    if frame.empty:
+        raise DataFormatError(f"{path}: empty dataset (its Parquet files have no rows)")
     return Dataset(frame, provenance)
 
 

@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from anklegait.errors import AnkleGaitError
+
 #: Metadata columns, constant within a trial.
 META_COLUMNS: tuple[str, ...] = ("subject", "trial", "task", "side")
 
@@ -55,7 +57,7 @@ TASKS: tuple[str, ...] = ("walk", "run")
 SIDES: tuple[str, ...] = ("right", "left")
 
 
-class DataFormatError(ValueError):
+class DataFormatError(AnkleGaitError, ValueError):
     """A dataset or data file does not follow the documented format."""
 
 

@@ -22,8 +22,10 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
+from anklegait.errors import AnkleGaitError
 
-class InvalidSpringError(ValueError):
+
+class InvalidSpringError(AnkleGaitError, ValueError):
     """A parameter set that cannot be built; the message lists every reason."""
 
 

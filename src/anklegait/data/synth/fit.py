@@ -38,6 +38,7 @@ from anklegait.data.synth.template import (
 )
 from anklegait.data.synth.validate import bin_labels, validate_against
 from anklegait.data.synth.variation import CHANNELS, VariationModel, joints_to_channels
+from anklegait.errors import AnkleGaitError
 
 Array = NDArray[np.float64]
 JOINT_COLUMNS: tuple[str, ...] = (*CHAIN_COLUMNS, "ankle_angle_deg")
@@ -54,7 +55,7 @@ STRIDE_SPEED_THRESHOLDS_MPS = {"walk": (1.0, 1.75), "run": (3.0, 4.0)}
 MAX_GAIN_SD = 0.25
 
 
-class FitError(ValueError):
+class FitError(AnkleGaitError, ValueError):
     """The recordings cannot calibrate a template (missing columns, too few strides)."""
 
 

@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.data.synth.variation import VariationModel
+from anklegait.errors import AnkleGaitError
 
 Array = NDArray[np.float64]
 
@@ -43,7 +44,7 @@ REGIMES: tuple[str, ...] = ("walk", "run")
 DEFAULT_TEMPLATE = "template_default.json"
 
 
-class TemplateError(ValueError):
+class TemplateError(AnkleGaitError, ValueError):
     """A template file or object is malformed."""
 
 

@@ -1,0 +1,161 @@
+"""Bad inputs at the command line end in one line ``error: <file or field>: ...`` on stderr
+and a non-zero exit status, never a traceback (``--debug`` shows it)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from anklegait.cli import run
+from anklegait.data.dataset import write_dataset
+from anklegait.models.io import FILES, FORMAT, ModelFormatError
+from tests.conftest import REPO, sine_trial
+from tests.data.opensim._opensim_synth import model_xml
+
+
+def _fails(capsys: pytest.CaptureFixture[str], args: list[str], *names: str) -> str:
+    """Run ``anklegait ARGS`` in-process; assert one ``error:`` line naming ``names``."""
+    code = run(args)
+    out, err = capsys.readouterr()
+    assert code != 0, out
+    assert "Traceback" not in out + err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), err
+    for name in names:
+        assert name in lines[0], (name, lines[0])
+    return lines[0]
+
+
+@pytest.fixture
+def data_dir(tmp_path: Path) -> Path:
+    """A valid one-trial dataset folder."""
+    from anklegait.data.dataset import Dataset
+
+    return write_dataset(Dataset(sine_trial()), tmp_path / "data")
+
+
+def _frame_dir(tmp_path: Path, name: str, frame: pd.DataFrame) -> Path:
+    folder = tmp_path / name
+    folder.mkdir()
+    frame.to_parquet(folder / "part.parquet")
+    return folder
+
+
+def test_missing_model_folder(capsys: pytest.CaptureFixture[str], data_dir: Path) -> None:
+    line = _fails(capsys, ["evaluate", "--model", "/nonexistent", "--data", str(data_dir)])
+    assert line == "error: /nonexistent: not a model folder"
+
+
+def test_incomplete_model_folder(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, data_dir: Path
+) -> None:
+    model = tmp_path / "model"
+    model.mkdir()
+    (model / "model.json").write_text("{}")
+    _fails(capsys, ["evaluate", "--model", str(model), "--data", str(data_dir)], "missing file")
+
+
+def test_model_of_another_version(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, data_dir: Path
+) -> None:
+    model = tmp_path / "model"
+    model.mkdir()
+    for name in FILES:
+        (model / name).write_text("{}")
+    (model / "model.json").write_text(json.dumps({"format": FORMAT, "format_version": 99}))
+    line = _fails(capsys, ["evaluate", "--model", str(model), "--data", str(data_dir)])
+    assert line.startswith(f"error: {model / 'model.json'}: model format version 99")
+
+
+def test_corrupt_parquet(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    folder = tmp_path / "corrupt"
+    folder.mkdir()
+    (folder / "part.parquet").write_bytes(b"PAR1 not really parquet")
+    line = _fails(capsys, ["data", "info", str(folder)], "not a readable Parquet file")
+    assert line.startswith(f"error: {folder / 'part.parquet'}: ")
+
+
+def test_empty_dataset(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    folder = _frame_dir(tmp_path, "empty", sine_trial().iloc[:0])
+    line = _fails(capsys, ["cv", "--data", str(folder)], "empty dataset")
+    assert line.startswith(f"error: {folder}: ")
+
+
+def test_dataset_missing_a_column(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    folder = _frame_dir(tmp_path, "nocol", sine_trial().drop(columns=["speed_mps"]))
+    line = _fails(capsys, ["data", "plot", str(folder)], "speed_mps")
+    assert line.startswith(f"error: {folder / 'part.parquet'}: missing column")
+
+
+@pytest.mark.parametrize(
+    ("name", "text", "why"),
+    [
+        ("garbage.mot", "garbage\nnot a storage file\n", "endheader"),
+        ("truncated.sto", "name x\nendheader\ntime\tankle_angle_r\n", "truncated"),
+    ],
+)
+def test_bad_mot_or_sto(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, name: str, text: str, why: str
+) -> None:
+    ik, model = tmp_path / name, tmp_path / "m.osim"
+    ik.write_text(text)
+    model.write_text(model_xml())
+    args = ["data", "import-opensim", "--ik", str(ik), "--model", str(model)]
+    line = _fails(capsys, [*args, "--out", str(tmp_path / "out")], why)
+    assert line.startswith(f"error: {ik}: ")
+
+
+def test_manifest_naming_missing_files(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    cols = "dataset subject trial task speed_m_per_s ik grf model grf_right_vy grf_left_vy"
+    vals = "D s1 t1 walking 1.2 ik/t1.mot grf/t1.mot model/s1.osim R_vy L_vy"
+    header, row = cols.replace(" ", "\t") + "\n", vals.replace(" ", "\t") + "\n"
+    (tmp_path / "MANIFEST.tsv").write_text(header + row)
+    line = _fails(capsys, ["data", "import-opensim", str(tmp_path), "--out", str(tmp_path / "o")])
+    assert "not found" in line and str(tmp_path) in line
+
+
+def test_invalid_spring_parameters(capsys: pytest.CaptureFixture[str]) -> None:
+    _fails(capsys, ["spring", "evaluate", "--r-outer-mm", "-1"], "r_outer_mm")
+
+
+@pytest.mark.parametrize(
+    ("args", "flag"),
+    [
+        (["train", "--out", "m", "--arch", "nope"], "--arch"),
+        (["cv", "--split", "nope"], "--split"),
+        (["cv", "--backend", "nope"], "--backend"),
+        (["demo", "--backend", "nope"], "--backend"),
+    ],
+)
+def test_unknown_choices(
+    capsys: pytest.CaptureFixture[str], data_dir: Path, args: list[str], flag: str
+) -> None:
+    line = _fails(capsys, [*args, "--data", str(data_dir)] if args[0] != "demo" else args)
+    assert line.startswith(f"error: {flag}: 'nope' is not one of ")
+
+
+def test_debug_shows_the_traceback(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("ANKLEGAIT_DEBUG", "1")
+    with pytest.raises(ModelFormatError, match="not a model folder"):
+        run(["evaluate", "--model", "/nonexistent", "--data", "/nonexistent"])
+
+
+def test_the_installed_entry_point(tmp_path: Path) -> None:
+    """The console script itself: one line, exit 1; with --debug the traceback."""
+    env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
+    env.pop("ANKLEGAIT_DEBUG", None)
+    cmd = [sys.executable, "-c", "from anklegait.cli import main; main()"]
+    args = ["data", "info", str(tmp_path / "none")]
+    plain = subprocess.run([*cmd, *args], capture_output=True, text=True, env=env, check=False)
+    assert plain.returncode == 1
+    assert plain.stderr == f"error: {tmp_path / 'none'}: not a dataset folder\n"
+    debug = subprocess.run(
+        [*cmd, "--debug", *args], capture_output=True, text=True, env=env, check=False
+    )
+    assert debug.returncode != 0 and "Traceback" in debug.stderr
