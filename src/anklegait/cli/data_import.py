@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
 from pathlib import Path
 
 import typer
@@ -103,18 +102,14 @@ def import_opensim(
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
     console = Console()
-    with (
-        Progress(
-            TextColumn("{task.description}"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TimeElapsedColumn(),
-            console=console,
-            transient=True,
-        ) as bar,
-        warnings.catch_warnings(),
-    ):
-        warnings.simplefilter("ignore")
+    with Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+    ) as bar:
         job = bar.add_task("importing", total=len(specs))
         result = import_specs(
             specs,
@@ -124,6 +119,9 @@ def import_opensim(
             progress=lambda spec, _err: bar.update(job, advance=1, description=spec.trial_id),
         )
     _print_tables(console, result)
+    for trial, message in result.warnings:
+        where = "" if message.startswith(f"{trial}:") else f"{trial}: "
+        typer.echo(f"warning: {where}{message}", err=True)
     if not result.reports:
         raise DataFormatError(_nothing_imported(result.skipped, root or ik))
     if root is not None:

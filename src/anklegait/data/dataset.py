@@ -18,6 +18,7 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from anklegait import __version__
+from anklegait._json import write_json
 from anklegait.data.schema import REQUIRED_COLUMNS, DataFormatError, validate_frame
 
 SIDECAR = "_dataset.json"
@@ -97,7 +98,7 @@ def write_dataset(
         "files": files,
         "provenance": ds.provenance,
     }
-    (out / SIDECAR).write_text(json.dumps(sidecar, indent=2, default=str))
+    write_json(out / SIDECAR, sidecar)
     return out
 
 

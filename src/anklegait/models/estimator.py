@@ -46,7 +46,9 @@ class NetworkEstimator(BaseEstimator):
         validated, frozen); the default is our architecture's documented defaults
         (:data:`~anklegait.models.networks.OURS`); the seed paper's is
         :data:`~anklegait.models.networks.PAPER`; change single fields with
-        ``default_config("paper", epochs=20)`` or ``set_params(width=48)``.
+        ``default_config("paper", epochs=20)`` or ``set_params(width=48)`` (which changes that
+        field only: ``set_params(arch="paper")`` keeps ours' other settings, so take
+        ``config=PAPER`` for the paper's network).
     seed: seed of the initial weights, the validation hold-out and the batches.
     threads: torch intra-op threads while fitting and predicting (``None``: torch's own).
     progress: show a progress bar while training.
