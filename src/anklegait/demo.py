@@ -25,10 +25,9 @@ console = Console(stderr=True)
 class DemoConfig:
     """What ``anklegait demo`` runs.
 
-    ``tiny`` is a smoke run of every stage's real code path (a couple of epochs per network,
-    the real recordings skipped unless ``real_data`` is set explicitly): minutes become
-    seconds, the numbers mean nothing. ``screenshot`` renders ``report/screenshot.png`` with
-    headless Chromium when it is installed.
+    ``tiny`` is a smoke run of every stage's real code path (a 4-subject cohort, a couple of
+    epochs per network): minutes become seconds, the numbers mean nothing. ``screenshot``
+    renders ``report/screenshot.png`` with headless Chromium when it is installed.
     """
 
     out: Path = Path("report")
@@ -76,7 +75,7 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
     synth = _timed(
         result,
         "synthetic cohort",
-        lambda: data_sec.add_synthetic_cohort_section(report, seed, work / "synthetic"),
+        lambda: data_sec.add_synthetic_cohort_section(report, seed, work / "synthetic", cfg.tiny),
     )
     real = _timed(
         result,

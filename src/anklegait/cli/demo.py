@@ -23,11 +23,18 @@ def demo(
     models: bool = typer.Option(True, "--models/--no-models", help="Run gait recognition."),
     spring: bool = typer.Option(True, "--spring/--no-spring", help="Run the spring study."),
     backend: str = backend_option(),
+    tiny: bool = typer.Option(
+        False, "--tiny", help="Smoke run of every stage (4 subjects, 2 epochs): seconds."
+    ),
+    screenshot: bool = typer.Option(
+        True, "--screenshot/--no-screenshot", help="Save report/screenshot.png (Chromium)."
+    ),
 ) -> None:
     """Run the whole pipeline on the built-in defaults and write an HTML report."""
     from anklegait.demo import DemoConfig, run_demo
 
-    result = run_demo(DemoConfig(out, real_data, seed, full, models, spring, backend))
+    cfg = DemoConfig(out, real_data, seed, full, models, spring, backend, tiny, screenshot)
+    result = run_demo(cfg)
     typer.echo(
         f"wrote {result.index}  ("
         + ", ".join(f"{k} {v:.0f} s" for k, v in result.timings_s.items())

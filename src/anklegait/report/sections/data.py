@@ -198,19 +198,30 @@ def plot_validation(
     return Path(path)
 
 
-def add_synthetic_cohort_section(report: Report, seed: int, workdir: Path) -> Dataset:
-    """Draw the default synthetic cohort, write it to ``workdir`` and add its section."""
+#: The cohort of a tiny demo run: 4 subjects, 3 speeds, no ramps (seconds, not minutes).
+TINY_COHORT: dict[str, Any] = {"n_subjects": 4, "speeds_mps": (1.0, 1.5, 3.0), "ramps": False}
+
+
+def add_synthetic_cohort_section(
+    report: Report, seed: int, workdir: Path, tiny: bool = False
+) -> Dataset:
+    """Draw the default synthetic cohort (``tiny``: :data:`TINY_COHORT`), write it to
+    ``workdir`` and add its section."""
     from anklegait.data.dataset import write_dataset
     from anklegait.data.synth import synthesize_cohort
 
-    synth = synthesize_cohort(seed=seed)
+    synth = synthesize_cohort(seed=seed, **(TINY_COHORT if tiny else {}))
     write_dataset(synth, workdir)
+    what = (
+        "a tiny cohort (4 subjects at 1.0, 1.5 and 3.0 m/s, no ramps)"
+        if tiny
+        else "the embedded default (10 subjects, the seed's 14 speeds plus speed ramps, 100 Hz)"
+    )
     add_dataset_section(
         report,
         "synthetic cohort",
         synth,
-        f"The embedded default: `anklegait data synth --seed {seed}` (10 subjects, the "
-        f"seed's 14 speeds plus speed ramps, 100 Hz). Written to {workdir}.",
+        f"`anklegait data synth --seed {seed}`: {what}. Written to {workdir}.",
     )
     return synth
 

@@ -78,8 +78,13 @@ def _results_section(report: Report, ev: GaitEvaluation) -> None:
         "included) and metrics are pooled over all held-out samples. Our network: "
         f"{json.dumps(proto['ours_params'] or 'documented defaults')}; " + mode
     )
-    header, rows = comparison_table(ev.results)
-    sec.table(header, rows, "same folds, same metrics; n/a: the estimator has no such output")
+    for stat in ("rmse", "mae"):  # one table per statistic, so each fits the page
+        header, rows = comparison_table(ev.results, stats=(stat,))
+        sec.table(
+            header,
+            rows,
+            f"{stat.upper()} on the same folds; n/a: the estimator has no such output",
+        )
     if STRICT in ev.results:
         sec.warning(
             "The shipped synthetic template is fitted on every real subject, so the 'ours "
