@@ -28,16 +28,16 @@ def test_import_and_torch_free_names_do_not_load_torch() -> None:
         "m.cross_validate, m.TimeBasedEstimator, m.OracleEstimator, m.compute_metrics\n"
         "m.BaseEstimator, m.ARCHS\n"
         "print('torch' in sys.modules)\n"
-        "m.NetworkEstimator\n"
-        "print('torch' in sys.modules)\n"
+        "import importlib.util; print(importlib.util.find_spec('torch') is not None)\n"
     )
-    assert _run(code).split() == ["False", "True"]
+    assert _run(code).split() == ["False", "True"]  # torch is installed, just not loaded
 
 
 def test_every_export_resolves_to_its_definition() -> None:
     for name in anklegait.models.__all__:
         value = getattr(anklegait.models, name)
         assert value is getattr(sys.modules[anklegait.models._EXPORTS[name]], name)
+    assert "torch" in sys.modules  # a network name (NetworkEstimator) has loaded it
     assert set(dir(anklegait.models)) >= set(anklegait.models.__all__)
     assert sorted(anklegait.models.__all__) == sorted(anklegait.models._EXPORTS)
     try:
