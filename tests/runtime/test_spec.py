@@ -1,0 +1,113 @@
+"""RuntimeModel: the torch-free model equals the torch network, saves and loads, fails clearly."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from anklegait.data.dataset import Dataset
+from anklegait.models.features import window_inputs
+from anklegait.runtime import RuntimeModel, RuntimeModelError, load_runtime_model
+from anklegait.runtime.spec import SIGNAL_SETS
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _max_diff(out: dict[str, np.ndarray], pred: Any) -> dict[str, float]:
+    diffs = {}
+    for col in pred.columns:
+        d = out[col] - pred[col].to_numpy()
+        if col == "phase_pct":
+            d = np.mod(d + 50.0, 100.0) - 50.0
+        diffs[col] = float(np.abs(d).max())
+    return diffs
+
+
+@pytest.mark.parametrize("arch", ["ours", "paper"])
+def test_batch_forward_equals_torch(
+    arch: str, toy: Dataset, request: pytest.FixtureRequest
+) -> None:
+    est = request.getfixturevalue(f"{arch}_est")
+    rm = RuntimeModel.from_estimator(est)
+    out = rm.predict_windows(window_inputs(toy.frame, est.config_.window))
+    diffs = _max_diff(out, est.predict(toy))
+    assert max(diffs.values()) < 1e-5, diffs
+    assert rm.arch == arch and rm.n_inputs == est.config_.window.n_inputs
+
+
+def test_model_dir_equals_estimator_and_roundtrips(
+    ours_est: Any, ours_dir: Path, tmp_path: Path
+) -> None:
+    a = RuntimeModel.from_estimator(ours_est)
+    b = load_runtime_model(ours_dir)
+    for la, lb in zip(a.layers, b.layers, strict=True):
+        assert np.array_equal(la.weight, lb.weight) and np.array_equal(la.bias, lb.bias)
+        assert la.relu == lb.relu
+    c = load_runtime_model(b.with_post_filter({"alpha": 0.01}).save(tmp_path / "m.npz"))
+    x = np.random.default_rng(0).normal(size=(50, b.n_inputs)) * 10
+    assert all(
+        np.array_equal(b.predict_windows(x)[k], c.predict_windows(x)[k])
+        for k in ("phase_pct", "ankle_angle_deg")
+    )
+    assert c.post_filter == {"alpha": 0.01} and c.lags_s == b.lags_s and c.signals == b.signals
+
+
+def test_layer_list_shape(ours_est: Any) -> None:
+    rm = RuntimeModel.from_estimator(ours_est)
+    assert [layer.relu for layer in rm.stage1] == [True, True, False]
+    assert rm.stage1[0].weight.shape == (32, rm.n_inputs)
+    assert rm.stage2[0].n_in == rm.n_inputs + 4 and rm.stage2[-1].n_out == 3
+    assert rm.lag_samples(100.0).tolist() == list(range(0, 41, 4))
+    assert rm.macs == sum(w.weight.size for w in rm.layers)
+
+
+def test_signal_sets_match_the_networks() -> None:
+    from anklegait.models.networks import SIGNAL_SETS as NET_SETS
+
+    assert SIGNAL_SETS == NET_SETS
+
+
+def test_loading_a_model_folder_never_imports_torch(ours_dir: Path) -> None:
+    code = (
+        "import sys; from anklegait.runtime import load_runtime_model; "
+        f"m = load_runtime_model({str(ours_dir)!r}); m.predict_windows([[0.0] * m.n_inputs]); "
+        "assert 'torch' not in sys.modules, 'torch imported'"
+    )
+    env_path = str(REPO / "src")
+    res = subprocess.run(
+        [sys.executable, "-c", code], env={"PYTHONPATH": env_path}, capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stderr
+
+
+def test_bad_files_are_named(ours_dir: Path, tmp_path: Path) -> None:
+    with pytest.raises(RuntimeModelError, match="nothing-here"):
+        load_runtime_model(tmp_path / "nothing-here")
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not a zip")
+    with pytest.raises(RuntimeModelError, match=r"bad\.npz"):
+        RuntimeModel.load(bad)
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    for f in ours_dir.iterdir():
+        (broken / f.name).write_bytes(f.read_bytes())
+    meta = json.loads((broken / "model.json").read_text())
+    meta["config"]["arch"] = "lstm"
+    (broken / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(RuntimeModelError, match="arch"):
+        load_runtime_model(broken)
+
+
+def test_inconsistent_shapes_are_rejected(ours_est: Any) -> None:
+    rm = RuntimeModel.from_estimator(ours_est)
+    with pytest.raises(RuntimeModelError, match="input_mean"):
+        replace(rm, input_mean=rm.input_mean[:-1])
+    with pytest.raises(RuntimeModelError, match="stage2"):
+        replace(rm, stage2=rm.stage2[1:])
