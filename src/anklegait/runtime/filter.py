@@ -1,0 +1,347 @@
+"""The post-filter of seed §IV.B: Lipschitz bound + hypothesis test, then smoothing.
+
+The paper: "because the inputs and outputs of the system follow the Lipschitz condition ...
+the restriction on adjacent outputs filters out big accidental errors". Here, per output ``k``
+(phase %, speed m/s, ankle angle deg, ankle velocity deg/s):
+
+**Bound** (:class:`PostFilterFit`). ``L_k`` = the ``quantile`` (default 0.999) of
+``|y_i - y_{i-1}| / (t_i - t_{i-1})`` over consecutive labelled samples of the training
+trials (phase differences on the circle). ``sigma_k`` = the RMS of the estimate's error jump
+``(ŷ_i - ŷ_{i-1}) - (y_i - y_{i-1})`` over the same pairs (the jitter of the estimator).
+
+**Test.** Against the last accepted estimate ``ŷ_ref`` (at ``t_ref``): the excess jump
+``e = |ŷ_t - ŷ_ref| - L_k (t - t_ref)``. Under H0 (the estimate is valid) the true change is
+within ``L_k (t - t_ref)``, so ``e <= |error jump| ~ |N(0, sigma_k²)|``: a one-sided z-test
+rejects when ``e / sigma_k > z_crit`` with ``z_crit = Φ⁻¹(1 - alpha / (2 · 4))``, which bounds
+the false-rejection rate by ``alpha / 4`` per output and (Bonferroni) ``alpha`` per sample
+(default 0.001). The measured rate on the fit data is stored as ``false_rejection_rate``
+(heavier tails than Gaussian make it larger). A rejected output is not used: its smoother
+coasts. After ``reacquire_s`` without an accepted value the next estimate is accepted again
+(it becomes the new reference and updates the smoother), so a real change is never locked out.
+
+**Smoothing.** Each output runs an alpha-beta tracker (value and rate); the phase tracker
+works on the circle, so the phase stays continuous across 100 % → 0 % and, while estimates
+are rejected or missing, advances at the estimated phase rate. The gains are the steady-state
+Kalman gains of a constant-rate model (Kalata's tracking index ``λ = σ_w T² / σ_v``) with
+``σ_v`` = ``sigma_k / √2`` (white estimate noise) and ``σ_w`` = the RMS second difference of
+the labels / T² (the signal's acceleration), floored at ``min_gain``. Non-phase outputs
+extrapolate at most ``horizon_s`` when coasting, then hold.
+
+:class:`PostFilter` runs sample by sample (:meth:`PostFilter.step`) or offline over arrays
+(:meth:`PostFilter.run`), so the evaluation can apply exactly the runtime's filter.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from statistics import NormalDist
+from typing import Any, Self
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+
+from anklegait.data.schema import LABEL_COLUMNS
+from anklegait.errors import AnkleGaitError
+
+F64 = NDArray[np.float64]
+#: Filtered outputs, in order; index 0 (phase, %) lives on the circle of 100 %.
+OUTPUTS: tuple[str, ...] = LABEL_COLUMNS
+N_OUT = len(OUTPUTS)
+
+
+class FilterParamsError(AnkleGaitError):
+    """Invalid post-filter parameters (the message names the field)."""
+
+
+def wrap_pct(d: Any) -> Any:
+    """A phase difference (percentage points) wrapped into [-50, 50)."""
+    return np.mod(np.asarray(d) + 50.0, 100.0) - 50.0
+
+
+@dataclass(frozen=True)
+class FilterParams:
+    """Fitted post-filter parameters, per output in :data:`OUTPUTS` order (stored with a model).
+
+    ``lipschitz`` (units/s), ``jump_sd`` (units), ``noise_sd`` (units), ``process_sd``
+    (units/s²); ``alpha`` is the per-sample false-rejection bound of the test.
+    """
+
+    lipschitz: tuple[float, ...]
+    jump_sd: tuple[float, ...]
+    noise_sd: tuple[float, ...]
+    process_sd: tuple[float, ...]
+    alpha: float = 0.001
+    quantile: float = 0.999
+    reacquire_s: float = 0.25
+    min_gain: float = 0.05
+    horizon_s: float = 0.05
+    false_rejection_rate: float | None = None
+    n_pairs: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("lipschitz", "jump_sd", "noise_sd", "process_sd"):
+            values = getattr(self, name)
+            if len(values) != N_OUT or not all(math.isfinite(v) and v >= 0 for v in values):
+                raise FilterParamsError(f"FilterParams.{name}: need {N_OUT} finite values >= 0")
+        if not all(v > 0 for v in self.jump_sd):
+            raise FilterParamsError("FilterParams.jump_sd: values must be > 0")
+        if not 0 < self.alpha < 1:
+            raise FilterParamsError(f"FilterParams.alpha: need (0, 1), got {self.alpha}")
+        if not 0 < self.min_gain <= 1:
+            raise FilterParamsError(f"FilterParams.min_gain: need (0, 1], got {self.min_gain}")
+        if self.reacquire_s <= 0 or self.horizon_s < 0:
+            raise FilterParamsError("FilterParams: reacquire_s must be > 0, horizon_s >= 0")
+
+    @property
+    def z_crit(self) -> float:
+        """Critical z of the per-output test (Bonferroni over the outputs)."""
+        return NormalDist().inv_cdf(1.0 - self.alpha / (2.0 * N_OUT))
+
+    def gains(self, dt_s: float) -> list[tuple[float, float]]:
+        """Alpha-beta gains ``(g, h)`` per output at sample interval ``dt_s``."""
+        out = []
+        for sv, sw in zip(self.noise_sd, self.process_sd, strict=True):
+            lam = sw * dt_s * dt_s / sv if sv > 0 else math.inf
+            g = kalata_alpha(lam)
+            g = min(1.0, max(g, self.min_gain))
+            out.append((g, 2.0 * (2.0 - g) - 4.0 * math.sqrt(1.0 - g)))
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON form (stored in the runtime model)."""
+        return {**asdict(self), "outputs": list(OUTPUTS)}
+
+    @staticmethod
+    def from_dict(d: dict[str, Any]) -> FilterParams:
+        """Inverse of :meth:`to_dict`."""
+        try:
+            kw = {k: v for k, v in d.items() if k != "outputs"}
+            for name in ("lipschitz", "jump_sd", "noise_sd", "process_sd"):
+                kw[name] = tuple(float(v) for v in kw[name])
+            return FilterParams(**kw)
+        except (KeyError, TypeError) as exc:
+            raise FilterParamsError(
+                f"post-filter parameters: missing or bad field ({exc})"
+            ) from exc
+
+
+def kalata_alpha(lam: float) -> float:
+    """Steady-state alpha of the alpha-beta filter for tracking index ``lam`` (Kalata 1984)."""
+    if not math.isfinite(lam):
+        return 1.0
+    r = (4.0 + lam - math.sqrt(8.0 * lam + lam * lam)) / 4.0
+    return 1.0 - r * r
+
+
+# --------------------------------------------------------------------------- fitting
+
+
+class PostFilterFit:
+    """Fits :class:`FilterParams` from labelled trials and an estimator's predictions."""
+
+    def __init__(
+        self, *, quantile: float = 0.999, alpha: float = 0.001, reacquire_s: float = 0.25
+    ) -> None:
+        self.quantile = quantile
+        self.alpha = alpha
+        self.reacquire_s = reacquire_s
+
+    def fit(self, truth: pd.DataFrame, pred: pd.DataFrame) -> Self:
+        """Bounds from ``truth``'s labels, jitter from ``pred`` (same row order); ``self``."""
+        if not 0.5 < self.quantile < 1.0:
+            raise FilterParamsError(f"quantile: need (0.5, 1), got {self.quantile}")
+        pairs = consecutive_pairs(truth)
+        y = truth[list(OUTPUTS)].to_numpy(dtype=float)
+        yh = pred[list(OUTPUTS)].to_numpy(dtype=float)
+        i0, i1, dt = pairs
+        ok = np.isfinite(y[i0]).all(1) & np.isfinite(y[i1]).all(1)
+        ok &= np.isfinite(yh[i0]).all(1) & np.isfinite(yh[i1]).all(1)
+        i0, i1, dt = i0[ok], i1[ok], dt[ok]
+        if len(i0) < 10:
+            raise FilterParamsError("post-filter fit: fewer than 10 labelled sample pairs")
+        dy, dyh = y[i1] - y[i0], yh[i1] - yh[i0]
+        dy[:, 0], dyh[:, 0] = wrap_pct(dy[:, 0]), wrap_pct(dyh[:, 0])
+        jump = dyh - dy
+        jump[:, 0] = wrap_pct(jump[:, 0])
+        lip = np.quantile(np.abs(dy) / dt[:, None], self.quantile, axis=0)
+        jump_sd = np.maximum(np.sqrt(np.mean(jump**2, axis=0)), 1e-6)
+        process = _process_sd(y, i0, i1, dt)
+        params = FilterParams(
+            lipschitz=tuple(float(v) for v in lip),
+            jump_sd=tuple(float(v) for v in jump_sd),
+            noise_sd=tuple(float(v) for v in jump_sd / math.sqrt(2.0)),
+            process_sd=tuple(float(v) for v in process),
+            alpha=self.alpha,
+            quantile=self.quantile,
+            reacquire_s=self.reacquire_s,
+            n_pairs=len(i0),
+        )
+        excess = np.abs(dyh) - lip[None, :] * dt[:, None]
+        rejected = (excess / jump_sd[None, :] > params.z_crit).any(axis=1)
+        self.params_ = FilterParams(
+            **{**asdict(params), "false_rejection_rate": float(rejected.mean())}
+        )
+        return self
+
+
+def consecutive_pairs(
+    frame: pd.DataFrame,
+) -> tuple[NDArray[np.int64], NDArray[np.int64], F64]:
+    """Row positions ``(prev, next)`` of consecutive samples of one trial, both in valid
+    strides, and their time step (s)."""
+    from anklegait.models.features import trial_order
+
+    order, start, _ = trial_order(frame)
+    t = frame["time_s"].to_numpy(dtype=float)[order]
+    valid = frame["stride_valid"].to_numpy(dtype=bool)[order]
+    pos = np.arange(1, len(order))
+    same = (start[pos] == start[pos - 1]) & valid[pos] & valid[pos - 1]
+    dt = t[pos] - t[pos - 1]
+    same &= dt > 0
+    return order[pos - 1][same], order[pos][same], dt[same]
+
+
+def _process_sd(y: F64, i0: NDArray[np.int64], i1: NDArray[np.int64], dt: F64) -> F64:
+    """RMS second difference / dt² of the labels over chained pairs (units/s²)."""
+    nxt = {int(a): k for k, a in enumerate(i0)}
+    chain = np.array([(k, nxt[int(b)]) for k, b in enumerate(i1) if int(b) in nxt], dtype=int)
+    if len(chain) == 0:
+        return np.zeros(N_OUT)
+    a, b = chain[:, 0], chain[:, 1]
+    v1 = (y[i1[a]] - y[i0[a]]) / dt[a, None]
+    v2 = (y[i1[b]] - y[i0[b]]) / dt[b, None]
+    v1[:, 0] = wrap_pct(v1[:, 0] * dt[a]) / dt[a]
+    v2[:, 0] = wrap_pct(v2[:, 0] * dt[b]) / dt[b]
+    acc = (v2 - v1) / (0.5 * (dt[a] + dt[b]))[:, None]
+    return np.asarray(np.sqrt(np.mean(acc**2, axis=0)), dtype=float)
+
+
+# --------------------------------------------------------------------------- filtering
+
+
+class PostFilter:
+    """Lipschitz test + alpha-beta smoothing of the four outputs (see the module docstring).
+
+    ``rate_hz`` sets the nominal sample interval of the gains. Use :meth:`step` per sample,
+    :meth:`coast` to ask for the state at a time without a new estimate, :meth:`run` offline.
+    """
+
+    def __init__(self, params: FilterParams, rate_hz: float = 100.0) -> None:
+        self.params = params
+        self.rate_hz = float(rate_hz)
+        self._gains = params.gains(1.0 / self.rate_hz)
+        self._lip = params.lipschitz
+        self._sd = params.jump_sd
+        self._z = params.z_crit
+        self.value = np.zeros(N_OUT)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget all state (a new trial)."""
+        self._x = [math.nan] * N_OUT  # tracker value
+        self._v = [0.0] * N_OUT  # tracker rate (units/s)
+        self._t = [math.nan] * N_OUT  # tracker time
+        self._ref = [math.nan] * N_OUT  # last accepted raw estimate
+        self._t_ref = [math.nan] * N_OUT
+        self.rejected = [False] * N_OUT
+        self.value[:] = math.nan
+
+    @property
+    def started(self) -> bool:
+        """Whether any estimate was accepted since :meth:`reset`."""
+        return not math.isnan(self._x[0])
+
+    def phase_rate_pct_s(self) -> float:
+        """The tracker's phase rate (%/s)."""
+        return self._v[0]
+
+    def step(
+        self, time_s: float, raw: NDArray[np.floating], phase_rate_pct_s: float = math.nan
+    ) -> bool:
+        """Test and smooth one estimate (``raw``: the four outputs); ``self.value`` holds the
+        result. Returns whether any output was rejected. ``phase_rate_pct_s`` (the network's,
+        if it has one) starts the phase tracker's rate."""
+        any_rej = False
+        for k in range(N_OUT):
+            z = float(raw[k])
+            if self._accept(k, time_s, z):
+                self._update(k, time_s, z, phase_rate_pct_s)
+                self.rejected[k] = False
+            else:
+                self.rejected[k] = True
+                any_rej = True
+            self.value[k] = self._predict(k, time_s)
+        return any_rej
+
+    def coast(self, time_s: float) -> NDArray[np.float64]:
+        """The smoothed outputs extrapolated to ``time_s`` (no new estimate; state unchanged)."""
+        for k in range(N_OUT):
+            self.value[k] = self._predict(k, time_s)
+        return self.value
+
+    def _accept(self, k: int, t: float, z: float) -> bool:
+        if not math.isfinite(z):
+            return False
+        ref = self._ref[k]
+        if math.isnan(ref):
+            return True
+        age = t - self._t_ref[k]
+        if age > self.params.reacquire_s:
+            return True  # re-acquire: a real change is never locked out
+        d = z - ref
+        if k == 0:
+            d = (d + 50.0) % 100.0 - 50.0
+        excess = abs(d) - self._lip[k] * age
+        return excess <= self._z * self._sd[k]
+
+    def _update(self, k: int, t: float, z: float, rate0: float) -> None:
+        self._ref[k], self._t_ref[k] = z, t
+        if math.isnan(self._x[k]):
+            self._x[k], self._t[k] = z, t
+            self._v[k] = rate0 if (k == 0 and math.isfinite(rate0)) else 0.0
+            return
+        dt = t - self._t[k]
+        if dt <= 0:
+            return
+        g, h = self._gains[k]
+        pred = self._x[k] + self._v[k] * dt
+        r = z - pred
+        if k == 0:
+            r = (r + 50.0) % 100.0 - 50.0
+        x = pred + g * r
+        self._x[k] = x % 100.0 if k == 0 else x
+        self._v[k] += h * r / dt
+        self._t[k] = t
+
+    def _predict(self, k: int, t: float) -> float:
+        x = self._x[k]
+        if math.isnan(x):
+            return math.nan
+        dt = t - self._t[k]
+        if k == 0:
+            return (x + self._v[0] * dt) % 100.0
+        return x + self._v[k] * min(dt, self.params.horizon_s)
+
+    def run(
+        self,
+        time_s: NDArray[np.floating],
+        raw: NDArray[np.floating],
+        starts: NDArray[np.bool_] | None = None,
+        phase_rate_pct_s: NDArray[np.floating] | None = None,
+    ) -> tuple[F64, NDArray[np.bool_]]:
+        """Filter ``raw`` ``(n, 4)`` offline in time order; reset where ``starts`` is true
+        (each trial's first sample). Returns the filtered ``(n, 4)`` and the rejected rows."""
+        raw = np.asarray(raw, dtype=float)
+        out = np.empty_like(raw)
+        rej = np.zeros(len(raw), dtype=bool)
+        starts = np.zeros(len(raw), bool) if starts is None else np.asarray(starts, bool)
+        rate = np.full(len(raw), math.nan) if phase_rate_pct_s is None else phase_rate_pct_s
+        self.reset()
+        for i in range(len(raw)):
+            if starts[i]:
+                self.reset()
+            rej[i] = self.step(float(time_s[i]), raw[i], float(rate[i]))
+            out[i] = self.value
+        return out, rej

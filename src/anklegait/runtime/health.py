@@ -1,0 +1,88 @@
+"""Safety of the streaming estimator: sample flags, health status, sensor and motion limits.
+
+A controller acts on :class:`Health`: ``ok`` (the estimate comes from a fresh, clean sample
+and a full clean history), ``degraded`` (the latest sample was bad, missing or rejected, or the
+history still holds filled-in samples: the estimate is held or extrapolated), ``stale`` (no
+accepted estimate for longer than ``stale_after_s``; stop relying on it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import IntFlag, StrEnum
+
+from anklegait.errors import AnkleGaitError
+
+
+class Health(StrEnum):
+    """Health of the latest estimate."""
+
+    OK = "ok"
+    DEGRADED = "degraded"
+    STALE = "stale"
+
+
+class SampleFlag(IntFlag):
+    """Why a sample was not used as is (bits; several may be set)."""
+
+    NONE = 0
+    NONFINITE = 1  # a NaN or infinite IMU value
+    OUT_OF_RANGE = 2  # an IMU value beyond the sensor's full scale
+    GAP = 4  # samples missing before this one (timestamp gap)
+    TIME_BACKWARDS = 8  # timestamp not after the previous one (or not finite): sample dropped
+    REJECTED = 16  # the post-filter's test rejected the network's estimate
+    CLAMPED = 32  # an output was clamped to the motion limits
+    FILLED_HISTORY = 64  # the history window still holds filled-in (held) samples
+
+
+class LimitsError(AnkleGaitError):
+    """Invalid limits (the message names the field)."""
+
+
+def _check_range(name: str, lo: float, hi: float) -> None:
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise LimitsError(f"{name}: need finite lo < hi, got ({lo}, {hi})")
+
+
+@dataclass(frozen=True)
+class MotionLimits:
+    """Ranges the outputs are clamped to: the prosthesis's motion range (seed Table 1).
+
+    Ankle ±50° (Table 1, motion range), ankle speed ±5.65 rad/s = ±323.7 deg/s (Table 1, peak
+    rotational speed), walking/running speed 0-5.5 m/s (the seed's data reach 5 m/s).
+    """
+
+    ankle_angle_deg: tuple[float, float] = (-50.0, 50.0)
+    ankle_velocity_dps: tuple[float, float] = (-math.degrees(5.65), math.degrees(5.65))
+    speed_mps: tuple[float, float] = (0.0, 5.5)
+
+    def __post_init__(self) -> None:
+        for name in ("ankle_angle_deg", "ankle_velocity_dps", "speed_mps"):
+            lo, hi = getattr(self, name)
+            _check_range(f"MotionLimits.{name}", float(lo), float(hi))
+
+
+@dataclass(frozen=True)
+class SensorLimits:
+    """Full scale of the IMU (CMP10A, ``hardware.md``: angles ±180°, rates ±2000 °/s).
+
+    A value at or beyond ``saturation`` × full scale is flagged out of range (a saturated
+    or corrupt reading).
+    """
+
+    angle_full_scale_deg: float = 180.0
+    rate_full_scale_dps: float = 2000.0
+    saturation: float = 0.999
+
+    def __post_init__(self) -> None:
+        if not (self.angle_full_scale_deg > 0 and self.rate_full_scale_dps > 0):
+            raise LimitsError("SensorLimits: full scales must be > 0")
+        if not 0.5 < self.saturation <= 1.0:
+            raise LimitsError(f"SensorLimits.saturation: need (0.5, 1], got {self.saturation}")
+
+    def bound(self, signal: str) -> float:
+        """Largest accepted |value| of IMU column ``signal``."""
+        if signal.endswith("_deg"):
+            return self.angle_full_scale_deg + 1e-9  # ±180° itself is a valid angle
+        return self.rate_full_scale_dps * self.saturation

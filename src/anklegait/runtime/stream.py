@@ -1,0 +1,355 @@
+"""``StreamingEstimator``: one IMU sample in, phase, speed and the ankle out; numpy only.
+
+The history the network needs lives in a fixed ring buffer (``max lag + 1`` samples); every
+buffer is allocated once, so a step does a gather, the float32 matrix-vector products and a
+few scalar operations. Bad input never raises inside :meth:`StreamingEstimator.step`:
+
+- a NaN/infinite or out-of-range value (:class:`SensorLimits`): the sample is flagged, the
+  last good sample is written to the history in its place, and the output coasts (held, the
+  phase advancing at the estimated rate);
+- a timestamp gap (missing samples): the missing slots are filled with the last good sample
+  so the taps stay aligned in time, and the gap is flagged;
+- a timestamp that is not after the previous one (or not finite): the sample is dropped;
+- the network's estimate failing the post-filter's test: the output coasts.
+
+Outputs are clamped to :class:`MotionLimits`. :class:`Health` says whether a controller can
+use the estimate (``ok``), should be careful (``degraded``: the estimate is held/extrapolated
+or the history holds filled-in samples), or must not use it (``stale``: nothing accepted for
+``stale_after_s``; also before the first good sample, when the outputs are 0).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from anklegait.data.schema import IMU_COLUMNS
+from anklegait.runtime.filter import FilterParams, PostFilter
+from anklegait.runtime.health import Health, MotionLimits, SampleFlag, SensorLimits
+from anklegait.runtime.spec import RuntimeModel
+
+#: Values of :attr:`Estimate.values`, in order.
+STREAM_OUTPUTS: tuple[str, ...] = (
+    "phase_pct",
+    "speed_mps",
+    "ankle_angle_deg",
+    "ankle_velocity_dps",
+)
+
+
+@dataclass
+class Estimate:
+    """The latest estimate (one object per estimator, overwritten by every step; copy it to
+    keep it). ``values`` are the outputs of :data:`STREAM_OUTPUTS`, ``raw`` the network's
+    clamped estimate before the post-filter (NaN when the network did not run)."""
+
+    time_s: float
+    values: NDArray[np.float64]
+    raw: NDArray[np.float64]
+    phase_rate_pct_s: float
+    health: Health
+    flags: SampleFlag
+
+    @property
+    def phase_pct(self) -> float:
+        """Gait phase (%, 0 at heel strike)."""
+        return float(self.values[0])
+
+    @property
+    def speed_mps(self) -> float:
+        """Speed (m/s)."""
+        return float(self.values[1])
+
+    @property
+    def ankle_angle_deg(self) -> float:
+        """Ankle angle (deg, dorsiflexion positive)."""
+        return float(self.values[2])
+
+    @property
+    def ankle_velocity_dps(self) -> float:
+        """Ankle angular velocity (deg/s)."""
+        return float(self.values[3])
+
+    @property
+    def rejected(self) -> bool:
+        """Whether the post-filter rejected the network's estimate of this sample."""
+        return bool(self.flags & SampleFlag.REJECTED)
+
+
+class _Forward:
+    """The network on one window, in preallocated float32 buffers."""
+
+    def __init__(self, model: RuntimeModel) -> None:
+        self.model = model
+        n_in, n_mid = model.n_inputs, model.stage1[-1].n_out
+        n2 = n_in + n_mid if model.stage2_takes_input else n_mid
+        self.s2in = np.zeros(n2, np.float32)
+        # x (normalised) is the head of stage 2's input when stage 2 sees it: no copy.
+        self.xn = self.s2in[:n_in] if model.stage2_takes_input else np.zeros(n_in, np.float32)
+        self.mean, self.scale = model.input_mean, model.input_scale
+        self.plan1 = self._plan(model.stage1, self.s2in[n2 - n_mid :])
+        self.plan2 = self._plan(model.stage2, None)
+        self.mid = self.s2in[n2 - n_mid :]
+        self.fin = self.plan2[-1][2]
+
+    @staticmethod
+    def _plan(
+        layers: Sequence[object], last_out: NDArray[np.float32] | None
+    ) -> list[tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32], bool]]:
+        plan = []
+        for i, layer in enumerate(layers):
+            w_t = np.ascontiguousarray(layer.weight.T)  # type: ignore[attr-defined]
+            out = np.zeros(w_t.shape[1], np.float32)
+            if i == len(layers) - 1 and last_out is not None:
+                out = last_out
+            plan.append((w_t, layer.bias, out, bool(layer.relu)))  # type: ignore[attr-defined]
+        return plan
+
+    def __call__(self, x: NDArray[np.float32]) -> None:
+        np.subtract(x, self.mean, out=self.xn)
+        np.divide(self.xn, self.scale, out=self.xn)
+        h = self.xn
+        for w_t, b, out, relu in self.plan1:
+            np.matmul(h, w_t, out=out)
+            np.add(out, b, out=out)
+            if relu:
+                np.maximum(out, 0.0, out=out)
+            h = out
+        h = self.s2in if self.model.stage2_takes_input else self.mid
+        for w_t, b, out, relu in self.plan2:
+            np.matmul(h, w_t, out=out)
+            np.add(out, b, out=out)
+            if relu:
+                np.maximum(out, 0.0, out=out)
+            h = out
+
+
+class StreamingEstimator:
+    """Runs a :class:`RuntimeModel` one IMU sample at a time (``rate_hz`` nominal).
+
+    ``post_filter``: fitted :class:`FilterParams` (default: the model's own, if stored), or
+    ``False`` for none. ``stale_after_s``: health turns ``stale`` when no estimate has been
+    accepted for this long (default 0.05 s, five samples at 100 Hz).
+    """
+
+    def __init__(
+        self,
+        model: RuntimeModel,
+        *,
+        rate_hz: float = 100.0,
+        post_filter: FilterParams | bool = True,
+        limits: MotionLimits | None = None,
+        sensor: SensorLimits | None = None,
+        stale_after_s: float = 0.05,
+    ) -> None:
+        if not (math.isfinite(rate_hz) and rate_hz > 0):
+            raise ValueError(f"rate_hz: need > 0, got {rate_hz}")
+        if not stale_after_s > 0:
+            raise ValueError(f"stale_after_s: need > 0, got {stale_after_s}")
+        self.model = model
+        self.rate_hz = float(rate_hz)
+        self.limits = limits or MotionLimits()
+        self.sensor = sensor or SensorLimits()
+        self.stale_after_s = float(stale_after_s)
+        self.filter = self._make_filter(post_filter)
+        self._forward = _Forward(model)
+        self._tm, self._ts = model.target_mean.tolist(), model.target_scale.tolist()
+        self._tm32 = model.target_mean.astype(np.float32)
+        self._ts32 = model.target_scale.astype(np.float32)
+        lags = model.lag_samples(self.rate_hz)
+        self._ring_len = int(lags[-1]) + 1
+        self._ring = np.zeros((self._ring_len, model.n_signals), np.float32)
+        heads = np.arange(self._ring_len)[:, None]
+        self._taps = np.mod(heads - lags[None, :], self._ring_len).astype(np.intp)
+        self._x2 = np.zeros((model.n_taps, model.n_signals), np.float32)
+        self._x = self._x2.reshape(-1)
+        self._sig = np.asarray(model.signal_index, dtype=np.intp)
+        self._bounds = np.array([self.sensor.bound(c) for c in IMU_COLUMNS])
+        self._sample = np.zeros(len(IMU_COLUMNS))
+        self._abs = np.zeros(len(IMU_COLUMNS))
+        self._ok = np.zeros(len(IMU_COLUMNS), bool)
+        self._out = np.zeros(len(STREAM_OUTPUTS))
+        self._lims = [
+            (-math.inf, math.inf),
+            self.limits.speed_mps,
+            self.limits.ankle_angle_deg,
+            self.limits.ankle_velocity_dps,
+        ]
+        self.estimate = Estimate(
+            math.nan, np.zeros(4), np.full(4, math.nan), 0.0, Health.STALE, SampleFlag.NONE
+        )
+        self.reset()
+
+    def _make_filter(self, post_filter: FilterParams | bool) -> PostFilter | None:
+        if post_filter is False:
+            return None
+        if post_filter is True:
+            if self.model.post_filter is None:
+                return None
+            return PostFilter(FilterParams.from_dict(self.model.post_filter), self.rate_hz)
+        return PostFilter(post_filter, self.rate_hz)
+
+    # ------------------------------------------------------------------ state
+    def reset(self) -> None:
+        """Forget the history (a new trial or a restart)."""
+        self._head = -1
+        self._n_seen = 0
+        self._filled = self._ring_len  # slots since the last filled-in sample
+        self._last_t = math.nan
+        self._last_good_t = math.nan
+        self._good = np.zeros(self.model.n_signals, np.float32)
+        self._have_good = False
+        self._held = np.zeros(4)
+        self._rate = 0.0
+        self.n_rejected = 0
+        if self.filter is not None:
+            self.filter.reset()
+        e = self.estimate
+        e.time_s, e.phase_rate_pct_s, e.health, e.flags = math.nan, 0.0, Health.STALE, SampleFlag(0)
+        e.values[:] = 0.0
+        e.raw[:] = math.nan
+
+    def _push(self, sample: NDArray[np.float32]) -> None:
+        self._head = (self._head + 1) % self._ring_len
+        if self._n_seen == 0:
+            self._ring[:] = sample  # before the first sample, the first sample repeats
+        else:
+            self._ring[self._head] = sample
+        self._n_seen += 1
+
+    # ------------------------------------------------------------------ the loop
+    def step(self, time_s: float, imu: Sequence[float] | NDArray[np.floating]) -> Estimate:
+        """Feed one sample (``imu``: the six IMU signals in ``IMU_COLUMNS`` order, deg and
+        deg/s; ``time_s`` in s); return the (reused) :class:`Estimate`. Never raises on bad
+        values."""
+        flags = SampleFlag(0)
+        t = float(time_s)
+        if not math.isfinite(t) or (not math.isnan(self._last_t) and t <= self._last_t):
+            flags |= SampleFlag.TIME_BACKWARDS
+            return self._finish(self._last_t, flags, ran=False)
+        s = self._sample
+        try:
+            s[:] = imu
+        except (ValueError, TypeError):
+            s[:] = math.nan
+        np.abs(s, out=self._abs)
+        # one comparison catches both: NaN compares false
+        bad = not bool(np.less_equal(self._abs, self._bounds, out=self._ok).all())
+        if bad:
+            finite = bool(np.isfinite(s).all())
+            flags |= SampleFlag.OUT_OF_RANGE if finite else SampleFlag.NONFINITE
+        if not math.isnan(self._last_t) and self._have_good:
+            missing = round((t - self._last_t) * self.rate_hz) - 1
+            if missing >= 1:
+                flags |= SampleFlag.GAP
+                for _ in range(min(missing, self._ring_len)):
+                    self._push(self._good)
+                self._filled = 0
+        self._last_t = t
+        if bad:
+            if self._have_good:
+                self._push(self._good)
+                self._filled = 0
+            return self._finish(t, flags, ran=False)
+        np.take(s, self._sig, out=self._good)
+        self._have_good = True
+        self._push(self._good)
+        self._filled += 1
+        if self._filled < self._ring_len:
+            flags |= SampleFlag.FILLED_HISTORY
+        np.take(self._ring, self._taps[self._head], axis=0, out=self._x2)
+        self._forward(self._x)
+        self._decode()
+        return self._finish(t, flags, ran=True)
+
+    def _decode(self) -> None:
+        """Network outputs -> the four outputs (as ``RuntimeModel.decode``), clamped."""
+        m, f = self._forward.mid.tolist(), self._forward.fin.tolist()
+        tm, ts = self._tm, self._ts
+        out = self._out
+        if self.model.arch == "paper":
+            out[0] = (m[0] * ts[0] + tm[0]) % 100.0
+            out[1] = m[1] * ts[1] + tm[1]
+            out[2] = f[0] * ts[2] + tm[2]
+            out[3] = f[1] * ts[3] + tm[3]
+            self._rate = math.nan
+            return
+        c, s = m[0] * ts[0] + tm[0], m[1] * ts[1] + tm[1]
+        out[0] = (math.degrees(math.atan2(s, c)) / 3.6) % 100.0
+        out[1] = m[2] * ts[2] + tm[2]
+        out[2] = f[0] * ts[4] + tm[4]
+        direct = f[1] * ts[5] + tm[5]
+        m32, s32 = self._tm32, self._ts32  # dα/dφ × rate in float32, as the torch model
+        f2, m3 = np.float32(f[2]), np.float32(m[3])
+        chain_n = ((f2 * s32[6] + m32[6]) * (m3 * s32[3] + m32[3]) - m32[5]) / s32[5]
+        chain = float(chain_n) * ts[5] + tm[5]
+        mode = self.model.velocity_mode
+        out[3] = (
+            direct if mode == "direct" else chain if mode == "chain" else 0.5 * (direct + chain)
+        )
+        self._rate = m[3] * ts[3] + tm[3]
+
+    def _clamp(self, values: NDArray[np.float64]) -> bool:
+        clamped = False
+        for k in range(1, 4):
+            lo, hi = self._lims[k]
+            v = values[k]
+            if v < lo or v > hi:
+                values[k] = lo if v < lo else hi
+                clamped = True
+        return clamped
+
+    def _finish(self, t: float, flags: SampleFlag, ran: bool) -> Estimate:
+        e = self.estimate
+        e.raw[:] = math.nan
+        accepted = False
+        if ran:
+            if self._clamp(self._out):
+                flags |= SampleFlag.CLAMPED
+            e.raw[:] = self._out
+            if self.filter is None:
+                self._held[:] = self._out
+                accepted = True
+            else:
+                rejected = self.filter.step(t, self._out, self._rate)
+                if rejected:
+                    flags |= SampleFlag.REJECTED
+                    self.n_rejected += 1
+                accepted = not all(self.filter.rejected)
+                self._held[:] = self.filter.value
+            if accepted:
+                self._last_good_t = t
+        elif self.filter is not None and self.filter.started and math.isfinite(t):
+            self._held[:] = self.filter.coast(t)
+        e.values[:] = self._held
+        if self._clamp(e.values):
+            flags |= SampleFlag.CLAMPED
+        e.time_s = t
+        e.flags = flags
+        e.phase_rate_pct_s = self.filter.phase_rate_pct_s() if self.filter else self._rate
+        e.health = self.health_at(t, flags)
+        return e
+
+    def health_at(self, now_s: float, flags: SampleFlag = SampleFlag(0)) -> Health:
+        """Health of the latest estimate at time ``now_s`` (a controller may ask between
+        samples: with no new sample it turns ``stale`` after ``stale_after_s``)."""
+        if math.isnan(self._last_good_t) or not math.isfinite(now_s):
+            return Health.STALE
+        if now_s - self._last_good_t > self.stale_after_s + 1e-9:
+            return Health.STALE
+        serious = flags & ~SampleFlag.CLAMPED
+        return Health.DEGRADED if serious else Health.OK
+
+    def peek(self, now_s: float) -> tuple[NDArray[np.float64], Health]:
+        """The outputs a controller gets at ``now_s`` without a new sample (coasting, clamped)
+        and their health; the state is unchanged."""
+        out = np.array(self._held)
+        if self.filter is not None and self.filter.started and math.isfinite(now_s):
+            out[:] = self.filter.coast(now_s)
+            self.filter.value[:] = self._held
+        self._clamp(out)
+        return out, self.health_at(now_s, SampleFlag.GAP)

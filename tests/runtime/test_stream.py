@@ -1,0 +1,171 @@
+"""StreamingEstimator: equals the torch model sample by sample; bad samples never raise."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from anklegait.data.schema import IMU_COLUMNS
+from anklegait.runtime import RuntimeModel
+from anklegait.runtime.health import Health, MotionLimits, SampleFlag
+from anklegait.runtime.stream import StreamingEstimator
+from tests.models.models_toydata import toy_cohort
+
+REPO = Path(__file__).resolve().parents[2]
+WIDE = MotionLimits((-1e6, 1e6), (-1e6, 1e6), (-1e6, 1e6))
+
+
+@pytest.mark.parametrize("arch", ["ours", "paper"])
+def test_stream_equals_torch_over_10000_samples(arch: str, request: pytest.FixtureRequest) -> None:
+    est = request.getfixturevalue(f"{arch}_est")
+    ds = toy_cohort(n_subjects=6, speeds=(1.0, 2.0, 3.0), seed=3)
+    assert len(ds.frame) >= 10_000
+    pred = est.predict(ds)
+    se = StreamingEstimator(RuntimeModel.from_estimator(est), post_filter=False, limits=WIDE)
+    worst = np.zeros(4)
+    n = 0
+    for _, g in ds.trials():
+        se.reset()
+        truth = pred.loc[g.index].to_numpy()
+        for i, (t, imu) in enumerate(
+            zip(g["time_s"], g[list(IMU_COLUMNS)].to_numpy(), strict=True)
+        ):
+            e = se.step(t, imu)
+            d = np.abs(e.values - truth[i])
+            d[0] = abs((e.values[0] - truth[i, 0] + 50.0) % 100.0 - 50.0)
+            worst = np.maximum(worst, d)
+            assert e.health is Health.OK
+            n += 1
+    assert n >= 10_000
+    assert worst.max() < 1e-5, worst
+
+
+def test_importing_the_runtime_never_imports_torch() -> None:
+    code = (
+        "import sys, anklegait.runtime, anklegait.runtime.stream, anklegait.runtime.filter, "
+        "anklegait.runtime.replay, anklegait.runtime.inject, anklegait.runtime.health; "
+        "assert 'torch' not in sys.modules"
+    )
+    res = subprocess.run(
+        [sys.executable, "-c", code], env={"PYTHONPATH": str(REPO / "src")}, capture_output=True
+    )
+    assert res.returncode == 0, res.stderr.decode()
+
+
+@pytest.fixture
+def stream(ours_est: Any) -> StreamingEstimator:
+    return StreamingEstimator(RuntimeModel.from_estimator(ours_est), post_filter=False)
+
+
+def _clean(n: int, rate: float = 100.0) -> tuple[np.ndarray, np.ndarray]:
+    g = toy_cohort(n_subjects=1, speeds=(1.0,)).frame.iloc[:n]
+    return g["time_s"].to_numpy(), g[list(IMU_COLUMNS)].to_numpy()
+
+
+def test_before_the_first_sample_the_output_is_safe(stream: StreamingEstimator) -> None:
+    e = stream.step(0.0, [math.nan] * 6)
+    assert e.health is Health.STALE and np.all(e.values == 0.0)
+    assert e.flags & SampleFlag.NONFINITE
+
+
+@pytest.mark.parametrize(
+    ("bad", "flag"),
+    [
+        (math.nan, SampleFlag.NONFINITE),
+        (math.inf, SampleFlag.NONFINITE),
+        (5000.0, SampleFlag.OUT_OF_RANGE),
+    ],
+)
+def test_a_bad_sample_is_flagged_and_held(
+    stream: StreamingEstimator, bad: float, flag: SampleFlag
+) -> None:
+    t, x = _clean(60)
+    for i in range(50):
+        good = stream.step(t[i], x[i]).values.copy()
+    sample = x[50].copy()
+    sample[3] = bad
+    e = stream.step(t[50], sample)
+    assert e.flags & flag and e.health is Health.DEGRADED
+    assert np.all(np.isfinite(e.values)) and np.array_equal(e.values, good)
+    assert np.isnan(e.raw).all()
+    e = stream.step(t[51], x[51])  # the history holds the previous sample in the bad one's slot
+    assert e.flags & SampleFlag.FILLED_HISTORY and e.health is Health.DEGRADED
+
+
+def test_a_wrong_length_sample_does_not_raise(stream: StreamingEstimator) -> None:
+    t, x = _clean(3)
+    stream.step(t[0], x[0])
+    e = stream.step(t[1], [1.0, 2.0])
+    assert e.flags & SampleFlag.NONFINITE
+
+
+def test_backwards_time_drops_the_sample(stream: StreamingEstimator, ours_est: Any) -> None:
+    t, x = _clean(80)
+    ref = StreamingEstimator(RuntimeModel.from_estimator(ours_est), post_filter=False)
+    for i in range(60):
+        ref.step(t[i], x[i])
+        stream.step(t[i], x[i])
+    e = stream.step(t[30], x[5] * 3)
+    assert e.flags & SampleFlag.TIME_BACKWARDS and e.health is Health.DEGRADED
+    assert stream.step(math.nan, x[5]).flags & SampleFlag.TIME_BACKWARDS
+    for i in range(60, 80):  # the dropped samples left no trace
+        assert np.array_equal(stream.step(t[i], x[i]).values, ref.step(t[i], x[i]).values)
+
+
+def test_a_gap_fills_the_history_and_turns_stale(stream: StreamingEstimator) -> None:
+    t, x = _clean(200)
+    for i in range(50):
+        stream.step(t[i], x[i])
+    assert stream.health_at(t[49] + 0.03) is Health.OK
+    assert stream.health_at(t[49] + 0.06) is Health.STALE  # default stale after 50 ms
+    values, health = stream.peek(t[49] + 0.06)
+    assert health is Health.STALE and np.all(np.isfinite(values))
+    e = stream.step(t[57], x[57])  # 7 samples missing
+    assert e.flags & SampleFlag.GAP and e.flags & SampleFlag.FILLED_HISTORY
+    assert e.health is Health.DEGRADED
+    ring = stream._ring_len
+    for i in range(58, 57 + ring - 1):
+        assert stream.step(t[i], x[i]).health is Health.DEGRADED
+    assert stream.step(t[56 + ring], x[56 + ring]).health is Health.OK
+
+
+def test_stale_after_is_configurable(ours_est: Any) -> None:
+    se = StreamingEstimator(
+        RuntimeModel.from_estimator(ours_est), post_filter=False, stale_after_s=0.02
+    )
+    t, x = _clean(10)
+    for i in range(5):
+        se.step(t[i], x[i])
+    for i in range(5, 8):
+        e = se.step(t[i], [math.nan] * 6)
+    assert e.health is Health.STALE  # 30 ms without a good sample
+
+
+def test_outputs_are_clamped_to_the_motion_range(ours_est: Any) -> None:
+    rm = RuntimeModel.from_estimator(ours_est)
+    mean = rm.target_mean.copy()
+    mean[4] += 500.0  # every angle estimate far beyond +50 deg
+    mean[2] -= 50.0  # every speed estimate negative
+    se = StreamingEstimator(replace(rm, target_mean=mean), post_filter=False)
+    t, x = _clean(20)
+    for i in range(20):
+        e = se.step(t[i], x[i])
+    assert e.ankle_angle_deg == 50.0 and e.speed_mps == 0.0
+    assert e.flags & SampleFlag.CLAMPED and e.health is Health.OK
+    assert abs(e.ankle_velocity_dps) <= math.degrees(5.65) + 1e-9
+
+
+def test_limits_are_validated() -> None:
+    from anklegait.runtime.health import LimitsError
+
+    with pytest.raises(LimitsError, match="ankle_angle_deg"):
+        MotionLimits(ankle_angle_deg=(50.0, -50.0))
+    with pytest.raises(LimitsError, match="speed_mps"):
+        MotionLimits(speed_mps=(0.0, math.inf))
