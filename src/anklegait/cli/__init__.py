@@ -32,12 +32,16 @@ def _root(
 def _register() -> None:
     from anklegait.cli import data as data_cli
     from anklegait.cli import demo as demo_cli
+    from anklegait.cli import export as export_cli
     from anklegait.cli import models as models_cli
+    from anklegait.cli import runtime as runtime_cli
     from anklegait.cli import spring as spring_cli
 
     app.add_typer(data_cli.app, name="data")
     demo_cli.register(app)
+    export_cli.register(app)
     models_cli.register(app)
+    runtime_cli.register(app)
     spring_cli.register(app)
 
 

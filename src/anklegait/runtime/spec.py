@@ -4,8 +4,8 @@ This is the one description of a trained model that every runtime back end execu
 numpy streaming estimator here, the ONNX export, the generated C of ``runtime/export``).
 It is built from a fitted ``NetworkEstimator`` (:meth:`RuntimeModel.from_estimator`), from a
 model folder (:meth:`RuntimeModel.from_model_dir`, reads ``weights.safetensors`` and the JSON
-files with numpy only), or from its own single-file form (:meth:`save` / :meth:`load`, an
-``.npz`` holding the arrays and one JSON string ``meta``).
+files with numpy only, and the optional ``post_filter.json``), or from its own single-file
+form (:meth:`save` / :meth:`load`, an ``.npz`` holding the arrays and one JSON string ``meta``).
 
 The computation of one sample, in order (``x`` has ``n_inputs = len(lags) * len(signals)``):
 
@@ -63,6 +63,8 @@ F64 = NDArray[np.float64]
 #: Version of the ``.npz`` runtime-model file.
 RUNTIME_FORMAT = "anklegait-runtime-model"
 RUNTIME_FORMAT_VERSION = 1
+#: Optional file in a model folder with the fitted post-filter (``FilterParams.to_dict``).
+POST_FILTER_FILE = "post_filter.json"
 
 #: Named IMU input sets of ``NetConfig.signals`` (kept equal to
 #: ``anklegait.models.networks.SIGNAL_SETS`` by a test; duplicated so that no torch is needed).
@@ -280,9 +282,11 @@ class RuntimeModel:
             raise RuntimeModelError(f"{path / 'normalization.json'}: needs 'input' and 'target'")
         speed = tuple(meta.get("speed_range_mps", (0.0, float("inf"))))
         info = {"source": str(path), "seed": meta.get("seed")}
-        return _assemble(
+        model = _assemble(
             meta["config"], state, norm["input"], norm["target"], speed, info, where=str(path)
         )
+        extra = path / POST_FILTER_FILE
+        return model.with_post_filter(_read_json(extra)) if extra.is_file() else model
 
     def with_post_filter(self, params: dict[str, Any] | None) -> RuntimeModel:
         """A copy carrying the post-filter parameters (``runtime.filter``'s JSON form)."""

@@ -1,0 +1,85 @@
+"""Real-time commands: ``stream`` (replay a dataset through the streaming estimator).
+
+``anklegait export`` (C / ONNX for the board) registers here too (``register``).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import typer
+
+
+def stream(
+    model: Path = typer.Option(..., "--model", help="Model folder or .npz runtime model."),
+    data: list[Path] = typer.Option(..., "--data", help="Dataset folder; repeat to pool."),
+    use_filter: bool = typer.Option(
+        True, "--filter/--no-filter", help="Apply the Lipschitz post-filter (seed §IV.B)."
+    ),
+    fit_filter: list[Path] | None = typer.Option(
+        None,
+        "--fit-filter",
+        help="Training dataset folder(s) to fit the filter's bounds on (needed when the model "
+        "stores none; never the data being replayed).",
+    ),
+    inject: str = typer.Option(
+        "", "--inject", help="Faults to inject: comma list of noise, spikes, drops, nans."
+    ),
+    seed: int = typer.Option(0, "--seed", help="Seed of the injected faults."),
+    stale_after_s: float = typer.Option(
+        0.05, "--stale-after-s", help="Health turns stale after this long without an estimate."
+    ),
+    json_out: Path | None = typer.Option(None, "--json", help="Write the metrics JSON here."),
+    save_runtime: Path | None = typer.Option(
+        None, "--save-runtime", help="Write the runtime model (.npz, with the filter) here."
+    ),
+) -> None:
+    """Replay datasets sample by sample through the streaming estimator; print the metrics,
+    the rejected sample count and the worst-case step time."""
+    from anklegait.cli.models import load_datasets
+    from anklegait.models.metrics import compute_metrics, print_metrics
+    from anklegait.runtime.filter import FilterParams
+    from anklegait.runtime.inject import Injection
+    from anklegait.runtime.replay import fit_filter_params, replay
+    from anklegait.runtime.spec import load_runtime_model
+
+    injection = Injection.parse(inject)
+    rm = load_runtime_model(model)
+    if fit_filter:
+        rm = rm.with_post_filter(fit_filter_params(rm, load_datasets(fit_filter)).to_dict())
+    if use_filter and rm.post_filter is None:
+        raise typer.BadParameter(
+            f"{model}: the model stores no post-filter bounds; pass --fit-filter TRAINING_DATA "
+            "or --no-filter",
+            param_hint="--filter",
+        )
+    if save_runtime:
+        rm.save(save_runtime)
+    params: FilterParams | bool = (
+        FilterParams.from_dict(rm.post_filter) if use_filter and rm.post_filter else False
+    )
+    ds = load_datasets(data)
+    res = replay(
+        rm, ds, post_filter=params, inject=injection, seed=seed, stale_after_s=stale_after_s
+    )
+    metrics: dict[str, Any] = compute_metrics(ds.frame, res.pred)
+    metrics.update(res.summary())
+    metrics.update(
+        {"model": str(model), "filter": bool(params), "inject": list(injection.kinds), "seed": seed}
+    )
+    print_metrics(metrics, title=f"stream {model} on {', '.join(map(str, data))}")
+    typer.echo(
+        f"steps {res.n_steps}, rejected samples {res.rejected_samples}, flagged "
+        f"{res.flagged_samples}, dropped {res.dropped_samples}; health {res.health}; "
+        f"step time median {res.median_step_us:.1f} us, max {res.max_step_us:.1f} us"
+    )
+    if json_out:
+        json_out.parent.mkdir(parents=True, exist_ok=True)
+        json_out.write_text(json.dumps(metrics, indent=2, default=str))
+
+
+def register(app: typer.Typer) -> None:
+    """Add the real-time commands to ``app``."""
+    app.command("stream")(stream)

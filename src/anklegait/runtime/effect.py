@@ -1,0 +1,114 @@
+"""What the post-filter buys: RMSE with and without it under injected faults, and its delay.
+
+For each condition (clean, or an :class:`Injection`) the same faulty stream is replayed twice,
+without and with the filter; the RMSE of each output (``anklegait.models.metrics``) and the
+number of rejected samples are compared. The delay the filter adds is the lag (ms) that
+maximises the cross-correlation between the filtered and the unfiltered estimate of each
+output (phase as the unit vector ``(cos, sin)``), pooled over trials, with parabolic
+sub-sample interpolation.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from anklegait.data.dataset import Dataset
+from anklegait.runtime.filter import FilterParams
+from anklegait.runtime.inject import Injection
+from anklegait.runtime.replay import replay, trial_rate_hz
+from anklegait.runtime.spec import RuntimeModel
+from anklegait.runtime.stream import STREAM_OUTPUTS
+
+#: The demo's conditions: name -> ``--inject`` value.
+CONDITIONS: dict[str, str] = {
+    "clean": "",
+    "noise": "noise",
+    "spikes": "spikes",
+    "drops": "drops",
+    "noise+spikes+drops+nans": "noise,spikes,drops,nans",
+}
+MAX_LAG_S = 0.3
+
+
+def filter_effect(
+    model: RuntimeModel,
+    params: FilterParams,
+    test: Dataset,
+    seed: int = 0,
+    conditions: dict[str, str] | None = None,
+) -> list[dict[str, Any]]:
+    """One row per condition: RMSE per output without/with the filter, delay (ms) per output,
+    rejected samples (with the filter) and the share of samples flagged or dropped."""
+    from anklegait.models.metrics import compute_metrics
+
+    rows = []
+    for name, kinds in (conditions or CONDITIONS).items():
+        inj = Injection.parse(kinds)
+        raw = replay(model, test, post_filter=False, inject=inj, seed=seed)
+        filt = replay(model, test, post_filter=params, inject=inj, seed=seed)
+        m_raw = compute_metrics(test.frame, raw.pred)
+        m_filt = compute_metrics(test.frame, filt.pred)
+        rows.append(
+            {
+                "condition": name,
+                "inject": kinds,
+                "n_samples": int(m_raw["n_samples"]),
+                "rmse_unfiltered": dict(m_raw["rmse"]),
+                "rmse_filtered": dict(m_filt["rmse"]),
+                "delay_ms": delays_ms(test, raw.pred, filt.pred),
+                "rejected_samples": filt.rejected_samples,
+                "rejected_share": filt.rejected_samples / max(filt.n_steps, 1),
+                "flagged_share": raw.flagged_samples / max(raw.n_steps, 1),
+                "dropped_samples": raw.dropped_samples,
+            }
+        )
+    return rows
+
+
+def delays_ms(test: Dataset, unfiltered: pd.DataFrame, filtered: pd.DataFrame) -> dict[str, float]:
+    """Lag (ms) of ``filtered`` behind ``unfiltered`` per output (positive: filtered later)."""
+    out = {}
+    for k, col in enumerate(STREAM_OUTPUTS):
+        cov: np.ndarray | None = None
+        rates = []
+        for _, g in test.trials():
+            rate = trial_rate_hz(g["time_s"].to_numpy())
+            rates.append(rate)
+            n_lag = max(1, int(MAX_LAG_S * rate))
+            a = unfiltered.loc[g.index, col].to_numpy(dtype=float)
+            b = filtered.loc[g.index, col].to_numpy(dtype=float)
+            c = _xcov(a, b, n_lag, phase=k == 0)
+            cov = c if cov is None else cov[: len(c)] + c[: len(cov)]
+        if cov is None or not np.isfinite(cov).any():
+            out[col] = float("nan")
+            continue
+        out[col] = 1000.0 * _peak(cov) / float(np.median(rates))
+    return out
+
+
+def _xcov(a: np.ndarray, b: np.ndarray, n_lag: int, phase: bool) -> np.ndarray:
+    """Sum over t of a(t - lag) · b(t) (mean removed, finite pairs), lags 0..n_lag."""
+    if phase:
+        ang_a, ang_b = 2 * np.pi * a / 100.0, 2 * np.pi * b / 100.0
+        return _xcov(np.cos(ang_a), np.cos(ang_b), n_lag, False) + _xcov(
+            np.sin(ang_a), np.sin(ang_b), n_lag, False
+        )
+    ok = np.isfinite(a) & np.isfinite(b)
+    if ok.sum() < 3 * n_lag:
+        return np.zeros(n_lag + 1)
+    a = np.where(ok, a - a[ok].mean(), 0.0)
+    b = np.where(ok, b - b[ok].mean(), 0.0)
+    return np.array([float(np.dot(a[: len(a) - lag], b[lag:])) for lag in range(n_lag + 1)])
+
+
+def _peak(c: np.ndarray) -> float:
+    """Arg-max of ``c`` with parabolic interpolation (samples)."""
+    i = int(np.argmax(c))
+    if 0 < i < len(c) - 1:
+        den = c[i - 1] - 2 * c[i] + c[i + 1]
+        if den < 0:
+            return i + 0.5 * (c[i - 1] - c[i + 1]) / den
+    return float(i)
