@@ -15,6 +15,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install -q --upgrade pip
 	$(BIN)/python -m pip install -q torch==2.13.0
 	$(BIN)/python -m pip install -q -e '.[all,dev]'
+	bash scripts/fetch_arm_toolchain.sh $(BIN)/python $(VENV)/arm-toolchain
 	touch $(STAMP)
 
 demo: $(STAMP)  ## run the whole pipeline on the built-in defaults, write report/index.html

@@ -1,0 +1,129 @@
+"""``anklegait export``: a trained model as C for the board (or as ONNX)."""
+
+from __future__ import annotations
+
+import importlib
+import json
+from pathlib import Path
+from typing import Any
+
+import typer
+
+from anklegait.errors import AnkleGaitError
+
+FORMATS = ("c", "onnx")
+
+
+class ExportError(AnkleGaitError):
+    """A bad export request (the message names the option)."""
+
+
+def check_samples(data: list[Path] | None, n: int, seed: int) -> tuple[Any, Any, str]:
+    """``(time_s, imu, source)`` of one trial: the longest of ``data``, or a synthetic one."""
+    from anklegait.data.schema import IMU_COLUMNS
+
+    if data:
+        from anklegait.cli.models import load_datasets
+
+        frame = load_datasets(data).frame
+        where = ", ".join(str(d) for d in data)
+    else:
+        from anklegait.data.synth.cohort import synthesize_cohort
+
+        frame = synthesize_cohort(1, speeds_mps=(1.25,), ramps=False, seed=seed).frame
+        where = f"synthetic trial (no --data; synthesize_cohort seed {seed})"
+    keys = ["subject", "trial", "side"]
+    sizes = frame.groupby(keys, observed=True).size()
+    key: tuple[Any, ...] = tuple(sizes.idxmax())  # type: ignore[arg-type]
+    sel = (frame[keys] == list(key)).all(axis=1)
+    trial = frame[sel].sort_values("time_s").iloc[:n]
+    imu = trial[list(IMU_COLUMNS)].to_numpy(dtype=float)
+    source = f"{where}: trial {'/'.join(str(k) for k in key)}, first {len(trial)} samples"
+    return trial["time_s"].to_numpy(dtype=float), imu, source
+
+
+def export(
+    model: Path = typer.Option(..., "--model", help="Model folder or .npz runtime model."),
+    fmt: str = typer.Option("c", "--format", help="c (C99 for the STM32F427) or onnx."),
+    out: Path = typer.Option(..., "--out", help="Output folder (created)."),
+    data: list[Path] | None = typer.Option(
+        None, "--data", help="Dataset folder for the check (default: a synthetic trial)."
+    ),
+    samples: int = typer.Option(2000, "--samples", help="Samples of the host check."),
+    m4f_samples: int = typer.Option(300, "--m4f-samples", help="Samples run on the M4F."),
+    no_m4f: bool = typer.Option(False, "--no-m4f", help="Skip the Cortex-M4F build and run."),
+    rate_hz: float = typer.Option(100.0, "--rate-hz", help="Sample rate of the stream (Hz)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the synthetic check trial."),
+) -> None:
+    """Export a model: C (header, source, report.json with flash/RAM/cycles) or ONNX."""
+    from anklegait.runtime.spec import load_runtime_model
+
+    if fmt not in FORMATS:
+        raise ExportError(f"--format: must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    if samples < 1 or m4f_samples < 1:
+        raise ExportError("--samples/--m4f-samples: need >= 1")
+    rm = load_runtime_model(model)
+    out.mkdir(parents=True, exist_ok=True)
+    if fmt == "onnx":
+        _export_onnx(rm, out)
+        return
+    from anklegait.runtime.export.cgen import StepOptions
+    from anklegait.runtime.export.report import export_c
+
+    t, imu, source = check_samples(data, samples, seed)
+    report = export_c(
+        rm,
+        out,
+        t,
+        imu,
+        options=StepOptions(rate_hz=rate_hz),
+        m4f_samples=m4f_samples,
+        m4f=not no_m4f,
+        check_source=source,
+    )
+    _print_report(report, out)
+
+
+def _export_onnx(rm: Any, out: Path) -> None:
+    try:
+        mod = importlib.import_module("anklegait.runtime.onnx")
+    except ImportError as exc:
+        raise ExportError(f"--format onnx: the ONNX exporter is not available ({exc})") from exc
+    path = mod.export_onnx(rm, out / "model.onnx")
+    typer.echo(f"wrote {path}")
+
+
+def _print_report(r: dict[str, Any], out: Path) -> None:
+    rows = [
+        ("weights (flash)", f"{r['weight_bytes'] / 1024:.1f} KiB", "<= 1024 KiB"),
+        ("RAM (static + stack)", _kib(r.get("ram_bytes")), "<= 64 KiB"),
+        ("MACs per step", f"{r['macs_per_step']}", ""),
+        ("M4F instructions/step", _num(r.get("m4f_instructions_per_step")), ""),
+        ("M4F instructions/MAC", _num(r.get("m4f_instructions_per_mac"), ".2f"), "<= 2"),
+        ("M4F cycles/step", _num(r.get("m4f_cycles_per_step"), ".0f"), ""),
+        ("M4F step @180 MHz", _num(r.get("m4f_step_ms"), ".3f", " ms"), "< 2 ms"),
+        ("host C vs Python", _num(r["host_max_abs_error"], ".2e"), "<= 1e-4"),
+        ("M4F vs Python", _num(r.get("m4f_max_abs_error"), ".2e"), "<= 1e-4"),
+    ]
+    for name, value, target in rows:
+        typer.echo(f"{name:<24} {value:>14}  {target}")
+    if "fits_board" in r:
+        typer.echo(
+            f"fits the board: {'yes' if r['fits_board'] else 'NO'} {json.dumps(r['fits_budget'])}"
+        )
+    typer.echo(f"wrote {out}/anklegait_model.h, anklegait_model.c, report.json")
+
+
+def _kib(v: Any) -> str:
+    return "n/a" if v is None else f"{v / 1024:.1f} KiB"
+
+
+def _num(v: Any, fmt: str = "d", unit: str = "") -> str:
+    if v is None:
+        return "n/a"
+    return f"{int(v) if fmt == 'd' else float(v):{fmt}}{unit}"
+
+
+def register(app: typer.Typer) -> None:
+    """Add the command to the ``anklegait`` app."""
+    app.command("export")(export)

@@ -1,0 +1,298 @@
+"""The C text of the streaming step: the same loop as ``runtime.stream.StreamingEstimator``.
+
+One call of ``ag_step(state, time_us, imu, out)`` does what ``StreamingEstimator.step`` does
+(in float32, times as unsigned microseconds so differences stay exact and wrap safely):
+sensor check (NaN/infinite or beyond :class:`~anklegait.runtime.health.SensorLimits` ->
+flagged, the last good sample fills the history), gap filling from the timestamps, dropping
+a sample whose time does not advance, the ring-buffer window, the network, decoding,
+clamping to :class:`~anklegait.runtime.health.MotionLimits`, the post-filter of
+``runtime.filter`` (Lipschitz z-test against the last accepted value, re-acquisition,
+alpha-beta trackers, the phase on the circle advancing at its rate while coasting) and the
+health status (0 ok, 1 degraded, 2 stale). The flags use ``SampleFlag``'s bit values.
+"""
+
+from __future__ import annotations
+
+import math
+
+from anklegait.data.schema import IMU_COLUMNS
+from anklegait.runtime.filter import FilterParams
+from anklegait.runtime.health import MotionLimits, SampleFlag, SensorLimits
+from anklegait.runtime.spec import RuntimeModel
+
+
+def _f(v: float) -> str:
+    text = f"{float(v):.9g}"
+    return text + ("f" if any(c in text for c in ".e") else ".0f")
+
+
+def _list(values: list[float]) -> str:
+    return "{" + ", ".join(_f(v) for v in values) + "}"
+
+
+def state_fields() -> str:
+    """Members of ``ag_state_t`` beyond the ring buffer."""
+    return """    int32_t n_seen;
+    int32_t filled;          /* slots since the last filled-in sample */
+    int32_t have_last_t, have_good, have_last_good;
+    uint32_t last_t_us, last_good_t_us;
+    float good[AG_N_SIGNALS]; /* last good sample (the network's signals) */
+    float held[4];           /* last output before clamping */
+    float rate;              /* network phase rate (%/s) */
+    float net[4];            /* the network's estimate (decoded) */
+    int32_t n_rejected;
+    int32_t flags;           /* SampleFlag bits of the last step */
+    float raw[4];            /* clamped network estimate of the last step (NaN if none) */
+    /* post-filter (runtime.filter.PostFilter) */
+    int32_t fx_ok[4], fref_ok[4], rejected[4];
+    float fx[4], fv[4], fref[4], fvalue[4];
+    uint32_t ft_us[4], fref_t_us[4];"""
+
+
+def step_source(
+    model: RuntimeModel,
+    rate_hz: float,
+    stale_after_s: float,
+    limits: MotionLimits,
+    sensor: SensorLimits,
+) -> str:
+    """``ag_init`` and ``ag_step`` (and the filter) for ``model``."""
+    params = FilterParams.from_dict(model.post_filter) if model.post_filter else None
+    bounds = [float(sensor.bound(c)) for c in IMU_COLUMNS]
+    lo = [-math.inf, limits.speed_mps[0], limits.ankle_angle_deg[0], limits.ankle_velocity_dps[0]]
+    hi = [math.inf, limits.speed_mps[1], limits.ankle_angle_deg[1], limits.ankle_velocity_dps[1]]
+    if params is not None:
+        gains = params.gains(1.0 / rate_hz)
+        filt = f"""#define AG_HAS_FILTER 1
+static const float ag_f_lip[4] = {_list(list(params.lipschitz))};
+static const float ag_f_thr[4] = {_list([params.z_crit * s for s in params.jump_sd])};
+static const float ag_f_g[4] = {_list([g for g, _ in gains])};
+static const float ag_f_h[4] = {_list([h for _, h in gains])};
+static const int32_t ag_f_reacquire_us = {round(params.reacquire_s * 1e6)};
+static const float ag_f_horizon_s = {_f(params.horizon_s)};
+"""
+    else:
+        filt = "#define AG_HAS_FILTER 0\n"
+    lims = "\n".join(
+        [
+            f"static const float ag_lo[4] = {{0.0f, {_f(lo[1])}, {_f(lo[2])}, {_f(lo[3])}}};",
+            f"static const float ag_hi[4] = {{0.0f, {_f(hi[1])}, {_f(hi[2])}, {_f(hi[3])}}};",
+            f"static const float ag_bound[AG_N_IMU] = {_list(bounds)};",
+            f"static const float ag_rate_hz = {_f(rate_hz)};",
+            f"static const int32_t ag_stale_us = {round(stale_after_s * 1e6)};",
+        ]
+    )
+    flags = {f.name: int(f.value) for f in SampleFlag if f.name}
+    defs = "\n".join(f"#define AG_FLAG_{k} {v}" for k, v in flags.items() if v)
+    return "\n".join([defs, lims, filt, STEP_C])
+
+
+STEP_C = r"""
+static float ag_sec(uint32_t later_us, uint32_t earlier_us)
+{
+    return (float)(int32_t)(later_us - earlier_us) * 1.0e-6f;
+}
+
+static int32_t ag_is_finite(float v)
+{
+    return v == v && v - v == 0.0f;
+}
+
+static void ag_push(ag_state_t *s, const float *sample)
+{
+    int32_t i, j;
+    s->head = s->head + 1 >= AG_RING ? 0 : s->head + 1;
+    if (s->n_seen == 0) {
+        for (i = 0; i < AG_RING; ++i) {
+            for (j = 0; j < AG_N_SIGNALS; ++j) { s->ring[i][j] = sample[j]; }
+        }
+    } else {
+        for (j = 0; j < AG_N_SIGNALS; ++j) { s->ring[s->head][j] = sample[j]; }
+    }
+    if (s->n_seen < 2147483647) { s->n_seen += 1; }
+}
+
+static int32_t ag_clamp(float v[4])
+{
+    int32_t k, clamped = 0;
+    for (k = 1; k < 4; ++k) {
+        if (v[k] < ag_lo[k]) { v[k] = ag_lo[k]; clamped = 1; }
+        else if (v[k] > ag_hi[k]) { v[k] = ag_hi[k]; clamped = 1; }
+    }
+    return clamped;
+}
+
+#if AG_HAS_FILTER
+static float ag_wrap50(float d)
+{
+    return ag_wrap100(d + 50.0f) - 50.0f;
+}
+
+static float ag_f_predict(const ag_state_t *s, int32_t k, uint32_t t_us)
+{
+    float dt = ag_sec(t_us, s->ft_us[k]);
+    if (k == 0) { return ag_wrap100(s->fx[0] + s->fv[0] * dt); }
+    return s->fx[k] + s->fv[k] * (dt < ag_f_horizon_s ? dt : ag_f_horizon_s);
+}
+
+static int32_t ag_f_accept(ag_state_t *s, int32_t k, uint32_t t_us, float z)
+{
+    float age, d;
+    if (!ag_is_finite(z)) { return 0; }
+    if (!s->fref_ok[k]) { return 1; }
+    if ((int32_t)(t_us - s->fref_t_us[k]) > ag_f_reacquire_us) { s->fx_ok[k] = 0; return 1; }
+    age = ag_sec(t_us, s->fref_t_us[k]);
+    d = z - s->fref[k];
+    if (k == 0) { d = ag_wrap50(d); }
+    d = d < 0.0f ? -d : d;
+    return d - ag_f_lip[k] * age <= ag_f_thr[k];
+}
+
+static void ag_f_update(ag_state_t *s, int32_t k, uint32_t t_us, float z, float rate0)
+{
+    float dt, pred, r, x;
+    s->fref[k] = z;
+    s->fref_t_us[k] = t_us;
+    s->fref_ok[k] = 1;
+    if (!s->fx_ok[k]) {
+        s->fx[k] = z;
+        s->ft_us[k] = t_us;
+        s->fv[k] = (k == 0 && ag_is_finite(rate0)) ? rate0 : 0.0f;
+        s->fx_ok[k] = 1;
+        return;
+    }
+    dt = ag_sec(t_us, s->ft_us[k]);
+    if (!(dt > 0.0f)) { return; }
+    pred = s->fx[k] + s->fv[k] * dt;
+    r = z - pred;
+    if (k == 0) { r = ag_wrap50(r); }
+    x = pred + ag_f_g[k] * r;
+    s->fx[k] = k == 0 ? ag_wrap100(x) : x;
+    s->fv[k] += ag_f_h[k] * r / dt;
+    s->ft_us[k] = t_us;
+}
+
+static int32_t ag_f_step(ag_state_t *s, uint32_t t_us, const float raw[4], float rate0)
+{
+    int32_t k, any = 0;
+    for (k = 0; k < 4; ++k) {
+        if (ag_f_accept(s, k, t_us, raw[k])) {
+            ag_f_update(s, k, t_us, raw[k], rate0);
+            s->rejected[k] = 0;
+        } else {
+            s->rejected[k] = 1;
+            any = 1;
+        }
+        s->fvalue[k] = s->fx_ok[k] ? ag_f_predict(s, k, t_us) : s->fvalue[k];
+    }
+    return any;
+}
+#endif
+
+void ag_init(ag_state_t *s)
+{
+    int32_t i, j, k;
+    (void)ag_wrap100; /* used by the paper network and the filter only */
+    for (i = 0; i < AG_RING; ++i) {
+        for (j = 0; j < AG_N_SIGNALS; ++j) { s->ring[i][j] = 0.0f; }
+    }
+    for (j = 0; j < AG_N_SIGNALS; ++j) { s->good[j] = 0.0f; }
+    for (k = 0; k < 4; ++k) {
+        s->held[k] = 0.0f;
+        s->net[k] = 0.0f;
+        s->raw[k] = 0.0f / 0.0f;
+        s->fx[k] = s->fv[k] = s->fref[k] = s->fvalue[k] = 0.0f;
+        s->fx_ok[k] = s->fref_ok[k] = s->rejected[k] = 0;
+        s->ft_us[k] = s->fref_t_us[k] = 0u;
+    }
+    s->head = -1;
+    s->n_seen = 0;
+    s->filled = AG_RING;
+    s->have_last_t = s->have_good = s->have_last_good = 0;
+    s->last_t_us = s->last_good_t_us = 0u;
+    s->rate = 0.0f;
+    s->n_rejected = 0;
+    s->flags = 0;
+}
+
+/* Health, outputs and the post-filter after a sample (StreamingEstimator._finish). */
+static int32_t ag_finish(ag_state_t *s, int32_t have_t, uint32_t t_us, int32_t flags,
+                         int32_t ran, float out[AG_N_OUT])
+{
+    int32_t k, accepted = 0;
+    for (k = 0; k < 4; ++k) { s->raw[k] = 0.0f / 0.0f; }
+    if (ran) {
+        if (ag_clamp(s->net)) { flags |= AG_FLAG_CLAMPED; }
+        for (k = 0; k < 4; ++k) { s->raw[k] = s->net[k]; }
+#if AG_HAS_FILTER
+        if (ag_f_step(s, t_us, s->net, s->rate)) {
+            flags |= AG_FLAG_REJECTED;
+            s->n_rejected += 1;
+        }
+        accepted = !(s->rejected[0] && s->rejected[1] && s->rejected[2] && s->rejected[3]);
+        for (k = 0; k < 4; ++k) { s->held[k] = s->fvalue[k]; }
+#else
+        for (k = 0; k < 4; ++k) { s->held[k] = s->net[k]; }
+        accepted = 1;
+#endif
+        if (accepted) { s->last_good_t_us = t_us; s->have_last_good = 1; }
+    }
+#if AG_HAS_FILTER
+    else if (s->fx_ok[0] && have_t) {
+        for (k = 0; k < 4; ++k) { s->held[k] = s->fx_ok[k] ? ag_f_predict(s, k, t_us) : 0.0f; }
+    }
+    out[4] = s->fv[0];
+#else
+    out[4] = s->rate;
+#endif
+    for (k = 0; k < 4; ++k) { out[k] = s->held[k]; }
+    if (ag_clamp(out)) { flags |= AG_FLAG_CLAMPED; }
+    s->flags = flags;
+    if (!s->have_last_good || !have_t || (int32_t)(t_us - s->last_good_t_us) > ag_stale_us) {
+        return 2;
+    }
+    return (flags & ~AG_FLAG_CLAMPED) ? 1 : 0;
+}
+
+int32_t ag_step(ag_state_t *s, uint32_t time_us, const float imu[AG_N_IMU], float out[AG_N_OUT])
+{
+    float x[AG_N_INPUTS];
+    int32_t i, j, bad = 0, finite = 1, flags = 0;
+    if (s->have_last_t && (int32_t)(time_us - s->last_t_us) <= 0) {
+        return ag_finish(s, s->have_last_t, s->last_t_us, AG_FLAG_TIME_BACKWARDS, 0, out);
+    }
+    for (i = 0; i < AG_N_IMU; ++i) {
+        const float a = imu[i] < 0.0f ? -imu[i] : imu[i];
+        if (!(a <= ag_bound[i])) { bad = 1; }
+        if (!ag_is_finite(imu[i])) { finite = 0; }
+    }
+    if (bad) { flags |= finite ? AG_FLAG_OUT_OF_RANGE : AG_FLAG_NONFINITE; }
+    if (s->have_last_t && s->have_good) {
+        const float gap = ag_sec(time_us, s->last_t_us) * ag_rate_hz;
+        const int32_t missing = (int32_t)(gap + 0.5f) - 1;
+        if (missing >= 1) {
+            flags |= AG_FLAG_GAP;
+            for (i = 0; i < missing && i < AG_RING; ++i) { ag_push(s, s->good); }
+            s->filled = 0;
+        }
+    }
+    s->last_t_us = time_us;
+    s->have_last_t = 1;
+    if (bad) {
+        if (s->have_good) { ag_push(s, s->good); s->filled = 0; }
+        return ag_finish(s, 1, time_us, flags, 0, out);
+    }
+    for (j = 0; j < AG_N_SIGNALS; ++j) { s->good[j] = imu[ag_sig_index[j]]; }
+    s->have_good = 1;
+    ag_push(s, s->good);
+    if (s->filled < 2147483647) { s->filled += 1; }
+    if (s->filled < AG_RING) { flags |= AG_FLAG_FILLED_HISTORY; }
+    for (i = 0; i < AG_N_TAPS; ++i) {
+        int32_t k = s->head - ag_lags[i];
+        if (k < 0) { k += AG_RING; }
+        for (j = 0; j < AG_N_SIGNALS; ++j) { x[i * AG_N_SIGNALS + j] = s->ring[k][j]; }
+    }
+    ag_run(x, s->net, &s->rate);
+    return ag_finish(s, 1, time_us, flags, 1, out);
+}
+"""
