@@ -41,7 +41,9 @@ def test_stream_equals_torch_over_10000_samples(arch: str, request: pytest.Fixtu
             d = np.abs(e.values - truth[i])
             d[0] = abs((e.values[0] - truth[i, 0] + 50.0) % 100.0 - 50.0)
             worst = np.maximum(worst, d)
-            assert e.health is Health.OK
+            warm = i < se._ring_len - 1  # the history still repeats the first sample
+            assert e.health is (Health.DEGRADED if warm else Health.OK)
+            assert bool(e.flags & SampleFlag.FILLED_HISTORY) == warm
             n += 1
     assert n >= 10_000
     assert worst.max() < 1e-5, worst
@@ -154,8 +156,8 @@ def test_outputs_are_clamped_to_the_motion_range(ours_est: Any) -> None:
     mean[4] += 500.0  # every angle estimate far beyond +50 deg
     mean[2] -= 50.0  # every speed estimate negative
     se = StreamingEstimator(replace(rm, target_mean=mean), post_filter=False)
-    t, x = _clean(20)
-    for i in range(20):
+    t, x = _clean(60)
+    for i in range(60):
         e = se.step(t[i], x[i])
     assert e.ankle_angle_deg == 50.0 and e.speed_mps == 0.0
     assert e.flags & SampleFlag.CLAMPED and e.health is Health.OK

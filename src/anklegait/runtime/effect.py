@@ -5,7 +5,9 @@ without and with the filter; the RMSE of each output (``anklegait.models.metrics
 number of rejected samples are compared. The delay the filter adds is the lag (ms) that
 maximises the cross-correlation between the filtered and the unfiltered estimate of each
 output (phase as the unit vector ``(cos, sin)``), pooled over trials, with parabolic
-sub-sample interpolation.
+sub-sample interpolation. Cross-correlation finds the lag of the signal the two share; for an
+output whose estimate varies mostly by noise (speed on constant-speed trials) it says little,
+so :func:`step_delays_ms` also gives each smoother's 50 % step-response time.
 """
 
 from __future__ import annotations
@@ -61,11 +63,38 @@ def filter_effect(
                 "delay_ms": delays_ms(test, raw.pred, filt.pred),
                 "rejected_samples": filt.rejected_samples,
                 "rejected_share": filt.rejected_samples / max(filt.n_steps, 1),
+                "rejected_by_output": filt.rejected_by_output,
                 "flagged_share": raw.flagged_samples / max(raw.n_steps, 1),
                 "dropped_samples": raw.dropped_samples,
             }
         )
     return rows
+
+
+def step_delays_ms(params: FilterParams, rate_hz: float = 100.0) -> dict[str, float]:
+    """Time (ms) each non-phase smoother takes to cover 50 % of a small step (one
+    ``jump_sd``, which the test accepts); phase: the lag behind a constant-rate ramp."""
+    from anklegait.runtime.filter import PostFilter
+
+    n = int(2.0 * rate_hz)
+    t = np.arange(2 * n) / rate_hz
+    out = {}
+    for k, col in enumerate(STREAM_OUTPUTS):
+        raw = np.zeros((2 * n, len(STREAM_OUTPUTS)))
+        raw[:, 0] = np.mod(100.0 * t, 100.0)  # a 1 s stride
+        if k == 0:
+            filt, _ = PostFilter(params, rate_hz).run(
+                t, raw, phase_rate_pct_s=np.full(2 * n, 100.0)
+            )
+            lag_pct = np.mod(raw[n:, 0] - filt[n:, 0] + 50.0, 100.0) - 50.0
+            out[col] = float(1000.0 * np.mean(lag_pct) / 100.0)
+            continue
+        step = params.jump_sd[k]
+        raw[n:, k] = step
+        filt, _ = PostFilter(params, rate_hz).run(t, raw)
+        half = np.flatnonzero(filt[n:, k] >= 0.5 * step)
+        out[col] = float(1000.0 * (half[0] if len(half) else n) / rate_hz)
+    return out
 
 
 def delays_ms(test: Dataset, unfiltered: pd.DataFrame, filtered: pd.DataFrame) -> dict[str, float]:
@@ -90,7 +119,7 @@ def delays_ms(test: Dataset, unfiltered: pd.DataFrame, filtered: pd.DataFrame) -
 
 
 def _xcov(a: np.ndarray, b: np.ndarray, n_lag: int, phase: bool) -> np.ndarray:
-    """Sum over t of a(t - lag) · b(t) (mean removed, finite pairs), lags 0..n_lag."""
+    """Sum over t of a(t - lag) · b(t) (mean removed, finite pairs), lags -n_lag..n_lag."""
     if phase:
         ang_a, ang_b = 2 * np.pi * a / 100.0, 2 * np.pi * b / 100.0
         return _xcov(np.cos(ang_a), np.cos(ang_b), n_lag, False) + _xcov(
@@ -98,17 +127,23 @@ def _xcov(a: np.ndarray, b: np.ndarray, n_lag: int, phase: bool) -> np.ndarray:
         )
     ok = np.isfinite(a) & np.isfinite(b)
     if ok.sum() < 3 * n_lag:
-        return np.zeros(n_lag + 1)
+        return np.zeros(2 * n_lag + 1)
     a = np.where(ok, a - a[ok].mean(), 0.0)
     b = np.where(ok, b - b[ok].mean(), 0.0)
-    return np.array([float(np.dot(a[: len(a) - lag], b[lag:])) for lag in range(n_lag + 1)])
+    n = len(a)
+
+    def dot(lag: int) -> float:
+        return float(np.dot(a[: n - lag], b[lag:]) if lag >= 0 else np.dot(a[-lag:], b[: n + lag]))
+
+    return np.array([dot(lag) for lag in range(-n_lag, n_lag + 1)])
 
 
 def _peak(c: np.ndarray) -> float:
-    """Arg-max of ``c`` with parabolic interpolation (samples)."""
+    """Arg-max of ``c`` (lags ``-n..n``) with parabolic interpolation, in samples."""
     i = int(np.argmax(c))
+    n = (len(c) - 1) // 2
     if 0 < i < len(c) - 1:
         den = c[i - 1] - 2 * c[i] + c[i + 1]
         if den < 0:
-            return i + 0.5 * (c[i - 1] - c[i + 1]) / den
-    return float(i)
+            return i - n + 0.5 * (c[i - 1] - c[i + 1]) / den
+    return float(i - n)

@@ -14,12 +14,16 @@ trials (phase differences on the circle). ``sigma_k`` = the RMS of the estimate'
 within ``L_k (t - t_ref)``, so ``e <= |error jump| ~ |N(0, sigma_k²)|``: a one-sided z-test
 rejects when ``e / sigma_k > z_crit`` with ``z_crit = Φ⁻¹(1 - alpha / (2 · 4))``, which bounds
 the false-rejection rate by ``alpha / 4`` per output and (Bonferroni) ``alpha`` per sample
-(default 0.001). The measured rate on the fit data is stored as ``false_rejection_rate``
-(heavier tails than Gaussian make it larger). A rejected output is not used: its smoother
-coasts. After ``reacquire_s`` without an accepted value the next estimate is accepted again
-(it becomes the new reference and updates the smoother), so a real change is never locked out.
+(default 0.001). The bound holds for the jitter; true changes above the ``quantile`` add
+at most ``1 - quantile`` per output. The rate measured on the fit data is stored as
+``false_rejection_rate`` (heavier tails than Gaussian make it larger than ``alpha``). A
+rejected output is not used: its smoother coasts. After ``reacquire_s`` without an accepted
+value the next estimate is accepted again (it becomes the new reference and updates the
+smoother), so a real change is never locked out. While the estimator's history is still
+filling after a reset (``warmup``), estimates pass untested and restart the smoothers.
 
-**Smoothing.** Each output runs an alpha-beta tracker (value and rate); the phase tracker
+**Smoothing.** Each output runs an alpha-beta tracker (value and rate; speed: value only, i.e.
+exponential smoothing with gain ``g``, as it changes slowly); the phase tracker
 works on the circle, so the phase stays continuous across 100 % → 0 % and, while estimates
 are rejected or missing, advances at the estimated phase rate. The gains are the steady-state
 Kalman gains of a constant-rate model (Kalata's tracking index ``λ = σ_w T² / σ_v``) with
@@ -235,6 +239,9 @@ class PostFilter:
         self._lip = params.lipschitz
         self._sd = params.jump_sd
         self._z = params.z_crit
+        #: Outputs smoothed without a rate state (exponential smoothing): speed changes slowly
+        #: and a rate state makes it overshoot after a start or a change.
+        self.level_only = frozenset({OUTPUTS.index("speed_mps")})
         self.value = np.zeros(N_OUT)
         self.reset()
 
@@ -258,15 +265,25 @@ class PostFilter:
         return self._v[0]
 
     def step(
-        self, time_s: float, raw: NDArray[np.floating], phase_rate_pct_s: float = math.nan
+        self,
+        time_s: float,
+        raw: NDArray[np.floating],
+        phase_rate_pct_s: float = math.nan,
+        warmup: bool = False,
     ) -> bool:
         """Test and smooth one estimate (``raw``: the four outputs); ``self.value`` holds the
         result. Returns whether any output was rejected. ``phase_rate_pct_s`` (the network's,
-        if it has one) starts the phase tracker's rate."""
+        if it has one) starts the phase tracker's rate. ``warmup``: the estimator's history
+        is not yet full (after a reset): the estimate passes untested and the smoothers
+        restart at it."""
         any_rej = False
         for k in range(N_OUT):
             z = float(raw[k])
-            if self._accept(k, time_s, z):
+            if warmup and math.isfinite(z):
+                self._x[k] = math.nan
+                self._update(k, time_s, z, phase_rate_pct_s)
+                self.rejected[k] = False
+            elif self._accept(k, time_s, z):
                 self._update(k, time_s, z, phase_rate_pct_s)
                 self.rejected[k] = False
             else:
@@ -288,7 +305,7 @@ class PostFilter:
         if math.isnan(ref):
             return True
         age = t - self._t_ref[k]
-        if age > self.params.reacquire_s:
+        if age > self.params.reacquire_s + 1e-9:  # stamps at 100 Hz tie at 0.25 s
             return True  # re-acquire: a real change is never locked out
         d = z - ref
         if k == 0:
@@ -306,6 +323,8 @@ class PostFilter:
         if dt <= 0:
             return
         g, h = self._gains[k]
+        if k in self.level_only:
+            h = 0.0
         pred = self._x[k] + self._v[k] * dt
         r = z - pred
         if k == 0:
@@ -330,18 +349,23 @@ class PostFilter:
         raw: NDArray[np.floating],
         starts: NDArray[np.bool_] | None = None,
         phase_rate_pct_s: NDArray[np.floating] | None = None,
+        warmup_samples: int = 0,
     ) -> tuple[F64, NDArray[np.bool_]]:
         """Filter ``raw`` ``(n, 4)`` offline in time order; reset where ``starts`` is true
-        (each trial's first sample). Returns the filtered ``(n, 4)`` and the rejected rows."""
+        (each trial's first sample), the first ``warmup_samples`` of each trial pass as in
+        :meth:`step`'s ``warmup``. Returns the filtered ``(n, 4)`` and the rejected rows."""
         raw = np.asarray(raw, dtype=float)
         out = np.empty_like(raw)
         rej = np.zeros(len(raw), dtype=bool)
         starts = np.zeros(len(raw), bool) if starts is None else np.asarray(starts, bool)
         rate = np.full(len(raw), math.nan) if phase_rate_pct_s is None else phase_rate_pct_s
         self.reset()
+        since = 0
         for i in range(len(raw)):
             if starts[i]:
                 self.reset()
-            rej[i] = self.step(float(time_s[i]), raw[i], float(rate[i]))
+                since = 0
+            rej[i] = self.step(float(time_s[i]), raw[i], float(rate[i]), since < warmup_samples)
+            since += 1
             out[i] = self.value
         return out, rej

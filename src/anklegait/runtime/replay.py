@@ -18,10 +18,15 @@ import pandas as pd
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.runtime.filter import FilterParams
-from anklegait.runtime.health import Health
+from anklegait.runtime.health import Health, SampleFlag
 from anklegait.runtime.inject import Injection
 from anklegait.runtime.spec import RuntimeModel
 from anklegait.runtime.stream import STREAM_OUTPUTS, StreamingEstimator
+
+#: Flags of a faulty input sample (counted as ``flagged_samples``).
+INPUT_FAULTS = (
+    SampleFlag.NONFINITE | SampleFlag.OUT_OF_RANGE | SampleFlag.GAP | SampleFlag.TIME_BACKWARDS
+)
 
 
 @dataclass
@@ -36,6 +41,7 @@ class ReplayResult:
     flagged_samples: int = 0
     dropped_samples: int = 0
     health: dict[str, int] = field(default_factory=dict)
+    rejected_by_output: dict[str, int] = field(default_factory=dict)
     max_step_us: float = 0.0
     median_step_us: float = 0.0
 
@@ -47,6 +53,7 @@ class ReplayResult:
             "flagged_samples": self.flagged_samples,
             "dropped_samples": self.dropped_samples,
             "health": self.health,
+            "rejected_by_output": self.rejected_by_output,
             "max_step_us": self.max_step_us,
             "median_step_us": self.median_step_us,
         }
@@ -77,6 +84,7 @@ def replay(
     health = {h.value: 0 for h in Health}
     steps: list[float] = []
     res = ReplayResult(pd.DataFrame(), pd.DataFrame())
+    by_output = np.zeros(len(STREAM_OUTPUTS), dtype=int)
     for n_trial, (_, g) in enumerate(dataset.trials()):
         t = g["time_s"].to_numpy(dtype=float)
         imu = g[list(IMU_COLUMNS)].to_numpy(dtype=float)
@@ -104,11 +112,14 @@ def replay(
             pred[rows[i]] = e.values
             raw[rows[i]] = e.raw
             health[e.health.value] += 1
-            res.flagged_samples += int(bool(e.flags))
+            res.flagged_samples += int(bool(e.flags & INPUT_FAULTS))
+            if e.flags & SampleFlag.REJECTED and est.filter is not None:
+                by_output += est.filter.rejected
         res.rejected_samples += est.n_rejected
     res.pred = pd.DataFrame(pred, columns=list(STREAM_OUTPUTS), index=frame.index)
     res.raw = pd.DataFrame(raw, columns=list(STREAM_OUTPUTS), index=frame.index)
     res.n_steps = len(steps)
+    res.rejected_by_output = {c: int(n) for c, n in zip(STREAM_OUTPUTS, by_output, strict=True)}
     res.health = health
     if steps:
         res.max_step_us = float(np.max(steps)) / 1e3

@@ -198,7 +198,7 @@ class StreamingEstimator:
         """Forget the history (a new trial or a restart)."""
         self._head = -1
         self._n_seen = 0
-        self._filled = self._ring_len  # slots since the last filled-in sample
+        self._filled = 0  # slots since the last filled-in sample (start: the first repeats)
         self._last_t = math.nan
         self._last_good_t = math.nan
         self._good = np.zeros(self.model.n_signals, np.float32)
@@ -315,7 +315,8 @@ class StreamingEstimator:
                 self._held[:] = self._out
                 accepted = True
             else:
-                rejected = self.filter.step(t, self._out, self._rate)
+                warmup = self._n_seen < self._ring_len
+                rejected = self.filter.step(t, self._out, self._rate, warmup)
                 if rejected:
                     flags |= SampleFlag.REJECTED
                     self.n_rejected += 1

@@ -1,0 +1,163 @@
+"""The post-filter: Lipschitz bounds from labels, the z-test's false rejections, the phase wrap."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from anklegait.runtime.filter import (
+    FilterParams,
+    FilterParamsError,
+    PostFilter,
+    PostFilterFit,
+    kalata_alpha,
+)
+from tests.models.models_toydata import toy_cohort
+
+RATE = 100.0
+
+
+def params(**kw: object) -> FilterParams:
+    base = {
+        "lipschitz": (150.0, 0.5, 400.0, 8000.0),
+        "jump_sd": (0.5, 0.02, 0.5, 10.0),
+        "noise_sd": (0.35, 0.014, 0.35, 7.0),
+        "process_sd": (30.0, 0.5, 3000.0, 1e5),
+    }
+    return FilterParams(**{**base, **kw})  # type: ignore[arg-type]
+
+
+def test_bounds_are_fitted_from_the_labels() -> None:
+    frame = toy_cohort(n_subjects=2).frame
+    fit = PostFilterFit(quantile=0.999).fit(frame, frame)  # a perfect estimator
+    p = fit.params_
+    # toy phase rate (0.7 + 0.25 v) cycles/s, fastest v = 3 m/s: 145 %/s
+    assert p.lipschitz[0] == pytest.approx(145.0, rel=0.01)
+    assert p.lipschitz[1] == pytest.approx(0.0, abs=1e-9)  # constant speed per trial
+    assert p.jump_sd == pytest.approx((1e-6,) * 4)  # no estimate jitter (floored)
+    # with no jitter only the true jumps above the 99.9 % quantile fail: <= 4 x 0.1 %
+    assert p.false_rejection_rate is not None and 0 < p.false_rejection_rate <= 0.004
+    assert p.n_pairs > 1000
+
+
+def test_jitter_is_the_rms_error_jump() -> None:
+    frame = toy_cohort(n_subjects=2).frame
+    pred = frame.copy()
+    rng = np.random.default_rng(0)
+    pred["ankle_angle_deg"] += rng.normal(0.0, 1.0, len(pred))
+    p = PostFilterFit().fit(frame, pred).params_
+    assert p.jump_sd[2] == pytest.approx(math.sqrt(2.0), rel=0.05)  # var(e1 - e0) = 2
+    # Gaussian jitter: the measured false-rejection rate stays near the nominal bound
+    assert p.false_rejection_rate is not None and p.false_rejection_rate <= 2 * p.alpha
+
+
+def test_false_rejection_rate_on_gaussian_jitter() -> None:
+    p = params(alpha=0.01)
+    rng = np.random.default_rng(1)
+    n = 20_000
+    t = np.arange(n) / RATE
+    truth = 10.0 * np.sin(2 * np.pi * 0.5 * t)  # |slope| <= 31 deg/s, far below 400
+    raw = np.zeros((n, 4))
+    raw[:, 0] = np.mod(100.0 * t, 100.0)
+    raw[:, 1] = 1.0
+    raw[:, 3] = 0.0
+    # white estimate noise whose jumps have sd = jump_sd: e ~ N(0, jump_sd^2 / 2)
+    raw[:, 2] = truth + rng.normal(0.0, p.jump_sd[2] / math.sqrt(2.0), n)
+    _, rejected = PostFilter(p, RATE).run(t, raw)
+    # per output alpha / 4 (two-sided bound on |N|); the test compares to the last accepted
+    assert rejected.mean() <= p.alpha / 4 * 1.5
+
+
+def test_a_spike_is_rejected_and_the_output_coasts() -> None:
+    p = params()
+    n = 200
+    t = np.arange(n) / RATE
+    raw = np.zeros((n, 4))
+    raw[:, 0] = np.mod(120.0 * t, 100.0)
+    raw[:, 1] = 1.5
+    raw[:, 2] = 5.0 * np.sin(2 * np.pi * t)
+    raw[100, 2] += 30.0
+    raw[100, 0] = np.mod(raw[100, 0] + 40.0, 100.0)
+    out, rejected = PostFilter(p, RATE).run(t, raw, phase_rate_pct_s=np.full(n, 120.0))
+    assert rejected[100] and rejected.sum() == 1
+    assert abs(out[100, 2] - 5.0 * np.sin(2 * np.pi * t[100])) < 1.0
+    assert abs(np.mod(out[100, 0] - 120.0 * t[100] + 50.0, 100.0) - 50.0) < 1.0
+
+
+def test_phase_stays_continuous_across_the_wrap() -> None:
+    p = params()
+    n = 500
+    t = np.arange(n) / RATE
+    rng = np.random.default_rng(2)
+    raw = np.zeros((n, 4))
+    raw[:, 0] = np.mod(110.0 * t + rng.normal(0, 0.3, n), 100.0)
+    raw[:, 1] = 1.2
+    out, _ = PostFilter(p, RATE).run(t, raw, phase_rate_pct_s=np.full(n, 110.0))
+    step = np.mod(np.diff(out[:, 0]) + 50.0, 100.0) - 50.0
+    assert np.all(step > 0) and np.all(step < 3.0)  # advances by ~1.1 % per sample
+    assert (np.diff(out[:, 0]) < -50).sum() >= 4  # it did wrap 100 -> 0 (5 strides)
+
+
+def test_missing_estimates_advance_the_phase_at_its_rate() -> None:
+    f = PostFilter(params(), RATE)
+    for i in range(100):
+        f.step(i / RATE, np.array([np.mod(100.0 * i / RATE, 100.0), 1.0, 0.0, 0.0]), 100.0)
+    value = f.coast(1.29)  # 300 ms after the last estimate
+    assert value[0] == pytest.approx(np.mod(129.0, 100.0), abs=0.5)
+    assert value[1] == pytest.approx(1.0)
+
+
+def test_a_real_change_is_reacquired() -> None:
+    p = params(reacquire_s=0.25)
+    n = 300
+    t = np.arange(n) / RATE
+    raw = np.zeros((n, 4))
+    raw[:, 0] = np.mod(100.0 * t, 100.0)
+    raw[:, 1] = np.where(np.arange(n) < 100, 1.0, 3.0)  # speed "jumps" 1 -> 3 m/s
+    out, rejected = PostFilter(p, RATE).run(t, raw)
+    assert rejected[100:120].all()  # rejected at first ...
+    assert not rejected[200:].any() and out[-1, 1] == pytest.approx(3.0, abs=0.05)  # then taken
+
+
+def test_offline_run_equals_the_sample_loop() -> None:
+    p = params()
+    rng = np.random.default_rng(3)
+    n = 300
+    t = np.arange(n) / RATE
+    raw = np.column_stack(
+        [np.mod(90 * t, 100), 1 + rng.normal(0, 0.05, n), rng.normal(0, 5, n), rng.normal(0, 50, n)]
+    )
+    starts = np.zeros(n, bool)
+    starts[[0, 150]] = True
+    out, rej = PostFilter(p, RATE).run(t, raw, starts, warmup_samples=5)
+    f = PostFilter(p, RATE)
+    for i in range(n):
+        if starts[i]:
+            f.reset()
+            since = 0
+        assert f.step(t[i], raw[i], math.nan, since < 5) == rej[i]
+        since += 1
+        assert np.array_equal(f.value, out[i])
+
+
+def test_params_validate_and_roundtrip() -> None:
+    p = params(false_rejection_rate=0.002)
+    assert FilterParams.from_dict(p.to_dict()) == p
+    assert p.z_crit == pytest.approx(3.662, abs=1e-3)  # alpha 0.001 over 4 outputs, two-sided
+    with pytest.raises(FilterParamsError, match="alpha"):
+        params(alpha=0.0)
+    with pytest.raises(FilterParamsError, match="jump_sd"):
+        params(jump_sd=(0.0, 1.0, 1.0, 1.0))
+    with pytest.raises(FilterParamsError, match="lipschitz"):
+        params(lipschitz=(1.0, 2.0))
+    assert kalata_alpha(0.0) == 0.0 and kalata_alpha(math.inf) == 1.0
+    assert 0.0 < kalata_alpha(0.1) < 1.0
+
+
+def test_fit_needs_labelled_pairs() -> None:
+    frame = toy_cohort(n_subjects=1).frame.iloc[:5]
+    with pytest.raises(FilterParamsError, match="pairs"):
+        PostFilterFit().fit(frame, pd.DataFrame(frame))
