@@ -1,0 +1,49 @@
+"""``anklegait stream``: the metrics JSON in evaluate's format plus the runtime counters."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from typer.testing import CliRunner
+
+from anklegait.cli import app
+from anklegait.data.dataset import write_dataset
+from tests.models.models_toydata import toy_cohort
+from tests.runtime.conftest import fit_small
+
+runner = CliRunner()
+
+
+def test_stream_command(tmp_path: Path) -> None:
+    from anklegait.models.io import save_model
+
+    train = toy_cohort(n_subjects=3, seed=0)
+    test = toy_cohort(n_subjects=1, seed=7)
+    model = save_model(fit_small("ours", train), tmp_path / "m")
+    train_dir = write_dataset(train, tmp_path / "train")
+    test_dir = write_dataset(test, tmp_path / "test")
+
+    res = runner.invoke(app, ["stream", "--model", str(model), "--data", str(test_dir)])
+    assert res.exit_code != 0 and "--fit-filter" in res.output  # no stored bounds
+
+    out = tmp_path / "stream.json"
+    npz = tmp_path / "runtime.npz"
+    args = ["stream", "--model", str(model), "--data", str(test_dir), "--json", str(out)]
+    fit = ["--fit-filter", str(train_dir), "--save-runtime", str(npz)]
+    res = runner.invoke(app, [*args, *fit, "--inject", "spikes,drops", "--seed", "2"])
+    assert res.exit_code == 0, res.output
+    assert "rejected samples" in res.output and "max" in res.output
+    metrics: dict[str, Any] = json.loads(out.read_text())
+    for key in ("rmse", "mae", "n_samples", "by_task", "rejected_samples", "max_step_us"):
+        assert key in metrics
+    assert metrics["rejected_samples"] > 0 and metrics["max_step_us"] > 0
+    assert metrics["filter"] is True and metrics["inject"] == ["spikes", "drops"]
+
+    res = runner.invoke(
+        app, ["stream", "--model", str(npz), "--data", str(test_dir), "--json", str(out)]
+    )
+    assert res.exit_code == 0, res.output  # the .npz carries the fitted filter
+    res = runner.invoke(app, [*args, "--no-filter", "--inject", "bogus"])
+    assert res.exit_code != 0 and "bogus" in str(res.exception or res.output)
