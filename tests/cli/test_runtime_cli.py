@@ -46,4 +46,4 @@ def test_stream_command(tmp_path: Path) -> None:
     )
     assert res.exit_code == 0, res.output  # the .npz carries the fitted filter
     res = runner.invoke(app, [*args, "--no-filter", "--inject", "bogus"])
-    assert res.exit_code != 0 and "bogus" in str(res.exception or res.output)
+    assert res.exit_code == 1 and "error: --inject: unknown kind(s) ['bogus']" in res.output

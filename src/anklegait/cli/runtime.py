@@ -38,22 +38,44 @@ def stream(
 ) -> None:
     """Replay datasets sample by sample through the streaming estimator; print the metrics,
     the rejected sample count and the worst-case step time."""
+    from anklegait.data.schema import DataFormatError
+    from anklegait.errors import AnkleGaitError
+
+    try:
+        _stream(
+            model, data, use_filter, fit_filter, inject, seed, stale_after_s, json_out, save_runtime
+        )
+    except (AnkleGaitError, DataFormatError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(1) from exc
+
+
+def _stream(
+    model: Path,
+    data: list[Path],
+    use_filter: bool,
+    fit_filter: list[Path] | None,
+    inject: str,
+    seed: int,
+    stale_after_s: float,
+    json_out: Path | None,
+    save_runtime: Path | None,
+) -> None:
     from anklegait.cli.models import load_datasets
     from anklegait.models.metrics import compute_metrics, print_metrics
     from anklegait.runtime.filter import FilterParams
     from anklegait.runtime.inject import Injection
     from anklegait.runtime.replay import fit_filter_params, replay
-    from anklegait.runtime.spec import load_runtime_model
+    from anklegait.runtime.spec import RuntimeModelError, load_runtime_model
 
     injection = Injection.parse(inject)
     rm = load_runtime_model(model)
     if fit_filter:
         rm = rm.with_post_filter(fit_filter_params(rm, load_datasets(fit_filter)).to_dict())
     if use_filter and rm.post_filter is None:
-        raise typer.BadParameter(
+        raise RuntimeModelError(
             f"{model}: the model stores no post-filter bounds; pass --fit-filter TRAINING_DATA "
-            "or --no-filter",
-            param_hint="--filter",
+            "or --no-filter"
         )
     if save_runtime:
         rm.save(save_runtime)
