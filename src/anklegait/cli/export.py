@@ -89,8 +89,11 @@ def _export_onnx(rm: Any, out: Path) -> None:
         mod = importlib.import_module("anklegait.runtime.onnx")
     except ImportError as exc:
         raise ExportError(f"--format onnx: the ONNX exporter is not available ({exc})") from exc
-    path = mod.export_onnx(rm, out / "model.onnx")
-    typer.echo(f"wrote {path}")
+    result = mod.export_onnx(rm, out)
+    (out / "report.json").write_text(json.dumps(result, indent=2, default=str))
+    errors = result.get("max_abs_error", {})
+    worst = max((float(v) for v in errors.values()), default=float("nan"))
+    typer.echo(f"wrote {result['onnx']} (onnxruntime vs numpy runtime: max |error| {worst:.2e})")
 
 
 def _print_report(r: dict[str, Any], out: Path) -> None:

@@ -7,7 +7,8 @@ flagged, the last good sample fills the history), gap filling from the timestamp
 a sample whose time does not advance, the ring-buffer window, the network, decoding,
 clamping to :class:`~anklegait.runtime.health.MotionLimits`, the post-filter of
 ``runtime.filter`` (Lipschitz z-test against the last accepted value, re-acquisition,
-alpha-beta trackers, the phase on the circle advancing at its rate while coasting) and the
+alpha-beta trackers (speed: level only), warm-up passes while the history fills, the phase
+on the circle advancing at its rate while coasting) and the
 health status (0 ok, 1 degraded, 2 stale). The flags use ``SampleFlag``'s bit values.
 """
 
@@ -140,7 +141,7 @@ static int32_t ag_f_accept(ag_state_t *s, int32_t k, uint32_t t_us, float z)
     float age, d;
     if (!ag_is_finite(z)) { return 0; }
     if (!s->fref_ok[k]) { return 1; }
-    if ((int32_t)(t_us - s->fref_t_us[k]) > ag_f_reacquire_us) { s->fx_ok[k] = 0; return 1; }
+    if ((int32_t)(t_us - s->fref_t_us[k]) > ag_f_reacquire_us) { return 1; } /* re-acquire */
     age = ag_sec(t_us, s->fref_t_us[k]);
     d = z - s->fref[k];
     if (k == 0) { d = ag_wrap50(d); }
@@ -168,15 +169,20 @@ static void ag_f_update(ag_state_t *s, int32_t k, uint32_t t_us, float z, float 
     if (k == 0) { r = ag_wrap50(r); }
     x = pred + ag_f_g[k] * r;
     s->fx[k] = k == 0 ? ag_wrap100(x) : x;
-    s->fv[k] += ag_f_h[k] * r / dt;
+    if (k != 1) { s->fv[k] += ag_f_h[k] * r / dt; } /* speed: level only (no rate state) */
     s->ft_us[k] = t_us;
 }
 
-static int32_t ag_f_step(ag_state_t *s, uint32_t t_us, const float raw[4], float rate0)
+static int32_t ag_f_step(ag_state_t *s, uint32_t t_us, const float raw[4], float rate0,
+                         int32_t warmup)
 {
     int32_t k, any = 0;
     for (k = 0; k < 4; ++k) {
-        if (ag_f_accept(s, k, t_us, raw[k])) {
+        if (warmup && ag_is_finite(raw[k])) {
+            s->fx_ok[k] = 0; /* history not full yet: pass untested, restart the smoother */
+            ag_f_update(s, k, t_us, raw[k], rate0);
+            s->rejected[k] = 0;
+        } else if (ag_f_accept(s, k, t_us, raw[k])) {
             ag_f_update(s, k, t_us, raw[k], rate0);
             s->rejected[k] = 0;
         } else {
@@ -207,7 +213,7 @@ void ag_init(ag_state_t *s)
     }
     s->head = -1;
     s->n_seen = 0;
-    s->filled = AG_RING;
+    s->filled = 0;
     s->have_last_t = s->have_good = s->have_last_good = 0;
     s->last_t_us = s->last_good_t_us = 0u;
     s->rate = 0.0f;
@@ -225,7 +231,7 @@ static int32_t ag_finish(ag_state_t *s, int32_t have_t, uint32_t t_us, int32_t f
         if (ag_clamp(s->net)) { flags |= AG_FLAG_CLAMPED; }
         for (k = 0; k < 4; ++k) { s->raw[k] = s->net[k]; }
 #if AG_HAS_FILTER
-        if (ag_f_step(s, t_us, s->net, s->rate)) {
+        if (ag_f_step(s, t_us, s->net, s->rate, s->n_seen < AG_RING)) {
             flags |= AG_FLAG_REJECTED;
             s->n_rejected += 1;
         }

@@ -112,7 +112,7 @@ static void ag_dense(const float *w, const float *b, const float *x, float *y,
 """
 
 PHASE_C = r"""
-/* atan2(s, c) as a gait phase in [0, 100) %, without libm (see kernels.py). */
+/* The angle of (c, s) as a gait phase in [0, 100) %, without libm (see kernels.py). */
 static float ag_phase_pct(float s, float c)
 {
     const float as = s < 0.0f ? -s : s;

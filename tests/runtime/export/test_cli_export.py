@@ -1,0 +1,51 @@
+"""``anklegait export``: files, report.json fields, errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from typer.testing import CliRunner
+
+from anklegait.cli import app
+from tests.runtime.export.export_models import random_model
+
+KEYS = (
+    "weight_bytes",
+    "ram_bytes",
+    "macs_per_step",
+    "m4f_instructions_per_step",
+    "m4f_cycles_per_step",
+    "m4f_step_ms",
+    "host_max_abs_error",
+    "m4f_max_abs_error",
+)
+
+
+def test_export_c_writes_sources_and_report(arm_gcc: Path, tmp_path: Path) -> None:
+    model = random_model(32).save(tmp_path / "m.npz")
+    out = tmp_path / "c"
+    res = CliRunner().invoke(
+        app,
+        [
+            *("export", "--model", str(model), "--format", "c", "--out", str(out)),
+            *("--samples", "300", "--m4f-samples", "4"),
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    assert (out / "anklegait_model.h").is_file() and (out / "anklegait_model.c").is_file()
+    report = json.loads((out / "report.json").read_text())
+    for key in KEYS:
+        assert report[key] is not None and report[key] >= 0, key
+    assert report["m4f_step_ms"] == report["m4f_cycles_per_step"] / 180e6 * 1e3
+    assert report["fits_board"] is True
+    assert "fits the board: yes" in res.output
+
+
+def test_export_rejects_a_bad_format(tmp_path: Path) -> None:
+    model = random_model(8).save(tmp_path / "m.npz")
+    res = CliRunner().invoke(
+        app, ["export", "--model", str(model), "--format", "vhdl", "--out", str(tmp_path / "o")]
+    )
+    assert res.exit_code != 0
+    assert "--format" in str(res.exception)

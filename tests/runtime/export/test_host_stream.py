@@ -1,0 +1,83 @@
+"""The compiled C step against the Python streaming runtime, sample by sample."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from anklegait.runtime.export.cgen import StepOptions, generate_c
+from anklegait.runtime.export.host import HostModel, build_host, write_sources
+from anklegait.runtime.export.report import max_abs_error, python_reference
+from anklegait.runtime.filter import PostFilterFit
+from anklegait.runtime.spec import RuntimeModel
+from tests.runtime.export.export_models import (
+    inject_faults,
+    jittered_times,
+    random_model,
+    sine_imu,
+)
+
+
+@pytest.fixture(scope="session")
+def trained(ours_est: Any, toy: Any) -> RuntimeModel:
+    """The small fitted ``ours`` network with a post-filter fitted on its toy predictions."""
+    fit = PostFilterFit().fit(toy.frame, ours_est.predict(toy))
+    return RuntimeModel.from_estimator(ours_est).with_post_filter(fit.params_.to_dict())
+
+
+def _compare(model: RuntimeModel, t: np.ndarray, imu: np.ndarray, tmp: Path) -> dict[str, Any]:
+    write_sources(generate_c(model), tmp)
+    out, health = HostModel(build_host(tmp)).run(t, imu)
+    t_us = np.rint(t * 1e6) * 1e-6  # what the C sees
+    x = imu.astype(np.float32).astype(float)
+    ref, ref_health = python_reference(model, t_us, x, StepOptions())
+    # float32 (C) against float64 (Python), relative to 1e-4 or 1e-6 of the value
+    d = np.abs(out[:, :4] - ref[:, :4])
+    d[:, 0] = np.abs(np.mod(out[:, 0] - ref[:, 0] + 50.0, 100.0) - 50.0)
+    rel = float((d / np.maximum(1e-4, 1e-6 * np.abs(ref[:, :4]))).max())
+    return {
+        "err": max_abs_error(out, ref),
+        "rel": rel,
+        "health": health,
+        "ref_health": ref_health,
+        "finite": bool(np.isfinite(out).all()),
+    }
+
+
+def test_c_step_matches_python_on_recorded_samples(
+    trained: RuntimeModel, recorded: tuple[np.ndarray, np.ndarray], tmp_path: Path
+) -> None:
+    t, imu = recorded
+    t = jittered_times(len(t))  # the recorded values on a 100 Hz clock with jitter
+    res = _compare(trained, t, imu, tmp_path)
+    for name in ("phase_pct", "speed_mps", "ankle_angle_deg", "ankle_velocity_dps"):
+        assert res["err"][name] <= 1e-4, (name, res["err"])
+    np.testing.assert_array_equal(res["health"], res["ref_health"])
+
+
+@pytest.mark.parametrize("arch", ["ours", "paper"])
+def test_c_step_handles_faults_as_python(arch: str, tmp_path: Path) -> None:
+    """NaN, infinity, out-of-range, spikes, a gap and a repeated timestamp: same outputs,
+    same health, never a NaN out."""
+    model = random_model(24, arch=arch, seed=3)
+    t, imu = inject_faults(jittered_times(400, seed=2), sine_imu(400, seed=2))
+    res = _compare(model, t, imu, tmp_path)
+    # random untrained weights amplify float32 rounding (velocity ~1.2e-4 off); the 1e-4
+    # claim is the recorded-samples test with a trained network
+    assert res["rel"] <= 3.0, res["err"]
+    assert res["finite"]
+    np.testing.assert_array_equal(res["health"], res["ref_health"])
+    assert {0, 1} <= set(res["health"].tolist())  # faults degrade, clean samples are ok
+
+
+def test_stale_after_a_long_dropout(tmp_path: Path) -> None:
+    model = random_model(16, post_filter=False)
+    t = jittered_times(200)
+    keep = np.ones(200, bool)
+    keep[100:120] = False  # 0.2 s without samples
+    res = _compare(model, t[keep], sine_imu(200)[keep], tmp_path)
+    np.testing.assert_array_equal(res["health"], res["ref_health"])
+    assert res["health"][100] == 1  # the sample after the gap: degraded (filled history)
