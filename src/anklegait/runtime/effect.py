@@ -66,6 +66,8 @@ def filter_effect(
                 "rejected_by_output": filt.rejected_by_output,
                 "flagged_share": raw.flagged_samples / max(raw.n_steps, 1),
                 "dropped_samples": raw.dropped_samples,
+                "median_step_us": filt.median_step_us,
+                "max_step_us": filt.max_step_us,
             }
         )
     return rows

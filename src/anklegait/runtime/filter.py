@@ -28,8 +28,8 @@ works on the circle, so the phase stays continuous across 100 % → 0 % and, whi
 are rejected or missing, advances at the estimated phase rate. The gains are the steady-state
 Kalman gains of a constant-rate model (Kalata's tracking index ``λ = σ_w T² / σ_v``) with
 ``σ_v`` = ``sigma_k / √2`` (white estimate noise) and ``σ_w`` = the RMS second difference of
-the labels / T² (the signal's acceleration), floored at ``min_gain``. Non-phase outputs
-extrapolate at most ``horizon_s`` when coasting, then hold.
+the labels / T² (the signal's acceleration), floored at ``min_gain`` (:data:`MIN_GAIN`).
+Non-phase outputs extrapolate at most ``horizon_s`` when coasting, then hold.
 
 :class:`PostFilter` runs sample by sample (:meth:`PostFilter.step`) or offline over arrays
 (:meth:`PostFilter.run`), so the evaluation can apply exactly the runtime's filter.
@@ -55,6 +55,11 @@ OUTPUTS: tuple[str, ...] = LABEL_COLUMNS
 N_OUT = len(OUTPUTS)
 
 
+#: Smallest smoother gain per output: phase 0.3 (its estimate errors are slow, not white, so
+#: heavier smoothing only adds lag; measured in docs/runtime.md), the others 0.05.
+MIN_GAIN: tuple[float, ...] = (0.3, 0.05, 0.05, 0.05)
+
+
 class FilterParamsError(AnkleGaitError):
     """Invalid post-filter parameters (the message names the field)."""
 
@@ -78,8 +83,8 @@ class FilterParams:
     process_sd: tuple[float, ...]
     alpha: float = 0.001
     quantile: float = 0.999
-    reacquire_s: float = 0.25
-    min_gain: float = 0.05
+    reacquire_s: float = 0.1
+    min_gain: tuple[float, ...] = MIN_GAIN
     horizon_s: float = 0.05
     false_rejection_rate: float | None = None
     n_pairs: int = 0
@@ -93,8 +98,8 @@ class FilterParams:
             raise FilterParamsError("FilterParams.jump_sd: values must be > 0")
         if not 0 < self.alpha < 1:
             raise FilterParamsError(f"FilterParams.alpha: need (0, 1), got {self.alpha}")
-        if not 0 < self.min_gain <= 1:
-            raise FilterParamsError(f"FilterParams.min_gain: need (0, 1], got {self.min_gain}")
+        if len(self.min_gain) != N_OUT or not all(0 < g <= 1 for g in self.min_gain):
+            raise FilterParamsError(f"FilterParams.min_gain: need {N_OUT} values in (0, 1]")
         if self.reacquire_s <= 0 or self.horizon_s < 0:
             raise FilterParamsError("FilterParams: reacquire_s must be > 0, horizon_s >= 0")
 
@@ -106,10 +111,9 @@ class FilterParams:
     def gains(self, dt_s: float) -> list[tuple[float, float]]:
         """Alpha-beta gains ``(g, h)`` per output at sample interval ``dt_s``."""
         out = []
-        for sv, sw in zip(self.noise_sd, self.process_sd, strict=True):
+        for sv, sw, floor in zip(self.noise_sd, self.process_sd, self.min_gain, strict=True):
             lam = sw * dt_s * dt_s / sv if sv > 0 else math.inf
-            g = kalata_alpha(lam)
-            g = min(1.0, max(g, self.min_gain))
+            g = min(1.0, max(kalata_alpha(lam), floor))
             out.append((g, 2.0 * (2.0 - g) - 4.0 * math.sqrt(1.0 - g)))
         return out
 
@@ -122,8 +126,9 @@ class FilterParams:
         """Inverse of :meth:`to_dict`."""
         try:
             kw = {k: v for k, v in d.items() if k != "outputs"}
-            for name in ("lipschitz", "jump_sd", "noise_sd", "process_sd"):
-                kw[name] = tuple(float(v) for v in kw[name])
+            for name in ("lipschitz", "jump_sd", "noise_sd", "process_sd", "min_gain"):
+                if name in kw:
+                    kw[name] = tuple(float(v) for v in kw[name])
             return FilterParams(**kw)
         except (KeyError, TypeError) as exc:
             raise FilterParamsError(
@@ -146,7 +151,7 @@ class PostFilterFit:
     """Fits :class:`FilterParams` from labelled trials and an estimator's predictions."""
 
     def __init__(
-        self, *, quantile: float = 0.999, alpha: float = 0.001, reacquire_s: float = 0.25
+        self, *, quantile: float = 0.999, alpha: float = 0.001, reacquire_s: float = 0.1
     ) -> None:
         self.quantile = quantile
         self.alpha = alpha
@@ -209,11 +214,13 @@ def consecutive_pairs(
 
 def _process_sd(y: F64, i0: NDArray[np.int64], i1: NDArray[np.int64], dt: F64) -> F64:
     """RMS second difference / dt² of the labels over chained pairs (units/s²)."""
-    nxt = {int(a): k for k, a in enumerate(i0)}
-    chain = np.array([(k, nxt[int(b)]) for k, b in enumerate(i1) if int(b) in nxt], dtype=int)
-    if len(chain) == 0:
+    pair_of = np.full(len(y), -1, dtype=np.int64)
+    pair_of[i0] = np.arange(len(i0))  # the pair that starts at each row
+    b_all = pair_of[i1]
+    a = np.flatnonzero(b_all >= 0)
+    b = b_all[a]
+    if len(a) == 0:
         return np.zeros(N_OUT)
-    a, b = chain[:, 0], chain[:, 1]
     v1 = (y[i1[a]] - y[i0[a]]) / dt[a, None]
     v2 = (y[i1[b]] - y[i0[b]]) / dt[b, None]
     v1[:, 0] = wrap_pct(v1[:, 0] * dt[a]) / dt[a]
@@ -282,6 +289,7 @@ class PostFilter:
             if warmup and math.isfinite(z):
                 self._x[k] = math.nan
                 self._update(k, time_s, z, phase_rate_pct_s)
+                self._ref[k] = math.nan  # a warm-up estimate is no reference for the test
                 self.rejected[k] = False
             elif self._accept(k, time_s, z):
                 self._update(k, time_s, z, phase_rate_pct_s)
@@ -302,7 +310,8 @@ class PostFilter:
         if not math.isfinite(z):
             return False
         ref = self._ref[k]
-        if math.isnan(ref):
+        if math.isnan(ref):  # no reference (start, or right after warm-up): restart here
+            self._x[k] = math.nan
             return True
         age = t - self._t_ref[k]
         if age > self.params.reacquire_s + 1e-9:  # stamps at 100 Hz tie at 0.25 s

@@ -32,6 +32,15 @@ from anklegait.runtime.filter import FilterParams, PostFilter
 from anklegait.runtime.health import Health, MotionLimits, SampleFlag, SensorLimits
 from anklegait.runtime.spec import RuntimeModel
 
+# The flags as plain ints inside the loop (IntFlag arithmetic is slow).
+_NONFINITE = int(SampleFlag.NONFINITE)
+_OUT_OF_RANGE = int(SampleFlag.OUT_OF_RANGE)
+_GAP = int(SampleFlag.GAP)
+_TIME_BACKWARDS = int(SampleFlag.TIME_BACKWARDS)
+_REJECTED = int(SampleFlag.REJECTED)
+_CLAMPED = int(SampleFlag.CLAMPED)
+_FILLED_HISTORY = int(SampleFlag.FILLED_HISTORY)
+
 #: Values of :attr:`Estimate.values`, in order.
 STREAM_OUTPUTS: tuple[str, ...] = (
     "phase_pct",
@@ -226,10 +235,10 @@ class StreamingEstimator:
         """Feed one sample (``imu``: the six IMU signals in ``IMU_COLUMNS`` order, deg and
         deg/s; ``time_s`` in s); return the (reused) :class:`Estimate`. Never raises on bad
         values."""
-        flags = SampleFlag(0)
+        flags = 0
         t = float(time_s)
         if not math.isfinite(t) or (not math.isnan(self._last_t) and t <= self._last_t):
-            flags |= SampleFlag.TIME_BACKWARDS
+            flags |= _TIME_BACKWARDS
             return self._finish(self._last_t, flags, ran=False)
         s = self._sample
         try:
@@ -241,11 +250,11 @@ class StreamingEstimator:
         bad = not bool(np.less_equal(self._abs, self._bounds, out=self._ok).all())
         if bad:
             finite = bool(np.isfinite(s).all())
-            flags |= SampleFlag.OUT_OF_RANGE if finite else SampleFlag.NONFINITE
+            flags |= _OUT_OF_RANGE if finite else _NONFINITE
         if not math.isnan(self._last_t) and self._have_good:
             missing = round((t - self._last_t) * self.rate_hz) - 1
             if missing >= 1:
-                flags |= SampleFlag.GAP
+                flags |= _GAP
                 for _ in range(min(missing, self._ring_len)):
                     self._push(self._good)
                 self._filled = 0
@@ -255,13 +264,13 @@ class StreamingEstimator:
                 self._push(self._good)
                 self._filled = 0
             return self._finish(t, flags, ran=False)
-        np.take(s, self._sig, out=self._good)
+        s.take(self._sig, out=self._good)
         self._have_good = True
         self._push(self._good)
         self._filled += 1
         if self._filled < self._ring_len:
-            flags |= SampleFlag.FILLED_HISTORY
-        np.take(self._ring, self._taps[self._head], axis=0, out=self._x2)
+            flags |= _FILLED_HISTORY
+        self._ring.take(self._taps[self._head], axis=0, out=self._x2)
         self._forward(self._x)
         self._decode()
         return self._finish(t, flags, ran=True)
@@ -303,13 +312,13 @@ class StreamingEstimator:
                 clamped = True
         return clamped
 
-    def _finish(self, t: float, flags: SampleFlag, ran: bool) -> Estimate:
+    def _finish(self, t: float, flags: int, ran: bool) -> Estimate:
         e = self.estimate
         e.raw[:] = math.nan
         accepted = False
         if ran:
             if self._clamp(self._out):
-                flags |= SampleFlag.CLAMPED
+                flags |= _CLAMPED
             e.raw[:] = self._out
             if self.filter is None:
                 self._held[:] = self._out
@@ -318,7 +327,7 @@ class StreamingEstimator:
                 warmup = self._n_seen < self._ring_len
                 rejected = self.filter.step(t, self._out, self._rate, warmup)
                 if rejected:
-                    flags |= SampleFlag.REJECTED
+                    flags |= _REJECTED
                     self.n_rejected += 1
                 accepted = not all(self.filter.rejected)
                 self._held[:] = self.filter.value
@@ -328,21 +337,21 @@ class StreamingEstimator:
             self._held[:] = self.filter.coast(t)
         e.values[:] = self._held
         if self._clamp(e.values):
-            flags |= SampleFlag.CLAMPED
+            flags |= _CLAMPED
         e.time_s = t
-        e.flags = flags
+        e.flags = SampleFlag(flags)
         e.phase_rate_pct_s = self.filter.phase_rate_pct_s() if self.filter else self._rate
         e.health = self.health_at(t, flags)
         return e
 
-    def health_at(self, now_s: float, flags: SampleFlag = SampleFlag(0)) -> Health:
+    def health_at(self, now_s: float, flags: int = 0) -> Health:
         """Health of the latest estimate at time ``now_s`` (a controller may ask between
         samples: with no new sample it turns ``stale`` after ``stale_after_s``)."""
         if math.isnan(self._last_good_t) or not math.isfinite(now_s):
             return Health.STALE
         if now_s - self._last_good_t > self.stale_after_s + 1e-9:
             return Health.STALE
-        serious = flags & ~SampleFlag.CLAMPED
+        serious = flags & ~_CLAMPED
         return Health.DEGRADED if serious else Health.OK
 
     def peek(self, now_s: float) -> tuple[NDArray[np.float64], Health]:
@@ -353,4 +362,4 @@ class StreamingEstimator:
             out[:] = self.filter.coast(now_s)
             self.filter.value[:] = self._held
         self._clamp(out)
-        return out, self.health_at(now_s, SampleFlag.GAP)
+        return out, self.health_at(now_s, _GAP)

@@ -1,0 +1,72 @@
+"""The demo's runtime study: what the post-filter does on unseen recordings with faults.
+
+A quick default-architecture network is trained on the synthetic cohort plus the real
+subjects outside a seeded hold-out of ``n_test`` real subjects (only synthetic subjects when
+there are no real recordings); the filter is fitted on the same training data; the held-out
+subjects' trials are replayed sample by sample, clean and with each injected fault
+(:data:`anklegait.runtime.effect.CONDITIONS`), without and with the filter.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from anklegait.data.dataset import Dataset
+from anklegait.runtime.effect import CONDITIONS, filter_effect, step_delays_ms
+from anklegait.runtime.replay import fit_filter_params
+from anklegait.runtime.spec import RuntimeModel
+
+#: The quick network of the study (the default architecture, fewer epochs).
+QUICK: dict[str, Any] = {"epochs": 3}
+
+
+def held_out(ds: Dataset, n_test: int, seed: int) -> tuple[Dataset, Dataset]:
+    """``(train, test)``: ``n_test`` seeded subjects of ``ds`` held out."""
+    subjects = np.array(ds.subjects)
+    rng = np.random.default_rng(seed)
+    test = set(rng.choice(subjects, size=min(n_test, len(subjects) - 1), replace=False))
+    mask = ds.frame["subject"].astype(str).isin(test).to_numpy()
+    return ds.select(~mask), ds.select(mask)
+
+
+def runtime_study(
+    synth: Dataset, real: Dataset | None, workdir: Path, seed: int = 0, n_test: int = 3
+) -> dict[str, Any]:
+    """Train, fit the filter, replay; write ``workdir/runtime_study.json``; return it."""
+    from anklegait.models.estimator import NetworkEstimator
+
+    t0 = time.perf_counter()
+    workdir = Path(workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    if real is not None:
+        real_train, test = held_out(real, n_test, seed)
+        train = Dataset.concat([synth, real_train])
+        source = "real recordings"
+    else:
+        train, test = held_out(synth, n_test, seed)
+        source = "synthetic cohort"
+    est = NetworkEstimator(**QUICK, seed=seed).fit(train)
+    model = RuntimeModel.from_estimator(est)
+    params = fit_filter_params(model, train)
+    model = model.with_post_filter(params.to_dict())
+    model.save(workdir / "runtime_model.npz")
+    rows = filter_effect(model, params, test, seed=seed, conditions=CONDITIONS)
+    study = {
+        "source": source,
+        "test_subjects": test.subjects,
+        "n_test_samples": len(test.frame),
+        "network": {"arch": model.arch, **QUICK, "macs": model.macs, "seed": seed},
+        "filter": params.to_dict(),
+        "step_delay_ms": step_delays_ms(params),
+        "rows": rows,
+        "median_step_us": rows[0]["median_step_us"],
+        "max_step_us": max(r["max_step_us"] for r in rows),
+        "wall_s": time.perf_counter() - t0,
+    }
+    (workdir / "runtime_study.json").write_text(json.dumps(study, indent=2, default=str))
+    return study
