@@ -32,6 +32,7 @@ class DemoConfig:
     models: bool = True
     spring: bool = True
     backend: str = "process"
+    runtime: bool = True  # streaming runtime: post-filter table (report/sections/runtime.py)
 
 
 @dataclass
@@ -94,6 +95,14 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
             lambda: models_demo(
                 report, train, real, work / "models", seed=cfg.seed, quick=not cfg.full
             ),
+        )
+    if cfg.runtime:
+        from anklegait.report.sections.runtime import runtime_stage
+
+        result.results["runtime"] = _timed(
+            result,
+            "streaming runtime",
+            lambda: runtime_stage(report, synth, real, work / "runtime", cfg.seed),
         )
     if cfg.spring:
         from anklegait.spring.demo import run_demo as spring_demo

@@ -1,0 +1,40 @@
+"""The demo's runtime study and its report table (a reduced network, the toy cohort)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from anklegait.report import Report
+from anklegait.report.sections.runtime import filter_rows, runtime_stage
+from anklegait.runtime import demo as runtime_demo
+from anklegait.runtime.effect import CONDITIONS
+from tests.models.models_toydata import toy_cohort
+
+
+def test_study_and_section(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(runtime_demo, "QUICK", {"epochs": 1, "width": 16, "epoch_samples": 3000})
+    synth = toy_cohort(n_subjects=4, seed=1)
+    report = Report(tmp_path / "report", title="t")
+    study = runtime_stage(report, synth, None, tmp_path / "work", seed=0)
+    assert len(study["test_subjects"]) == 3 and study["source"] == "synthetic cohort"
+    assert [r["condition"] for r in study["rows"]] == list(CONDITIONS)
+    saved = json.loads((tmp_path / "work" / "runtime_study.json").read_text())
+    assert saved["rows"][0]["rmse_filtered"] == study["rows"][0]["rmse_filtered"]
+    assert (tmp_path / "work" / "runtime_model.npz").is_file()
+    rows = filter_rows(study)
+    assert len(rows) == 4 * len(CONDITIONS) and all(len(r) == 7 for r in rows)
+    faulty = next(r for r in study["rows"] if r["inject"] == "noise,spikes,drops,nans")
+    assert faulty["dropped_samples"] > 0 and faulty["rejected_samples"] > 0
+    index = report.write()
+    assert "Streaming runtime and post-filter" in index.read_text()
+
+
+def test_held_out_is_seeded() -> None:
+    ds = toy_cohort(n_subjects=5)
+    a_train, a_test = runtime_demo.held_out(ds, 2, seed=4)
+    _, b_test = runtime_demo.held_out(ds, 2, seed=4)
+    assert a_test.subjects == b_test.subjects and len(a_test.subjects) == 2
+    assert not set(a_train.subjects) & set(a_test.subjects)
