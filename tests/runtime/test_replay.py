@@ -51,3 +51,12 @@ def test_the_filter_lowers_the_error_of_spikes(ours_est: Any, toy: Dataset) -> N
     delays = step_delays_ms(params)
     assert abs(delays["phase_pct"]) < 1.0  # alpha-beta: no lag on a constant-rate ramp
     assert 0.0 <= delays["speed_mps"] <= 500.0
+
+
+def test_held_raw_equals_a_replay_without_the_filter(ours_est: Any, toy: Dataset) -> None:
+    rm = RuntimeModel.from_estimator(ours_est)
+    params = fit_filter_params(rm, toy)
+    inj = Injection.parse("noise,spikes,drops,nans")
+    filt = replay(rm, toy, post_filter=params, inject=inj, seed=5)
+    plain = replay(rm, toy, post_filter=False, inject=inj, seed=5)
+    assert np.array_equal(filt.held_raw(toy).to_numpy(), plain.pred.to_numpy())

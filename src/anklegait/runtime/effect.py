@@ -1,7 +1,9 @@
 """What the post-filter buys: RMSE with and without it under injected faults, and its delay.
 
-For each condition (clean, or an :class:`Injection`) the same faulty stream is replayed twice,
-without and with the filter; the RMSE of each output (``anklegait.models.metrics``) and the
+For each condition (clean, or an :class:`Injection`) the faulty stream is replayed once with
+the filter; the unfiltered estimate of the same stream is the network's raw estimate held
+through samples it did not run on (:meth:`ReplayResult.held_raw`, what the estimator without
+the filter outputs); the RMSE of each output (``anklegait.models.metrics``) and the
 number of rejected samples are compared. The delay the filter adds is the lag (ms) that
 maximises the cross-correlation between the filtered and the unfiltered estimate of each
 output (phase as the unit vector ``(cos, sin)``), pooled over trials, with parabolic
@@ -49,9 +51,9 @@ def filter_effect(
     rows = []
     for name, kinds in (conditions or CONDITIONS).items():
         inj = Injection.parse(kinds)
-        raw = replay(model, test, post_filter=False, inject=inj, seed=seed)
         filt = replay(model, test, post_filter=params, inject=inj, seed=seed)
-        m_raw = compute_metrics(test.frame, raw.pred)
+        unfiltered = filt.held_raw(test)  # the same stream without the filter
+        m_raw = compute_metrics(test.frame, unfiltered)
         m_filt = compute_metrics(test.frame, filt.pred)
         rows.append(
             {
@@ -60,12 +62,12 @@ def filter_effect(
                 "n_samples": int(m_raw["n_samples"]),
                 "rmse_unfiltered": dict(m_raw["rmse"]),
                 "rmse_filtered": dict(m_filt["rmse"]),
-                "delay_ms": delays_ms(test, raw.pred, filt.pred),
+                "delay_ms": delays_ms(test, unfiltered, filt.pred),
                 "rejected_samples": filt.rejected_samples,
                 "rejected_share": filt.rejected_samples / max(filt.n_steps, 1),
                 "rejected_by_output": filt.rejected_by_output,
-                "flagged_share": raw.flagged_samples / max(raw.n_steps, 1),
-                "dropped_samples": raw.dropped_samples,
+                "flagged_share": filt.flagged_samples / max(filt.n_steps, 1),
+                "dropped_samples": filt.dropped_samples,
                 "median_step_us": filt.median_step_us,
                 "max_step_us": filt.max_step_us,
             }

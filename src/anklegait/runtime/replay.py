@@ -45,6 +45,15 @@ class ReplayResult:
     max_step_us: float = 0.0
     median_step_us: float = 0.0
 
+    def held_raw(self, dataset: Dataset) -> pd.DataFrame:
+        """What the estimator without the post-filter outputs on the same stream: the raw
+        estimate held through samples where the network did not run (0 before the first),
+        equal to a replay with ``post_filter=False``."""
+        held = self.raw.copy()
+        for _, g in dataset.trials():
+            held.loc[g.index] = self.raw.loc[g.index].ffill().fillna(0.0).to_numpy()
+        return held
+
     def summary(self) -> dict[str, Any]:
         """The counters as JSON."""
         return {
