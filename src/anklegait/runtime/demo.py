@@ -25,6 +25,21 @@ from anklegait.runtime.spec import RuntimeModel
 QUICK: dict[str, Any] = {"epochs": 3}
 
 
+def network_estimator(seed: int, **overrides: Any) -> Any:
+    """A ``NetworkEstimator`` of the default architecture with ``overrides`` (``epochs``,
+    ``width``, ...), whether it takes them as keywords or as a ``NetConfig``."""
+    import inspect
+
+    from anklegait.models.estimator import NetworkEstimator
+    from anklegait.models.networks import default_config
+
+    cls: Any = NetworkEstimator
+    if "config" in inspect.signature(cls.__init__).parameters:
+        arch = overrides.pop("arch", "ours")
+        return cls(config=default_config(arch, **overrides), seed=seed)
+    return cls(**overrides, seed=seed)
+
+
 def held_out(ds: Dataset, n_test: int, seed: int) -> tuple[Dataset, Dataset]:
     """``(train, test)``: ``n_test`` seeded subjects of ``ds`` held out."""
     subjects = np.array(ds.subjects)
@@ -38,8 +53,6 @@ def runtime_study(
     synth: Dataset, real: Dataset | None, workdir: Path, seed: int = 0, n_test: int = 3
 ) -> dict[str, Any]:
     """Train, fit the filter, replay; write ``workdir/runtime_study.json``; return it."""
-    from anklegait.models.estimator import NetworkEstimator
-
     t0 = time.perf_counter()
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
@@ -50,7 +63,7 @@ def runtime_study(
     else:
         train, test = held_out(synth, n_test, seed)
         source = "synthetic cohort"
-    est = NetworkEstimator(**QUICK, seed=seed).fit(train)
+    est = network_estimator(seed, **QUICK).fit(train)
     model = RuntimeModel.from_estimator(est)
     params = fit_filter_params(model, train)
     model = model.with_post_filter(params.to_dict())
