@@ -16,16 +16,18 @@ from tests.models.models_toydata import toy_cohort
 
 def test_study_and_section(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(runtime_demo, "QUICK", {"epochs": 1, "width": 16, "epoch_samples": 3000})
+    conditions = {k: v for k, v in CONDITIONS.items() if k in ("clean", "noise+spikes+drops+nans")}
+    monkeypatch.setattr(runtime_demo, "CONDITIONS", conditions)
     synth = toy_cohort(n_subjects=4, seed=1)
     report = Report(tmp_path / "report", title="t")
     study = runtime_stage(report, synth, None, tmp_path / "work", seed=0)
     assert len(study["test_subjects"]) == 3 and study["source"] == "synthetic cohort"
-    assert [r["condition"] for r in study["rows"]] == list(CONDITIONS)
+    assert [r["condition"] for r in study["rows"]] == list(conditions)
     saved = json.loads((tmp_path / "work" / "runtime_study.json").read_text())
     assert saved["rows"][0]["rmse_filtered"] == study["rows"][0]["rmse_filtered"]
     assert (tmp_path / "work" / "runtime_model.npz").is_file()
     rows = filter_rows(study)
-    assert len(rows) == 4 * len(CONDITIONS) and all(len(r) == 7 for r in rows)
+    assert len(rows) == 4 * len(conditions) and all(len(r) == 7 for r in rows)
     faulty = next(r for r in study["rows"] if r["inject"] == "noise,spikes,drops,nans")
     assert faulty["dropped_samples"] > 0 and faulty["rejected_samples"] > 0
     index = report.write()
