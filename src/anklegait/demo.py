@@ -33,6 +33,7 @@ class DemoConfig:
     spring: bool = True
     backend: str = "process"
     runtime: bool = True  # streaming runtime: post-filter table (report/sections/runtime.py)
+    export: bool = True  # the runtime model as C on the emulated Cortex-M4F (needs runtime)
 
 
 @dataclass
@@ -103,6 +104,19 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
             result,
             "streaming runtime",
             lambda: runtime_stage(report, synth, real, work / "runtime", cfg.seed),
+        )
+    if cfg.export and cfg.runtime:
+        from anklegait.report.sections.runtime_export import export_stage
+
+        result.results["export"] = _timed(
+            result,
+            "board export (M4F)",
+            lambda: export_stage(
+                report,
+                work / "runtime" / "runtime_model.npz",
+                real if real is not None else synth,
+                work / "export",
+            ),
         )
     if cfg.spring:
         from anklegait.spring.demo import run_demo as spring_demo

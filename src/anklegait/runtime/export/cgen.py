@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.runtime.export.cstream import state_fields, step_source
-from anklegait.runtime.export.kernels import COL_PAD, DENSE_C, PHASE_C, ROW_PAD
+from anklegait.runtime.export.kernels import COL_PAD, DENSE_C, PHASE_C, ROW_PAD, SELECT_C
 from anklegait.runtime.health import MotionLimits, SensorLimits
 from anklegait.runtime.spec import RuntimeModel
 
@@ -147,7 +147,8 @@ def generate_c(model: RuntimeModel, options: StepOptions | None = None) -> CSour
     calls = []
     for stage, layers in (("s1", s1), ("s2", s2)):
         for i, la in enumerate(layers):
-            arrays.append(_array(f"ag_{stage}w{i}", la.weight))
+            arrays.append("#if AG_ARM_KERNEL\n" + _array(f"ag_{stage}w{i}", la.weight))
+            arrays.append("#else\n" + _array(f"ag_{stage}w{i}", la.weight.T) + "#endif\n")
             arrays.append(_array(f"ag_{stage}b{i}", la.bias))
             weight_bytes += 4 * (la.weight.size + la.bias.size)
             calls.append((stage, i, la))
@@ -155,6 +156,7 @@ def generate_c(model: RuntimeModel, options: StepOptions | None = None) -> CSour
     source = "\n".join(
         [
             _preamble(model, rate_hz, lags),
+            SELECT_C,
             *arrays,
             DENSE_C,
             PHASE_C,

@@ -140,7 +140,7 @@ static int32_t ag_f_accept(ag_state_t *s, int32_t k, uint32_t t_us, float z)
 {
     float age, d;
     if (!ag_is_finite(z)) { return 0; }
-    if (!s->fref_ok[k]) { return 1; }
+    if (!s->fref_ok[k]) { s->fx_ok[k] = 0; return 1; } /* no reference: restart here */
     if ((int32_t)(t_us - s->fref_t_us[k]) > ag_f_reacquire_us) { return 1; } /* re-acquire */
     age = ag_sec(t_us, s->fref_t_us[k]);
     d = z - s->fref[k];
@@ -181,6 +181,7 @@ static int32_t ag_f_step(ag_state_t *s, uint32_t t_us, const float raw[4], float
         if (warmup && ag_is_finite(raw[k])) {
             s->fx_ok[k] = 0; /* history not full yet: pass untested, restart the smoother */
             ag_f_update(s, k, t_us, raw[k], rate0);
+            s->fref_ok[k] = 0; /* a warm-up estimate is no reference for the test */
             s->rejected[k] = 0;
         } else if (ag_f_accept(s, k, t_us, raw[k])) {
             ag_f_update(s, k, t_us, raw[k], rate0);

@@ -7,8 +7,10 @@ to a multiple of :data:`COL_PAD` inputs and whose row count is padded to a multi
 - **Cortex-M4F** (``__ARM_ARCH_7EM__`` with the FPU): inline assembly, two output rows per
   pass, eight inputs per iteration: three ``vldmia`` (8 inputs, 8 + 8 weights) and sixteen
   ``vfma.f32`` into four accumulators, then ``subs``/``bne``: 21 instructions per 16 MACs.
-- **Anything else** (the host): portable C99, four rows x eight lanes of independent
-  accumulators, which GCC's SLP vectoriser turns into SIMD without re-associating a sum.
+- **Anything else** (the host): portable C99 over the *transposed* weights (emitted beside
+  the row-major ones, only one set is compiled in): ``y += x[k] * W^T[k, :]`` along
+  contiguous outputs with ``restrict`` pointers, which GCC vectorises at ``-O2`` without
+  re-associating any sum.
 
 ``ag_phase_pct`` is atan2 without libm: octant reduction to ``t`` in [0, 1], a second
 reduction ``(t - 1) / (t + 1)`` above tan(pi/8), then the odd Taylor series of atan to
@@ -23,8 +25,27 @@ COL_PAD = 8
 #: Rows are padded to a multiple of this (the host kernel does 4 rows per pass).
 ROW_PAD = 4
 
-DENSE_C = r"""
-#if defined(__ARM_ARCH_7EM__) && defined(__ARM_FP) && !defined(AG_PORTABLE_KERNEL)
+#: Outputs per register block of the portable kernel.
+HOST_BLOCK = 32
+
+
+def _host_block(n: int = HOST_BLOCK) -> tuple[str, str, str]:
+    decl = "\n".join(f"    float a{i} = b[{i}];" for i in range(n))
+    fma = "\n".join(f"        a{i} += w[{i}] * xk;" for i in range(n))
+    store = "\n".join(f"    y[{i}] = (relu && !(a{i} > 0.0f)) ? 0.0f : a{i};" for i in range(n))
+    return decl, fma, store
+
+
+#: Selects the kernel (and with it the weight layout) at compile time.
+SELECT_C = """#if defined(__ARM_ARCH_7EM__) && defined(__ARM_FP) && !defined(AG_PORTABLE_KERNEL)
+#define AG_ARM_KERNEL 1 /* Cortex-M4F: row-major weights, vldmia/vfma kernel */
+#else
+#define AG_ARM_KERNEL 0 /* elsewhere: transposed weights, portable vectorisable kernel */
+#endif
+"""
+
+_DENSE_TEMPLATE = r"""
+#if AG_ARM_KERNEL
 /* Cortex-M4F: 2 rows x 8 inputs per iteration, vldmia + vfma (see kernels.py). */
 static void ag_dense(const float *w, const float *b, const float *x, float *y,
                      int32_t n_out, int32_t n_in, int32_t relu)
@@ -78,34 +99,40 @@ static void ag_dense(const float *w, const float *b, const float *x, float *y,
     }
 }
 #else
-/* Portable: 4 rows x 8 independent lanes per pass (vectorisable without re-association). */
-static void ag_dense(const float *w, const float *b, const float *x, float *y,
+/* Portable: y = b + sum_k x[k] * W^T[k, :] over the transposed weights, in blocks of
+ * AG_BLOCK contiguous outputs held in AG_BLOCK named accumulators (registers) across k;
+ * GCC's SLP vectoriser packs them into SIMD registers without re-associating any sum. */
+static void ag_block(const float *restrict wt, const float *restrict b,
+                     const float *restrict x, float *restrict y,
                      int32_t n_out, int32_t n_in, int32_t relu)
 {
-    int32_t o, k, l, r;
-    for (o = 0; o < n_out; o += 4) {
-        float a[4][8];
-        const float *w0 = w + (size_t)o * (size_t)n_in;
-        for (r = 0; r < 4; ++r) {
-            for (l = 0; l < 8; ++l) {
-                a[r][l] = 0.0f;
-            }
+    int32_t k;
+@DECL@
+    for (k = 0; k < n_in; ++k) {
+        const float xk = x[k];
+        const float *restrict w = wt + (size_t)k * (size_t)n_out;
+@FMA@
+    }
+@STORE@
+}
+
+static void ag_dense(const float *restrict wt, const float *restrict b,
+                     const float *restrict x, float *restrict y,
+                     int32_t n_out, int32_t n_in, int32_t relu)
+{
+    int32_t j = 0, k, l;
+    for (; j + AG_BLOCK <= n_out; j += AG_BLOCK) {
+        ag_block(wt + j, b + j, x, y + j, n_out, n_in, relu);
+    }
+    for (; j < n_out; j += 4) {
+        float acc[4];
+        for (l = 0; l < 4; ++l) { acc[l] = b[j + l]; }
+        for (k = 0; k < n_in; ++k) {
+            const float xk = x[k];
+            const float *restrict w = wt + (size_t)k * (size_t)n_out + j;
+            for (l = 0; l < 4; ++l) { acc[l] += w[l] * xk; }
         }
-        for (k = 0; k < n_in; k += 8) {
-            for (l = 0; l < 8; ++l) {
-                const float xv = x[k + l];
-                a[0][l] += w0[k + l] * xv;
-                a[1][l] += w0[n_in + k + l] * xv;
-                a[2][l] += w0[2 * n_in + k + l] * xv;
-                a[3][l] += w0[3 * n_in + k + l] * xv;
-            }
-        }
-        for (r = 0; r < 4; ++r) {
-            const float *v = a[r];
-            float s = ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]));
-            s += b[o + r];
-            y[o + r] = (relu && !(s > 0.0f)) ? 0.0f : s;
-        }
+        for (l = 0; l < 4; ++l) { y[j + l] = (relu && !(acc[l] > 0.0f)) ? 0.0f : acc[l]; }
     }
 }
 #endif
@@ -174,3 +201,9 @@ static float ag_wrap100(float p)
     return r >= 100.0f ? r - 100.0f : r;
 }
 """
+
+
+_decl, _fma, _store = _host_block()
+DENSE_C = f"#define AG_BLOCK {HOST_BLOCK}\n" + _DENSE_TEMPLATE.replace("@DECL@", _decl).replace(
+    "@FMA@", _fma
+).replace("@STORE@", _store)

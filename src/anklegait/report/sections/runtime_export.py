@@ -1,0 +1,82 @@
+"""Report section of the C export: the STM32F427 budget table and the emulated M4F run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from anklegait.data.dataset import Dataset
+
+
+def _ms(v: Any) -> str:
+    return "n/a" if v is None else f"{v:.3f}"
+
+
+def budget_rows(study: dict[str, Any]) -> list[list[Any]]:
+    """One row per exported network: flash, RAM, MACs, instructions, cycles, time, fit."""
+    rows = []
+    for label, r in (("demo model", study["demo"]), ("deployed width", study["deployed"])):
+        width = max(r["widths"][:-1]) if len(r["widths"]) > 1 else r["widths"][0]
+        rows.append(
+            [
+                f"{label} (width {width})",
+                f"{r['weight_bytes'] / 1024:.1f}",
+                f"{(r['ram_bytes'] or 0) / 1024:.1f}",
+                r["macs_per_step"],
+                r.get("m4f_instructions_per_step"),
+                f"{r.get('m4f_instructions_per_mac') or 0:.2f}",
+                r.get("m4f_cycles_per_step"),
+                _ms(r.get("m4f_step_ms")),
+                "yes" if r.get("fits_board") else "no",
+            ]
+        )
+    return rows
+
+
+def export_section(report: Any, study: dict[str, Any]) -> None:
+    """Add the export section for an :func:`anklegait.runtime.export.demo.export_study`."""
+    d = study["demo"]
+    sec = report.section("Board export: generated C on the emulated Cortex-M4F")
+    sec.text(
+        "The demo's streaming model exported as C99 (static const weights, no heap, no libm), "
+        "cross-compiled with arm-none-eabi-gcc 13.2 (-mcpu=cortex-m4 -mfpu=fpv4-sp-d16 "
+        "-mfloat-abi=hard -O2) and executed in the Unicorn CPU emulator (Cortex-M4, FPU on). "
+        f"Target: {d['board']}. Budget: weights <= 1024 KiB flash, RAM <= 64 KiB, step < 2 ms "
+        "(20 % of the 10 ms period). Cycles from the stated Cortex-M4 cost model "
+        "(docs/runtime.md: VFMA 3 cycles, VLDM 1+N, 5 flash wait states, ART caches)."
+    )
+    header = [
+        "network",
+        "weights (KiB)",
+        "RAM (KiB)",
+        "MACs/step",
+        "instructions/step",
+        "instr./MAC",
+        "cycles/step",
+        "ms @180 MHz",
+        "fits",
+    ]
+    sec.table(header, budget_rows(study), "STM32F427 budget")
+    sec.text(
+        f"Check on {d['check_source']}: host C vs Python runtime max |error| "
+        f"{d['host_max_abs_error']:.2e} over {d['check_samples']} samples; emulated M4F vs "
+        f"Python {d['m4f_max_abs_error']:.2e} over {d['m4f_samples']} samples "
+        f"(emulation {d['m4f_emulation_s']:.1f} s). The deployed row uses random weights of "
+        "the deployed shape: flash, RAM and cycles depend on the shape only."
+    )
+
+
+def export_stage(report: Any, model_path: Path, check: Dataset, workdir: Path) -> dict[str, Any]:
+    """The demo stage: export, measure, add the section (skips when there is no model)."""
+    from anklegait.runtime.export.toolchain import arm_toolchain
+
+    if not Path(model_path).is_file() or arm_toolchain() is None:
+        report.section("Board export").warning(
+            f"skipped: no runtime model at {model_path} or no GNU Arm toolchain"
+        )
+        return {}
+    from anklegait.runtime.export.demo import export_study
+
+    study = export_study(Path(model_path), check, workdir)
+    export_section(report, study)
+    return study
