@@ -171,3 +171,14 @@ def test_limits_are_validated() -> None:
         MotionLimits(ankle_angle_deg=(50.0, -50.0))
     with pytest.raises(LimitsError, match="speed_mps"):
         MotionLimits(speed_mps=(0.0, math.inf))
+
+
+def test_an_unused_signal_may_be_bad(stream: StreamingEstimator) -> None:
+    assert stream.model.signals == ("shank_angle_sagittal_deg", "shank_rate_sagittal_dps")
+    t, x = _clean(60)
+    for i in range(59):
+        stream.step(t[i], x[i])
+    sample = x[59].copy()
+    sample[1] = math.nan  # the coronal angle: not an input of this model
+    e = stream.step(t[59], sample)
+    assert e.flags == SampleFlag.NONE and e.health is Health.OK

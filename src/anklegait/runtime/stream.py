@@ -4,7 +4,8 @@ The history the network needs lives in a fixed ring buffer (``max lag + 1`` samp
 buffer is allocated once, so a step does a gather, the float32 matrix-vector products and a
 few scalar operations. Bad input never raises inside :meth:`StreamingEstimator.step`:
 
-- a NaN/infinite or out-of-range value (:class:`SensorLimits`): the sample is flagged, the
+- a NaN/infinite or out-of-range value (:class:`SensorLimits`) in a signal the model uses
+  (the others are ignored): the sample is flagged, the
   last good sample is written to the history in its place, and the output coasts (held, the
   phase advancing at the estimated rate);
 - a timestamp gap (missing samples): the missing slots are filled with the last good sample
@@ -177,10 +178,11 @@ class StreamingEstimator:
         self._x2 = np.zeros((model.n_taps, model.n_signals), np.float32)
         self._x = self._x2.reshape(-1)
         self._sig = np.asarray(model.signal_index, dtype=np.intp)
-        self._bounds = np.array([self.sensor.bound(c) for c in IMU_COLUMNS])
+        self._bounds = np.array([self.sensor.bound(c) for c in model.signals])
         self._sample = np.zeros(len(IMU_COLUMNS))
-        self._abs = np.zeros(len(IMU_COLUMNS))
-        self._ok = np.zeros(len(IMU_COLUMNS), bool)
+        self._used = np.zeros(model.n_signals)
+        self._abs = np.zeros(model.n_signals)
+        self._ok = np.zeros(model.n_signals, bool)
         self._out = np.zeros(len(STREAM_OUTPUTS))
         self._lims = [
             (-math.inf, math.inf),
@@ -245,11 +247,13 @@ class StreamingEstimator:
             s[:] = imu
         except (ValueError, TypeError):
             s[:] = math.nan
-        np.abs(s, out=self._abs)
+        used = self._used
+        s.take(self._sig, out=used)  # only the signals the model uses are checked
+        np.abs(used, out=self._abs)
         # one comparison catches both: NaN compares false
         bad = not bool(np.less_equal(self._abs, self._bounds, out=self._ok).all())
         if bad:
-            finite = bool(np.isfinite(s).all())
+            finite = bool(np.isfinite(used).all())
             flags |= _OUT_OF_RANGE if finite else _NONFINITE
         if not math.isnan(self._last_t) and self._have_good:
             missing = round((t - self._last_t) * self.rate_hz) - 1
@@ -264,7 +268,7 @@ class StreamingEstimator:
                 self._push(self._good)
                 self._filled = 0
             return self._finish(t, flags, ran=False)
-        s.take(self._sig, out=self._good)
+        self._good[:] = used
         self._have_good = True
         self._push(self._good)
         self._filled += 1
