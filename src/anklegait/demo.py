@@ -39,6 +39,8 @@ class DemoConfig:
     backend: str = "process"
     tiny: bool = False
     screenshot: bool = True
+    runtime: bool = True  # streaming runtime: post-filter table (report/sections/runtime.py)
+    export: bool = True  # the runtime model as C on the emulated Cortex-M4F (needs runtime)
 
 
 #: Network settings of a ``tiny`` run (the path is real, the training is not).
@@ -105,6 +107,27 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
                 quick=not cfg.full,
                 backend=cfg.backend,
                 **tiny,
+            ),
+        )
+    if cfg.runtime:
+        from anklegait.report.sections.runtime import runtime_stage
+
+        result.results["runtime"] = _timed(
+            result,
+            "streaming runtime",
+            lambda: runtime_stage(report, synth, real, work / "runtime", cfg.seed),
+        )
+    if cfg.export and cfg.runtime:
+        from anklegait.report.sections.runtime_export import export_stage
+
+        result.results["export"] = _timed(
+            result,
+            "board export (M4F)",
+            lambda: export_stage(
+                report,
+                work / "runtime" / "runtime_model.npz",
+                real if real is not None else synth,
+                work / "export",
             ),
         )
     if cfg.spring:
