@@ -1,0 +1,1 @@
+"""Plant physics of the prosthesis (stands alone: imports only anklegait.errors/_extras)."""
