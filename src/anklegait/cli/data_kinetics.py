@@ -1,0 +1,114 @@
+"""``anklegait data ankle-moment``: the ankle-load template from inverse dynamics."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import typer
+
+from anklegait import __version__
+
+
+def _table(rows: list[dict[str, Any]], load: Any) -> list[str]:
+    """The per-bin peak table, with the template's values at each bin's mean speed."""
+    lines = [
+        "| speed bin | strides | subjects | mean speed (m/s) | peak plantarflexion moment "
+        "(Nm/kg, mean ± sd) | template peak (Nm/kg) | toe-off (%) | template toe-off (%) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        cyc = load.cycle(r["speed_mps"])
+        sd = "" if r["peak_moment_sd"] != r["peak_moment_sd"] else f" ± {r['peak_moment_sd']:.2f}"
+        lines.append(
+            f"| {r['bin']} | {r['strides']} | {r['subjects']} | {r['speed_mps']:.2f} | "
+            f"{r['peak_moment_nm_per_kg']:.2f}{sd} | {cyc.peak_plantarflexion_moment_nm_per_kg:.2f}"
+            f" | {r['toe_off_pct']:.1f} | {cyc.toe_off_pct:.1f} |"
+        )
+    return lines
+
+
+def ankle_moment(
+    root: Path = typer.Argument(..., help="Folder with MANIFEST.tsv (IK, GRF, models)."),
+    out: Path = typer.Option(..., "--out", help="Ankle-load JSON to write."),
+    engine: str = typer.Option(
+        "auto",
+        "--engine",
+        help="Inverse dynamics: opensim, builtin, or auto (opensim if installed).",
+    ),
+    lowpass_hz: float = typer.Option(6.0, "--lowpass-hz", help="Kinematics low-pass (Hz)."),
+    compare: str | None = typer.Option(
+        None, "--compare", help="Trial id(s), comma-separated: OpenSim vs built-in on each."
+    ),
+    report: Path | None = typer.Option(None, "--report", help="Also write a JSON report here."),
+) -> None:
+    """Derive the biological ankle moment by inverse dynamics from recordings, fit the
+    speed-parameterised template (walk and run) and write it for ``anklegait.sim``."""
+    from anklegait.data.kinetics import KineticsFitError, fit_ankle_load, peak_table
+    from anklegait.data.opensim import read_manifest
+    from anklegait.data.opensim.ankle_strides import collect_strides
+    from anklegait.data.opensim.inverse_dynamics import compare_engines
+    from anklegait.data.opensim.kinematics import resolve_engine
+    from anklegait.data.schema import DataFormatError
+    from anklegait.sim.ankle_load import AnkleLoad
+
+    try:
+        used = resolve_engine(engine)
+        specs = read_manifest(root)
+        strides, reports, skipped = collect_strides(
+            specs, used, lowpass_hz, progress=lambda s: typer.echo(f"  {s.trial_id}", err=True)
+        )
+        command = (
+            f"anklegait data ankle-moment {root} --out {out} --engine {used} "
+            f"--lowpass-hz {lowpass_hz:g}"
+        )
+        source = {
+            "kind": "fitted to inverse dynamics of recordings",
+            "recordings": sorted(set(strides.trial_id.tolist())),
+            "datasets": sorted({t.split("/")[0] for t in strides.trial_id.tolist()}),
+            "root": str(root.resolve()),
+            "inverse_dynamics": (
+                "OpenSim InverseDynamicsTool" if used == "opensim" else "built-in foot Newton-Euler"
+            ),
+            "lowpass_hz": lowpass_hz,
+            "body_mass": "sum of the scaled model's body masses",
+            "command": command,
+            "anklegait_version": __version__,
+        }
+        data, lines = fit_ankle_load(strides, source)
+        load = AnkleLoad.from_dict(data, str(out))
+        load.save(out)
+        comparisons = [
+            compare_engines(next(s for s in specs if s.trial_id == tid), lowpass_hz)
+            for tid in (compare.split(",") if compare else [])
+        ]
+    except (DataFormatError, KineticsFitError, StopIteration) as exc:
+        typer.echo(f"error: {exc or 'unknown --compare trial'}", err=True)
+        raise typer.Exit(2) from exc
+    for line in lines:
+        typer.echo(line)
+    rows = peak_table(strides)
+    typer.echo("\n".join(_table(rows, load)))
+    for c in comparisons:
+        for side in ("right", "left"):
+            s = c[side]
+            rms, top = s["rms_difference_nm_per_kg"], s["max_difference_nm_per_kg"]
+            peaks = s["peak_opensim_nm_per_kg"], s["peak_builtin_nm_per_kg"]
+            typer.echo(
+                f"{c['trial_id']} {side}: OpenSim vs built-in RMS difference {rms:.4f} Nm/kg "
+                f"(max {top:.4f}); peak {peaks[0]:.3f} vs {peaks[1]:.3f} Nm/kg"
+            )
+    for tid, why in skipped:
+        typer.echo(f"skipped {tid}: {why}", err=True)
+    typer.echo(f"wrote {out} ({strides.n_strides} strides)")
+    if report is not None:
+        report.parent.mkdir(parents=True, exist_ok=True)
+        payload = {"command": command, "fit": lines, "bins": rows, "comparisons": comparisons,
+                   "trials": [r.to_dict() for r in reports], "skipped": skipped}  # fmt: skip
+        report.write_text(json.dumps(payload, indent=1))
+
+
+def register(app: typer.Typer) -> None:
+    """Add the command to ``anklegait data``."""
+    app.command("ankle-moment")(ankle_moment)
