@@ -33,12 +33,14 @@ def _register() -> None:
     from anklegait.cli import data as data_cli
     from anklegait.cli import demo as demo_cli
     from anklegait.cli import models as models_cli
+    from anklegait.cli import sim as sim_cli
     from anklegait.cli import spring as spring_cli
 
     app.add_typer(data_cli.app, name="data")
     demo_cli.register(app)
     models_cli.register(app)
     spring_cli.register(app)
+    sim_cli.register(app)
 
 
 _register()

@@ -1,0 +1,147 @@
+"""``anklegait spec`` and ``anklegait simulate``: the prosthesis' spec sheet and field test."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from anklegait.errors import AnkleGaitError
+
+console = Console()
+
+BODY_MASS = typer.Option(75.0, "--body-mass", help="Body mass (kg) scaling the ankle load.")
+KT = typer.Option(
+    None,
+    "--kt",
+    help="Motor torque constant (Nm/A, rotor side); default 1/KV100 = 0.0955. The paper's "
+    "0.16 = 1/KV60.",
+)
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, bool):
+        return "yes" if v else "NO"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return "–" if v is None else str(v)
+
+
+def _table(title: str, header: list[str], rows: list[list[Any]]) -> None:
+    t = Table(title=title)
+    for h in header:
+        t.add_column(h)
+    for r in rows:
+        t.add_row(*(_fmt(v) for v in r))
+    console.print(t)
+
+
+def _json(path: Path, data: dict[str, Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    clean = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+             for k, v in data.items()}  # fmt: skip
+    path.write_text(json.dumps(clean, indent=2, default=str), encoding="utf-8")
+
+
+def spec(
+    json_out: Path | None = typer.Option(None, "--json", help="Write the spec sheet as JSON."),
+    actuator: str = typer.Option("rigid", "--actuator", help="rigid | sea"),
+    body_mass: float = BODY_MASS,
+    kt: float | None = KT,
+) -> None:
+    """Derive the seed's Table 1 from the components and check the gait demands."""
+    from anklegait.sim.ankle_load import load_ankle_load
+    from anklegait.sim.components import default_prosthesis
+    from anklegait.sim.spec import (
+        DEMAND_HEADER,
+        PAPER_TABLE1,
+        TABLE1_HEADER,
+        demand_rows,
+        demands,
+        derive_spec,
+        table1_rows,
+    )
+
+    try:
+        p = default_prosthesis(actuator)  # type: ignore[arg-type]
+        if kt is not None:
+            p = p.with_kt(kt)
+        s = derive_spec(p)
+        dem = demands(p, load_ankle_load(), body_mass)
+    except AnkleGaitError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    _table("Table 1, derived from the components", list(TABLE1_HEADER), table1_rows(s))
+    _table(
+        f"Demands of the biological ankle ({body_mass:g} kg) vs the design",
+        list(DEMAND_HEADER),
+        demand_rows(dem),
+    )
+    console.print(
+        f"Paper's Table 1 for comparison: {PAPER_TABLE1}. Kt used: "
+        f"{s.torque_constant_nm_per_a:.4f} Nm/A."
+    )
+    if json_out is not None:
+        data = s.as_dict()
+        data["body_mass_kg"] = body_mass
+        data["demands"] = [d.__dict__ for d in dem]  # type: ignore[assignment]
+        _json(json_out, data)
+
+
+def simulate(
+    speed: float = typer.Option(1.2, "--speed", help="Constant speed (m/s)."),
+    actuator: str = typer.Option("rigid", "--actuator", help="rigid | sea"),
+    cycles: int = typer.Option(30, "--cycles", help="Gait cycles analysed (after 2 warm-up)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the synthetic trial and estimator."),
+    json_out: Path | None = typer.Option(None, "--json", help="Write the metrics as JSON."),
+    stiffness: float | None = typer.Option(
+        None, "--stiffness", help="SEA stack stiffness (Nm/deg); default the seed's 3 × 7.5."
+    ),
+    feedforward: bool = typer.Option(
+        False, "--feedforward/--no-feedforward", help="Add the template moment as current FF."
+    ),
+    body_mass: float = BODY_MASS,
+    kt: float | None = KT,
+) -> None:
+    """Run the seed's field test on the plant model (one speed, one actuator)."""
+    from anklegait.control.fieldtest import PAPER_FIGURES, FieldTestConfig, run_field_test
+
+    try:
+        cfg = FieldTestConfig(
+            speed_mps=speed, actuator=actuator, cycles=cycles, seed=seed,  # type: ignore[arg-type]
+            body_mass_kg=body_mass, stiffness_nm_per_deg=stiffness, kt_nm_per_a=kt,
+            feedforward=feedforward,
+        )  # fmt: skip
+        res = run_field_test(cfg)
+    except AnkleGaitError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    m = res.metrics
+    rows = [[k, v, PAPER_FIGURES.get(k, "")] for k, v in m.items()]
+    _table(f"Field test {speed:g} m/s, {actuator}, {cycles} cycles, seed {seed}",
+           ["metric", "simulated", "paper"], rows)  # fmt: skip
+    u = res.used
+    console.print(
+        f"Kt {u['torque_constant_nm_per_a']:.4f} Nm/A "
+        f"(measurement {u['measurement_kt_nm_per_a']:.4f}),"
+        f" idle current {u['idle_current_a']:.2f} A, estimator: {u['estimator']}, "
+        f"feed-forward: {u['feedforward']}; loop: {u['feedback']}; crossover "
+        f"{res.tuning.crossover_rad_s:.0f} rad/s, PM {res.tuning.phase_margin_deg:.0f}°."
+    )
+    if json_out is not None:
+        data: dict[str, Any] = dict(m)
+        data.update({k: v for k, v in u.items() if k != "gains"})
+        data["gains"] = res.tuning.gains.__dict__
+        data["config"] = cfg.__dict__
+        _json(json_out, data)
+
+
+def register(root: typer.Typer) -> None:
+    """Add ``spec`` and ``simulate`` to the root app."""
+    root.command("spec")(spec)
+    root.command("simulate")(simulate)
