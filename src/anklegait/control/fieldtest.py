@@ -234,11 +234,14 @@ def _strides(phase: Array, start: int) -> list[tuple[int, int]]:
 def _xcorr_lag(a: Array, b: Array, max_lag: int) -> float:
     """Lag (samples, > 0 when ``a`` trails ``b``) of the cross-correlation peak, refined
     by a parabola through the three best lags."""
+    from scipy.signal import correlate
+
     a = a - a.mean()
     b = b - b.mean()
+    full = correlate(a, b, mode="full", method="fft")  # index j ↔ lag j − (b.size − 1)
+    zero = b.size - 1
     lags = np.arange(-max_lag, max_lag + 1)
-    c = np.array([np.dot(a[max_lag + k : a.size - max_lag + k], b[max_lag : b.size - max_lag])
-                  for k in lags])  # fmt: skip
+    c = full[zero - max_lag : zero + max_lag + 1]
     i = int(np.argmax(c))
     if 0 < i < c.size - 1:
         den = c[i - 1] - 2 * c[i] + c[i + 1]

@@ -1,0 +1,49 @@
+"""``anklegait spec`` and ``anklegait simulate``: the JSON contracts other tools read."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from typer.testing import CliRunner
+
+from anklegait.cli import app
+
+runner = CliRunner()
+
+
+def test_spec_json(tmp_path: Path) -> None:
+    out = tmp_path / "spec.json"
+    res = runner.invoke(app, ["spec", "--json", str(out)])
+    assert res.exit_code == 0, res.output
+    data = json.loads(out.read_text())
+    assert abs(data["continuous_torque_paper_ratio_nm"] - 82.8) < 1e-9
+    assert abs(data["peak_torque_nm"] - 220.8) / 220.8 < 0.005
+    for key in ("continuous_torque_nm", "torque_constant_nm_per_a", "peak_speed_rad_s"):
+        assert isinstance(data[key], float)
+    assert "82.8" in res.output and "Kt used" in res.output
+
+
+def test_spec_with_the_papers_kt(tmp_path: Path) -> None:
+    out = tmp_path / "spec.json"
+    assert runner.invoke(app, ["spec", "--kt", "0.16", "--json", str(out)]).exit_code == 0
+    assert json.loads(out.read_text())["torque_constant_nm_per_a"] == 0.16
+
+
+def test_simulate_json(tmp_path: Path) -> None:
+    out = tmp_path / "sim.json"
+    res = runner.invoke(app, ["simulate", "--speed", "1.2", "--actuator", "sea", "--cycles",
+                              "3", "--seed", "1", "--json", str(out)])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    data = json.loads(out.read_text())
+    for key in ("delay_pct_cycle", "peak_angle_error_pct", "torque_rms_error_pct",
+                "power_rms_error_pct", "peak_current_a", "energy_per_stride_j",
+                "battery_time_h", "realtime_factor"):  # fmt: skip
+        assert isinstance(data[key], float), key
+    assert data["torque_constant_nm_per_a"] > 0
+
+
+def test_simulate_bad_speed_is_one_line_error() -> None:
+    res = runner.invoke(app, ["simulate", "--speed", "12"])
+    assert res.exit_code == 2
+    assert "error: speed" in res.output
