@@ -19,7 +19,7 @@ def _table(rows: list[dict[str, Any]], load: Any) -> list[str]:
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        cyc = load.cycle(r["speed_mps"])
+        cyc = load.cycle(r["speed_mps"], regime=r["bin"].split()[0])
         sd = "" if r["peak_moment_sd"] != r["peak_moment_sd"] else f" ± {r['peak_moment_sd']:.2f}"
         lines.append(
             f"| {r['bin']} | {r['strides']} | {r['subjects']} | {r['speed_mps']:.2f} | "
@@ -41,6 +41,9 @@ def ankle_moment(
     compare: str | None = typer.Option(
         None, "--compare", help="Trial id(s), comma-separated: OpenSim vs built-in on each."
     ),
+    trials: str | None = typer.Option(
+        None, "--trials", help="Only these trial ids (dataset/subject/trial), comma-separated."
+    ),
     report: Path | None = typer.Option(None, "--report", help="Also write a JSON report here."),
 ) -> None:
     """Derive the biological ankle moment by inverse dynamics from recordings, fit the
@@ -49,19 +52,32 @@ def ankle_moment(
     from anklegait.data.opensim import read_manifest
     from anklegait.data.opensim.ankle_strides import collect_strides
     from anklegait.data.opensim.inverse_dynamics import compare_engines
-    from anklegait.data.opensim.kinematics import resolve_engine
+    from anklegait.data.opensim.kinematics import ENGINES, resolve_engine
     from anklegait.data.schema import DataFormatError
     from anklegait.sim.ankle_load import AnkleLoad
 
+    if engine not in ENGINES:
+        raise typer.BadParameter(f"--engine must be one of {ENGINES}, got {engine!r}")
     try:
         used = resolve_engine(engine)
-        specs = read_manifest(root)
+        specs = everything = read_manifest(root)
+        if trials:
+            wanted = [t.strip() for t in trials.split(",") if t.strip()]
+            unknown = sorted(set(wanted) - {s.trial_id for s in specs})
+            if unknown:
+                raise DataFormatError(f"--trials: not in the manifest: {', '.join(unknown)}")
+            specs = [s for s in specs if s.trial_id in wanted]
+        by_id = {s.trial_id: s for s in everything}
+        to_compare = [t.strip() for t in (compare or "").split(",") if t.strip()]
+        unknown = sorted(set(to_compare) - set(by_id))
+        if unknown:
+            raise DataFormatError(f"--compare: not in the manifest: {', '.join(unknown)}")
         strides, reports, skipped = collect_strides(
             specs, used, lowpass_hz, progress=lambda s: typer.echo(f"  {s.trial_id}", err=True)
         )
         command = (
             f"anklegait data ankle-moment {root} --out {out} --engine {used} "
-            f"--lowpass-hz {lowpass_hz:g}"
+            f"--lowpass-hz {lowpass_hz:g}" + (f" --trials {trials}" if trials else "")
         )
         source = {
             "kind": "fitted to inverse dynamics of recordings",
@@ -79,12 +95,9 @@ def ankle_moment(
         data, lines = fit_ankle_load(strides, source)
         load = AnkleLoad.from_dict(data, str(out))
         load.save(out)
-        comparisons = [
-            compare_engines(next(s for s in specs if s.trial_id == tid), lowpass_hz)
-            for tid in (compare.split(",") if compare else [])
-        ]
-    except (DataFormatError, KineticsFitError, StopIteration) as exc:
-        typer.echo(f"error: {exc or 'unknown --compare trial'}", err=True)
+        comparisons = [compare_engines(by_id[tid], lowpass_hz) for tid in to_compare]
+    except (DataFormatError, KineticsFitError) as exc:
+        typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
     for line in lines:
         typer.echo(line)

@@ -36,6 +36,7 @@ outside a regime's fitted range are clamped.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -69,27 +70,45 @@ def _matrix(value: Any, where: str, rows_odd: bool = False) -> Array:
 
 
 def _poly_rows(coef: Array, u: Array) -> Array:
-    """Coefficients (terms, D+1) evaluated at ``u`` (N,): (N, terms)."""
-    powers = u[:, None] ** np.arange(coef.shape[1])
+    """Coefficients (terms, D+1) evaluated at ``u`` (N,): (N, terms); one row broadcast
+    when every ``u`` is the same (a constant-speed run)."""
+    if u.size and u.min() == u.max():
+        row = np.polynomial.polynomial.polyval(u[0], coef.T)
+        return np.broadcast_to(row, (u.size, coef.shape[0]))
+    powers = np.empty((u.size, coef.shape[1]))
+    powers[:, 0] = 1.0
+    for d in range(1, coef.shape[1]):
+        np.multiply(powers[:, d - 1], u, out=powers[:, d])
     return np.asarray(powers @ coef.T)
 
 
 def _sine_series(coef_at: Array, s: Array) -> Array:
-    """``sum_k c_k sin(k π s)`` for per-sample coefficients (N, K) and ``s`` (N,)."""
-    k = np.arange(1, coef_at.shape[1] + 1, dtype=float)
-    return np.asarray(np.sum(coef_at * np.sin(np.pi * s[:, None] * k[None, :]), axis=1))
+    """``sum_k c_k sin(k π s)`` for per-sample coefficients (N, K) and ``s`` (N,), by the
+    recurrence ``sin kx = 2 cos x sin (k-1)x - sin (k-2)x`` (two transcendental calls)."""
+    x = np.pi * s
+    two_c = 2.0 * np.cos(x)
+    prev, cur = np.zeros_like(x), np.sin(x)
+    total = coef_at[:, 0] * cur
+    for k in range(1, coef_at.shape[1]):
+        prev, cur = cur, two_c * cur - prev
+        total += coef_at[:, k] * cur
+    return np.asarray(total)
 
 
 def _fourier(coef_at: Array, p: Array) -> tuple[Array, Array]:
-    """Fourier series (N,) and its derivative wrt phase fraction (per cycle)."""
-    n_h = (coef_at.shape[1] - 1) // 2
-    w = 2.0 * np.pi * np.arange(1, n_h + 1, dtype=float)
-    x = p[:, None] * w[None, :]
-    c, s = np.cos(x), np.sin(x)
-    a, b = coef_at[:, 1::2], coef_at[:, 2::2]
-    value = coef_at[:, 0] + np.sum(a * c + b * s, axis=1)
-    deriv = np.sum(w * (b * c - a * s), axis=1)
-    return np.asarray(value), np.asarray(deriv)
+    """Fourier series (N,) and its derivative wrt phase fraction (per cycle), by the
+    angle-addition recurrences."""
+    x = 2.0 * np.pi * p
+    c1, s1 = np.cos(x), np.sin(x)
+    c, s = c1.copy(), s1.copy()
+    value = coef_at[:, 0].copy()
+    deriv = np.zeros_like(x)
+    for k in range(1, (coef_at.shape[1] - 1) // 2 + 1):
+        a, b = coef_at[:, 2 * k - 1], coef_at[:, 2 * k]
+        value += a * c + b * s
+        deriv += (2.0 * np.pi * k) * (b * c - a * s)
+        c, s = c * c1 - s * s1, s * c1 + c * s1
+    return value, deriv
 
 
 @dataclass(frozen=True, eq=False)
@@ -282,59 +301,97 @@ class AnkleLoad:
         frac = np.mod(p.ravel(), 100.0) / 100.0
         return frac, v.ravel(), np.asarray(p.shape)
 
-    def _mix(self, walk: Array, run: Array, speed: Array, shape: Array) -> Array:
-        w = self.run_weight(speed)
-        return np.asarray(((1.0 - w) * walk + w * run).reshape(tuple(shape)))
+    def weights(self, speed_mps: ArrayLike, regime: str | None = None) -> Array:
+        """Run weight at ``speed_mps``: the blend (``regime=None``), or 0 / 1 to force the
+        walking / running regime (e.g. to compare both at one speed)."""
+        if regime is None:
+            return self.run_weight(speed_mps)
+        if regime not in REGIMES:
+            raise AnkleLoadError(f"regime: must be one of {REGIMES} or None, got {regime!r}")
+        return np.full(np.shape(speed_mps), 1.0 if regime == "run" else 0.0)
 
-    def moment_nm_per_kg(self, phase_pct: ArrayLike, speed_mps: ArrayLike) -> Array:
+    def _mix(
+        self,
+        evaluate: Callable[[AnkleLoadRegime], Array],
+        speed: Array,
+        shape: Array,
+        regime: str | None,
+    ) -> Array:
+        """``evaluate`` of each regime blended by the run weight (a regime with zero weight
+        everywhere is not evaluated)."""
+        w = self.weights(speed, regime)
+        out = np.zeros(speed.shape)
+        if np.any(w < 1.0):
+            out += (1.0 - w) * evaluate(self.walk)
+        if np.any(w > 0.0):
+            out += w * evaluate(self.run)
+        return out.reshape(tuple(shape))
+
+    def moment_nm_per_kg(
+        self, phase_pct: ArrayLike, speed_mps: ArrayLike, regime: str | None = None
+    ) -> Array:
         """Biological ankle moment (Nm per kg body mass, plantarflexion positive)."""
         p, v, shape = self._blend(phase_pct, speed_mps)
-        return self._mix(self.walk.moment(p, v), self.run.moment(p, v), v, shape)
+        return self._mix(lambda r: r.moment(p, v), v, shape, regime)
 
-    def moment_nm(self, phase_pct: ArrayLike, speed_mps: ArrayLike, body_mass_kg: float) -> Array:
+    def moment_nm(
+        self,
+        phase_pct: ArrayLike,
+        speed_mps: ArrayLike,
+        body_mass_kg: float,
+        regime: str | None = None,
+    ) -> Array:
         """Biological ankle moment (Nm, plantarflexion positive) for ``body_mass_kg``."""
         if not body_mass_kg > 0:
             raise AnkleLoadError(f"body_mass_kg: must be > 0, got {body_mass_kg}")
-        return self.moment_nm_per_kg(phase_pct, speed_mps) * float(body_mass_kg)
+        return self.moment_nm_per_kg(phase_pct, speed_mps, regime) * float(body_mass_kg)
 
-    def angle_deg(self, phase_pct: ArrayLike, speed_mps: ArrayLike) -> Array:
+    def angle_deg(
+        self, phase_pct: ArrayLike, speed_mps: ArrayLike, regime: str | None = None
+    ) -> Array:
         """Biological ankle angle (deg, dorsiflexion positive)."""
         p, v, shape = self._blend(phase_pct, speed_mps)
-        return self._mix(self.walk.angle_and_rate(p, v)[0], self.run.angle_and_rate(p, v)[0],
-                         v, shape)  # fmt: skip
+        return self._mix(lambda r: r.angle_and_rate(p, v)[0], v, shape, regime)
 
-    def angular_velocity_deg_s(self, phase_pct: ArrayLike, speed_mps: ArrayLike) -> Array:
+    def angular_velocity_deg_s(
+        self, phase_pct: ArrayLike, speed_mps: ArrayLike, regime: str | None = None
+    ) -> Array:
         """Biological ankle angular velocity (deg/s, dorsiflexion positive)."""
         p, v, shape = self._blend(phase_pct, speed_mps)
-        return self._mix(self.walk.angle_and_rate(p, v)[1], self.run.angle_and_rate(p, v)[1],
-                         v, shape)  # fmt: skip
+        return self._mix(lambda r: r.angle_and_rate(p, v)[1], v, shape, regime)
 
-    def power_w_per_kg(self, phase_pct: ArrayLike, speed_mps: ArrayLike) -> Array:
+    def power_w_per_kg(
+        self, phase_pct: ArrayLike, speed_mps: ArrayLike, regime: str | None = None
+    ) -> Array:
         """Biological ankle power (W/kg): moment × plantarflexion velocity (rad/s)."""
-        m = self.moment_nm_per_kg(phase_pct, speed_mps)
-        return np.asarray(-m * np.deg2rad(self.angular_velocity_deg_s(phase_pct, speed_mps)))
+        m = self.moment_nm_per_kg(phase_pct, speed_mps, regime)
+        w = np.deg2rad(self.angular_velocity_deg_s(phase_pct, speed_mps, regime))
+        return np.asarray(-m * w)
 
-    def toe_off_pct(self, speed_mps: ArrayLike) -> Array:
+    def toe_off_pct(self, speed_mps: ArrayLike, regime: str | None = None) -> Array:
         """Toe-off (end of stance) in % of the stride."""
         v = np.asarray(speed_mps, dtype=float)
-        w = self.run_weight(v)
+        w = self.weights(v, regime)
         return np.asarray(
             100.0 * ((1 - w) * self.walk.toe_off_frac(v) + w * self.run.toe_off_frac(v))
         )
 
-    def in_stance(self, phase_pct: ArrayLike, speed_mps: ArrayLike) -> NDArray[np.bool_]:
+    def in_stance(
+        self, phase_pct: ArrayLike, speed_mps: ArrayLike, regime: str | None = None
+    ) -> NDArray[np.bool_]:
         """True where the foot is on the ground (0 <= phase < toe-off)."""
         p = np.mod(np.asarray(phase_pct, dtype=float), 100.0)
-        return np.asarray(p < self.toe_off_pct(speed_mps))
+        return np.asarray(p < self.toe_off_pct(speed_mps, regime))
 
-    def cadence_spm(self, speed_mps: ArrayLike) -> Array:
+    def cadence_spm(self, speed_mps: ArrayLike, regime: str | None = None) -> Array:
         """Cadence (strides per minute) of the recordings the template was fitted to."""
         v = np.asarray(speed_mps, dtype=float)
-        w = self.run_weight(v)
+        w = self.weights(v, regime)
         return np.asarray((1 - w) * self.walk.cadence_spm(v) + w * self.run.cadence_spm(v))
 
-    def cycle(self, speed_mps: float, n_points: int = 200) -> AnkleCycle:
-        """Every quantity over one cycle at ``speed_mps`` on ``n_points`` even phases."""
+    def cycle(self, speed_mps: float, n_points: int = 200, regime: str | None = None) -> AnkleCycle:
+        """Every quantity over one cycle at ``speed_mps`` on ``n_points`` even phases
+        (``regime`` forces walking or running, as in :meth:`weights`)."""
         if n_points < 8:
             raise AnkleLoadError(f"n_points: need at least 8, got {n_points}")
         phase = np.arange(n_points, dtype=float) * (100.0 / n_points)
@@ -342,12 +399,12 @@ class AnkleLoad:
         return AnkleCycle(
             speed_mps=v,
             phase_pct=phase,
-            moment_nm_per_kg=self.moment_nm_per_kg(phase, v),
-            angle_deg=self.angle_deg(phase, v),
-            angular_velocity_deg_s=self.angular_velocity_deg_s(phase, v),
-            power_w_per_kg=self.power_w_per_kg(phase, v),
-            toe_off_pct=float(self.toe_off_pct(v)),
-            cadence_spm=float(self.cadence_spm(v)),
+            moment_nm_per_kg=self.moment_nm_per_kg(phase, v, regime),
+            angle_deg=self.angle_deg(phase, v, regime),
+            angular_velocity_deg_s=self.angular_velocity_deg_s(phase, v, regime),
+            power_w_per_kg=self.power_w_per_kg(phase, v, regime),
+            toe_off_pct=float(self.toe_off_pct(v, regime)),
+            cadence_spm=float(self.cadence_spm(v, regime)),
         )
 
     def to_dict(self) -> dict[str, Any]:
