@@ -1,7 +1,8 @@
 """The main job: the whole pipeline on the built-in defaults, written as an HTML report.
 
 Stages: synthetic cohort → real recordings (when present) → dataset sections →
-gait recognition (train, evaluate, baselines, personalisation) → SEA spring design study.
+gait recognition (train, evaluate, baselines, personalisation) → SEA spring design study →
+prosthesis simulation (spec sheet, the seed's field test, stiffness sweep).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ class DemoConfig:
     models: bool = True
     spring: bool = True
     backend: str = "process"
+    prosthesis: bool = True
 
 
 @dataclass
@@ -102,6 +104,14 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
             result,
             "spring design study",
             lambda: spring_demo(report, work / "spring", backend=cfg.backend),
+        )
+    if cfg.prosthesis:
+        from anklegait.report.sections.prosthesis import run_section as prosthesis_section
+
+        result.results["prosthesis"] = _timed(
+            result,
+            "prosthesis simulation",
+            lambda: prosthesis_section(report, seed=cfg.seed, quick=not cfg.full),
         )
     sec = report.section("Run")
     sec.table(["stage", "wall time (s)"], list(result.timings_s.items()))

@@ -23,13 +23,18 @@ def demo(
     models: bool = typer.Option(True, "--models/--no-models", help="Run gait recognition."),
     spring: bool = typer.Option(True, "--spring/--no-spring", help="Run the spring study."),
     backend: str = typer.Option("process", "--backend", help=f"One of {', '.join(BACKENDS)}."),
+    prosthesis: bool = typer.Option(
+        True, "--prosthesis/--no-prosthesis", help="Run the prosthesis simulation."
+    ),
 ) -> None:
     """Run the whole pipeline on the built-in defaults and write an HTML report."""
     from anklegait.demo import DemoConfig, run_demo
 
     if backend not in BACKENDS:
         raise typer.BadParameter(f"--backend must be one of {BACKENDS}")
-    result = run_demo(DemoConfig(out, real_data, seed, full, models, spring, backend))
+    result = run_demo(
+        DemoConfig(out, real_data, seed, full, models, spring, backend, prosthesis=prosthesis)
+    )
     typer.echo(
         f"wrote {result.index}  ("
         + ", ".join(f"{k} {v:.0f} s" for k, v in result.timings_s.items())
