@@ -7,7 +7,8 @@ import typer
 from anklegait.cli import data_import, data_kinetics, data_synth, data_view
 
 app = typer.Typer(
-    help="Gait datasets: info, plot, import-opensim, synth, fit-template.", no_args_is_help=True
+    help="Gait datasets: info, plot, import-opensim, synth, fit-template, ankle-moment.",
+    no_args_is_help=True,
 )
 
 data_view.register(app)
