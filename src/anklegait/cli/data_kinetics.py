@@ -48,6 +48,7 @@ def ankle_moment(
 ) -> None:
     """Derive the biological ankle moment by inverse dynamics from recordings, fit the
     speed-parameterised template (walk and run) and write it for ``anklegait.sim``."""
+    from anklegait._extras import MissingExtraError
     from anklegait.data.kinetics import KineticsFitError, fit_ankle_load, peak_table
     from anklegait.data.opensim import read_manifest
     from anklegait.data.opensim.ankle_strides import collect_strides
@@ -96,7 +97,7 @@ def ankle_moment(
         load = AnkleLoad.from_dict(data, str(out))
         load.save(out)
         comparisons = [compare_engines(by_id[tid], lowpass_hz) for tid in to_compare]
-    except (DataFormatError, KineticsFitError) as exc:
+    except (DataFormatError, KineticsFitError, MissingExtraError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
     for line in lines:

@@ -1,7 +1,7 @@
 """The biological ankle load: ankle moment, angle and power over the gait cycle vs speed.
 
 A speed-parameterised template fitted to inverse dynamics of real recordings (see
-``docs/simulation.md``, section "Ankle load"); the coefficients ship as
+``docs/ankle-load.md``); the coefficients ship as
 ``ankle_load_default.json`` beside this module with their source, command and date.
 This module is numpy-only and imports nothing else of anklegait except the errors, so the
 plant simulation stands alone.
