@@ -13,6 +13,7 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.signal import lfilter
 
 from anklegait.errors import AnkleGaitError
 
@@ -87,10 +88,9 @@ class LabelReplayEstimator:
         n = self.labels.shape[0]
         a = math.exp(-1.0 / (self.rate_hz * max(self.noise_time_constant_s, 1e-9)))
         white = rng.standard_normal((n, 2)) * math.sqrt(1.0 - a * a)
-        z = np.empty((n, 2))
-        z[0] = rng.standard_normal(2)
-        for k in range(1, n):  # AR(1): unit variance, correlation time noise_time_constant_s
-            z[k] = a * z[k - 1] + white[k]
+        white[0] = rng.standard_normal(2)
+        # AR(1) z[k] = a·z[k−1] + w[k]: unit variance, correlation time noise_time_constant_s
+        z = lfilter([1.0], [1.0, -a], white, axis=0)
         self._noise = z * [self.angle_noise_deg, self.velocity_noise_dps]
 
     def update(self, imu_row: Array) -> GaitEstimate:

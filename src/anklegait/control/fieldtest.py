@@ -137,6 +137,7 @@ def _trial(cfg: FieldTestConfig) -> tuple[Array, Array, float]:
     return f[list(IMU_COLUMNS)].to_numpy(float), f[list(LABEL_COLUMNS)].to_numpy(float), stride_s
 
 
+@functools.lru_cache(maxsize=32)
 def idle_current_a(p: Prosthesis, speed_rad_s: float = 2.0) -> float:
     """The paper's idle current: mean |current| driving the unloaded actuator at constant
     ankle speed (a calibration run on the plant)."""

@@ -1,7 +1,8 @@
 """The driver loop: position PID (1 kHz) + plant, fused into one scalar-Python loop.
 
 Speed without a compiler: the loop body inlines the PID law of
-:func:`anklegait.control.lowlevel.pid_update` and calls :func:`anklegait.sim.plant.advance`
+:func:`anklegait.control.lowlevel.pid_update` and calls the step of
+:func:`anklegait.sim.plant.make_stepper`
 (a plain function on float tuples: no attribute look-ups, no numpy scalars) and writes into
 preallocated lists; everything before and after
 (references, load, measurement processing) is vectorised numpy. The tests check that this
@@ -18,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.control.lowlevel import PidGains
-from anklegait.sim.plant import Plant, advance, substeps
+from anklegait.sim.plant import Plant, make_stepper, substeps
 
 Array = NDArray[np.float64]
 
@@ -77,6 +78,7 @@ def run_servo(
     kp, ki_dt, kd, alpha, imax = gains.as_tuple()
     inv_dt = 1.0 / dt
     x = plant.raw
+    step = make_stepper(prm)
     iq, iqd = 1.0 / quantum, 1.0 / qd
     last = round(x[0] * iq) * quantum / ratio
     integ = vf = u_prev = 0.0
@@ -106,10 +108,10 @@ def run_servo(
         elif integ < -imax:
             integ = -imax
         if m == 1:
-            x = advance(x, prm, u_prev, loads[k], h)
+            x = step(x, u_prev, loads[k], h)
         else:
             for _ in range(m):
-                x = advance(x, prm, u_prev, loads[k], h)
+                x = step(x, u_prev, loads[k], h)
         u_prev = u
         th_m[k], w_m[k], th_a[k], w_a[k], cur[k], volt[k] = x[0], x[1], x[2], x[3], x[4], x[6]
     plant.raw = x

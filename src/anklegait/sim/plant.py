@@ -19,7 +19,9 @@ electrical in = mechanical out + copper + friction + stored (checked in the test
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from anklegait.errors import AnkleGaitError
@@ -76,7 +78,7 @@ class EnergyLedger:
 
 
 def plant_params(p: Prosthesis) -> tuple[float, ...]:
-    """The flat parameter tuple of :func:`advance` (SI units)."""
+    """The flat parameter tuple of :func:`make_stepper` (SI units)."""
     m = p.motor
     n = p.ratio
     jm = p.motor_side_inertia_kg_m2
@@ -108,93 +110,89 @@ def plant_params(p: Prosthesis) -> tuple[float, ...]:
     )
 
 
-def _coulomb_step(w_free: float, cap: float, visc: float) -> float:
-    """Velocity after an implicit Coulomb (``cap`` = dt·F/J) and viscous (dt·b/J) step."""
-    if w_free > cap:
-        return (w_free - cap) / (1.0 + visc)
-    if w_free < -cap:
-        return (w_free + cap) / (1.0 + visc)
-    return 0.0
+Stepper = Callable[[tuple[float, ...], float, float, float], tuple[float, ...]]
+
+
+def make_stepper(prm: tuple[float, ...]) -> Stepper:
+    """The step function ``step(x, i_cmd, load, dt) -> x'`` for parameters ``prm``.
+
+    ``x`` = (θ_m, ω_m, θ_a, ω_a, i, T, V, E_el, E_el+, E_cu, E_fr, E_load). Scalar Python on
+    purpose: the parameters are bound as default arguments (fast local look-ups), no numpy
+    scalars. Friction step: with ``cap`` = dt·F_coulomb/J and ``visc`` = 1 + dt·b/J, the
+    velocity after an implicit Coulomb + viscous step is (ω_free ∓ cap)/visc, or exactly 0
+    (stick) when |ω_free| <= cap.
+    """
+    k, r20, ind, vbus, imax, n, jm, ja, ks, tc, loss, bm, ba, alpha, rth, cth, tamb = prm[:17]
+    rigid = bool(prm[17])
+    j = jm + ja / (n * n)  # rigid: one body, rotor frame
+
+    def step(
+        x: tuple[float, ...], i_cmd: float, load: float, dt: float,
+        k: float = k, r20: float = r20, ind: float = ind, vbus: float = vbus,
+        imax: float = imax, n: float = n, jm: float = jm, ja: float = ja, ks: float = ks,
+        tc: float = tc, loss: float = loss, bm: float = bm, ba: float = ba,
+        alpha: float = alpha, rth: float = rth, cth: float = cth, tamb: float = tamb,
+        rigid: bool = rigid, j: float = j,
+    ) -> tuple[float, ...]:  # fmt: skip
+        th_m, w_m, th_a, w_a, i, temp, _v, e_el, e_pos, e_cu, e_fr, e_ld = x
+        if i_cmd > imax:
+            i_cmd = imax
+        elif i_cmd < -imax:
+            i_cmd = -imax
+        r = r20 * (1.0 + alpha * (temp - _T_REF_C))
+        emf = k * w_m
+        v = emf + r * i_cmd + ind * (i_cmd - i) / dt
+        if v > vbus:
+            v = vbus
+        elif v < -vbus:
+            v = -vbus
+        i_new = (i + dt / ind * (v - emf)) / (1.0 + dt * r / ind)
+        p_cu = r * i_new * i_new
+        if rigid:
+            w_free = w_m + dt * (k * i_new + load / n) / j
+            cap = dt * (tc + loss * abs(load) / n) / j
+            visc = 1.0 + dt * (bm + ba / (n * n)) / j
+            w_new = (w_free - cap) / visc if w_free > cap else (
+                (w_free + cap) / visc if w_free < -cap else 0.0)  # fmt: skip
+            w_mid = 0.5 * (w_m + w_new)
+            fr = j * (w_free - w_new) / dt * w_mid
+            th_m += dt * w_new
+            th_a = th_m / n
+            wa_mid = w_mid / n
+            w_a = w_new / n
+        else:
+            tau_s = ks * (th_m / n - th_a)
+            w_free = w_m + dt * (k * i_new - tau_s / n) / jm
+            cap = dt * (tc + loss * abs(tau_s) / n) / jm
+            visc = 1.0 + dt * bm / jm
+            w_new = (w_free - cap) / visc if w_free > cap else (
+                (w_free + cap) / visc if w_free < -cap else 0.0)  # fmt: skip
+            w_mid = 0.5 * (w_m + w_new)
+            wa_new = (w_a + dt * (tau_s + load) / ja) / (1.0 + dt * ba / ja)
+            wa_mid = 0.5 * (w_a + wa_new)
+            fr = jm * (w_free - w_new) / dt * w_mid + ba * wa_new * wa_mid
+            th_m += dt * w_new
+            th_a += dt * wa_new
+            w_a = wa_new
+        temp += dt * (p_cu - (temp - tamb) / rth) / cth
+        p_el = v * i_new
+        return (th_m, w_new, th_a, w_a, i_new, temp, v, e_el + p_el * dt,
+                e_pos + (p_el * dt if p_el > 0.0 else 0.0), e_cu + p_cu * dt, e_fr + fr * dt,
+                e_ld - load * wa_mid * dt)  # fmt: skip
+
+    return step
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_stepper(prm: tuple[float, ...]) -> Stepper:
+    return make_stepper(prm)
 
 
 def advance(
     x: tuple[float, ...], prm: tuple[float, ...], i_cmd: float, load: float, dt: float
 ) -> tuple[float, ...]:
-    """One step of length ``dt`` (s). ``x`` = (θ_m, ω_m, θ_a, ω_a, i, T, V, E_el, E_el+,
-    E_cu, E_fr, E_load); returns the new tuple. Scalar Python on purpose (fast, exact)."""
-    th_m, w_m, th_a, w_a, i, temp, _v, e_el, e_pos, e_cu, e_fr, e_ld = x
-    (
-        k,
-        r20,
-        ind,
-        vbus,
-        imax,
-        n,
-        jm,
-        ja,
-        ks,
-        tc,
-        loss,
-        bm,
-        ba,
-        alpha,
-        rth,
-        cth,
-        tamb,
-        rigid,
-        _om,
-    ) = prm
-    if i_cmd > imax:
-        i_cmd = imax
-    elif i_cmd < -imax:
-        i_cmd = -imax
-    r = r20 * (1.0 + alpha * (temp - _T_REF_C))
-    emf = k * w_m
-    v = emf + r * i_cmd + ind * (i_cmd - i) / dt
-    if v > vbus:
-        v = vbus
-    elif v < -vbus:
-        v = -vbus
-    i_new = (i + dt / ind * (v - emf)) / (1.0 + dt * r / ind)
-    p_cu = r * i_new * i_new
-    if rigid:
-        j = jm + ja / (n * n)
-        w_free = w_m + dt * (k * i_new + load / n) / j
-        cap = dt * (tc + loss * abs(load) / n) / j
-        w_new = _coulomb_step(w_free, cap, dt * (bm + ba / (n * n)) / j)
-        w_mid = 0.5 * (w_m + w_new)
-        fr = j * (w_free - w_new) / dt * w_mid
-        th_m += dt * w_new
-        th_a = th_m / n
-        wa_mid = w_mid / n
-        w_a = w_new / n
-    else:
-        tau_s = ks * (th_m / n - th_a)
-        w_free = w_m + dt * (k * i_new - tau_s / n) / jm
-        w_new = _coulomb_step(w_free, dt * (tc + loss * abs(tau_s) / n) / jm, dt * bm / jm)
-        w_mid = 0.5 * (w_m + w_new)
-        wa_new = (w_a + dt * (tau_s + load) / ja) / (1.0 + dt * ba / ja)
-        wa_mid = 0.5 * (w_a + wa_new)
-        fr = jm * (w_free - w_new) / dt * w_mid + ba * wa_new * wa_mid
-        th_m += dt * w_new
-        th_a += dt * wa_new
-        w_a = wa_new
-    temp += dt * (p_cu - (temp - tamb) / rth) / cth
-    p_el = v * i_new
-    return (
-        th_m,
-        w_new,
-        th_a,
-        w_a,
-        i_new,
-        temp,
-        v,
-        e_el + p_el * dt,
-        e_pos + (p_el * dt if p_el > 0.0 else 0.0),
-        e_cu + p_cu * dt,
-        e_fr + fr * dt,
-        e_ld - load * wa_mid * dt,
-    )
+    """One step of length ``dt`` (s) with parameters ``prm`` (see :func:`make_stepper`)."""
+    return _cached_stepper(prm)(x, i_cmd, load, dt)
 
 
 def substeps(prm: tuple[float, ...], dt: float) -> int:
@@ -223,6 +221,7 @@ class Plant:
     def __init__(self, prosthesis: Prosthesis, ankle_angle_rad: float = 0.0) -> None:
         self.prosthesis = prosthesis
         self.params = plant_params(prosthesis)
+        self._step = make_stepper(self.params)
         self.reset(ankle_angle_rad)
 
     def reset(self, ankle_angle_rad: float = 0.0, winding_temp_c: float | None = None) -> None:
@@ -248,7 +247,7 @@ class Plant:
         h = dt_s / m
         x = self._x
         for _ in range(m):
-            x = advance(x, self.params, current_a, load_torque_nm, h)
+            x = self._step(x, current_a, load_torque_nm, h)
         self._x = x
         self.time_s += dt_s
         return self.state
