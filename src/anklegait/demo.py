@@ -111,7 +111,9 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
         result.results["prosthesis"] = _timed(
             result,
             "prosthesis simulation",
-            lambda: prosthesis_section(report, seed=cfg.seed, quick=not cfg.full),
+            lambda: prosthesis_section(
+                report, seed=cfg.seed, quick=not cfg.full, model_dir=work / "models" / "model"
+            ),
         )
     sec = report.section("Run")
     sec.table(["stage", "wall time (s)"], list(result.timings_s.items()))

@@ -105,6 +105,12 @@ def simulate(
     feedforward: bool = typer.Option(
         False, "--feedforward/--no-feedforward", help="Add the template moment as current FF."
     ),
+    model: Path | None = typer.Option(
+        None,
+        "--model",
+        help="Trained model (folder or runtime .npz) for the streaming "
+        "estimator; default: the label-replay stand-in (20 ms delay, 1 deg error).",
+    ),
     body_mass: float = BODY_MASS,
     kt: float | None = KT,
 ) -> None:
@@ -115,7 +121,7 @@ def simulate(
         cfg = FieldTestConfig(
             speed_mps=speed, actuator=actuator, cycles=cycles, seed=seed,  # type: ignore[arg-type]
             body_mass_kg=body_mass, stiffness_nm_per_deg=stiffness, kt_nm_per_a=kt,
-            feedforward=feedforward,
+            feedforward=feedforward, model_path=None if model is None else str(model),
         )  # fmt: skip
         res = run_field_test(cfg)
     except AnkleGaitError as exc:

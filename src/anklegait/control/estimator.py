@@ -1,15 +1,16 @@
 """High level: the gait estimator behind a small streaming interface.
 
-``update(imu_row) -> GaitEstimate`` once per IMU sample (100 Hz). Where the real-time
-estimator of ``anklegait.runtime`` exists it is used through :func:`runtime_estimator`;
-until then (or when it fails) :class:`LabelReplayEstimator` stands in: it replays the trial's
-recorded labels with a stated delay and Gaussian noise (seeded).
+``update(imu_row) -> GaitEstimate`` once per IMU sample (100 Hz). With a trained model the
+real-time estimator of ``anklegait.runtime`` runs through :class:`RuntimeEstimator`; without
+one :class:`LabelReplayEstimator` stands in: it replays the trial's recorded labels with a
+stated delay and a smooth Gaussian error (seeded).
 """
 
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Protocol
+from pathlib import Path
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -116,3 +117,45 @@ def estimate_all(est: StreamingEstimator, imu: Array) -> Array:
 def finite(e: GaitEstimate) -> bool:
     """True when every field of ``e`` is finite."""
     return all(math.isfinite(v) for v in e)
+
+
+class RuntimeEstimator:
+    """The real-time estimator of ``anklegait.runtime`` behind the small interface.
+
+    ``model``: a ``RuntimeModel``, a model folder or a ``.npz`` runtime model. Samples are
+    time-stamped at ``rate_hz``; while the runtime's health is ``stale`` the estimate is NaN,
+    so the middle level holds its last reference instead of moving the motor.
+    """
+
+    name = "runtime streaming estimator"
+
+    def __init__(self, model: Any, rate_hz: float = 100.0) -> None:
+        from anklegait.runtime.spec import RuntimeModel, load_runtime_model
+        from anklegait.runtime.stream import StreamingEstimator as _Runtime
+
+        if not isinstance(model, RuntimeModel):
+            path = Path(model)
+            if not path.exists():
+                raise EstimatorError(f"{path}: no such model folder or runtime model file")
+            model = RuntimeModel.from_model_dir(path) if path.is_dir() else load_runtime_model(path)
+        self.model = model
+        self.rate_hz = rate_hz
+        self._rt = _Runtime(model, rate_hz=rate_hz)
+        self._k = 0
+
+    def reset(self) -> None:
+        """Restart the stream."""
+        self._rt.reset()
+        self._k = 0
+
+    def update(self, imu_row: Array) -> GaitEstimate:
+        """One sample through the runtime; NaN while its health is stale."""
+        from anklegait.runtime.health import Health
+
+        e = self._rt.step(self._k / self.rate_hz, imu_row)
+        self._k += 1
+        if e.health == Health.STALE:
+            nan = math.nan
+            return GaitEstimate(nan, nan, nan, nan)
+        v = e.values
+        return GaitEstimate(float(v[0]), float(v[1]), float(v[2]), float(v[3]))

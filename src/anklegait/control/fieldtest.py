@@ -21,7 +21,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from anklegait.control.estimator import LabelReplayEstimator, StreamingEstimator, estimate_all
+from anklegait.control.estimator import (
+    LabelReplayEstimator,
+    RuntimeEstimator,
+    StreamingEstimator,
+    estimate_all,
+)
 from anklegait.control.midlevel import MidLevel
 from anklegait.control.servo import ServoTrace, run_servo
 from anklegait.control.tuning import Tuning, tune
@@ -71,6 +76,9 @@ class FieldTestConfig:
     #: Add the expected biological moment (template at the ESTIMATED phase and speed, stance
     #: only) as a current feed-forward. False = the seed's PID-only low level.
     feedforward: bool = False
+    #: A trained model (folder or runtime ``.npz``) for the runtime streaming estimator;
+    #: None = the label-replay stand-in.
+    model_path: str | None = None
 
     def __post_init__(self) -> None:
         if not 0.3 <= self.speed_mps <= 6.0:
@@ -169,7 +177,12 @@ def run_field_test(
     tun = tuned(p)
     g = tun.gains
     imu, labels, stride_s = _trial(cfg)
-    est = estimator or LabelReplayEstimator(labels, delay_s=cfg.estimator_delay_s, seed=cfg.seed)
+    if estimator is not None:
+        est: StreamingEstimator = estimator
+    elif cfg.model_path is not None:
+        est = RuntimeEstimator(cfg.model_path)
+    else:
+        est = LabelReplayEstimator(labels, delay_s=cfg.estimator_delay_s, seed=cfg.seed)
     estimates = estimate_all(est, imu)
     mid = MidLevel(_rate_limit(p), p.motion_range_deg)
     refs = mid.run(estimates)

@@ -12,7 +12,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from anklegait.control.fieldtest import DEFAULT_BODY_MASS_KG, PAPER_FIGURES, FieldTestResult
+from anklegait.control.fieldtest import (
+    DEFAULT_BODY_MASS_KG,
+    PAPER_FIGURES,
+    PAPER_SPEEDS,
+    FieldTestConfig,
+    FieldTestResult,
+    run_field_test,
+)
 from anklegait.control.sweep import SweepPoint, best_stiffness, field_test_suite, stiffness_sweep
 from anklegait.report import Report
 from anklegait.sim.ankle_load import load_ankle_load
@@ -177,14 +184,25 @@ def sweep_section(report: Report, points: list[SweepPoint], cycles: int) -> None
     sec.figure("prosthesis_sweep.png", "Energy, peak motor power and tracking vs stiffness.")
 
 
-def run_section(report: Report, seed: int = 0, quick: bool = True) -> dict[str, Any]:
-    """The demo stage: spec, field test (30 cycles, both actuators), sweep (8 cycles)."""
+def run_section(
+    report: Report, seed: int = 0, quick: bool = True, model_dir: Path | None = None
+) -> dict[str, Any]:
+    """The demo stage: spec, field test (30 cycles, both actuators), sweep (8 cycles).
+    With ``model_dir`` (the gait-recognition stage's trained model) the rigid test also runs
+    on the runtime streaming estimator ("rigid+net")."""
     t0 = time.perf_counter()
     out: dict[str, Any] = {"spec": spec_section(report)}
     suite = field_test_suite(cycles=30, seed=seed)
+    if model_dir is not None and (model_dir / "model.json").exists():
+        for v in PAPER_SPEEDS:
+            cfg = FieldTestConfig(speed_mps=v, cycles=30, seed=seed, model_path=str(model_dir))
+            suite[(v, "rigid+net")] = run_field_test(cfg)
     note = (
         f"`anklegait simulate --speed S --actuator A --cycles 30 --seed {seed}` for S in 1.2, "
-        "3.2, 3.9 m/s and A in rigid, sea (the seed's PID-only low level)."
+        "3.2, 3.9 m/s and A in rigid, sea (the seed's PID-only low level); estimator: the "
+        "label replay stand-in (20 ms, 1° error); 'rigid+net' columns (when the gait "
+        "recognition stage ran): the trained network through the runtime streaming estimator "
+        "(`--model work/models/model`)."
     )
     field_section(report, suite, note)
     cycles = 8 if quick else 30
