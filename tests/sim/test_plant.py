@@ -19,15 +19,18 @@ def _drive(plant: Plant, seconds: float, dt: float) -> None:
         t += dt
 
 
+@pytest.mark.parametrize("dt", [1.0e-3, 2.0e-4])
 @pytest.mark.parametrize("actuator", ["rigid", "sea"])
-def test_energy_balance_within_one_percent(actuator: str) -> None:
-    """electrical in = mechanical out + copper + friction + stored (to 1 % of throughput)."""
+def test_energy_balance_within_one_percent(actuator: str, dt: float) -> None:
+    """electrical in = mechanical out + copper + friction + stored (to 1 % of throughput),
+    at the field test's 1 kHz step and finer."""
     plant = Plant(default_prosthesis(actuator))  # type: ignore[arg-type]
-    _drive(plant, 2.0, 2.0e-4)
+    _drive(plant, 2.0, dt)
     led = plant.ledger
     throughput = led.electrical_positive_j + abs(led.load_work_j) + led.friction_j
     assert led.copper_j > 1.0 and led.friction_j > 1.0 and abs(led.load_work_j) > 10.0
     assert abs(led.residual_j) < 0.01 * throughput
+    assert abs(led.residual_j) < 0.002 * led.electrical_positive_j  # measured 0.01-0.03 %
 
 
 def test_energy_residual_shrinks_with_the_step() -> None:

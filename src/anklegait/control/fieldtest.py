@@ -370,6 +370,8 @@ def _energy(
         "battery_time_h": hours,
         "battery_distance_km": hours * cfg.speed_mps * 3.6,
         "winding_temp_10min_c": winding_temp_after(p, mean_cu, THERMAL_HORIZON_S),
+        # discretisation error of the 1 kHz step: electrical − (out + losses + Δstored)
+        "energy_residual_pct": led.residual_j / max(led.electrical_positive_j, 1e-9) * 100.0,
     }
 
 

@@ -4,7 +4,8 @@ Fixed-step, deterministic integration (one call = one step of ``dt_s``; internal
 keep the stiffest mode below 0.5 rad per step):
 
 * electrics: the driver's current loop as a dead-beat controller limited by the bus voltage,
-  ``L di/dt = V − R(T)·i − k·ω_m`` integrated implicitly (stable for any step);
+  ``L di/dt = V − R(T)·i − k·ω_m`` integrated implicitly (stable for any step), the back-EMF
+  taken at the step's mid velocity so that the electrical and mechanical work agree;
 * motor side (rotor frame): ``J_m ω̇_m = k i − τ_s/N − friction``; Coulomb friction
   (idle drag + the transmission's load-dependent loss ``(1−η)|τ_s|/N``) and viscous friction
   integrated implicitly (exact stick, no chatter);
@@ -140,38 +141,48 @@ def make_stepper(prm: tuple[float, ...]) -> Stepper:
         elif i_cmd < -imax:
             i_cmd = -imax
         r = r20 * (1.0 + alpha * (temp - _T_REF_C))
-        emf = k * w_m
-        v = emf + r * i_cmd + ind * (i_cmd - i) / dt
-        if v > vbus:
-            v = vbus
-        elif v < -vbus:
-            v = -vbus
-        i_new = (i + dt / ind * (v - emf)) / (1.0 + dt * r / ind)
-        p_cu = r * i_new * i_new
+        # motor side (rotor frame): inertia, external torque, Coulomb capacity, viscous
         if rigid:
-            w_free = w_m + dt * (k * i_new + load / n) / j
-            cap = dt * (tc + loss * abs(load) / n) / j
-            visc = 1.0 + dt * (bm + ba / (n * n)) / j
-            w_new = (w_free - cap) / visc if w_free > cap else (
-                (w_free + cap) / visc if w_free < -cap else 0.0)  # fmt: skip
-            w_mid = 0.5 * (w_m + w_new)
-            fr = j * (w_free - w_new) / dt * w_mid
-            th_m += dt * w_new
+            jj, ext, cap_f, b_eff = j, load / n, tc + loss * abs(load) / n, bm + ba / (n * n)
+            tau_s = 0.0
+        else:
+            tau_s = ks * (th_m / n - th_a)
+            jj, ext, cap_f, b_eff = jm, -tau_s / n, tc + loss * abs(tau_s) / n, bm
+        cap = dt * cap_f / jj
+        visc = 1.0 + dt * b_eff / jj
+        w0 = w_m + dt * ext / jj  # velocity without motor torque and friction
+        g = dt * k / jj  # d velocity / d current
+        # back-EMF at the step's mid velocity (energy-consistent with the torque's work):
+        # w_mid = base + half * i_new on the friction branch of the unsaturated current
+        wf = w0 + g * i_cmd
+        if wf > cap:
+            c0, s1 = (w0 - cap) / visc, g / visc
+        elif wf < -cap:
+            c0, s1 = (w0 + cap) / visc, g / visc
+        else:
+            c0, s1 = 0.0, 0.0
+        base, half = 0.5 * (w_m + c0), 0.5 * s1
+        v = k * (base + half * i_cmd) + r * i_cmd + ind * (i_cmd - i) / dt
+        if v > vbus or v < -vbus:
+            v = vbus if v > 0.0 else -vbus
+            i_new = (i + dt / ind * (v - k * base)) / (1.0 + dt * (r + k * half) / ind)
+        else:
+            i_new = i_cmd
+        p_cu = r * i_new * i_new
+        w_free = w0 + g * i_new
+        w_new = (w_free - cap) / visc if w_free > cap else (
+            (w_free + cap) / visc if w_free < -cap else 0.0)  # fmt: skip
+        w_mid = 0.5 * (w_m + w_new)
+        fr = jj * (w_free - w_new) / dt * w_mid
+        th_m += dt * w_new
+        if rigid:
             th_a = th_m / n
             wa_mid = w_mid / n
             w_a = w_new / n
         else:
-            tau_s = ks * (th_m / n - th_a)
-            w_free = w_m + dt * (k * i_new - tau_s / n) / jm
-            cap = dt * (tc + loss * abs(tau_s) / n) / jm
-            visc = 1.0 + dt * bm / jm
-            w_new = (w_free - cap) / visc if w_free > cap else (
-                (w_free + cap) / visc if w_free < -cap else 0.0)  # fmt: skip
-            w_mid = 0.5 * (w_m + w_new)
             wa_new = (w_a + dt * (tau_s + load) / ja) / (1.0 + dt * ba / ja)
             wa_mid = 0.5 * (w_a + wa_new)
-            fr = jm * (w_free - w_new) / dt * w_mid + ba * wa_new * wa_mid
-            th_m += dt * w_new
+            fr += ba * wa_new * wa_mid
             th_a += dt * wa_new
             w_a = wa_new
         temp += dt * (p_cu - (temp - tamb) / rth) / cth
