@@ -92,3 +92,14 @@ def test_sea_deflects_under_load() -> None:
 def test_bad_inputs_raise(i: float, load: float, dt: float) -> None:
     with pytest.raises(PlantInputError, match=r"Plant\.step"):
         Plant(default_prosthesis()).step(i, dt, load)
+
+
+def test_advance_function_equals_plant_step() -> None:
+    from anklegait.sim.plant import advance
+
+    plant = Plant(default_prosthesis("sea"))
+    x = plant.raw
+    for k in range(50):
+        x = advance(x, plant.params, 10.0, 20.0 * (k % 7), 1e-3)
+        plant.step(10.0, 1e-3, 20.0 * (k % 7))
+    assert x == plant.raw
