@@ -77,6 +77,14 @@ def test_feedforward_improves_tracking_under_load() -> None:
     assert ff.metrics["angle_rms_error_deg"] < pid["angle_rms_error_deg"]
 
 
+def test_sea_closing_on_the_deflection_tracks_better() -> None:
+    load = _load()
+    out = run_field_test(FieldTestConfig(actuator="sea", cycles=5), load=load)
+    mot = run_field_test(FieldTestConfig(actuator="sea", cycles=5, sea_feedback="motor"), load=load)
+    assert "deflection" in out.used["feedback"] and "encoder" in mot.used["feedback"]
+    assert out.metrics["angle_rms_error_deg"] < mot.metrics["angle_rms_error_deg"]
+
+
 def test_thermal_extrapolation_matches_rc_solution() -> None:
     p = default_prosthesis()
     m = p.motor
@@ -91,7 +99,7 @@ def test_thermal_extrapolation_matches_rc_solution() -> None:
 
 
 @pytest.mark.parametrize("kw", [{"speed_mps": 9.0}, {"cycles": 0}, {"actuator": "pneumatic"},
-                                {"body_mass_kg": 5.0}])  # fmt: skip
+                                {"body_mass_kg": 5.0}, {"sea_feedback": "load cell"}])  # fmt: skip
 def test_bad_config(kw: dict[str, object]) -> None:
     with pytest.raises(FieldTestError):
         FieldTestConfig(**kw)  # type: ignore[arg-type]

@@ -29,6 +29,14 @@ def test_criterion_met(actuator: str) -> None:
     assert t.crossover_rad_s <= 2 * np.pi * 1000 / 20 + 1e-9
 
 
+def test_sea_motor_feedback_criterion_met() -> None:
+    p = default_prosthesis("sea")
+    t = tuned(p, "motor")
+    pm, gm, _ = margins(linear_plant(p, "motor"), t.gains)
+    assert pm >= MIN_PHASE_MARGIN_DEG - 0.5 and gm >= MIN_GAIN_MARGIN_DB - 0.1
+    assert t.max_closed_loop_pole < 1.0 and "encoder" in t.feedback
+
+
 def test_rigid_bandwidth_above_sea() -> None:
     assert (
         tuned(default_prosthesis()).crossover_rad_s

@@ -105,6 +105,9 @@ def simulate(
     feedforward: bool = typer.Option(
         False, "--feedforward/--no-feedforward", help="Add the template moment as current FF."
     ),
+    sea_feedback: str = typer.Option(
+        "output", "--sea-feedback", help="SEA loop: output (encoder − deflection) | motor."
+    ),
     model: Path | None = typer.Option(
         None,
         "--model",
@@ -122,6 +125,7 @@ def simulate(
             speed_mps=speed, actuator=actuator, cycles=cycles, seed=seed,  # type: ignore[arg-type]
             body_mass_kg=body_mass, stiffness_nm_per_deg=stiffness, kt_nm_per_a=kt,
             feedforward=feedforward, model_path=None if model is None else str(model),
+            sea_feedback=sea_feedback,
         )  # fmt: skip
         res = run_field_test(cfg)
     except AnkleGaitError as exc:

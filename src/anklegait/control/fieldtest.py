@@ -29,7 +29,7 @@ from anklegait.control.estimator import (
 )
 from anklegait.control.midlevel import MidLevel
 from anklegait.control.servo import ServoTrace, run_servo
-from anklegait.control.tuning import Tuning, tune
+from anklegait.control.tuning import FEEDBACKS, Tuning, tune
 from anklegait.errors import AnkleGaitError
 from anklegait.sim.ankle_load import AnkleLoad, load_ankle_load
 from anklegait.sim.components import ActuatorKind, Prosthesis, default_prosthesis
@@ -79,6 +79,8 @@ class FieldTestConfig:
     #: A trained model (folder or runtime ``.npz``) for the runtime streaming estimator;
     #: None = the label-replay stand-in.
     model_path: str | None = None
+    #: SEA position loop: "output" (ankle = encoder − deflection) or "motor" (encoder only).
+    sea_feedback: str = "output"
 
     def __post_init__(self) -> None:
         if not 0.3 <= self.speed_mps <= 6.0:
@@ -87,6 +89,10 @@ class FieldTestConfig:
             raise FieldTestError(f"actuator: must be 'rigid' or 'sea', got {self.actuator!r}")
         if not 1 <= self.cycles <= 2000:
             raise FieldTestError(f"cycles: must be 1-2000, got {self.cycles}")
+        if self.sea_feedback not in FEEDBACKS:
+            raise FieldTestError(
+                f"sea feedback: must be one of {FEEDBACKS}, got {self.sea_feedback!r}"
+            )
         if not 20.0 <= self.body_mass_kg <= 200.0:
             raise FieldTestError(f"body mass: must be 20-200 kg, got {self.body_mass_kg}")
 
@@ -125,9 +131,9 @@ class FieldTestResult:
 
 
 @functools.lru_cache(maxsize=32)
-def tuned(p: Prosthesis) -> Tuning:
-    """Tuning per drive train (cached: deterministic)."""
-    return tune(p)
+def tuned(p: Prosthesis, feedback: str = "output") -> Tuning:
+    """Tuning per drive train and SEA feedback (cached: deterministic)."""
+    return tune(p, feedback="output" if p.spring.rigid else feedback)
 
 
 def _trial(cfg: FieldTestConfig) -> tuple[Array, Array, float]:
@@ -174,7 +180,7 @@ def run_field_test(
     """Run one field test; see the module docstring."""
     p = cfg.prosthesis()
     load = load if load is not None else load_ankle_load()
-    tun = tuned(p)
+    tun = tuned(p, cfg.sea_feedback)
     g = tun.gains
     imu, labels, stride_s = _trial(cfg)
     if estimator is not None:
@@ -196,7 +202,8 @@ def run_field_test(
     i_ff = _feedforward(cfg, p, load, estimates) if cfg.feedforward else None
     plant = Plant(p, ankle_angle_rad=float(refs[0, 0]))
     t0 = time.process_time()
-    tr = run_servo(plant, g, refs[:, 0], refs[:, 1], ext, current_ff_a=i_ff)
+    tr = run_servo(plant, g, refs[:, 0], refs[:, 1], ext, current_ff_a=i_ff,
+                   feedback=cfg.sea_feedback)  # fmt: skip
     cpu = time.process_time() - t0
     i_idle = idle_current_a(p)
     kt_meas = cfg.measurement_kt_nm_per_a or p.motor.torque_constant_nm_per_a

@@ -36,7 +36,7 @@ class ServoTrace:
     ref_rad: Array
     ankle_angle_rad: Array  # true
     encoder_ankle_rad: Array  # motor encoder / ratio (quantised)
-    measured_ankle_rad: Array  # the loop's feedback (encoder − deflection with the SEA)
+    measured_ankle_rad: Array  # encoder − measured deflection (= encoder when rigid)
     deflection_rad: Array  # measured spring deflection (0 when rigid)
     motor_velocity_rad_s: Array
     current_a: Array
@@ -52,6 +52,7 @@ def run_servo(
     load_torque_nm: Array,
     frame_rate_hz: float = 100.0,
     current_ff_a: Array | None = None,
+    feedback: str = "output",
 ) -> ServoTrace:
     """Run the loop for ``load_torque_nm.size`` driver periods.
 
@@ -59,6 +60,7 @@ def run_servo(
     extrapolated with the frame's velocity (first-order hold). ``load_torque_nm`` is the
     external ankle torque per driver period (dorsiflexion positive). ``current_ff_a``: an
     optional current feed-forward per frame (A), added to the PID output before saturation.
+    ``feedback`` (SEA): "output" = encoder − measured deflection, "motor" = encoder only.
     """
     dt = gains.dt_s
     n = int(load_torque_nm.size)
@@ -71,6 +73,7 @@ def run_servo(
     prm = plant.params
     ratio = prm[5]
     rigid = bool(prm[17])
+    on_encoder = rigid or feedback == "motor"
     quantum = 2.0 * math.pi / plant.prosthesis.encoder_counts_per_rev
     qd = DEFLECTION_QUANTUM_RAD
     m = substeps(prm, dt)
@@ -87,7 +90,7 @@ def run_servo(
     for k in range(n):
         # measurement: quantised encoder (and deflection sensor with the SEA)
         enc = round(x[0] * iq) * quantum / ratio
-        y = enc if rigid else enc - round((x[0] / ratio - x[2]) * iqd) * qd
+        y = enc if on_encoder else enc - round((x[0] / ratio - x[2]) * iqd) * qd
         # the PID of lowlevel.pid_update, inlined (tests check they agree)
         e = refs[k] - y
         vf += alpha * ((enc - last) * inv_dt - vf)

@@ -37,6 +37,8 @@ MIN_PHASE_MARGIN_DEG = 50.0
 MIN_GAIN_MARGIN_DB = 6.0
 INTEGRAL_RATIO = 10.0
 BETAS = (1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0)
+#: What the SEA's position loop closes on.
+FEEDBACKS = ("output", "motor")
 
 
 class TuningError(AnkleGaitError):
@@ -53,8 +55,9 @@ class LinearPlant:
     c_motor: Array  # motor-side angle at the ankle (rad) = θ_m / N
 
 
-def linear_plant(p: Prosthesis) -> LinearPlant:
-    """State-space model of the plant about rest (ankle frame, SI units)."""
+def linear_plant(p: Prosthesis, feedback: str = "output") -> LinearPlant:
+    """State-space model of the plant about rest (ankle frame, SI units); ``feedback``
+    "motor" makes the position output the motor side (SEA closed on the encoder only)."""
     n = p.ratio
     kn = p.motor.torque_constant_nm_per_a * n
     jm = p.motor_side_inertia_kg_m2 * n * n
@@ -74,9 +77,8 @@ def linear_plant(p: Prosthesis) -> LinearPlant:
             [ks / ja, 0.0, -ks / ja, -ba / ja],
         ]
     )
-    return LinearPlant(
-        a, np.array([0.0, kn / jm, 0.0, 0.0]), np.array([0, 0, 1.0, 0]), np.array([1.0, 0, 0, 0])
-    )
+    c_pos = np.array([1.0, 0, 0, 0]) if feedback == "motor" else np.array([0, 0, 1.0, 0])
+    return LinearPlant(a, np.array([0.0, kn / jm, 0.0, 0.0]), c_pos, np.array([1.0, 0, 0, 0]))
 
 
 def _freq_resp(lp: LinearPlant, w: Array) -> tuple[CArray, CArray]:
@@ -166,9 +168,12 @@ class Tuning:
     feedback: str
 
 
-def tune(p: Prosthesis, rate_hz: float = 1000.0) -> Tuning:
-    """Gains by the procedure of this module's docstring."""
-    resp = _response(linear_plant(p), rate_hz)
+def tune(p: Prosthesis, rate_hz: float = 1000.0, feedback: str = "output") -> Tuning:
+    """Gains by the procedure of this module's docstring. ``feedback`` (SEA only):
+    "output" closes on the ankle angle (encoder − deflection), "motor" on the encoder."""
+    if feedback not in FEEDBACKS:
+        raise TuningError(f"feedback: must be one of {FEEDBACKS}, got {feedback!r}")
+    resp = _response(linear_plant(p, feedback), rate_hz)
     imax = p.peak_current_a
     w_top = 2.0 * math.pi * rate_hz / 20.0
     for wc in np.geomspace(w_top, 2.0, 60):
@@ -185,26 +190,31 @@ def tune(p: Prosthesis, rate_hz: float = 1000.0) -> Tuning:
         if best is None:
             continue
         pm, gm, g, beta = best
-        rho = max_pole(p, g)
+        rho = max_pole(p, g, feedback)
         if rho >= 1.0:
             continue
-        rise, over, settle = predicted_step(p, g)
-        return Tuning(g, float(wc), beta, pm, gm, rho, rise, over, settle, feedback_name(p))
+        rise, over, settle = predicted_step(p, g, feedback=feedback)
+        return Tuning(g, float(wc), beta, pm, gm, rho, rise, over, settle,
+                      feedback_name(p, feedback))  # fmt: skip
     raise TuningError(f"tune: no crossover in 2..{w_top:.0f} rad/s meets the margins for {p.kind}")
 
 
-def feedback_name(p: Prosthesis) -> str:
+def feedback_name(p: Prosthesis, feedback: str = "output") -> str:
     """Which signals the loop closes on."""
     if p.spring.rigid:
         return "ankle angle = motor encoder / ratio (rigid); velocity from the encoder"
+    if feedback == "motor":
+        return "motor encoder / ratio only (the spring is outside the loop); velocity from it"
     return (
         "ankle angle = motor encoder / ratio − spring deflection (closes on the deflection "
         "too); damping on the motor-side encoder velocity"
     )
 
 
-def _discrete(p: Prosthesis, dt: float) -> tuple[LinearPlant, Array, Array]:
-    lp = linear_plant(p)
+def _discrete(
+    p: Prosthesis, dt: float, feedback: str = "output"
+) -> tuple[LinearPlant, Array, Array]:
+    lp = linear_plant(p, feedback)
     n = lp.a.shape[0]
     m = np.zeros((n + 1, n + 1))
     m[:n, :n], m[:n, n] = lp.a * dt, lp.b * dt
@@ -212,9 +222,11 @@ def _discrete(p: Prosthesis, dt: float) -> tuple[LinearPlant, Array, Array]:
     return lp, e[:n, :n], e[:n, n]
 
 
-def _linear_loop(p: Prosthesis, g: PidGains, steps: int, ref: float) -> Array:
-    """Ankle angle of the linear sampled plant under the PID as implemented."""
-    lp, ad, bd = _discrete(p, g.dt_s)
+def _linear_loop(
+    p: Prosthesis, g: PidGains, steps: int, ref: float, feedback: str = "output"
+) -> Array:
+    """Feedback angle of the linear sampled plant under the PID as implemented."""
+    lp, ad, bd = _discrete(p, g.dt_s, feedback)
     pid = PositionPid(PidGains(g.kp_a_per_rad, g.ki_a_per_rad_s, g.kd_a_s_per_rad,
                                g.derivative_cutoff_rad_s, 1e12, g.rate_hz))  # fmt: skip
     x = np.zeros(ad.shape[0])
@@ -229,9 +241,9 @@ def _linear_loop(p: Prosthesis, g: PidGains, steps: int, ref: float) -> Array:
     return out
 
 
-def max_pole(p: Prosthesis, g: PidGains) -> float:
+def max_pole(p: Prosthesis, g: PidGains, feedback: str = "output") -> float:
     """Largest |eigenvalue| of the exact sampled closed loop (linear, unsaturated)."""
-    lp, ad, bd = _discrete(p, g.dt_s)
+    lp, ad, bd = _discrete(p, g.dt_s, feedback)
     n = ad.shape[0]
     kp, ki_dt, kd, alpha, _ = g.as_tuple()
     dt = g.dt_s
@@ -267,10 +279,10 @@ def step_metrics(t: Array, y: Array, target: float) -> tuple[float, float, float
 
 
 def predicted_step(
-    p: Prosthesis, g: PidGains, duration_s: float = 1.0
+    p: Prosthesis, g: PidGains, duration_s: float = 1.0, feedback: str = "output"
 ) -> tuple[float, float, float]:
     """Rise time, overshoot and settling of the linear sampled closed loop (unit step)."""
     steps = round(duration_s * g.rate_hz)
-    y = _linear_loop(p, g, steps, 1.0)
+    y = _linear_loop(p, g, steps, 1.0, feedback)
     t = np.arange(steps) * g.dt_s
     return step_metrics(np.asarray(t, dtype=np.float64), y, 1.0)
