@@ -34,6 +34,8 @@ class DemoConfig:
     spring: bool = True
     backend: str = "process"
     prosthesis: bool = True
+    runtime: bool = True  # streaming runtime: post-filter table (report/sections/runtime.py)
+    export: bool = True  # the runtime model as C on the emulated Cortex-M4F (needs runtime)
 
 
 @dataclass
@@ -95,6 +97,27 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
             "gait recognition",
             lambda: models_demo(
                 report, train, real, work / "models", seed=cfg.seed, quick=not cfg.full
+            ),
+        )
+    if cfg.runtime:
+        from anklegait.report.sections.runtime import runtime_stage
+
+        result.results["runtime"] = _timed(
+            result,
+            "streaming runtime",
+            lambda: runtime_stage(report, synth, real, work / "runtime", cfg.seed),
+        )
+    if cfg.export and cfg.runtime:
+        from anklegait.report.sections.runtime_export import export_stage
+
+        result.results["export"] = _timed(
+            result,
+            "board export (M4F)",
+            lambda: export_stage(
+                report,
+                work / "runtime" / "runtime_model.npz",
+                real if real is not None else synth,
+                work / "export",
             ),
         )
     if cfg.spring:
