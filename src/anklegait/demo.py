@@ -1,7 +1,8 @@
 """The main job: the whole pipeline on the built-in defaults, written as an HTML report.
 
 Stages: synthetic cohort → real recordings (when present) → synthetic vs real → gait
-recognition (train, evaluate, baselines, personalisation) → SEA spring design study.
+recognition (train, evaluate, baselines, personalisation) → SEA spring design study →
+prosthesis simulation (spec sheet, the seed's field test, stiffness sweep).
 Each stage is one guarded, timed call of a ``report.sections`` function that computes with
 the domain packages and adds its sections; this module only orders them.
 """
@@ -39,6 +40,7 @@ class DemoConfig:
     backend: str = "process"
     tiny: bool = False
     screenshot: bool = True
+    prosthesis: bool = True
     runtime: bool = True  # streaming runtime: post-filter table (report/sections/runtime.py)
     export: bool = True  # the runtime model as C on the emulated Cortex-M4F (needs runtime)
 
@@ -137,6 +139,16 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
             result,
             "spring design study",
             lambda: spring_demo(report, work / "spring", backend=cfg.backend),
+        )
+    if cfg.prosthesis:
+        from anklegait.report.sections.prosthesis import run_section as prosthesis_section
+
+        result.results["prosthesis"] = _timed(
+            result,
+            "prosthesis simulation",
+            lambda: prosthesis_section(
+                report, seed=cfg.seed, quick=not cfg.full, model_dir=work / "models" / "model"
+            ),
         )
     _finish(report, cfg, result)
     return result

@@ -58,6 +58,7 @@ def _register() -> None:
     from anklegait.cli import export as export_cli
     from anklegait.cli import models as models_cli
     from anklegait.cli import runtime as runtime_cli
+    from anklegait.cli import sim as sim_cli
     from anklegait.cli import spring as spring_cli
 
     app.add_typer(data_cli.app, name="data")
@@ -66,6 +67,7 @@ def _register() -> None:
     models_cli.register(app)
     runtime_cli.register(app)
     spring_cli.register(app)
+    sim_cli.register(app)
 
 
 _register()

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import typer
 
-from anklegait.cli import data_import, data_synth, data_view
+from anklegait.cli import data_import, data_kinetics, data_synth, data_view
 
 app = typer.Typer(
-    help="Gait datasets: info, plot, import-opensim, synth, fit-template.", no_args_is_help=True
+    help="Gait datasets: info, plot, import-opensim, synth, fit-template, ankle-moment.",
+    no_args_is_help=True,
 )
 
 data_view.register(app)
 data_import.register(app)
 data_synth.register(app)
+data_kinetics.register(app)

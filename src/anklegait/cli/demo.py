@@ -29,11 +29,17 @@ def demo(
     screenshot: bool = typer.Option(
         True, "--screenshot/--no-screenshot", help="Save report/screenshot.png (Chromium)."
     ),
+    prosthesis: bool = typer.Option(
+        True, "--prosthesis/--no-prosthesis", help="Run the prosthesis simulation."
+    ),
 ) -> None:
     """Run the whole pipeline on the built-in defaults and write an HTML report."""
     from anklegait.demo import DemoConfig, run_demo
 
-    cfg = DemoConfig(out, real_data, seed, full, models, spring, backend, tiny, screenshot)
+    cfg = DemoConfig(
+        out=out, real_data=real_data, seed=seed, full=full, models=models, spring=spring,
+        backend=backend, tiny=tiny, screenshot=screenshot, prosthesis=prosthesis,
+    )  # fmt: skip
     result = run_demo(cfg)
     typer.echo(
         f"wrote {result.index}  ("
