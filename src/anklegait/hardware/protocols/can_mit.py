@@ -1,0 +1,179 @@
+"""CubeMars AK10-9 MIT mode over CAN (1 Mbit/s): the 8-byte command and 6-byte reply.
+
+Command (older firmware order): position 16 bits, velocity 12, Kp 12, Kd 12, torque 12,
+packed ``P[15:8] P[7:0] V[11:4] V[3:0]|Kp[11:8] Kp[7:0] Kd[11:4] Kd[3:0]|T[11:8] T[7:0]``.
+V3 firmware reorders the fields to Kp, Kd, P, V, T (same widths, same nibble packing).
+Reply (public driver code, not in the manual excerpt): ``id, P[15:8], P[7:0], V[11:4],
+V[3:0]|T[11:8], T[7:0]`` plus, on newer firmware, temperature (°C + 40) and error bytes.
+``float_to_uint(x) = (x − min) × ((1 << bits) / span)`` as in ``docs/hardware.md``
+(clamped to the top code; the mini-cheetah code divides by ``(1 << bits) − 1`` instead —
+the ``full_scale`` parameter picks either).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+ENTER = bytes([0xFF] * 7 + [0xFC])
+EXIT = bytes([0xFF] * 7 + [0xFD])
+ZERO = bytes([0xFF] * 7 + [0xFE])
+
+
+@dataclass(frozen=True)
+class MitLimits:
+    """Ranges of the MIT-mode fields (AK10-9 defaults): rad, rad/s, Nm, Nm/rad, Nm·s/rad."""
+
+    position_rad: float = 12.5
+    velocity_rad_s: float = 50.0
+    torque_nm: float = 65.0
+    kp_max: float = 500.0
+    kd_max: float = 5.0
+    full_scale: str = "pow2"
+
+    def __post_init__(self) -> None:
+        if self.full_scale not in ("pow2", "pow2_minus_1"):
+            raise ValueError("MitLimits.full_scale must be 'pow2' or 'pow2_minus_1'")
+        for name in ("position_rad", "velocity_rad_s", "torque_nm", "kp_max", "kd_max"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"MitLimits.{name} must be > 0")
+
+
+AK10_9 = MitLimits()
+
+
+def _steps(bits: int, limits: MitLimits) -> int:
+    return (1 << bits) - (0 if limits.full_scale == "pow2" else 1)
+
+
+def float_to_uint(x: float, lo: float, hi: float, bits: int, limits: MitLimits = AK10_9) -> int:
+    """Quantise ``x`` in [lo, hi] to an unsigned ``bits``-bit code (clamped)."""
+    span = hi - lo
+    code = int((min(max(x, lo), hi) - lo) * (_steps(bits, limits) / span))
+    return min(code, (1 << bits) - 1)
+
+
+def uint_to_float(code: int, lo: float, hi: float, bits: int, limits: MitLimits = AK10_9) -> float:
+    """The value of an unsigned ``bits``-bit code in [lo, hi]."""
+    return code * (hi - lo) / _steps(bits, limits) + lo
+
+
+@dataclass(frozen=True)
+class MitCommand:
+    """One MIT-mode set-point: position (rad), velocity (rad/s), gains, feed-forward (Nm)."""
+
+    position_rad: float
+    velocity_rad_s: float
+    kp: float
+    kd: float
+    torque_nm: float
+
+
+def _codes(cmd: MitCommand, lim: MitLimits) -> tuple[int, int, int, int, int]:
+    return (
+        float_to_uint(cmd.position_rad, -lim.position_rad, lim.position_rad, 16, lim),
+        float_to_uint(cmd.velocity_rad_s, -lim.velocity_rad_s, lim.velocity_rad_s, 12, lim),
+        float_to_uint(cmd.kp, 0.0, lim.kp_max, 12, lim),
+        float_to_uint(cmd.kd, 0.0, lim.kd_max, 12, lim),
+        float_to_uint(cmd.torque_nm, -lim.torque_nm, lim.torque_nm, 12, lim),
+    )
+
+
+def pack_command(cmd: MitCommand, limits: MitLimits = AK10_9, v3: bool = False) -> bytes:
+    """The 8 data bytes of an MIT command (``v3`` selects the Kp, Kd, P, V, T order)."""
+    p, v, kp, kd, t = _codes(cmd, limits)
+    if v3:
+        return bytes(
+            [
+                kp >> 4,
+                ((kp & 0xF) << 4) | (kd >> 8),
+                kd & 0xFF,
+                p >> 8,
+                p & 0xFF,
+                v >> 4,
+                ((v & 0xF) << 4) | (t >> 8),
+                t & 0xFF,
+            ]
+        )
+    return bytes(
+        [
+            p >> 8,
+            p & 0xFF,
+            v >> 4,
+            ((v & 0xF) << 4) | (kp >> 8),
+            kp & 0xFF,
+            kd >> 4,
+            ((kd & 0xF) << 4) | (t >> 8),
+            t & 0xFF,
+        ]
+    )
+
+
+def unpack_command(data: bytes, limits: MitLimits = AK10_9, v3: bool = False) -> MitCommand:
+    """Inverse of :func:`pack_command` (to the quantisation step)."""
+    if len(data) != 8:
+        raise ValueError(f"data: an MIT command has 8 bytes, got {len(data)}")
+    d = data
+    if v3:
+        kp = (d[0] << 4) | (d[1] >> 4)
+        kd = ((d[1] & 0xF) << 8) | d[2]
+        p = (d[3] << 8) | d[4]
+        v = (d[5] << 4) | (d[6] >> 4)
+        t = ((d[6] & 0xF) << 8) | d[7]
+    else:
+        p = (d[0] << 8) | d[1]
+        v = (d[2] << 4) | (d[3] >> 4)
+        kp = ((d[3] & 0xF) << 8) | d[4]
+        kd = (d[5] << 4) | (d[6] >> 4)
+        t = ((d[6] & 0xF) << 8) | d[7]
+    lim = limits
+    return MitCommand(
+        uint_to_float(p, -lim.position_rad, lim.position_rad, 16, lim),
+        uint_to_float(v, -lim.velocity_rad_s, lim.velocity_rad_s, 12, lim),
+        uint_to_float(kp, 0.0, lim.kp_max, 12, lim),
+        uint_to_float(kd, 0.0, lim.kd_max, 12, lim),
+        uint_to_float(t, -lim.torque_nm, lim.torque_nm, 12, lim),
+    )
+
+
+@dataclass(frozen=True)
+class MitReply:
+    """The motor's MIT-mode state reply (rad, rad/s, Nm, °C, error code)."""
+
+    motor_id: int
+    position_rad: float
+    velocity_rad_s: float
+    torque_nm: float
+    temperature_c: float | None = None
+    error_code: int | None = None
+
+
+def pack_reply(reply: MitReply, limits: MitLimits = AK10_9) -> bytes:
+    """The reply bytes (6, or 8 with temperature and error)."""
+    lim = limits
+    p = float_to_uint(reply.position_rad, -lim.position_rad, lim.position_rad, 16, lim)
+    v = float_to_uint(reply.velocity_rad_s, -lim.velocity_rad_s, lim.velocity_rad_s, 12, lim)
+    t = float_to_uint(reply.torque_nm, -lim.torque_nm, lim.torque_nm, 12, lim)
+    out = bytes([reply.motor_id, p >> 8, p & 0xFF, v >> 4, ((v & 0xF) << 4) | (t >> 8), t & 0xFF])
+    if reply.temperature_c is not None:
+        out += bytes([round(reply.temperature_c) + 40, reply.error_code or 0])
+    return out
+
+
+def unpack_reply(data: bytes, limits: MitLimits = AK10_9) -> MitReply | None:
+    """The reply, or None for a frame of the wrong length."""
+    if len(data) not in (6, 8):
+        return None
+    lim, d = limits, data
+    p = (d[1] << 8) | d[2]
+    v = (d[3] << 4) | (d[4] >> 4)
+    t = ((d[4] & 0xF) << 8) | d[5]
+    temp = float(d[6] - 40) if len(d) == 8 else None
+    err = d[7] if len(d) == 8 else None
+    return MitReply(
+        d[0],
+        uint_to_float(p, -lim.position_rad, lim.position_rad, 16, lim),
+        uint_to_float(v, -lim.velocity_rad_s, lim.velocity_rad_s, 12, lim),
+        uint_to_float(t, -lim.torque_nm, lim.torque_nm, 12, lim),
+        temp,
+        err,
+    )

@@ -1,0 +1,372 @@
+"""CubeMars AK-series serial (UART) protocol, both firmware framings.
+
+Frame: start byte, N (= 1 + payload length), command id, big-endian payload, CRC-16/XMODEM
+(high, low) over command + payload, end byte. Older firmware (manual V1.0.8) uses
+``0x02 … 0x03`` and its own command ids; V3 firmware (manual V3.0.1) uses ``0xAA … 0xBB``.
+:class:`CubeMarsParser` accepts both on one stream, keeps partial frames across reads and
+never raises on bad bytes. Scalings follow ``docs/hardware.md``.
+"""
+
+from __future__ import annotations
+
+import binascii
+import struct
+from dataclasses import dataclass, fields
+from enum import Enum, IntEnum
+
+from anklegait.hardware.protocols.stats import ParserStats, SyncTracker
+
+
+class Framing(Enum):
+    """The two framing generations: ``(start byte, end byte)``."""
+
+    OLD = (0x02, 0x03)
+    V3 = (0xAA, 0xBB)
+
+    @property
+    def start(self) -> int:
+        """Start-of-frame byte."""
+        return self.value[0]
+
+    @property
+    def end(self) -> int:
+        """End-of-frame byte."""
+        return self.value[1]
+
+
+_BY_START = {f.start: f for f in Framing}
+
+#: Function → (old firmware id, V3 id); ``None`` where a generation lacks the command.
+COMMANDS: dict[str, tuple[int | None, int]] = {
+    "get_values": (0x04, 0x45),
+    "set_duty": (0x05, 0x46),
+    "set_current": (0x06, 0x47),
+    "set_brake_current": (0x07, 0x48),
+    "set_speed": (0x08, 0x49),
+    "set_position": (0x09, 0x4A),
+    "position_stream": (0x0B, 0x4C),
+    "position_reply": (0x16, 0x57),
+    "set_origin": (0x5F, 0x40),
+    "mit": (None, 0x60),
+}
+
+#: Largest N (command + payload bytes) a frame may announce; the values reply has 0x49.
+MAX_LENGTH = 0x60
+POSITION_STREAM_ARG = 0x04
+
+
+def command_id(name: str, framing: Framing) -> int:
+    """The command id of function ``name`` in ``framing``."""
+    old, v3 = COMMANDS[name]
+    cid = v3 if framing is Framing.V3 else old
+    if cid is None:
+        raise ValueError(f"command '{name}' does not exist in the {framing.name} framing")
+    return cid
+
+
+def command_name(cid: int, framing: Framing) -> str | None:
+    """The function name of command id ``cid`` in ``framing`` (None if unknown)."""
+    col = 1 if framing is Framing.V3 else 0
+    for name, ids in COMMANDS.items():
+        if ids[col] == cid:
+            return name
+    return None
+
+
+def crc16(data: bytes) -> int:
+    """CRC-16/XMODEM (poly 0x1021, init 0, no reflection, no final XOR)."""
+    return binascii.crc_hqx(data, 0)
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One decoded frame: command id, raw payload and the framing it came in."""
+
+    command: int
+    payload: bytes
+    framing: Framing
+
+    @property
+    def name(self) -> str | None:
+        """The function name of the command id, if known."""
+        return command_name(self.command, self.framing)
+
+
+def encode_frame(command: int, payload: bytes, framing: Framing) -> bytes:
+    """The wire bytes of one frame."""
+    body = bytes([command]) + payload
+    if len(body) > MAX_LENGTH:
+        raise ValueError(f"payload: {len(payload)} bytes is longer than a frame allows")
+    crc = crc16(body)
+    return bytes([framing.start, len(body)]) + body + bytes([crc >> 8, crc & 0xFF, framing.end])
+
+
+class CubeMarsParser:
+    """Streaming parser for both framings: ``feed(bytes)`` returns the frames completed.
+
+    A bad CRC or end byte costs one byte and the search restarts after the start byte. While
+    a candidate frame is incomplete the parser looks ahead for a complete valid frame, so a
+    corrupted length byte cannot hide the frames behind it.
+    """
+
+    def __init__(self) -> None:
+        self.stats = ParserStats()
+        self._sync = SyncTracker(self.stats)
+        self._buf = bytearray()
+
+    def _check(self, i: int) -> int:
+        """At ``i``: frame length if valid, 0 if incomplete, -1 if bad, -2 if bad checksum."""
+        buf = self._buf
+        if len(buf) - i < 2:
+            return 0
+        n = buf[i + 1]
+        if n < 1 or n > MAX_LENGTH:
+            return -1
+        total = n + 5
+        if len(buf) - i < total:
+            return 0
+        body = bytes(buf[i + 2 : i + 2 + n])
+        crc = (buf[i + 2 + n] << 8) | buf[i + 3 + n]
+        if buf[i + 4 + n] != _BY_START[buf[i]].end or crc16(body) != crc:
+            return -2
+        return total
+
+    def _next_start(self, i: int) -> int:
+        buf = self._buf
+        a, b = buf.find(0x02, i), buf.find(0xAA, i)
+        if a < 0:
+            return b
+        return a if b < 0 else min(a, b)
+
+    def _complete_after(self, i: int) -> int:
+        """Start of the first complete valid frame after ``i`` (-1 if none)."""
+        j = self._next_start(i + 1)
+        while j >= 0:
+            if self._check(j) > 0:
+                return j
+            j = self._next_start(j + 1)
+        return -1
+
+    def feed(self, data: bytes) -> list[Frame]:
+        """Add bytes; return the frames completed, in order."""
+        self.stats.bytes_in += len(data)
+        buf = self._buf
+        buf += data
+        out: list[Frame] = []
+        i = 0
+        while True:
+            j = self._next_start(i)
+            if j < 0:
+                self._sync.drop(len(buf) - i)
+                i = len(buf)
+                break
+            self._sync.drop(j - i)
+            i = j
+            size = self._check(i)
+            if size == 0:
+                later = self._complete_after(i)
+                if later < 0:
+                    break
+                self._sync.drop(later - i)
+                i = later
+                continue
+            if size < 0:
+                if size == -2:
+                    self.stats.checksum_errors += 1
+                self._sync.drop(1)
+                i += 1
+                continue
+            n = buf[i + 1]
+            out.append(Frame(buf[i + 2], bytes(buf[i + 3 : i + 2 + n]), _BY_START[buf[i]]))
+            self._sync.frame()
+            i += size
+        del buf[:i]
+        return out
+
+
+# --- commands (host → motor) --------------------------------------------------------------
+
+
+def _int32(x: float, what: str) -> bytes:
+    v = round(x)
+    if not -(2**31) <= v < 2**31:
+        raise ValueError(f"{what}: {x} does not fit the int32 payload")
+    return struct.pack(">i", v)
+
+
+def get_values(framing: Framing = Framing.V3) -> bytes:
+    """Ask for the "all values" reply."""
+    return encode_frame(command_id("get_values", framing), b"", framing)
+
+
+def set_duty(duty: float, framing: Framing = Framing.V3) -> bytes:
+    """Duty cycle (-1..1), sent × 100000."""
+    return encode_frame(command_id("set_duty", framing), _int32(duty * 1e5, "duty"), framing)
+
+
+def set_current(current_a: float, framing: Framing = Framing.V3) -> bytes:
+    """Iq current (A), sent × 1000."""
+    return encode_frame(
+        command_id("set_current", framing), _int32(current_a * 1e3, "current_a"), framing
+    )
+
+
+def set_brake_current(current_a: float, framing: Framing = Framing.V3) -> bytes:
+    """Braking current (A), sent × 1000."""
+    cid = command_id("set_brake_current", framing)
+    return encode_frame(cid, _int32(current_a * 1e3, "current_a"), framing)
+
+
+def set_speed(speed_erpm: float, framing: Framing = Framing.V3) -> bytes:
+    """Speed in electrical rpm."""
+    return encode_frame(command_id("set_speed", framing), _int32(speed_erpm, "speed"), framing)
+
+
+def set_position(position_deg: float, framing: Framing = Framing.V3) -> bytes:
+    """Position (deg of the output shaft), sent × 1,000,000."""
+    cid = command_id("set_position", framing)
+    return encode_frame(cid, _int32(position_deg * 1e6, "position_deg"), framing)
+
+
+def start_position_stream(framing: Framing = Framing.V3) -> bytes:
+    """Make the motor send its position every 10 ms."""
+    cid = command_id("position_stream", framing)
+    return encode_frame(cid, bytes([POSITION_STREAM_ARG]), framing)
+
+
+def set_origin(permanent: bool = False, framing: Framing = Framing.V3) -> bytes:
+    """Make the present position the origin (temporarily or permanently)."""
+    return encode_frame(command_id("set_origin", framing), bytes([int(permanent)]), framing)
+
+
+def mit_command(
+    position_rad: float, velocity_rad_s: float, current_a: float, kp: float, kd: float
+) -> bytes:
+    """MIT mode over UART (V3 only): five int32 values × 1000."""
+    values = (position_rad, velocity_rad_s, current_a, kp, kd)
+    payload = b"".join(_int32(v * 1e3, "mit") for v in values)
+    return encode_frame(command_id("mit", Framing.V3), payload, Framing.V3)
+
+
+@dataclass(frozen=True)
+class Command:
+    """A host command decoded on the motor side; ``value`` in SI units or degrees.
+
+    ``name`` is the function of :data:`COMMANDS`; ``value`` is A for currents, duty as a
+    fraction, ERPM for speed, degrees for position, the argument byte for stream/origin,
+    a 5-tuple (rad, rad/s, A, Kp, Kd) for MIT mode and None for get_values.
+    """
+
+    name: str
+    value: float | int | tuple[float, ...] | None
+
+
+def decode_command(frame: Frame) -> Command | None:
+    """The command carried by ``frame``, or None when its id or length is not a command."""
+    name = frame.name
+    p = frame.payload
+    if name is None:
+        return None
+    if name == "get_values":
+        return Command(name, None) if not p else None
+    if name in ("position_stream", "set_origin"):
+        return Command(name, p[0]) if len(p) == 1 else None
+    if name == "mit":
+        return (
+            Command(name, tuple(v / 1e3 for v in struct.unpack(">5i", p))) if len(p) == 20 else None
+        )
+    if len(p) != 4:
+        return None
+    raw = struct.unpack(">i", p)[0]
+    scale = {"set_duty": 1e-5, "set_current": 1e-3, "set_brake_current": 1e-3}
+    scale |= {"set_speed": 1.0, "set_position": 1e-6, "position_reply": 1e-4}
+    return Command(name, raw * scale[name])
+
+
+# --- replies (motor → host) ---------------------------------------------------------------
+
+
+class MotorFault(IntEnum):
+    """Fault code byte of the "get all values" reply."""
+
+    NONE = 0
+    OVER_VOLTAGE = 1
+    UNDER_VOLTAGE = 2
+    DRIVER = 3
+    OVER_CURRENT = 4
+    MOSFET_OVER_TEMPERATURE = 5
+    MOTOR_OVER_TEMPERATURE = 6
+
+
+_VALUES = struct.Struct(">hhiiiihih24xBiB6xii")
+POLE_PAIRS = 21
+GEAR_RATIO = 9.0
+
+
+@dataclass(frozen=True)
+class MotorValues:
+    """The "get all values" reply in SI units (°C, A, V, deg, ERPM)."""
+
+    mosfet_temperature_c: float
+    motor_temperature_c: float
+    output_current_a: float
+    input_current_a: float
+    id_current_a: float
+    iq_current_a: float
+    duty: float
+    speed_erpm: int
+    input_voltage_v: float
+    fault_code: int
+    position_deg: float
+    motor_id: int
+    vd_v: float
+    vq_v: float
+
+    @property
+    def fault(self) -> MotorFault | None:
+        """The fault as an enum (None for a code the manual does not list)."""
+        try:
+            return MotorFault(self.fault_code)
+        except ValueError:
+            return None
+
+    def output_speed_rad_s(self, pole_pairs: int = POLE_PAIRS, gear: float = GEAR_RATIO) -> float:
+        """Output-shaft speed (rad/s) = ERPM / pole pairs / gear × 2π / 60."""
+        return self.speed_erpm / pole_pairs / gear * 2.0 * 3.141592653589793 / 60.0
+
+
+_SCALES = (10, 10, 100, 100, 100, 100, 1000, 1, 10, 1, 1e6, 1, 1000, 1000)
+
+
+def decode_values(payload: bytes) -> MotorValues | None:
+    """The "get all values" reply payload (72 bytes), or None if the length is wrong."""
+    if len(payload) != _VALUES.size:
+        return None
+    raw = _VALUES.unpack(payload)
+    vals = [r / s if s != 1 else r for r, s in zip(raw, _SCALES, strict=True)]
+    return MotorValues(*vals)
+
+
+def encode_values(values: MotorValues) -> bytes:
+    """The 72-byte reply payload (used by the simulated motor and the tests)."""
+    raw = []
+    for f, s in zip(fields(values), _SCALES, strict=True):
+        v = getattr(values, f.name)
+        raw.append(round(v * s))
+    return _VALUES.pack(*raw)
+
+
+def values_reply(values: MotorValues, framing: Framing = Framing.V3) -> bytes:
+    """A complete "get all values" reply frame."""
+    return encode_frame(command_id("get_values", framing), encode_values(values), framing)
+
+
+def position_reply(position_deg: float, framing: Framing = Framing.V3) -> bytes:
+    """A position-stream reply frame (int32 degrees × 10000)."""
+    cid = command_id("position_reply", framing)
+    return encode_frame(cid, _int32(position_deg * 1e4, "position_deg"), framing)
+
+
+def decode_position(payload: bytes) -> float | None:
+    """Degrees from a position-stream reply payload, or None if the length is wrong."""
+    return struct.unpack(">i", payload)[0] / 1e4 if len(payload) == 4 else None

@@ -1,0 +1,138 @@
+"""Frames of the 3-axis load cell (HUILIZHI LZ-SWF58 read through three AD chips).
+
+The seed names the sensor but no byte format is public, so the frame layout here is OUR
+ASSUMPTION, fully described by :class:`LoadCellFormat` (change it to match the AD firmware):
+``header (2 bytes, A5 5A) | sequence (uint8) | channels × signed 24-bit big-endian counts |
+checksum (sum of sequence and count bytes, & 0xFF)``. Forces follow from a calibration
+matrix (N per count) applied to counts minus the tare offset.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from anklegait.hardware.protocols.stats import ParserStats, SyncTracker
+
+
+@dataclass(frozen=True)
+class LoadCellFormat:
+    """The assumed frame layout (see the module docstring)."""
+
+    header: bytes = b"\xa5\x5a"
+    channels: int = 3
+    bytes_per_channel: int = 3
+    signed: bool = True
+    byteorder: str = "big"
+
+    def __post_init__(self) -> None:
+        if not self.header:
+            raise ValueError("LoadCellFormat.header must not be empty")
+        if self.channels < 1 or not 1 <= self.bytes_per_channel <= 4:
+            raise ValueError("LoadCellFormat: channels >= 1 and 1..4 bytes per channel")
+        if self.byteorder not in ("big", "little"):
+            raise ValueError("LoadCellFormat.byteorder must be 'big' or 'little'")
+
+    @property
+    def frame_len(self) -> int:
+        """Bytes per frame."""
+        return len(self.header) + 2 + self.channels * self.bytes_per_channel
+
+
+@dataclass(frozen=True)
+class LoadCellFrame:
+    """One frame: the sequence counter and raw AD counts per channel."""
+
+    sequence: int
+    counts: tuple[int, ...]
+
+
+def encode_frame(frame: LoadCellFrame, fmt: LoadCellFormat = LoadCellFormat()) -> bytes:
+    """The wire bytes of ``frame`` (the simulated load cell and the tests use it)."""
+    if len(frame.counts) != fmt.channels:
+        raise ValueError(f"counts: expected {fmt.channels} channels, got {len(frame.counts)}")
+    body = bytes([frame.sequence & 0xFF])
+    for c in frame.counts:
+        body += int(c).to_bytes(fmt.bytes_per_channel, fmt.byteorder, signed=fmt.signed)  # type: ignore[arg-type]
+    return fmt.header + body + bytes([sum(body) & 0xFF])
+
+
+class LoadCellParser:
+    """Streaming parser of :class:`LoadCellFormat` frames; never raises on bad bytes."""
+
+    def __init__(self, fmt: LoadCellFormat = LoadCellFormat()) -> None:
+        self.fmt = fmt
+        self.stats = ParserStats()
+        self._sync = SyncTracker(self.stats)
+        self._buf = bytearray()
+
+    def feed(self, data: bytes) -> list[LoadCellFrame]:
+        """Add bytes; return the frames completed."""
+        fmt, buf = self.fmt, self._buf
+        self.stats.bytes_in += len(data)
+        buf += data
+        out: list[LoadCellFrame] = []
+        i, h, size = 0, len(fmt.header), fmt.frame_len
+        while True:
+            j = buf.find(fmt.header, i)
+            if j < 0:
+                keep = max(len(buf) - (h - 1), i)
+                self._sync.drop(keep - i)
+                i = keep
+                break
+            self._sync.drop(j - i)
+            i = j
+            if len(buf) - i < size:
+                break
+            body = buf[i + h : i + size - 1]
+            if sum(body) & 0xFF != buf[i + size - 1]:
+                self.stats.checksum_errors += 1
+                self._sync.drop(1)
+                i += 1
+                continue
+            k = fmt.bytes_per_channel
+            counts = tuple(
+                int.from_bytes(body[1 + c * k : 1 + (c + 1) * k], fmt.byteorder, signed=fmt.signed)  # type: ignore[arg-type]
+                for c in range(fmt.channels)
+            )
+            out.append(LoadCellFrame(body[0], counts))
+            self._sync.frame()
+            i += size
+        del buf[:i]
+        return out
+
+
+def _identity() -> NDArray[np.float64]:
+    return np.eye(3) * 0.01
+
+
+@dataclass(frozen=True)
+class LoadCellCalibration:
+    """Forces (N) = ``matrix_n_per_count`` @ (counts − ``offset_counts``).
+
+    The default (0.01 N per count, no cross-talk) is a placeholder: calibrate the real cell
+    with known loads and pass its matrix.
+    """
+
+    matrix_n_per_count: NDArray[np.float64] = field(default_factory=_identity)
+    offset_counts: tuple[float, ...] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        m = np.asarray(self.matrix_n_per_count, dtype=float)
+        if m.ndim != 2 or m.shape[1] != len(self.offset_counts) or not np.isfinite(m).all():
+            raise ValueError("LoadCellCalibration: matrix must be finite, channels columns")
+        object.__setattr__(self, "matrix_n_per_count", m)
+
+    def forces_n(self, counts: tuple[int, ...] | NDArray[np.float64]) -> NDArray[np.float64]:
+        """Forces (N, one per matrix row) from raw counts."""
+        c = np.asarray(counts, dtype=float) - np.asarray(self.offset_counts)
+        return np.asarray(self.matrix_n_per_count @ c, dtype=float)
+
+    def tared(self, samples: list[tuple[int, ...]]) -> LoadCellCalibration:
+        """A copy whose offset is the mean of ``samples`` (the unloaded cell reads zero)."""
+        if not samples:
+            raise ValueError("samples: tare needs at least one unloaded frame")
+        mean = np.mean(np.asarray(samples, dtype=float), axis=0)
+        return LoadCellCalibration(self.matrix_n_per_count, tuple(float(x) for x in mean))

@@ -1,0 +1,67 @@
+"""AK10-9 MIT-mode CAN packing, and a round trip over a python-can virtual bus."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from anklegait.hardware.protocols import can_mit as mit
+
+
+def test_centre_codes_and_special_frames() -> None:
+    data = mit.pack_command(mit.MitCommand(0.0, 0.0, 0.0, 0.0, 0.0))
+    # position 0 → 0x8000, velocity 0 → 0x800, Kp/Kd 0 → 0, torque 0 → 0x800
+    assert data == bytes([0x80, 0x00, 0x80, 0x00, 0x00, 0x00, 0x08, 0x00])
+    assert mit.ENTER.hex() == "fffffffffffffffc"
+    assert mit.EXIT[-1] == 0xFD and mit.ZERO[-1] == 0xFE
+
+
+def test_v3_order_differs() -> None:
+    cmd = mit.MitCommand(1.0, -2.0, 100.0, 1.0, 5.0)
+    assert mit.pack_command(cmd, v3=True) != mit.pack_command(cmd)
+    back = mit.unpack_command(mit.pack_command(cmd, v3=True), v3=True)
+    assert back.kp == pytest.approx(100.0, abs=0.2)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.floats(-12.5, 12.5), st.floats(-50, 50), st.floats(0, 500), st.floats(0, 5),
+    st.floats(-65, 65), st.booleans(),
+)  # fmt: skip
+def test_pack_unpack_within_quantisation(
+    p: float, v: float, kp: float, kd: float, t: float, v3: bool
+) -> None:
+    back = mit.unpack_command(mit.pack_command(mit.MitCommand(p, v, kp, kd, t), v3=v3), v3=v3)
+    assert back.position_rad == pytest.approx(p, abs=25 / 2**16 + 1e-9)
+    assert back.velocity_rad_s == pytest.approx(v, abs=100 / 2**12 + 1e-9)
+    assert back.kp == pytest.approx(kp, abs=500 / 2**12 + 1e-9)
+    assert back.kd == pytest.approx(kd, abs=5 / 2**12 + 1e-9)
+    assert back.torque_nm == pytest.approx(t, abs=130 / 2**12 + 1e-9)
+
+
+def test_reply_round_trip() -> None:
+    r = mit.MitReply(3, -1.25, 4.0, -10.0, 35.0, 0)
+    back = mit.unpack_reply(mit.pack_reply(r))
+    assert back is not None and back.motor_id == 3 and back.temperature_c == 35.0
+    assert back.position_rad == pytest.approx(-1.25, abs=1e-3)
+    assert mit.unpack_reply(b"\x00" * 3) is None
+
+
+def test_virtual_bus_round_trip() -> None:
+    can = pytest.importorskip("can", reason="python-can is in the 'hardware' extra")
+    from anklegait.hardware.can_motor import MitCanMotor, serve_mit_once
+
+    with (
+        can.Bus(interface="virtual", channel="anklegait-test", receive_own_messages=False) as host,
+        can.Bus(interface="virtual", channel="anklegait-test", receive_own_messages=False) as dev,
+    ):
+        motor = MitCanMotor(host, motor_id=2)
+        motor.enter()
+        msg = dev.recv(1.0)
+        assert msg is not None and bytes(msg.data) == mit.ENTER and msg.arbitration_id == 2
+        motor.command(mit.MitCommand(0.5, 0.0, 100.0, 1.0, 2.0))
+        got = serve_mit_once(dev, mit.MitReply(2, 0.49, 0.1, 1.9, 30.0, 0), timeout_s=1.0)
+        assert got is not None and got.position_rad == pytest.approx(0.5, abs=1e-3)
+        reply = motor.poll(timeout_s=1.0)
+        assert reply is not None and reply.position_rad == pytest.approx(0.49, abs=1e-3)
