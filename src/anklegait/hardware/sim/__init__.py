@@ -1,0 +1,1 @@
+"""Simulated devices: the device side of a pseudo-terminal, speaking the real protocols."""

@@ -1,0 +1,100 @@
+"""Simulated CMP10A: streams the WIT bytes of a trial at its rate through a pty.
+
+Each sample goes out as three packets (0x51 acceleration, 0x52 rate, 0x53 angle), like a
+CMP10A configured for that content. Configuration writes from the host are parsed and a
+read-register command (``FF AA 27 addr 00``) is answered with a 0x5F packet. Faults:
+``imu-silence`` (nothing sent), ``imu-nan`` (saturated 0x8000 words, which the host device
+reads as invalid), ``imu-garbage`` (random bytes instead of packets), ``link-loss`` (the pty
+disappears for the fault's duration, then comes back behind the same path).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from anklegait.hardware.protocols import wit
+from anklegait.hardware.sim.faults import Fault
+from anklegait.hardware.sim.pty_device import Clock, PtyDevice
+from anklegait.hardware.sim.trial import ImuTrial
+
+#: The word a saturated or invalid WIT channel carries.
+INVALID_WORD = -32768
+
+
+class SimulatedImu(PtyDevice):
+    """The device side of a simulated IMU (see the module docstring)."""
+
+    def __init__(
+        self,
+        trial: ImuTrial,
+        clock: Clock,
+        faults: list[Fault] | tuple[Fault, ...] = (),
+        seed: int = 0,
+        directory: Path | None = None,
+    ) -> None:
+        super().__init__("imu", clock, directory)
+        self.trial = trial
+        self.faults = [f for f in faults if f.device == "imu"]
+        self._rng = np.random.default_rng(seed)
+        self._next = 0
+        self._t0: float | None = None
+        self._dropped: set[Fault] = set()
+        self._commands = wit.WitCommandParser()
+        self.registers: dict[int, int] = {wit.REG_RATE: 0x09, wit.REG_BAUD: 0x09, 0x02: 0x1E}
+        self.sent_samples = 0
+
+    def on_bytes(self, data: bytes, now_s: float) -> None:
+        """Apply register writes; answer read-register commands."""
+        for reg, value in self._commands.feed(data):
+            if reg == wit.REG_READ:
+                regs = tuple(self.registers.get(value + k, 0) for k in range(4))
+                self.send(wit.encode_packet(wit.RegisterPacket(regs)))  # type: ignore[arg-type]
+            elif reg not in (wit.REG_KEY, wit.REG_SAVE):
+                self.registers[reg] = value
+
+    def sample_bytes(self, k: int, mode: str | None) -> bytes:
+        """The three packets of sample ``k`` (``mode`` 'nan' saturates every word)."""
+        if mode == "nan":
+            bad = (INVALID_WORD,) * 4
+            return b"".join(wit.encode_words(t, bad) for t in (0x51, 0x52, 0x53))
+        tr = self.trial
+        i = k % tr.n
+        ang = tuple(float(x) for x in tr.angles_deg[i])
+        rate = tuple(float(x) for x in tr.rates_dps[i])
+        sag, cor = math.radians(ang[0]), math.radians(ang[1])
+        # gravity seen by a shank-mounted sensor (x forward, y lateral, z along the shank)
+        acc = (math.sin(sag), -math.sin(cor) * math.cos(sag), math.cos(sag) * math.cos(cor))
+        return (
+            wit.encode_packet(wit.AccelPacket(acc, 30.0))
+            + wit.encode_packet(wit.GyroPacket(rate, 0.0))  # type: ignore[arg-type]
+            + wit.encode_packet(wit.AnglePacket(ang, 0x0101))  # type: ignore[arg-type]
+        )
+
+    def _mode(self, now_s: float) -> str | None:
+        for f in self.faults:
+            if f.active(now_s):
+                if f.kind == "link-loss" and f not in self._dropped:
+                    self._dropped.add(f)
+                    self.drop_link(f.duration_s)
+                return f.kind.removeprefix("imu-")
+        return None
+
+    def tick(self, now_s: float) -> None:
+        """Send every sample that is due by ``now_s``."""
+        if self._t0 is None:
+            self._t0 = now_s
+        due = int((now_s - self._t0) * self.trial.rate_hz) + 1
+        mode = self._mode(now_s)
+        out = b""
+        while self._next < due:
+            if mode == "garbage":
+                out += self._rng.integers(0, 256, 33, dtype=np.uint8).tobytes()
+            elif mode not in ("silence", "link-loss"):
+                out += self.sample_bytes(self._next, mode)
+                self.sent_samples += 1
+            self._next += 1
+        if out and self.link_up:
+            self.send(out)
