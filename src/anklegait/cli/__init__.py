@@ -32,6 +32,7 @@ def _root(
 def _register() -> None:
     from anklegait.cli import data as data_cli
     from anklegait.cli import demo as demo_cli
+    from anklegait.cli import hardware as hardware_cli
     from anklegait.cli import models as models_cli
     from anklegait.cli import spring as spring_cli
 
@@ -39,6 +40,7 @@ def _register() -> None:
     demo_cli.register(app)
     models_cli.register(app)
     spring_cli.register(app)
+    hardware_cli.register(app)
 
 
 _register()

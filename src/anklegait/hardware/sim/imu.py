@@ -4,8 +4,9 @@ Each sample goes out as three packets (0x51 acceleration, 0x52 rate, 0x53 angle)
 CMP10A configured for that content. Configuration writes from the host are parsed and a
 read-register command (``FF AA 27 addr 00``) is answered with a 0x5F packet. Faults:
 ``imu-silence`` (nothing sent), ``imu-nan`` (saturated 0x8000 words, which the host device
-reads as invalid), ``imu-garbage`` (random bytes instead of packets), ``link-loss`` (the pty
-disappears for the fault's duration, then comes back behind the same path).
+reads as invalid), ``imu-garbage`` (line noise: a corrupted byte in every packet plus a
+few random bytes), ``link-loss`` (the pty disappears for the fault's duration, then comes
+back behind the same path).
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ class SimulatedImu(PtyDevice):
         self.faults = [f for f in faults if f.device == "imu"]
         self._rng = np.random.default_rng(seed)
         self._next = 0
-        self._t0: float | None = None
+        self.t0_s: float | None = None  # clock time of sample 0
         self._dropped: set[Fault] = set()
         self._commands = wit.WitCommandParser()
         self.registers: dict[int, int] = {wit.REG_RATE: 0x09, wit.REG_BAUD: 0x09, 0x02: 0x1E}
@@ -73,9 +74,20 @@ class SimulatedImu(PtyDevice):
             + wit.encode_packet(wit.AnglePacket(ang, 0x0101))  # type: ignore[arg-type]
         )
 
+    def _garbage(self, frames: bytes) -> bytes:
+        """Line noise: one corrupted byte in every frame, plus a few random bytes."""
+        buf = bytearray(frames)
+        for start in range(0, len(buf), wit.FRAME_LEN):
+            buf[start + int(self._rng.integers(1, wit.FRAME_LEN))] ^= int(
+                self._rng.integers(1, 256)
+            )
+        noise = self._rng.integers(0, 256, int(self._rng.integers(0, 6)), dtype=np.uint8)
+        return bytes(buf) + noise.tobytes()
+
     def _mode(self, now_s: float) -> str | None:
+        t = self.fault_time(now_s)
         for f in self.faults:
-            if f.active(now_s):
+            if f.active(t):
                 if f.kind == "link-loss" and f not in self._dropped:
                     self._dropped.add(f)
                     self.drop_link(f.duration_s)
@@ -84,14 +96,14 @@ class SimulatedImu(PtyDevice):
 
     def tick(self, now_s: float) -> None:
         """Send every sample that is due by ``now_s``."""
-        if self._t0 is None:
-            self._t0 = now_s
-        due = int((now_s - self._t0) * self.trial.rate_hz) + 1
+        if self.t0_s is None:
+            self.t0_s = now_s
+        due = int((now_s - self.t0_s) * self.trial.rate_hz) + 1
         mode = self._mode(now_s)
         out = b""
         while self._next < due:
             if mode == "garbage":
-                out += self._rng.integers(0, 256, 33, dtype=np.uint8).tobytes()
+                out += self._garbage(self.sample_bytes(self._next, None))
             elif mode not in ("silence", "link-loss"):
                 out += self.sample_bytes(self._next, mode)
                 self.sent_samples += 1

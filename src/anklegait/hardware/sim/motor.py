@@ -95,12 +95,13 @@ class SimulatedMotor(PtyDevice):
         """The "get all values" reply for the present plant state and active faults."""
         st = self.plant.state
         fault, temp, iq = 0, st.winding_temp_c, st.current_a
+        t = self.fault_time(now_s)
         for f in self.faults:
-            if f.active(now_s):
+            if f.active(t):
                 if f.kind == "motor-fault":
                     fault = int(cm.MotorFault.DRIVER)
                 elif f.kind == "over-temperature":
-                    temp += (now_s - f.start_s) * 1000.0
+                    temp += (t - f.start_s) * 1000.0
                 elif f.kind == "over-current":
                     iq = 2.0 * self.current_limit_a
         out_deg = math.degrees(self._output_rad() - self.origin_rad)

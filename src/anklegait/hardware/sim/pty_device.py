@@ -41,6 +41,8 @@ class PtyDevice:
         self.overrun_bytes = 0
         self.link_drops = 0
         self.error: BaseException | None = None
+        #: Clock time that fault onsets count from (the loop's start); None: no faults yet.
+        self.epoch: float | None = None
 
     # --- pty management -----------------------------------------------------------------
     def _open_pty(self) -> None:
@@ -60,6 +62,10 @@ class PtyDevice:
                 with contextlib.suppress(OSError):
                     os.close(fd)
         self._master = self._slave = -1
+
+    def fault_time(self, now_s: float) -> float:
+        """Seconds since :attr:`epoch` (-inf before it is set)."""
+        return -float("inf") if self.epoch is None else now_s - self.epoch
 
     def drop_link(self, duration_s: float) -> None:
         """Take the link down now for ``duration_s``, then bring a fresh pty up."""

@@ -1,0 +1,161 @@
+"""``anklegait run`` (the control loop, simulated or on hardware) and ``anklegait log``."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from anklegait.errors import AnkleGaitError
+
+console = Console(stderr=True)
+log_app = typer.Typer(help="Tick logs of 'anklegait run': convert and plot.", no_args_is_help=True)
+
+
+def _load_estimator(model: Path, rate_hz: float, stale_s: float) -> Any:
+    try:
+        from anklegait.runtime import RuntimeModel, StreamingEstimator
+    except ImportError as exc:
+        raise AnkleGaitError(
+            f"--model {model}: the streaming estimator (anklegait.runtime) is not available"
+        ) from exc
+    return StreamingEstimator(
+        RuntimeModel.from_model_dir(model), rate_hz=rate_hz, stale_after_s=stale_s
+    )
+
+
+def _summary_table(s: dict[str, Any]) -> Table:
+    t = Table(title="anklegait run summary")
+    t.add_column("quantity")
+    t.add_column("value", justify="right")
+    for key in (
+        "ticks", "expected_ticks", "overruns", "parse_errors", "resyncs", "imu_samples",
+        "motor_replies", "link_reopens", "tracking_rmse_deg", "p99_step_ms",
+        "max_command_deg", "final_state", "stopped_by", "log",
+    ):  # fmt: skip
+        t.add_row(key, str(s.get(key)))
+    for f in s["faults"]:
+        t.add_row(
+            f"fault {f['kind']}",
+            f"injected {f['injected_s']} s, detected {f['detected_s']}, "
+            f"safe {f['safe_state_s']}, recovered {f['recovered_s']}",
+        )
+    return t
+
+
+def run(
+    sim: bool = typer.Option(False, "--sim", help="Simulated IMU and motor on pseudo-terminals."),
+    imu: str = typer.Option(None, "--imu", help="IMU serial port (e.g. /dev/ttyUSB0)."),
+    motor: str = typer.Option(None, "--motor", help="Motor serial port (e.g. /dev/ttyUSB1)."),
+    baud: int = typer.Option(921600, "--baud", help="Baud rate of both ports."),
+    framing: str = typer.Option("v3", "--framing", help="CubeMars framing: v3 (AA..BB) or old."),
+    speed: float = typer.Option(1.2, "--speed", help="Walking speed of the simulated trial (m/s)."),
+    duration: float = typer.Option(30.0, "--duration", help="Run time (s)."),
+    rate: float = typer.Option(100.0, "--rate", help="Loop rate (Hz)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the synthetic trial and the faults."),
+    model: Path = typer.Option(
+        None,
+        "--model",
+        help="Trained model folder for the estimator "
+        "(default with --sim: replay the trial's labels).",
+    ),
+    dry_run: bool = typer.Option(False, "--dry-run", help="Read sensors, compute, never command."),
+    inject: list[str] = typer.Option(
+        [],
+        "--inject",
+        help="FAULT@SECONDS[:DURATION] (imu-silence, imu-nan, imu-garbage, "
+        "link-loss, motor-fault, over-temperature, over-current); repeatable.",
+    ),
+    safe_mode: str = typer.Option("hold", "--safe-mode", help="hold or zero-current."),
+    imu_stale_ms: float = typer.Option(50.0, "--imu-stale-ms", help="IMU silence → safe (ms)."),
+    max_angle: float = typer.Option(50.0, "--max-angle", help="Command clamp (deg)."),
+    max_rate: float = typer.Option(600.0, "--max-rate", help="Command rate limit (deg/s)."),
+    log: Path = typer.Option(None, "--log", help="Tick log path (default: a temp folder)."),
+    json_out: Path = typer.Option(None, "--json", help="Write the summary as JSON."),
+    no_dashboard: bool = typer.Option(False, "--no-dashboard", help="No live view."),
+) -> None:
+    """Run the 100 Hz loop: IMU → estimator → desired angle → motor, with the safety layer."""
+    from anklegait.hardware.loop import LoopConfig
+    from anklegait.hardware.protocols.cubemars import Framing
+    from anklegait.hardware.safety import SafetyConfig
+    from anklegait.hardware.session import SessionConfig, run_session
+    from anklegait.hardware.sim.faults import parse_fault
+
+    try:
+        if framing not in ("v3", "old"):
+            raise AnkleGaitError(f"--framing: '{framing}' is not v3 or old")
+        faults = [parse_fault(s) for s in inject]
+        if faults and not sim:
+            raise AnkleGaitError("--inject: faults can only be injected into simulated devices")
+        safety = SafetyConfig(
+            max_angle_deg=max_angle, max_rate_dps=max_rate, imu_stale_s=imu_stale_ms / 1e3,
+            safe_mode=safe_mode,
+        )  # fmt: skip
+        loop_cfg = LoopConfig(rate_hz=rate, duration_s=duration, dry_run=dry_run, safety=safety)
+        cfg = SessionConfig(
+            sim=sim, imu_port=imu, motor_port=motor, baud=baud,
+            framing=Framing.V3 if framing == "v3" else Framing.OLD, speed_mps=speed, seed=seed,
+            loop=loop_cfg, faults=faults, log_path=log,
+        )  # fmt: skip
+        est = _load_estimator(model, rate, safety.imu_stale_s) if model else None
+        if no_dashboard or not sys.stdout.isatty():
+            summary = run_session(cfg, est)
+        else:
+            from anklegait.hardware.dashboard import Dashboard
+
+            with Dashboard(Console()) as dash:
+                summary = run_session(cfg, est, on_tick=dash.on_tick)
+    except (AnkleGaitError, ValueError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    console.print(_summary_table(summary))
+    if json_out is not None:
+        json_out.parent.mkdir(parents=True, exist_ok=True)
+        json_out.write_text(json.dumps(summary, indent=2), encoding="utf-8")
+
+
+@log_app.command("to-parquet")
+def to_parquet(
+    log: Path = typer.Argument(..., help="Tick log written by 'anklegait run'."),
+    out: Path = typer.Argument(..., help="Parquet file to write."),
+) -> None:
+    """Convert a tick log (also a torn one, after a crash) to Parquet."""
+    from anklegait.hardware.log import log_to_parquet
+
+    try:
+        c = log_to_parquet(log, out)
+    except AnkleGaitError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    typer.echo(f"{len(c.frame)} ticks in {c.chunks} chunks -> {out}")
+    for note in c.notes:
+        typer.echo(f"note: {note}")
+
+
+@log_app.command("plot")
+def plot(
+    log: Path = typer.Argument(..., help="Tick log written by 'anklegait run'."),
+    out: Path = typer.Argument(..., help="PNG file to write."),
+) -> None:
+    """Plot command vs measured angle, current, state/health and loop timing."""
+    from anklegait.hardware.log import read_log
+    from anklegait.hardware.log_plot import plot_log
+
+    try:
+        c = read_log(log)
+    except AnkleGaitError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    plot_log(c, out, title=str(log))
+    typer.echo(f"{len(c.frame)} ticks -> {out}")
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``run`` and ``log`` to the root app."""
+    app.command("run")(run)
+    app.add_typer(log_app, name="log")

@@ -1,0 +1,160 @@
+"""Crash-safe, append-only tick log.
+
+File = chunks, each self-delimiting: ``b"AGCK"``, kind (1 byte: ``H`` header JSON, ``R``
+rows), payload length (uint32 LE), CRC-32 of the payload (uint32 LE), payload. The header
+chunk names the float64 columns; a rows chunk holds ``n × columns`` little-endian float64.
+Chunks go out with one ``write`` on an ``O_APPEND`` descriptor every ``flush_rows`` ticks,
+so after a ``kill -9`` the file holds every flushed chunk; a torn last chunk (short or
+failing its CRC) is detected and ignored by :func:`read_log`, which never raises on it. An
+``fsync`` every ``fsync_s`` (in a small thread) bounds what a power loss can take.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import struct
+import threading
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from anklegait.errors import AnkleGaitError
+
+MAGIC = b"AGCK"
+_HEAD = struct.Struct("<4scII")
+
+
+class LogFormatError(AnkleGaitError):
+    """A file that is not a tick log (bad first chunk)."""
+
+
+def _chunk(kind: bytes, payload: bytes) -> bytes:
+    return _HEAD.pack(MAGIC, kind, len(payload), zlib.crc32(payload)) + payload
+
+
+class TickLog:
+    """Writer: ``append(row)`` per tick; ``close()`` flushes. Columns fixed at creation."""
+
+    def __init__(
+        self,
+        path: str | Path,
+        columns: list[str],
+        meta: dict[str, Any] | None = None,
+        flush_rows: int = 10,
+        fsync_s: float = 1.0,
+    ) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.columns = list(columns)
+        self.flush_rows = flush_rows
+        self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_APPEND, 0o644)
+        self._rows: list[tuple[float, ...]] = []
+        self.rows_written = 0
+        self._lock = threading.Lock()
+        header = {"columns": self.columns, "meta": meta or {}, "format": 1}
+        os.write(self._fd, _chunk(b"H", json.dumps(header).encode()))
+        self._stop = threading.Event()
+        self._syncer = threading.Thread(target=self._sync_loop, args=(fsync_s,), daemon=True)
+        self._syncer.start()
+
+    def _sync_loop(self, period_s: float) -> None:
+        while not self._stop.wait(period_s):
+            with self._lock:
+                if self._fd >= 0:
+                    os.fsync(self._fd)
+
+    def append(self, row: tuple[float, ...] | list[float]) -> None:
+        """Add one tick (one value per column)."""
+        if len(row) != len(self.columns):
+            raise ValueError(f"{self.path}: row has {len(row)} values, need {len(self.columns)}")
+        self._rows.append(tuple(row))
+        if len(self._rows) >= self.flush_rows:
+            self.flush()
+
+    def flush(self) -> None:
+        """Write the buffered rows as one chunk."""
+        if not self._rows or self._fd < 0:
+            return
+        payload = np.asarray(self._rows, dtype="<f8").tobytes()
+        os.write(self._fd, _chunk(b"R", payload))
+        self.rows_written += len(self._rows)
+        self._rows.clear()
+
+    def close(self) -> None:
+        """Flush, fsync and close (idempotent)."""
+        if self._fd < 0:
+            return
+        self.flush()
+        self._stop.set()
+        self._syncer.join(2.0)
+        with self._lock:
+            os.fsync(self._fd)
+            os.close(self._fd)
+            self._fd = -1
+
+    def __enter__(self) -> TickLog:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+@dataclass
+class LogContents:
+    """What :func:`read_log` found: the header, the rows and the state of the tail."""
+
+    columns: list[str]
+    meta: dict[str, Any]
+    frame: pd.DataFrame
+    chunks: int = 0
+    torn_tail_bytes: int = 0
+    notes: list[str] = field(default_factory=list)
+
+
+def read_log(path: str | Path) -> LogContents:
+    """Read every intact chunk; a torn tail is counted in ``torn_tail_bytes``, not raised."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise LogFormatError(f"{p}: cannot read ({exc.strerror})") from exc
+    off, header, blocks, chunks = 0, None, [], 0
+    while off + _HEAD.size <= len(data):
+        magic, kind, n, crc = _HEAD.unpack_from(data, off)
+        body = data[off + _HEAD.size : off + _HEAD.size + n]
+        if magic != MAGIC or len(body) < n or zlib.crc32(body) != crc:
+            break
+        if kind == b"H":
+            header = json.loads(body)
+        elif kind == b"R" and header is not None:
+            blocks.append(np.frombuffer(body, dtype="<f8").reshape(-1, len(header["columns"])))
+        chunks += 1
+        off += _HEAD.size + n
+    if header is None:
+        raise LogFormatError(f"{p}: byte 0: not an anklegait tick log (no intact header chunk)")
+    cols = header["columns"]
+    rows = np.concatenate(blocks) if blocks else np.empty((0, len(cols)))
+    torn = len(data) - off
+    notes = [f"ignored a torn tail of {torn} bytes at byte offset {off}"] if torn else []
+    return LogContents(
+        cols, header.get("meta", {}), pd.DataFrame(rows, columns=cols), chunks, torn, notes
+    )
+
+
+def log_to_parquet(path: str | Path, out: str | Path) -> LogContents:
+    """Convert a tick log to Parquet (the header's metadata goes into the file's metadata)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    contents = read_log(path)
+    table = pa.Table.from_pandas(contents.frame, preserve_index=False)
+    meta = dict(table.schema.metadata or {})
+    meta[b"anklegait.log_meta"] = json.dumps(contents.meta).encode()
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    pq.write_table(table.replace_schema_metadata(meta), out)
+    return contents

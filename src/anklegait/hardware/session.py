@@ -1,0 +1,243 @@
+"""A complete run: devices (simulated on ptys, or real ports), estimator, loop, log, summary.
+
+:func:`run_session` is what ``anklegait run`` calls. With ``sim=True`` it starts a simulated
+IMU (a synthetic trial's WIT bytes) and a simulated motor (the CubeMars protocol answered
+from the plant) on pseudo-terminals; the host opens them with the same serial transport as
+real ports. The summary dict is the ``--json`` contract.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import tempfile
+import time
+from collections.abc import Callable, Iterator
+from contextlib import ExitStack, contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from anklegait.errors import AnkleGaitError
+from anklegait.hardware.devices.imu import WitImu
+from anklegait.hardware.devices.motor import CubeMarsActuator
+from anklegait.hardware.estimation import LabelReplayEstimator, OnlineEstimator
+from anklegait.hardware.log import TickLog
+from anklegait.hardware.loop import LOG_COLUMNS, ControlLoop, LoopConfig, TickView
+from anklegait.hardware.protocols.cubemars import Framing
+from anklegait.hardware.safety import FaultEvent
+from anklegait.hardware.sim.faults import Fault
+from anklegait.hardware.sim.trial import ImuTrial, synthetic_trial
+from anklegait.hardware.transport import SerialTransport
+
+#: An injected fault is matched to the first event detected within this time of its onset.
+MATCH_WINDOW_S = 1.0
+
+
+@dataclass
+class SessionConfig:
+    """What ``anklegait run`` was asked for."""
+
+    sim: bool = True
+    imu_port: str | None = None
+    motor_port: str | None = None
+    baud: int = 921600
+    framing: Framing = Framing.V3
+    speed_mps: float = 1.2
+    seed: int = 0
+    loop: LoopConfig = field(default_factory=LoopConfig)
+    faults: list[Fault] = field(default_factory=list)
+    log_path: Path | None = None
+    trial: ImuTrial | None = None
+
+
+def _plant_and_pid() -> tuple[Any, Any, str]:
+    """The prosthesis plant and driver PID of ``anklegait.sim``/``control`` if present, else
+    the stand-in (the third value names which)."""
+    from anklegait.hardware.sim.standin import StandinPid, StandinPlant
+
+    return StandinPlant(), StandinPid(), "hardware.sim.standin (DC motor + inertia)"
+
+
+@contextmanager
+def _sim_devices(
+    cfg: SessionConfig, trial: ImuTrial, clock: Callable[[], float]
+) -> Iterator[tuple[str, str, Any, Any, str]]:
+    from anklegait.hardware.sim.imu import SimulatedImu
+    from anklegait.hardware.sim.motor import SimulatedMotor
+
+    directory = Path(tempfile.mkdtemp(prefix="anklegait-sim-"))
+    plant, pid, plant_name = _plant_and_pid()
+    with ExitStack() as stack:
+        simu = stack.enter_context(SimulatedImu(trial, clock, cfg.faults, cfg.seed, directory))
+        simm = stack.enter_context(
+            SimulatedMotor(plant, pid, clock, cfg.faults, directory=directory)
+        )
+        yield simu.path, simm.path, simu, simm, plant_name
+
+
+def _align(t0: float, estimator: Any, sims: tuple[Any, Any]) -> None:
+    """At loop start: fault onsets count from ``t0``; a replay estimator reads the labels of
+    the sample the simulated IMU sent (its sample 0 left at ``simu.t0_s``)."""
+    for dev in sims:
+        if dev is not None:
+            dev.epoch = t0
+    simu = sims[0]
+    if isinstance(estimator, LabelReplayEstimator) and simu is not None:
+        estimator.t0_s = (simu.t0_s if simu.t0_s is not None else t0) - t0
+
+
+def match_faults(faults: list[Fault], events: list[FaultEvent], t0: float) -> list[dict[str, Any]]:
+    """Pair each injected fault with the first event detected in its window (times in s)."""
+    out = []
+    used: set[int] = set()
+    for f in sorted(faults, key=lambda f: f.start_s):
+        row: dict[str, Any] = {
+            "kind": f.kind,
+            "injected_s": round(f.start_s, 4),
+            "duration_s": f.duration_s,
+            "detected_s": None,
+            "safe_state_s": None,
+            "recovered_s": None,
+            "reason": None,
+        }
+        for i, e in enumerate(events):
+            if i in used or e.reason == "shutdown":
+                continue
+            if f.start_s - 0.02 <= e.detected_s <= f.start_s + MATCH_WINDOW_S:
+                used.add(i)
+                row.update(
+                    detected_s=round(e.detected_s, 4),
+                    safe_state_s=None if e.safe_state_s is None else round(e.safe_state_s, 4),
+                    recovered_s=None if e.recovered_s is None else round(e.recovered_s, 4),
+                    reason=e.reason,
+                )
+                break
+        out.append(row)
+    return out
+
+
+def _signals(loop: ControlLoop) -> Callable[[], None]:
+    """Install SIGINT/SIGTERM handlers that stop the loop; return a restorer."""
+    old: dict[int, Any] = {}
+
+    def handler(signum: int, frame: object) -> None:
+        loop.request_stop(signal.Signals(signum).name)
+
+    try:
+        for s in (signal.SIGINT, signal.SIGTERM):
+            old[s] = signal.signal(s, handler)
+    except ValueError:  # not the main thread (tests): no handlers
+        pass
+
+    def restore() -> None:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+    return restore
+
+
+def run_session(
+    cfg: SessionConfig,
+    estimator: OnlineEstimator | None = None,
+    on_tick: Callable[[TickView], None] | None = None,
+    on_loop: Callable[[ControlLoop], None] | None = None,
+) -> dict[str, Any]:
+    """Run the loop; return the summary (also the ``--json`` content)."""
+    clock = time.monotonic
+    log_path = cfg.log_path or Path(tempfile.mkdtemp(prefix="anklegait-run-")) / "run.aglog"
+    with ExitStack() as stack:
+        sims: tuple[Any, Any] = (None, None)
+        trial = None
+        if cfg.sim:
+            dur = cfg.loop.duration_s or 60.0
+            trial = cfg.trial or synthetic_trial(cfg.speed_mps, dur + 1.0, cfg.seed)
+            imu_port, motor_port, simu, simm, plant_name = stack.enter_context(
+                _sim_devices(cfg, trial, clock)
+            )
+            sims = (simu, simm)
+        else:
+            if not cfg.imu_port or not cfg.motor_port:
+                raise AnkleGaitError("--imu/--motor: both ports are needed without --sim")
+            if estimator is None:
+                raise AnkleGaitError("--model: a trained model is needed on hardware")
+            imu_port, motor_port, plant_name = cfg.imu_port, cfg.motor_port, "hardware"
+        imu = WitImu(SerialTransport(imu_port, cfg.baud), clock=clock)
+        motor = CubeMarsActuator(
+            SerialTransport(motor_port, cfg.baud), framing=cfg.framing, offline=cfg.loop.dry_run
+        )
+        stack.enter_context(imu)
+        stack.enter_context(motor)
+        if estimator is None:
+            assert trial is not None
+            estimator = LabelReplayEstimator(
+                trial, t0_s=0.0, stale_after_s=cfg.loop.safety.imu_stale_s
+            )
+        meta = {
+            "sim": cfg.sim,
+            "speed_mps": cfg.speed_mps,
+            "seed": cfg.seed,
+            "rate_hz": cfg.loop.rate_hz,
+            "plant": plant_name,
+            "estimator": type(estimator).__name__,
+            "faults": [f.__dict__ for f in cfg.faults],
+        }
+        log = stack.enter_context(TickLog(log_path, list(LOG_COLUMNS), meta))
+        truth = None
+        if trial is not None:
+            tr = trial
+            truth = lambda t: float(tr.ankle_angle_deg[tr.index_at(t)])  # noqa: E731
+        loop = ControlLoop(imu, motor, estimator, cfg.loop, log, clock, truth, on_tick)
+        loop.on_start = lambda t0: _align(t0, estimator, sims)
+        restore = _signals(loop)
+        if on_loop is not None:
+            on_loop(loop)
+        try:
+            loop.run()
+        finally:
+            restore()
+        return _summary(cfg, loop, imu, motor, sims, log_path, meta)
+
+
+def _summary(
+    cfg: SessionConfig,
+    loop: ControlLoop,
+    imu: WitImu,
+    motor: CubeMarsActuator,
+    sims: tuple[Any, Any],
+    log_path: Path,
+    meta: dict[str, Any],
+) -> dict[str, Any]:
+    st = loop.stats
+    dur = loop.config.duration_s
+    ps = imu.stats
+    timing = st.timing()
+    out: dict[str, Any] = {
+        "ticks": st.ticks,
+        "expected_ticks": round(dur * loop.config.rate_hz) if dur else st.ticks,
+        "overruns": st.overruns,
+        "missed_slots": st.missed_slots,
+        "parse_errors": ps.checksum_errors + motor.stats.checksum_errors,
+        "resyncs": ps.resyncs + motor.stats.resyncs,
+        "dropped_bytes": ps.dropped_bytes + motor.stats.dropped_bytes,
+        "imu_samples": imu.samples_received,
+        "motor_replies": motor.values_received,
+        "link_reopens": imu.reopens + motor.reopens,
+        "tracking_rmse_deg": _r(st.tracking_rmse_deg()),
+        "p99_step_ms": _r(timing.get("p99_step_ms", math.nan)),
+        "timing_ms": {k: _r(v) for k, v in timing.items()},
+        "max_command_deg": _r(st.max_command_deg),
+        "faults": match_faults(cfg.faults, loop.supervisor.events, loop.t0),
+        "events": [e.__dict__ for e in loop.supervisor.events],
+        "final_state": loop.supervisor.state.name.lower(),
+        "stopped_by": loop.stop_reason,
+        "dry_run": loop.config.dry_run,
+        "log": str(log_path),
+        "plant": meta["plant"],
+        "estimator": meta["estimator"],
+    }
+    return out
+
+
+def _r(x: float) -> float | None:
+    return None if not math.isfinite(x) else round(float(x), 4)
