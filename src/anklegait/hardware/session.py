@@ -142,8 +142,10 @@ def run_session(
     estimator: OnlineEstimator | None = None,
     on_tick: Callable[[TickView], None] | None = None,
     on_loop: Callable[[ControlLoop], None] | None = None,
+    keep_sims: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """Run the loop; return the summary (also the ``--json`` content)."""
+    """Run the loop; return the summary (also the ``--json`` content). ``keep_sims``, if
+    given, receives the simulated devices and the loop's start time (for tests)."""
     clock = time.monotonic
     log_path = cfg.log_path or Path(tempfile.mkdtemp(prefix="anklegait-run-")) / "run.aglog"
     with ExitStack() as stack:
@@ -196,6 +198,8 @@ def run_session(
             loop.run()
         finally:
             restore()
+        if keep_sims is not None:
+            keep_sims.update(sim_imu=sims[0], sim_motor=sims[1], t0=loop.t0)
         return _summary(cfg, loop, imu, motor, sims, log_path, meta)
 
 

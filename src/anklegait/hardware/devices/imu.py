@@ -81,6 +81,7 @@ class WitImu(LinkedDevice):
         self.sample: ImuSample | None = None
         self.new_samples: list[ImuSample] = []
         self.samples_received = 0
+        self.last_registers: tuple[int, int, int, int] | None = None
 
     @property
     def stats(self) -> ParserStats:
@@ -115,6 +116,8 @@ class WitImu(LinkedDevice):
             elif isinstance(pkt, wit.AnglePacket):
                 ang = self.mounting.apply(pkt.angle_deg) if _valid(pkt) else NAN3
                 out.append(ImuSample(now, ang, self._rate, self._acc))
+            elif isinstance(pkt, wit.RegisterPacket):
+                self.last_registers = pkt.registers
         if out:
             self.sample = out[-1]
             self.samples_received += len(out)

@@ -98,8 +98,8 @@ class CubeMarsActuator(LinkedDevice):
         self._send(cm.get_values(self.framing), count=False)
 
     def stop(self) -> None:
-        """Zero current (limp) if the link is up, then close."""
-        if self._started and self.transport.is_open:
+        """Zero current (limp) if the link is up and not offline (dry run), then close."""
+        if self._started and self.transport.is_open and not self.offline:
             self._send(cm.set_current(0.0, self.framing), count=False)
         self._mode = CONTROL_MODES.IDLE
         self._close()

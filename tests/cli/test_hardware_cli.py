@@ -1,0 +1,55 @@
+"""``anklegait run --sim`` and ``anklegait log`` through the command line."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+from typer.testing import CliRunner
+
+from anklegait.cli import app
+
+runner = CliRunner()
+
+KEYS = {
+    "ticks", "expected_ticks", "overruns", "parse_errors", "resyncs", "tracking_rmse_deg",
+    "p99_step_ms", "max_command_deg", "faults", "log",
+}  # fmt: skip
+
+
+def test_run_sim_json_and_log_commands(tmp_path: Path) -> None:
+    out, log = tmp_path / "s.json", tmp_path / "r.aglog"
+    res = runner.invoke(
+        app,
+        [
+            "run", "--sim", "--speed", "1.2", "--duration", "1.5", "--inject", "imu-silence@0.6",
+            "--json", str(out), "--log", str(log), "--no-dashboard",
+        ],
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    s = json.loads(out.read_text())
+    assert set(s) >= KEYS and s["expected_ticks"] == 150 and s["log"] == str(log)
+    (f,) = s["faults"]
+    assert set(f) >= {"injected_s", "detected_s", "safe_state_s", "recovered_s"}
+    assert f["injected_s"] == 0.6 and f["safe_state_s"] - 0.6 <= 0.1
+    pq = tmp_path / "r.parquet"
+    res = runner.invoke(app, ["log", "to-parquet", str(log), str(pq)])
+    assert res.exit_code == 0, res.output
+    assert len(pd.read_parquet(pq)) == s["ticks"]
+    png = tmp_path / "r.png"
+    res = runner.invoke(app, ["log", "plot", str(log), str(png)])
+    assert res.exit_code == 0 and png.stat().st_size > 10_000
+
+
+def test_bad_options_are_one_line_errors(tmp_path: Path) -> None:
+    res = runner.invoke(app, ["run", "--sim", "--inject", "meteor@1", "--no-dashboard"])
+    assert res.exit_code == 2 and "error: --inject 'meteor@1'" in res.output
+    res = runner.invoke(app, ["run", "--imu", "/dev/nonexistent0", "--motor", "/dev/x"])
+    assert res.exit_code == 2 and "error: --model" in res.output
+    res = runner.invoke(app, ["run", "--sim", "--safe-mode", "coast", "--no-dashboard"])
+    assert res.exit_code == 2 and "safe_mode" in res.output
+    bad = tmp_path / "bad.aglog"
+    bad.write_bytes(b"nope")
+    res = runner.invoke(app, ["log", "to-parquet", str(bad), str(tmp_path / "x.parquet")])
+    assert res.exit_code == 2 and "bad.aglog: byte 0" in res.output

@@ -1,0 +1,124 @@
+"""The closed loop on simulated devices: tracking, every injected fault, dry run.
+
+Each fault must reach the safe state within 100 ms of its onset, checked twice: by the loop's
+own record and by what the simulated motor received over the pty (a hold position or zero
+current), on the same clock.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pytest
+
+from anklegait.hardware.log import read_log
+from anklegait.hardware.loop import LoopConfig
+from anklegait.hardware.safety import SafetyConfig
+from anklegait.hardware.session import SessionConfig, run_session
+from anklegait.hardware.sim.faults import Fault, parse_fault
+from anklegait.hardware.sim.trial import ImuTrial
+
+SAFE_WITHIN_S = 0.1
+
+
+def _run(
+    trial: ImuTrial, tmp_path: Any, duration: float, faults: list[Fault], **safety: Any
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    cfg = SessionConfig(
+        loop=LoopConfig(duration_s=duration, safety=SafetyConfig(**safety)),
+        faults=faults,
+        log_path=tmp_path / "run.aglog",
+        trial=trial,
+    )
+    sims: dict[str, Any] = {}
+    return run_session(cfg, keep_sims=sims), sims
+
+
+def _safe_commands(sim_motor: Any, t0: float) -> list[tuple[float, str, Any]]:
+    out = []
+    for t, cmd in list(sim_motor.received):
+        if cmd.name in ("set_position", "set_current"):
+            out.append((t - t0, cmd.name, cmd.value))
+    return out
+
+
+def test_closed_loop_tracks_without_faults(trial: ImuTrial, tmp_path: Any) -> None:
+    s, _sims = _run(trial, tmp_path, 2.0, [])
+    assert s["expected_ticks"] == 200
+    assert s["ticks"] + s["missed_slots"] >= 199
+    assert s["parse_errors"] == 0 and s["resyncs"] == 0
+    assert s["faults"] == [] and [e["reason"] for e in s["events"]] == ["shutdown"]
+    assert s["tracking_rmse_deg"] < 8.0
+    assert 3.0 < s["max_command_deg"] <= 50.0
+    log = read_log(s["log"]).frame
+    run = log[log["state"] == 0]
+    assert run["command_sent"].all() and run["command_deg"].notna().all()
+    # the command follows the trial's ankle angle (replay estimator), rate limited
+    err = (run["command_deg"] - run["truth_ankle_angle_deg"]).abs()
+    assert err.median() < 3.0
+
+
+RECOVERABLE = ["imu-silence@0.4:0.3", "imu-nan@1.1:0.3", "imu-garbage@1.8:0.3", "link-loss@2.5:0.3"]
+
+
+def _check_safe_on_device(s: dict[str, Any], sims: dict[str, Any], mode: str) -> None:
+    cmds = _safe_commands(sims["sim_motor"], sims["t0"])
+    for f in s["faults"]:
+        assert f["detected_s"] is not None, f
+        assert f["safe_state_s"] is not None, f
+        assert f["safe_state_s"] - f["injected_s"] <= SAFE_WITHIN_S, f
+        # the motor itself received a safe command within 100 ms of the onset
+        window = [c for c in cmds if f["injected_s"] <= c[0] <= f["injected_s"] + SAFE_WITHIN_S]
+        if mode == "hold":
+            assert any(name == "set_position" for _, name, _ in window), f
+        else:
+            assert any(name == "set_current" and v == 0.0 for _, name, v in window), f
+
+
+@pytest.mark.parametrize("mode", ["hold", "zero-current"])
+def test_recoverable_faults_safe_within_100ms_then_recover(
+    trial: ImuTrial, tmp_path: Any, mode: str
+) -> None:
+    faults = [parse_fault(x) for x in RECOVERABLE]
+    s, sims = _run(trial, tmp_path, 3.3, faults, safe_mode=mode)
+    assert [f["kind"] for f in s["faults"]] == [f.kind for f in faults]
+    _check_safe_on_device(s, sims, mode)
+    for f in s["faults"]:
+        assert f["recovered_s"] is not None and f["recovered_s"] > f["injected_s"] + f["duration_s"]
+    reasons = {f["kind"]: f["reason"] for f in s["faults"]}
+    assert reasons["imu-nan"] in ("imu-invalid", "estimator-unhealthy")
+    assert reasons["imu-silence"] == "imu-stale" and reasons["link-loss"] == "imu-stale"
+    assert s["parse_errors"] > 0 and s["link_reopens"] >= 1
+    log = read_log(s["log"]).frame
+    sent = log[log["command_sent"] == 1]
+    assert sent["command_deg"].dropna().abs().max() <= 50.0
+    # a NaN never reaches the motor: every position command on the wire is a number
+    assert all(
+        math.isfinite(v)
+        for _, n, v in _safe_commands(sims["sim_motor"], 0.0)
+        if n == "set_position"
+    )
+
+
+@pytest.mark.parametrize("kind", ["motor-fault", "over-temperature", "over-current"])
+def test_motor_faults_stop_and_stay_stopped(trial: ImuTrial, tmp_path: Any, kind: str) -> None:
+    s, sims = _run(trial, tmp_path, 1.0, [parse_fault(f"{kind}@0.5")])
+    (f,) = s["faults"]
+    assert f["reason"] == kind and f["recovered_s"] is None
+    assert f["safe_state_s"] - f["injected_s"] <= SAFE_WITHIN_S
+    cmds = _safe_commands(sims["sim_motor"], sims["t0"])
+    after = [c for c in cmds if c[0] >= f["safe_state_s"] - 1e-3]
+    assert after and all(name == "set_current" and v == 0.0 for _, name, v in after)
+    assert s["final_state"] == "stop"
+
+
+def test_dry_run_never_commands(trial: ImuTrial, tmp_path: Any) -> None:
+    cfg = SessionConfig(
+        loop=LoopConfig(duration_s=0.6, dry_run=True), log_path=tmp_path / "d.aglog", trial=trial
+    )
+    sims: dict[str, Any] = {}
+    s = run_session(cfg, keep_sims=sims)
+    names = {c.name for _, c in sims["sim_motor"].received}
+    assert names == {"get_values"}
+    assert s["ticks"] > 50 and s["dry_run"] is True and s["max_command_deg"] > 0
