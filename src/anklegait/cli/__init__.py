@@ -34,6 +34,7 @@ def _register() -> None:
     from anklegait.cli import demo as demo_cli
     from anklegait.cli import hardware as hardware_cli
     from anklegait.cli import models as models_cli
+    from anklegait.cli import sim as sim_cli
     from anklegait.cli import spring as spring_cli
 
     app.add_typer(data_cli.app, name="data")
@@ -41,6 +42,7 @@ def _register() -> None:
     models_cli.register(app)
     spring_cli.register(app)
     hardware_cli.register(app)
+    sim_cli.register(app)
 
 
 _register()
