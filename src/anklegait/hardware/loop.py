@@ -179,7 +179,7 @@ class ControlLoop:
 
     def _inputs(self, t: float, finite: bool) -> Inputs:
         m = self.motor
-        health = health_name(self.estimator.health_at(t)) if self._estimate is not None else "stale"
+        health = self._health(t)
         temp = max(m.winding_temperature, m.case_temperature) if m.values else math.nan
         return Inputs(
             imu_age_s=self.imu.age_s(),
@@ -190,6 +190,15 @@ class ControlLoop:
             motor_current_a=m.motor_current,
             motor_temperature_c=temp,
         )
+
+    def _health(self, t: float) -> str:
+        """The worse of the estimator's health now (staleness) and that of its last estimate
+        (a flagged sample: degraded)."""
+        if self._estimate is None:
+            return "stale"
+        now = health_name(self.estimator.health_at(t))
+        last = health_name(self._estimate.health)
+        return now if now != "ok" else last
 
     def _act(self, t: float, state: LoopState, measured_rad: float) -> tuple[float, float, bool]:
         """Send this tick's command; return (desired deg, commanded deg, sent)."""
@@ -259,7 +268,7 @@ class ControlLoop:
             if e is not None
             else (math.nan,) * 4
         )
-        health = health_name(self.estimator.health_at(t)) if e is not None else "stale"
+        health = self._health(t)
         sup = self.supervisor
         v = self.view
         v.t_s, v.phase_pct, v.speed_mps = t, est[0], est[1]

@@ -1,6 +1,7 @@
 """Safety of the control loop: the command limiter and the supervisor's state machine.
 
-States: ``run`` (commands follow the estimate), ``safe`` (hold the measured angle or zero
+States: ``run`` (commands follow the estimate), ``safe`` (also at start-up, until every
+check has passed for ``recover_after_s``) (hold the measured angle or zero
 current, configurable; left automatically once every check has passed for
 ``recover_after_s``), ``stop`` (zero current, latched until restart: motor fault code,
 over-current, over-temperature). Checks, each evaluated every tick:
@@ -38,6 +39,7 @@ REASONS = (
     "over-current",
     "over-temperature",
     "shutdown",
+    "startup",
 )
 STOP_REASONS = frozenset({"motor-fault", "over-current", "over-temperature"})
 
@@ -51,7 +53,7 @@ class SafetyConfig:
     imu_stale_s: float = 0.05
     motor_stale_s: float = 0.1
     unhealthy_ticks: int = 2
-    max_current_a: float = 25.0
+    max_current_a: float = 60.0
     max_temperature_c: float = 80.0
     recover_after_s: float = 0.2
     safe_mode: str = "hold"
@@ -121,9 +123,9 @@ class Supervisor:
     """The state machine (see the module docstring)."""
 
     config: SafetyConfig
-    state: LoopState = LoopState.RUN
-    reason: str = ""
-    events: list[FaultEvent] = field(default_factory=list)
+    state: LoopState = LoopState.SAFE
+    reason: str = "startup"
+    events: list[FaultEvent] = field(default_factory=lambda: [FaultEvent("startup", 0.0)])
     _bad_health: int = 0
     _clear_since: float | None = None
 

@@ -27,6 +27,7 @@ from anklegait.hardware.loop import LOG_COLUMNS, ControlLoop, LoopConfig, TickVi
 from anklegait.hardware.protocols.cubemars import Framing
 from anklegait.hardware.safety import FaultEvent
 from anklegait.hardware.sim.faults import Fault
+from anklegait.hardware.sim.process import SimProcess
 from anklegait.hardware.sim.trial import ImuTrial, synthetic_trial
 from anklegait.hardware.transport import SerialTransport
 
@@ -49,42 +50,64 @@ class SessionConfig:
     faults: list[Fault] = field(default_factory=list)
     log_path: Path | None = None
     trial: ImuTrial | None = None
+    plant: str = "prosthesis"
+    actuator: str = "rigid"
+    body_mass_kg: float = 75.0
+    load: bool = True
 
 
-def _plant_and_pid() -> tuple[Any, Any, str]:
-    """The prosthesis plant and driver PID of ``anklegait.sim``/``control`` if present, else
-    the stand-in (the third value names which)."""
+def _physics(cfg: SessionConfig, trial: ImuTrial) -> tuple[Any, Any, float, Any, dict[str, Any]]:
+    """Plant, driver PID, current limit (A), load array (Nm per trial sample) and what was
+    used: ``anklegait.sim``/``control`` (``cfg.plant='prosthesis'``) or the stand-in."""
+    if cfg.plant == "prosthesis":
+        from anklegait.hardware.sim.prosthesis import prosthesis_sim
+
+        ps = prosthesis_sim(trial, cfg.actuator, cfg.body_mass_kg, cfg.load)
+        return ps.plant, ps.pid, ps.current_limit_a, ps.load_nm, ps.used
     from anklegait.hardware.sim.standin import StandinPid, StandinPlant
 
-    return StandinPlant(), StandinPid(), "hardware.sim.standin (DC motor + inertia)"
+    used = {"plant": "anklegait.hardware.sim.standin (DC motor + inertia)", "ankle_load": "none"}
+    return StandinPlant(), StandinPid(), 30.0, None, used
 
 
 @contextmanager
 def _sim_devices(
     cfg: SessionConfig, trial: ImuTrial, clock: Callable[[], float]
-) -> Iterator[tuple[str, str, Any, Any, str]]:
+) -> Iterator[tuple[str, str, SimProcess, dict[str, Any]]]:
+    """Build the simulated IMU and motor and serve them from a child process."""
     from anklegait.hardware.sim.imu import SimulatedImu
     from anklegait.hardware.sim.motor import SimulatedMotor
 
     directory = Path(tempfile.mkdtemp(prefix="anklegait-sim-"))
-    plant, pid, plant_name = _plant_and_pid()
-    with ExitStack() as stack:
-        simu = stack.enter_context(SimulatedImu(trial, clock, cfg.faults, cfg.seed, directory))
-        simm = stack.enter_context(
-            SimulatedMotor(plant, pid, clock, cfg.faults, directory=directory)
-        )
-        yield simu.path, simm.path, simu, simm, plant_name
+    plant, pid, limit_a, load_nm, used = _physics(cfg, trial)
+    simu = SimulatedImu(trial, clock, cfg.faults, cfg.seed, directory)
+    load = None
+    if load_nm is not None:
+        n, rate = load_nm.size, trial.rate_hz
+
+        def load(t: float) -> float:
+            start = simu.t0_s
+            return 0.0 if start is None else float(load_nm[int((t - start) * rate) % n])
+
+    simm = SimulatedMotor(plant, pid, clock, cfg.faults, load, limit_a, directory=directory)
+    with SimProcess([simu, simm]) as sp:
+        yield sp.paths[0], sp.paths[1], sp, used
 
 
-def _align(t0: float, estimator: Any, sims: tuple[Any, Any]) -> None:
-    """At loop start: fault onsets count from ``t0``; a replay estimator reads the labels of
-    the sample the simulated IMU sent (its sample 0 left at ``simu.t0_s``)."""
-    for dev in sims:
-        if dev is not None:
-            dev.epoch = t0
-    simu = sims[0]
-    if isinstance(estimator, LabelReplayEstimator) and simu is not None:
-        estimator.t0_s = (simu.t0_s if simu.t0_s is not None else t0) - t0
+def _align(t0: float, estimator: Any, sp: SimProcess | None) -> float:
+    """At loop start: fault onsets count from ``t0``; return the loop time (s) at which the
+    simulated IMU sent the trial's sample 0 (a replay estimator reads labels from there)."""
+    if sp is None:
+        return 0.0
+    sp.set_epoch(t0)
+    end = time.monotonic() + 1.0
+    while sp.imu_t0_s is None and time.monotonic() < end:
+        time.sleep(0.001)
+    start = sp.imu_t0_s
+    offset = (start if start is not None else t0) - t0
+    if isinstance(estimator, LabelReplayEstimator):
+        estimator.t0_s = offset
+    return offset
 
 
 def match_faults(faults: list[Fault], events: list[FaultEvent], t0: float) -> list[dict[str, Any]]:
@@ -102,7 +125,7 @@ def match_faults(faults: list[Fault], events: list[FaultEvent], t0: float) -> li
             "reason": None,
         }
         for i, e in enumerate(events):
-            if i in used or e.reason == "shutdown":
+            if i in used or e.reason in ("shutdown", "startup"):
                 continue
             if f.start_s - 0.02 <= e.detected_s <= f.start_s + MATCH_WINDOW_S:
                 used.add(i)
@@ -149,22 +172,20 @@ def run_session(
     clock = time.monotonic
     log_path = cfg.log_path or Path(tempfile.mkdtemp(prefix="anklegait-run-")) / "run.aglog"
     with ExitStack() as stack:
-        sims: tuple[Any, Any] = (None, None)
+        sp: SimProcess | None = None
         trial = None
+        physics: dict[str, Any] = {"plant": "hardware"}
         if cfg.sim:
             dur = cfg.loop.duration_s or 60.0
             trial = cfg.trial or synthetic_trial(cfg.speed_mps, dur + 1.0, cfg.seed)
-            imu_port, motor_port, simu, simm, plant_name = stack.enter_context(
-                _sim_devices(cfg, trial, clock)
-            )
-            sims = (simu, simm)
+            imu_port, motor_port, sp, physics = stack.enter_context(_sim_devices(cfg, trial, clock))
         else:
             if not cfg.imu_port or not cfg.motor_port:
                 raise AnkleGaitError("--imu/--motor: both ports are needed without --sim")
             if estimator is None:
                 raise AnkleGaitError("--model: a trained model is needed on hardware")
-            imu_port, motor_port, plant_name = cfg.imu_port, cfg.motor_port, "hardware"
-        imu = WitImu(SerialTransport(imu_port, cfg.baud), clock=clock)
+            imu_port, motor_port = cfg.imu_port, cfg.motor_port
+        imu = WitImu(SerialTransport(imu_port, cfg.baud), rate_hz=cfg.loop.rate_hz, clock=clock)
         motor = CubeMarsActuator(
             SerialTransport(motor_port, cfg.baud), framing=cfg.framing, offline=cfg.loop.dry_run
         )
@@ -180,7 +201,7 @@ def run_session(
             "speed_mps": cfg.speed_mps,
             "seed": cfg.seed,
             "rate_hz": cfg.loop.rate_hz,
-            "plant": plant_name,
+            "physics": physics,
             "estimator": type(estimator).__name__,
             "faults": [f.__dict__ for f in cfg.faults],
         }
@@ -188,9 +209,13 @@ def run_session(
         truth = None
         if trial is not None:
             tr = trial
-            truth = lambda t: float(tr.ankle_angle_deg[tr.index_at(t)])  # noqa: E731
+
+            def truth(t: float) -> float:  # the label of the sample the sim IMU sends now
+                return float(tr.ankle_angle_deg[tr.index_at(t - offset[0])])
+
         loop = ControlLoop(imu, motor, estimator, cfg.loop, log, clock, truth, on_tick)
-        loop.on_start = lambda t0: _align(t0, estimator, sims)
+        offset = [0.0]
+        loop.on_start = lambda t0: offset.__setitem__(0, _align(t0, estimator, sp))
         restore = _signals(loop)
         if on_loop is not None:
             on_loop(loop)
@@ -198,9 +223,13 @@ def run_session(
             loop.run()
         finally:
             restore()
-        if keep_sims is not None:
-            keep_sims.update(sim_imu=sims[0], sim_motor=sims[1], t0=loop.t0)
-        return _summary(cfg, loop, imu, motor, sims, log_path, meta)
+        summary = _summary(cfg, loop, imu, motor, log_path, meta)
+    if keep_sims is not None and sp is not None:  # the child has stopped: reports are in
+        keep_sims.update(sim_imu=sp.report("imu"), sim_motor=sp.report("motor"), t0=loop.t0)
+    if sp is not None:
+        errors = [r.error for r in sp.reports if r.error]
+        summary["sim_errors"] = errors
+    return summary
 
 
 def _summary(
@@ -208,7 +237,6 @@ def _summary(
     loop: ControlLoop,
     imu: WitImu,
     motor: CubeMarsActuator,
-    sims: tuple[Any, Any],
     log_path: Path,
     meta: dict[str, Any],
 ) -> dict[str, Any]:
@@ -237,7 +265,7 @@ def _summary(
         "stopped_by": loop.stop_reason,
         "dry_run": loop.config.dry_run,
         "log": str(log_path),
-        "plant": meta["plant"],
+        "physics": meta["physics"],
         "estimator": meta["estimator"],
     }
     return out

@@ -69,9 +69,11 @@ class WitImu(LinkedDevice):
         tag: str = "imu",
         mounting: ImuMounting = ImuMounting(),
         configure_rate_hz: float | None = None,
+        rate_hz: float = 100.0,
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
         super().__init__(transport, tag)
+        self.rate_hz = rate_hz
         self.mounting = mounting
         self.configure_rate_hz = configure_rate_hz
         self.clock = clock
@@ -119,9 +121,22 @@ class WitImu(LinkedDevice):
             elif isinstance(pkt, wit.RegisterPacket):
                 self.last_registers = pkt.registers
         if out:
+            out = self._stamp(out, now)
             self.sample = out[-1]
             self.samples_received += len(out)
         self.new_samples = out
+        return out
+
+    def _stamp(self, samples: list[ImuSample], now: float) -> list[ImuSample]:
+        """Samples that arrived in one read get times ``1/rate_hz`` apart ending at ``now``
+        (strictly increasing across reads), so a streaming estimator sees a time series."""
+        n, dt = len(samples), 1.0 / self.rate_hz
+        prev = self.sample.time_s if self.sample is not None else -math.inf
+        out = []
+        for k, s in enumerate(samples):
+            t = max(now - (n - 1 - k) * dt, prev + 1e-6)
+            out.append(ImuSample(t, s.angles_deg, s.rates_dps, s.accel_mps2))
+            prev = t
         return out
 
     def age_s(self) -> float:

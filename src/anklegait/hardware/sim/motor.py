@@ -140,8 +140,8 @@ class SimulatedMotor(PtyDevice):
             i = float(self.setpoint) * lim  # type: ignore[arg-type]
         elif self.mode == "position":
             ref = (math.radians(float(self.setpoint)) + self.origin_rad) / BELT_RATIO  # type: ignore[arg-type]
-            y = st.motor_angle_rad / 9.0 / BELT_RATIO
-            i = self.pid.step(ref, 0.0, y, st.motor_velocity_rad_s / 9.0 / BELT_RATIO)
+            y = st.motor_angle_rad / 9.0 / BELT_RATIO  # the encoder's view of the ankle
+            i = self.pid.step(ref, 0.0, y, y)
         elif self.mode == "mit":
             p, v, i_ff, kp, kd = self.setpoint  # type: ignore[misc]
             out = self._output_rad() - self.origin_rad

@@ -118,9 +118,13 @@ class StandinPid:
         self._integral, self._prev = 0.0, initial_position_rad
 
     def step(self, ref_rad: float, ref_vel_rad_s: float, y_rad: float, pos_v_rad: float) -> float:
-        """Current (A) for one period; ``pos_v_rad`` is the measured velocity (rad/s)."""
+        """Current (A) for one period; ``pos_v_rad`` is the position whose difference gives
+        the velocity (as in ``anklegait.control.lowlevel``)."""
         e = ref_rad - y_rad
-        u = self.kp * e + self.kd * (ref_vel_rad_s - pos_v_rad) + self._integral
+        prev = pos_v_rad if self._prev is None else self._prev
+        self._prev = pos_v_rad
+        vel = (pos_v_rad - prev) / 0.001
+        u = self.kp * e + self.kd * (ref_vel_rad_s - vel) + self._integral
         if abs(u) < self.limit:
             self._integral += self.ki * e * 0.001
         return max(-self.limit, min(self.limit, u))
