@@ -37,8 +37,21 @@ def _ok(**kw: float | bool | str) -> Inputs:
     return Inputs(**base)  # type: ignore[arg-type]
 
 
-def test_safe_then_recover_after_hold_off() -> None:
+def _running(cfg: SafetyConfig) -> Supervisor:
+    return Supervisor(cfg, state=LoopState.RUN, reason="", events=[])
+
+
+def test_starts_safe_until_checks_pass_for_hold_off() -> None:
     sup = Supervisor(SafetyConfig(recover_after_s=0.2))
+    assert sup.state is LoopState.SAFE and sup.reason == "startup"
+    assert sup.update(0.0, _ok(imu_age_s=math.inf)) is LoopState.SAFE
+    assert sup.update(0.1, _ok()) is LoopState.SAFE
+    assert sup.update(0.31, _ok()) is LoopState.RUN
+    assert sup.events[0].reason == "startup" and sup.events[0].recovered_s == 0.31
+
+
+def test_safe_then_recover_after_hold_off() -> None:
+    sup = _running(SafetyConfig(recover_after_s=0.2))
     assert sup.update(0.0, _ok()) is LoopState.RUN
     assert sup.update(0.01, _ok(imu_age_s=0.06)) is LoopState.SAFE
     assert sup.reason == "imu-stale"
@@ -50,7 +63,7 @@ def test_safe_then_recover_after_hold_off() -> None:
 
 
 def test_a_problem_during_hold_off_restarts_it() -> None:
-    sup = Supervisor(SafetyConfig(recover_after_s=0.2))
+    sup = _running(SafetyConfig(recover_after_s=0.2))
     sup.update(0.0, _ok(imu_finite=False))
     sup.update(0.1, _ok())
     sup.update(0.2, _ok(imu_finite=False))
@@ -63,23 +76,23 @@ def test_a_problem_during_hold_off_restarts_it() -> None:
     ("inputs", "reason"),
     [
         (_ok(motor_fault=3), "motor-fault"),
-        (_ok(motor_current_a=-30.0), "over-current"),
+        (_ok(motor_current_a=-70.0), "over-current"),
         (_ok(motor_temperature_c=81.0), "over-temperature"),
     ],
 )
 def test_stop_is_latched(inputs: Inputs, reason: str) -> None:
-    sup = Supervisor(SafetyConfig())
+    sup = _running(SafetyConfig())
     assert sup.update(0.0, inputs) is LoopState.STOP
     assert sup.reason == reason
     assert sup.update(5.0, _ok()) is LoopState.STOP
 
 
 def test_unhealthy_needs_consecutive_ticks_but_stale_is_immediate() -> None:
-    sup = Supervisor(SafetyConfig(unhealthy_ticks=2))
+    sup = _running(SafetyConfig(unhealthy_ticks=2))
     assert sup.update(0.0, _ok(health="degraded")) is LoopState.RUN
     assert sup.update(0.01, _ok(health="degraded")) is LoopState.SAFE
     assert sup.reason == "estimator-unhealthy"
-    sup2 = Supervisor(SafetyConfig())
+    sup2 = _running(SafetyConfig())
     assert sup2.update(0.0, _ok(health="stale")) is LoopState.SAFE
 
 
