@@ -10,7 +10,7 @@ checksum); unlock first, save last. Scalings follow ``docs/hardware.md``.
 from __future__ import annotations
 
 import struct
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from anklegait.hardware.protocols.stats import ParserStats, SyncTracker
 
@@ -29,8 +29,7 @@ def _to_int16(x: float) -> int:
     return max(-32768, min(32767, round(x)))
 
 
-@dataclass(frozen=True)
-class WitPacket:
+class WitPacket(NamedTuple):
     """A packet the parser did not give a typed class: its type and four raw int16 words."""
 
     type: int
@@ -41,8 +40,7 @@ class WitPacket:
         return self.words
 
 
-@dataclass(frozen=True)
-class TimePacket:
+class TimePacket(NamedTuple):
     """0x50: the sensor's clock (year since 2000, month, day, h, min, s, ms)."""
 
     year: int
@@ -61,8 +59,7 @@ class TimePacket:
         return _WORDS.unpack(b)
 
 
-@dataclass(frozen=True)
-class AccelPacket:
+class AccelPacket(NamedTuple):
     """0x51: acceleration (g, sensor axes) and chip temperature (°C)."""
 
     accel_g: tuple[float, float, float]
@@ -81,8 +78,7 @@ class AccelPacket:
         )
 
 
-@dataclass(frozen=True)
-class GyroPacket:
+class GyroPacket(NamedTuple):
     """0x52: angular rate (deg/s, sensor axes) and supply voltage (V, Bluetooth models)."""
 
     rate_dps: tuple[float, float, float]
@@ -101,8 +97,7 @@ class GyroPacket:
         )
 
 
-@dataclass(frozen=True)
-class AnglePacket:
+class AnglePacket(NamedTuple):
     """0x53: fused roll, pitch, yaw (deg) and the firmware version word."""
 
     angle_deg: tuple[float, float, float]
@@ -116,8 +111,7 @@ class AnglePacket:
         return (_to_int16(a[0] * k), _to_int16(a[1] * k), _to_int16(a[2] * k), self.version)
 
 
-@dataclass(frozen=True)
-class MagPacket:
+class MagPacket(NamedTuple):
     """0x54: magnetic field (raw counts) and temperature (°C)."""
 
     mag_counts: tuple[int, int, int]
@@ -130,8 +124,7 @@ class MagPacket:
         return (m[0], m[1], m[2], _to_int16(self.temperature_c * 100))
 
 
-@dataclass(frozen=True)
-class PressurePacket:
+class PressurePacket(NamedTuple):
     """0x56: barometric pressure (Pa) and height (m, sent as int32 cm)."""
 
     pressure_pa: int
@@ -144,8 +137,7 @@ class PressurePacket:
         return _WORDS.unpack(b)
 
 
-@dataclass(frozen=True)
-class QuaternionPacket:
+class QuaternionPacket(NamedTuple):
     """0x59: orientation quaternion q0..q3 (unitless, value / 32768)."""
 
     q: tuple[float, float, float, float]
@@ -156,8 +148,7 @@ class QuaternionPacket:
         return tuple(_to_int16(x * 32768.0) for x in self.q)  # type: ignore[return-value]
 
 
-@dataclass(frozen=True)
-class RegisterPacket:
+class RegisterPacket(NamedTuple):
     """0x5F: four consecutive 16-bit registers, the reply to a read-register command."""
 
     registers: tuple[int, int, int, int]
@@ -232,41 +223,43 @@ class WitParser:
 
     def __init__(self) -> None:
         self.stats = ParserStats()
-        self._sync = SyncTracker(self.stats)
+        self._lost = False
         self._buf = bytearray()
 
     def feed(self, data: bytes) -> list[Packet]:
         """Add bytes; return the packets completed, in order."""
-        self.stats.bytes_in += len(data)
+        st = self.stats
+        st.bytes_in += len(data)
         buf = self._buf
         buf += data
         out: list[Packet] = []
-        i = 0
-        n = len(buf)
-        while True:
-            j = buf.find(HEADER, i)
-            if j < 0:
-                self._sync.drop(n - i)
-                i = n
-                break
-            self._sync.drop(j - i)
+        append, unpack, decode = out.append, _WORDS.unpack_from, decode_words
+        i, n, frames, dropped, lost = 0, len(buf), 0, 0, self._lost
+        while n - i >= FRAME_LEN:
+            if buf[i] == HEADER and 0x50 <= buf[i + 1] <= 0x5F:
+                if (sum(buf[i : i + 10]) & 0xFF) == buf[i + 10]:
+                    append(decode(buf[i + 1], unpack(buf, i + 2)))
+                    frames += 1
+                    if lost:
+                        st.resyncs += 1
+                        lost = False
+                    i += FRAME_LEN
+                    continue
+                st.checksum_errors += 1
+            j = buf.find(HEADER, i + 1)
+            j = n if j < 0 else j
+            dropped += j - i
+            lost = True
             i = j
-            if n - i < FRAME_LEN:
-                break
-            ptype = buf[i + 1]
-            if ptype not in TYPES:
-                self._sync.drop(1)
-                i += 1
-                continue
-            if (sum(buf[i : i + 10]) & 0xFF) != buf[i + 10]:
-                self.stats.checksum_errors += 1
-                self._sync.drop(1)
-                i += 1
-                continue
-            words = _WORDS.unpack_from(buf, i + 2)
-            out.append(decode_words(ptype, words))
-            self._sync.frame()
-            i += FRAME_LEN
+        if i < n and buf[i] != HEADER:  # a tail without a header byte cannot start a frame
+            j = buf.find(HEADER, i)
+            j = n if j < 0 else j
+            dropped += j - i
+            lost = lost or j > i
+            i = j
+        st.frames += frames
+        st.dropped_bytes += dropped
+        self._lost = lost
         del buf[:i]
         return out
 

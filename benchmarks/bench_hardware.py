@@ -1,0 +1,140 @@
+"""Benchmark: protocol parser throughput and the simulated closed loop's step time.
+
+Targets: each parser decodes at least 10x the frames a 921600-baud line can carry (8 N 1,
+so 92,160 bytes/s: 8,378 WIT frames/s, 1,181 CubeMars "all values" replies/s); the loop's
+p99 step time is well under its 10 ms period. The loop runs against the simulated IMU and
+motor (a child process, real pty framing, the prosthesis plant at 1 kHz), so its step times
+include the serial reads and writes. Writes benchmarks/results/bench_hardware.json.
+
+    PYTHONPATH=src .venv/bin/python benchmarks/bench_hardware.py [--loop-s 20] [--repeats 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from anklegait.hardware.protocols import cubemars as cm
+from anklegait.hardware.protocols import wit
+
+RESULTS = Path(__file__).resolve().parent / "results" / "bench_hardware.json"
+LINE_BYTES_S = 921600 / 10
+LOOP_PERIOD_MS = 10.0
+
+
+def _wit_stream(n_frames: int, seed: int = 0) -> bytes:
+    """Accel/gyro/angle triplets with random words, 1 % of frames preceded by 3 junk bytes."""
+    rng = np.random.default_rng(seed)
+    words = rng.integers(-32768, 32768, (n_frames, 4))
+    out = bytearray()
+    for k in range(n_frames):
+        if k % 100 == 0:
+            out += bytes([0x00, 0x13, 0x37])
+        out += wit.encode_words(0x51 + k % 3, tuple(int(x) for x in words[k]))  # type: ignore[arg-type]
+    return bytes(out)
+
+
+def _values_stream(n_frames: int) -> bytes:
+    v = cm.MotorValues(40.0, 50.0, 3.2, 1.1, 0.0, 3.2, 0.1, 1000, 24.0, 0, 12.5, 1, 0.0, 1.0)
+    return cm.values_reply(v) * n_frames
+
+
+def _throughput(parser_cls: Any, data: bytes, chunk: int, repeats: int) -> tuple[float, int]:
+    rates, frames = [], 0
+    for _ in range(repeats):
+        p = parser_cls()
+        t0 = time.perf_counter()
+        n = 0
+        for i in range(0, len(data), chunk):
+            n += len(p.feed(data[i : i + chunk]))
+        rates.append(n / (time.perf_counter() - t0))
+        frames = n
+    return statistics.median(rates), frames
+
+
+def bench_parsers(repeats: int) -> dict[str, Any]:
+    """Frames per second of the WIT and CubeMars parsers (median of ``repeats``)."""
+    wit_data = _wit_stream(60_000)
+    cm_data = _values_stream(10_000)
+    wit_fps, wit_n = _throughput(wit.WitParser, wit_data, 256, repeats)
+    cm_fps, cm_n = _throughput(cm.CubeMarsParser, cm_data, 256, repeats)
+    wit_line = LINE_BYTES_S / wit.FRAME_LEN
+    cm_line = LINE_BYTES_S / len(cm.values_reply(_dummy()))
+    return {
+        "wit": {
+            "frames": wit_n,
+            "frames_per_s": wit_fps,
+            "line_rate_frames_per_s": wit_line,
+            "x_line_rate": wit_fps / wit_line,
+            "meets_10x": wit_fps >= 10 * wit_line,
+        },
+        "cubemars_values": {
+            "frames": cm_n,
+            "frames_per_s": cm_fps,
+            "line_rate_frames_per_s": cm_line,
+            "x_line_rate": cm_fps / cm_line,
+            "meets_10x": cm_fps >= 10 * cm_line,
+        },
+    }
+
+
+def _dummy() -> cm.MotorValues:
+    return cm.MotorValues(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0)
+
+
+def bench_loop(seconds: float) -> dict[str, Any]:
+    """Step-time percentiles of ``anklegait run --sim`` for ``seconds``."""
+    from anklegait.hardware.loop import LoopConfig
+    from anklegait.hardware.session import SessionConfig, run_session
+
+    s = run_session(SessionConfig(loop=LoopConfig(duration_s=seconds)))
+    t = s["timing_ms"]
+    return {
+        "duration_s": seconds,
+        "ticks": s["ticks"],
+        "expected_ticks": s["expected_ticks"],
+        "overruns": s["overruns"],
+        "p50_step_ms": t["p50_step_ms"],
+        "p99_step_ms": t["p99_step_ms"],
+        "max_step_ms": t["max_step_ms"],
+        "p99_lag_ms": t["p99_lag_ms"],
+        "tracking_rmse_deg": s["tracking_rmse_deg"],
+        "p99_under_half_period": t["p99_step_ms"] < LOOP_PERIOD_MS / 2,
+    }
+
+
+def main() -> None:
+    """Run both benchmarks; print a table; write the JSON result."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--loop-s", type=float, default=20.0)
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+    parsers = bench_parsers(args.repeats)
+    loop = bench_loop(args.loop_s)
+    result = {
+        "parsers": parsers,
+        "loop": loop,
+        "machine": {"platform": platform.platform(), "cpus": os.cpu_count()},
+        "load_average": os.getloadavg(),
+    }
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    RESULTS.write_text(json.dumps(result, indent=2), encoding="utf-8")
+    print(f"{'quantity':38s} {'value':>14s}")
+    for name, r in parsers.items():
+        print(f"{name + ' frames/s':38s} {r['frames_per_s']:14,.0f}")
+        print(f"{name + ' x 921600-baud line rate':38s} {r['x_line_rate']:14.1f}")
+    for key in ("ticks", "overruns", "p50_step_ms", "p99_step_ms", "max_step_ms", "p99_lag_ms"):
+        print(f"{'loop ' + key:38s} {loop[key]:14.3f}")
+    print(f"load average {os.getloadavg()}; wrote {RESULTS}")
+
+
+if __name__ == "__main__":
+    main()
