@@ -32,6 +32,7 @@ class DemoConfig:
     models: bool = True
     spring: bool = True
     backend: str = "process"
+    hardware: bool = True
 
 
 @dataclass
@@ -102,6 +103,14 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
             result,
             "spring design study",
             lambda: spring_demo(report, work / "spring", backend=cfg.backend),
+        )
+    if cfg.hardware:
+        from anklegait.report.sections.hardware import hardware_section
+
+        result.results["hardware"] = _timed(
+            result,
+            "hardware loop (simulated devices)",
+            lambda: hardware_section(report, work / "hardware", seed=cfg.seed),
         )
     sec = report.section("Run")
     sec.table(["stage", "wall time (s)"], list(result.timings_s.items()))

@@ -1,0 +1,78 @@
+"""Demo report section: the control loop on the simulated devices, with one injected fault.
+
+Runs ``anklegait run --sim --duration 20 --inject imu-silence@10`` (about 25 s of wall time),
+tabulates the summary and the fault's timeline, and plots the tick log.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from anklegait.report import Report
+
+DEMO_DURATION_S = 20.0
+DEMO_FAULT = "imu-silence@10"
+
+
+def hardware_section(
+    report: Report,
+    work: Path,
+    seed: int = 0,
+    duration_s: float = DEMO_DURATION_S,
+    fault: str = DEMO_FAULT,
+) -> dict[str, Any]:
+    """Run the loop, add the section, return the summary."""
+    from anklegait.hardware.log import read_log
+    from anklegait.hardware.log_plot import plot_log
+    from anklegait.hardware.loop import LoopConfig
+    from anklegait.hardware.session import SessionConfig, run_session
+    from anklegait.hardware.sim.faults import parse_fault
+
+    work.mkdir(parents=True, exist_ok=True)
+    cfg = SessionConfig(
+        loop=LoopConfig(duration_s=duration_s),
+        faults=[parse_fault(fault)],
+        log_path=work / "run.aglog",
+        seed=seed,
+    )
+    s = run_session(cfg)
+    sec = report.section("Hardware: the 100 Hz loop on simulated devices")
+    sec.text(
+        f"`anklegait run --sim --speed 1.2 --duration {duration_s:g} --inject {fault} "
+        f"--seed {seed}`: the simulated CMP10A streams a synthetic trial's WIT bytes and the "
+        "simulated AK10-9 answers the CubeMars protocol from the prosthesis plant, each on a "
+        "pseudo-terminal served by a child process; the loop reads them through pyserial and "
+        f"the same parsers as on hardware. Estimator: {s['estimator']} (with --sim and no "
+        "--model, the trial's labels are replayed: this measures the loop, not the estimator)."
+    )
+    keys = (
+        "ticks", "expected_ticks", "overruns", "parse_errors", "resyncs", "tracking_rmse_deg",
+        "p99_step_ms", "max_command_deg", "final_state",
+    )  # fmt: skip
+    sec.table(["quantity", "value"], [[k, s[k]] for k in keys])
+    sec.table(
+        ["fault", "injected (s)", "detected (s)", "safe state (s)", "recovered (s)", "check"],
+        [
+            [
+                f["kind"],
+                f["injected_s"],
+                f["detected_s"],
+                f["safe_state_s"],
+                f["recovered_s"],
+                f["reason"],
+            ]
+            for f in s["faults"]
+        ],
+    )
+    plot_log(read_log(s["log"]), report.path("hardware_run.png"), title="anklegait run --sim")
+    sec.figure(
+        "hardware_run.png",
+        "Command vs encoder angle (and the trial's label), motor current, supervisor state and "
+        "estimator health, loop step time and start lag; injected fault: " + fault + ".",
+    )
+    sec.text(
+        "Timing is that of the machine the demo ran on (shared CPUs inflate p99 and overruns); "
+        "docs/hardware.md gives the benchmark and its load."
+    )
+    return s
