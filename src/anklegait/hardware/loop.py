@@ -97,16 +97,21 @@ class LoopStats:
     missed_slots: int = 0
     lag_ms: list[float] = field(default_factory=list)
     step_ms: list[float] = field(default_factory=list)
+    step_cpu_ms: list[float] = field(default_factory=list)
     track_err_deg: list[float] = field(default_factory=list)
     max_command_deg: float = 0.0
     commands_sent: int = 0
 
     def timing(self) -> dict[str, float]:
-        """p50/p99/max of step time and of start lag (jitter), ms."""
+        """p50/p99/max of step time (wall and this thread's CPU) and of start lag (jitter),
+        ms. Wall minus CPU is time the OS did not run the loop (a busy machine)."""
         s, lag = np.asarray(self.step_ms), np.asarray(self.lag_ms)
+        cpu = np.asarray(self.step_cpu_ms)
         if s.size == 0:
             return {}
         return {
+            "p50_step_cpu_ms": float(np.percentile(cpu, 50)),
+            "p99_step_cpu_ms": float(np.percentile(cpu, 99)),
             "p50_step_ms": float(np.percentile(s, 50)),
             "p99_step_ms": float(np.percentile(s, 99)),
             "max_step_ms": float(s.max()),
@@ -238,11 +243,12 @@ class ControlLoop:
 
     def step(self, k: int, t: float, lag_ms: float) -> None:
         """One tick at loop time ``t`` (s)."""
-        start = self.clock()
+        start, cpu0 = self.clock(), time.thread_time()
         finite, measured = self._sense(t)
         state = self.supervisor.update(t, self._inputs(t, finite))
         desired, cmd, sent = self._act(t, state, measured)
         step_ms = (self.clock() - start) * 1e3
+        self.stats.step_cpu_ms.append((time.thread_time() - cpu0) * 1e3)
         self._record(k, t, lag_ms, step_ms, desired, cmd, sent, measured, state)
 
     def _record(

@@ -85,9 +85,11 @@ def _sim_devices(
     if load_nm is not None:
         n, rate = load_nm.size, trial.rate_hz
 
-        def load(t: float) -> float:
+        def load(t: float) -> float:  # the wearer loads the ankle once the loop runs
             start = simu.t0_s
-            return 0.0 if start is None else float(load_nm[int((t - start) * rate) % n])
+            if start is None or simm.epoch is None:
+                return 0.0
+            return float(load_nm[int((t - start) * rate) % n])
 
     simm = SimulatedMotor(plant, pid, clock, cfg.faults, load, limit_a, directory=directory)
     with SimProcess([simu, simm]) as sp:

@@ -266,6 +266,21 @@ class CubeMarsActuator(LinkedDevice):
         return self._v("motor_temperature_c")
 
     @property
+    def max_case_temperature(self) -> float:
+        """Case (MOSFET) temperature limit (°C)."""
+        return self.constants.max_case_temperature_c
+
+    @property
+    def max_winding_temperature(self) -> float:
+        """Winding temperature limit (°C)."""
+        return self.constants.max_winding_temperature_c
+
+    @property
+    def is_offline(self) -> bool:
+        """True in a dry run: commands are computed and checked, never sent."""
+        return self.offline
+
+    @property
     def fault(self) -> int:
         """The reply's fault code (0: none)."""
         return int(self.values.fault_code) if self.values is not None else 0
