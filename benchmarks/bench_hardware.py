@@ -4,9 +4,10 @@ Targets: each parser decodes at least 10x the frames a 921600-baud line can carr
 so 92,160 bytes/s: 8,378 WIT frames/s, 1,181 CubeMars "all values" replies/s); the loop's
 p99 step time is well under its 10 ms period. Both are given per wall second and per CPU
 second: on a shared machine the wall figures also measure how much of a core the OS gave
-the process (the load average is recorded beside them); the CPU figures measure the code. The loop runs against the simulated IMU and
-motor (a child process, real pty framing, the prosthesis plant at 1 kHz), so its step times
-include the serial reads and writes. Writes benchmarks/results/bench_hardware.json.
+the process (the load average is recorded beside them); the CPU figures measure the code.
+The loop runs against the simulated IMU and motor (a child process, real pty framing, the
+prosthesis plant at 1 kHz), so its step times include the serial reads and writes.
+Writes benchmarks/results/bench_hardware.json.
 
     PYTHONPATH=src .venv/bin/python benchmarks/bench_hardware.py [--loop-s 20] [--repeats 3]
 """
