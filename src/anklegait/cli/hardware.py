@@ -18,15 +18,10 @@ log_app = typer.Typer(help="Tick logs of 'anklegait run': convert and plot.", no
 
 
 def _load_estimator(model: Path, rate_hz: float, stale_s: float) -> Any:
-    try:
-        from anklegait.runtime import RuntimeModel, StreamingEstimator
-    except ImportError as exc:
-        raise AnkleGaitError(
-            f"--model {model}: the streaming estimator (anklegait.runtime) is not available"
-        ) from exc
-    return StreamingEstimator(
-        RuntimeModel.from_model_dir(model), rate_hz=rate_hz, stale_after_s=stale_s
-    )
+    from anklegait.runtime.spec import load_runtime_model
+    from anklegait.runtime.stream import StreamingEstimator
+
+    return StreamingEstimator(load_runtime_model(model), rate_hz=rate_hz, stale_after_s=stale_s)
 
 
 def _summary_table(s: dict[str, Any]) -> Table:
