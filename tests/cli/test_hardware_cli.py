@@ -19,12 +19,17 @@ KEYS = {
 
 
 def test_run_sim_json_and_log_commands(tmp_path: Path) -> None:
+    from anklegait.data.dataset import write_dataset
+    from anklegait.data.synth import synthesize_cohort
+
+    recorded = tmp_path / "recorded"  # a dataset folder, streamed as a recorded trial
+    write_dataset(synthesize_cohort(1, (1.5,), ramps=False, duration_s=3.0, seed=1), recorded)
     out, log = tmp_path / "s.json", tmp_path / "r.aglog"
     res = runner.invoke(
         app,
         [
-            "run", "--sim", "--speed", "1.2", "--duration", "1.5", "--inject", "imu-silence@0.6",
-            "--json", str(out), "--log", str(log), "--no-dashboard",
+            "run", "--sim", "--trial", str(recorded), "--duration", "1.5", "--inject",
+            "imu-silence@0.6", "--json", str(out), "--log", str(log), "--no-dashboard",
         ],
     )  # fmt: skip
     assert res.exit_code == 0, res.output

@@ -24,6 +24,13 @@ def _load_estimator(model: Path, rate_hz: float, stale_s: float) -> Any:
     return StreamingEstimator(load_runtime_model(model), rate_hz=rate_hz, stale_after_s=stale_s)
 
 
+def _recorded(folder: Path) -> Any:
+    from anklegait.data.dataset import read_dataset
+    from anklegait.hardware.sim.trial import first_trial
+
+    return first_trial(read_dataset(folder))
+
+
 def _summary_table(s: dict[str, Any]) -> Table:
     t = Table(title="anklegait run summary")
     t.add_column("quantity")
@@ -50,6 +57,12 @@ def run(
     baud: int = typer.Option(921600, "--baud", help="Baud rate of both ports."),
     framing: str = typer.Option("v3", "--framing", help="CubeMars framing: v3 (AA..BB) or old."),
     speed: float = typer.Option(1.2, "--speed", help="Walking speed of the simulated trial (m/s)."),
+    trial: Path = typer.Option(
+        None,
+        "--trial",
+        help="Dataset folder whose first trial the "
+        "simulated IMU streams (default: a synthetic trial at --speed).",
+    ),
     duration: float = typer.Option(30.0, "--duration", help="Run time (s)."),
     rate: float = typer.Option(100.0, "--rate", help="Loop rate (Hz)."),
     seed: int = typer.Option(0, "--seed", help="Seed of the synthetic trial and the faults."),
@@ -95,7 +108,7 @@ def run(
         cfg = SessionConfig(
             sim=sim, imu_port=imu, motor_port=motor, baud=baud,
             framing=Framing.V3 if framing == "v3" else Framing.OLD, speed_mps=speed, seed=seed,
-            loop=loop_cfg, faults=faults, log_path=log,
+            loop=loop_cfg, faults=faults, log_path=log, trial=_recorded(trial) if trial else None,
         )  # fmt: skip
         est = _load_estimator(model, rate, safety.imu_stale_s) if model else None
         if no_dashboard or not sys.stdout.isatty():
