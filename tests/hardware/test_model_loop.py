@@ -1,24 +1,48 @@
-"""The loop with the real streaming estimator (a small trained network), through the CLI."""
+"""The loop with the real streaming estimator of ``anklegait.runtime``, through ``--model``.
+
+The network is a small "paper"-architecture runtime model with seeded random weights (no
+training: this tests the plumbing — sample timestamps, health, NaN handling — not accuracy);
+``tests/runtime`` checks trained models against torch.
+"""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
-import pytest
+import numpy as np
 from typer.testing import CliRunner
 
 from anklegait.cli import app
+from anklegait.data.schema import IMU_COLUMNS
+from anklegait.runtime.spec import Dense, RuntimeModel
 
 
-@pytest.mark.slow
-def test_run_sim_with_a_trained_model(tmp_path: Path) -> None:
-    from anklegait.models.estimator import NetworkEstimator
-    from anklegait.models.io import save_model
-    from tests.models.models_toydata import toy_cohort
+def _random_model(seed: int = 0) -> RuntimeModel:
+    rng = np.random.default_rng(seed)
 
-    est = NetworkEstimator(arch="ours", epochs=2, width=32, seed=0, epoch_samples=4000)
-    model = save_model(est.fit(toy_cohort()), tmp_path / "model")
+    def dense(n_in: int, n_out: int, relu: bool) -> Dense:
+        w = (rng.standard_normal((n_out, n_in)) / np.sqrt(n_in)).astype(np.float32)
+        return Dense(w, np.zeros(n_out, np.float32), relu)
+
+    lags = (0.0, 0.05, 0.1)
+    n_in = len(IMU_COLUMNS) * len(lags)
+    return RuntimeModel(
+        arch="paper",
+        signals=IMU_COLUMNS,
+        lags_s=lags,
+        input_mean=np.zeros(n_in, np.float32),
+        input_scale=np.full(n_in, 50.0, np.float32),
+        stage1=(dense(n_in, 16, True), dense(16, 2, False)),
+        stage2=(dense(2, 16, True), dense(16, 2, False)),
+        stage2_takes_input=False,
+        target_mean=np.array([50.0, 1.2, 0.0, 0.0]),
+        target_scale=np.array([20.0, 0.3, 5.0, 50.0]),
+    )
+
+
+def test_run_sim_with_the_streaming_estimator(tmp_path: Path) -> None:
+    model = _random_model().save(tmp_path / "model.npz")
     out = tmp_path / "s.json"
     res = CliRunner().invoke(
         app,
@@ -30,7 +54,10 @@ def test_run_sim_with_a_trained_model(tmp_path: Path) -> None:
     assert res.exit_code == 0, res.output
     s = json.loads(out.read_text())
     assert s["estimator"] == "StreamingEstimator"
-    assert s["ticks"] > 100 and s["max_command_deg"] <= 50.0
+    assert s["ticks"] > 100 and 0.0 < s["max_command_deg"] <= 50.0
+    assert s["events"][0]["reason"] == "startup"
+    assert s["events"][0]["recovered_s"] is not None  # its health became ok: the loop ran
     (f,) = s["faults"]
-    # a NaN sample makes the streaming estimator's health degraded (or the guard fires first)
-    assert f["detected_s"] is not None and f["detected_s"] - 1.0 <= 0.1 + 0.1
+    # a NaN sample: the device guard or the estimator's degraded health puts the loop safe
+    assert f["detected_s"] is not None and f["detected_s"] - 1.0 <= 0.2
+    assert f["recovered_s"] is not None
