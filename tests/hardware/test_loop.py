@@ -141,3 +141,16 @@ def test_dry_run_never_commands(trial: ImuTrial, tmp_path: Any) -> None:
     names = {c.name for _, c in sims["sim_motor"].received}
     assert names == {"get_values"}
     assert s["ticks"] > 30 and s["dry_run"] is True and s["max_command_deg"] > 0
+
+
+def test_motor_link_loss_recovers_with_safe_commands_first(trial: ImuTrial, tmp_path: Any) -> None:
+    s, sims = _run(trial, tmp_path, 2.0, [parse_fault("motor-link-loss@0.8:0.3")])
+    (f,) = s["faults"]
+    assert f["reason"] == "motor-stale" and f["recovered_s"] is not None
+    assert s["link_reopens"] >= 1
+    cmds = _safe_commands(sims["sim_motor"], sims["t0"])
+    back = [c for c in cmds if c[0] > f["injected_s"] + f["duration_s"]]
+    assert back, "no command reached the motor after the link came back"
+    # until the loop has recovered, what reaches the re-opened link is the hold command
+    held = [c for c in back if c[0] < f["recovered_s"] - 0.02]
+    assert held and len({round(v, 3) for _, name, v in held if name == "set_position"}) == 1

@@ -77,7 +77,7 @@ def run(
         [],
         "--inject",
         help="FAULT@SECONDS[:DURATION] (imu-silence, imu-nan, imu-garbage, "
-        "link-loss, motor-fault, over-temperature, over-current); repeatable.",
+        "link-loss, motor-fault, over-temperature, over-current, motor-link-loss); repeatable.",
     ),
     safe_mode: str = typer.Option("hold", "--safe-mode", help="hold or zero-current."),
     imu_stale_ms: float = typer.Option(50.0, "--imu-stale-ms", help="IMU silence → safe (ms)."),

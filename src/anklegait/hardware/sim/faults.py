@@ -15,6 +15,7 @@ FAULT_KINDS: dict[str, tuple[str, float]] = {
     "motor-fault": ("motor", 0.5),
     "over-temperature": ("motor", 0.5),
     "over-current": ("motor", 0.2),
+    "motor-link-loss": ("motor", 0.3),
 }
 
 

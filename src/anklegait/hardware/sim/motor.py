@@ -6,7 +6,9 @@ mode, duty) and answers "get all values" with the plant's state. Every command r
 kept with its arrival time in :attr:`SimulatedMotor.received`, so tests check what reached
 the motor through the real byte path. Faults: ``motor-fault`` (fault code 3, driver fault),
 ``over-temperature`` (reported winding temperature rises 1 °C per ms above the plant's),
-``over-current`` (reported Iq jumps to 2 × the driver's current limit).
+``over-current`` (reported Iq jumps to 2 × the driver's current limit), ``motor-link-loss``
+(the pty disappears for the fault's duration; the driver keeps executing its last command,
+as a real one does).
 """
 
 from __future__ import annotations
@@ -56,6 +58,7 @@ class SimulatedMotor(PtyDevice):
         self._stream_next: float | None = None
         self._overtemp_since: float | None = None
         self.current_cmd_a = 0.0
+        self._dropped: set[Fault] = set()
 
     @property
     def parser_stats(self) -> cm.ParserStats:
@@ -153,6 +156,11 @@ class SimulatedMotor(PtyDevice):
 
     def tick(self, now_s: float) -> None:
         """Step the plant to ``now_s`` in 1 ms driver periods; stream positions if asked."""
+        t = self.fault_time(now_s)
+        for f in self.faults:
+            if f.kind == "motor-link-loss" and f.active(t) and f not in self._dropped:
+                self._dropped.add(f)
+                self.drop_link(f.end_s - t)
         if self._t_plant is None:
             self._t_plant = now_s
         steps = 0
