@@ -33,6 +33,20 @@ def test_round_trip(tmp_path: Path) -> None:
     assert c.chunks == 1 + 10  # header + 9 full chunks + the final partial one
 
 
+def test_ten_minutes_at_100_hz(tmp_path: Path) -> None:
+    p = tmp_path / "long.aglog"
+    cols = [f"c{i}" for i in range(28)]
+    row = [0.0] * 28
+    with TickLog(p, cols) as log:
+        for k in range(60_000):  # 10 min x 100 Hz
+            row[0] = k
+            log.append(row)
+        log.write_summary({"ticks": 60_000})
+    c = read_log(p)
+    np.testing.assert_array_equal(c.frame["c0"], np.arange(60_000))
+    assert c.summary == {"ticks": 60_000} and c.torn_tail_bytes == 0
+
+
 @pytest.mark.parametrize("cut", [1, 7, 30])
 def test_torn_tail_is_ignored(tmp_path: Path, cut: int) -> None:
     p = tmp_path / "a.aglog"
@@ -129,3 +143,4 @@ def test_sigterm_stops_cleanly_motor_first(tmp_path: Path) -> None:
     assert s["events"][-1]["safe_state_s"] is not None  # zero current went out
     c = read_log(log)
     assert c.torn_tail_bytes == 0 and len(c.frame) == s["ticks"]
+    assert c.summary is not None and c.summary["timing_ms"] == s["timing_ms"]

@@ -41,6 +41,8 @@ def _summary_table(s: dict[str, Any]) -> Table:
         "max_command_deg", "final_state", "stopped_by", "log",
     ):  # fmt: skip
         t.add_row(key, str(s.get(key)))
+    for k, v in s.get("timing_ms", {}).items():
+        t.add_row(f"timing {k}", str(v))
     for f in s["faults"]:
         t.add_row(
             f"fault {f['kind']}",

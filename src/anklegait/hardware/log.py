@@ -2,7 +2,8 @@
 
 File = chunks, each self-delimiting: ``b"AGCK"``, kind (1 byte: ``H`` header JSON, ``R``
 rows), payload length (uint32 LE), CRC-32 of the payload (uint32 LE), payload. The header
-chunk names the float64 columns; a rows chunk holds ``n × columns`` little-endian float64.
+chunk names the float64 columns; a rows chunk holds ``n × columns`` little-endian float64;
+a last ``S`` chunk (JSON) holds the run's summary when the run ended normally.
 Chunks go out with one ``write`` on an ``O_APPEND`` descriptor every ``flush_rows`` ticks,
 so after a ``kill -9`` the file holds every flushed chunk; a torn last chunk (short or
 failing its CRC) is detected and ignored by :func:`read_log`, which never raises on it. An
@@ -85,6 +86,12 @@ class TickLog:
         self.rows_written += len(self._rows)
         self._rows.clear()
 
+    def write_summary(self, summary: dict[str, Any]) -> None:
+        """Append the run's summary (timing statistics, faults) as a JSON chunk."""
+        self.flush()
+        if self._fd >= 0:
+            os.write(self._fd, _chunk(b"S", json.dumps(summary, default=str).encode()))
+
     def close(self) -> None:
         """Flush, fsync and close (idempotent)."""
         if self._fd < 0:
@@ -113,6 +120,7 @@ class LogContents:
     frame: pd.DataFrame
     chunks: int = 0
     torn_tail_bytes: int = 0
+    summary: dict[str, Any] | None = None
     notes: list[str] = field(default_factory=list)
 
 
@@ -123,7 +131,7 @@ def read_log(path: str | Path) -> LogContents:
         data = p.read_bytes()
     except OSError as exc:
         raise LogFormatError(f"{p}: cannot read ({exc.strerror})") from exc
-    off, header, blocks, chunks = 0, None, [], 0
+    off, header, blocks, chunks, summary = 0, None, [], 0, None
     while off + _HEAD.size <= len(data):
         magic, kind, n, crc = _HEAD.unpack_from(data, off)
         body = data[off + _HEAD.size : off + _HEAD.size + n]
@@ -133,6 +141,8 @@ def read_log(path: str | Path) -> LogContents:
             header = json.loads(body)
         elif kind == b"R" and header is not None:
             blocks.append(np.frombuffer(body, dtype="<f8").reshape(-1, len(header["columns"])))
+        elif kind == b"S":
+            summary = json.loads(body)
         chunks += 1
         off += _HEAD.size + n
     if header is None:
@@ -141,9 +151,8 @@ def read_log(path: str | Path) -> LogContents:
     rows = np.concatenate(blocks) if blocks else np.empty((0, len(cols)))
     torn = len(data) - off
     notes = [f"ignored a torn tail of {torn} bytes at byte offset {off}"] if torn else []
-    return LogContents(
-        cols, header.get("meta", {}), pd.DataFrame(rows, columns=cols), chunks, torn, notes
-    )
+    frame = pd.DataFrame(rows, columns=cols)
+    return LogContents(cols, header.get("meta", {}), frame, chunks, torn, summary, notes)
 
 
 def log_to_parquet(path: str | Path, out: str | Path) -> LogContents:

@@ -226,6 +226,7 @@ def run_session(
         finally:
             restore()
         summary = _summary(cfg, loop, imu, motor, log_path, meta)
+        log.write_summary(summary)
     if keep_sims is not None and sp is not None:  # the child has stopped: reports are in
         keep_sims.update(sim_imu=sp.report("imu"), sim_motor=sp.report("motor"), t0=loop.t0)
     if sp is not None:
