@@ -21,7 +21,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from anklegait.control.estimator import LabelReplayEstimator, StreamingEstimator, estimate_all
+from anklegait.control.estimator import (
+    LabelReplayEstimator,
+    RuntimeEstimator,
+    StreamingEstimator,
+    estimate_all,
+)
 from anklegait.control.midlevel import MidLevel
 from anklegait.control.servo import ServoTrace, run_servo
 from anklegait.control.tuning import Tuning, tune
@@ -71,6 +76,9 @@ class FieldTestConfig:
     #: Add the expected biological moment (template at the ESTIMATED phase and speed, stance
     #: only) as a current feed-forward. False = the seed's PID-only low level.
     feedforward: bool = False
+    #: A trained model (folder or runtime ``.npz``) for the runtime streaming estimator;
+    #: None = the label-replay stand-in.
+    model_path: str | None = None
 
     def __post_init__(self) -> None:
         if not 0.3 <= self.speed_mps <= 6.0:
@@ -137,6 +145,7 @@ def _trial(cfg: FieldTestConfig) -> tuple[Array, Array, float]:
     return f[list(IMU_COLUMNS)].to_numpy(float), f[list(LABEL_COLUMNS)].to_numpy(float), stride_s
 
 
+@functools.lru_cache(maxsize=32)
 def idle_current_a(p: Prosthesis, speed_rad_s: float = 2.0) -> float:
     """The paper's idle current: mean |current| driving the unloaded actuator at constant
     ankle speed (a calibration run on the plant)."""
@@ -168,7 +177,12 @@ def run_field_test(
     tun = tuned(p)
     g = tun.gains
     imu, labels, stride_s = _trial(cfg)
-    est = estimator or LabelReplayEstimator(labels, delay_s=cfg.estimator_delay_s, seed=cfg.seed)
+    if estimator is not None:
+        est: StreamingEstimator = estimator
+    elif cfg.model_path is not None:
+        est = RuntimeEstimator(cfg.model_path)
+    else:
+        est = LabelReplayEstimator(labels, delay_s=cfg.estimator_delay_s, seed=cfg.seed)
     estimates = estimate_all(est, imu)
     mid = MidLevel(_rate_limit(p), p.motion_range_deg)
     refs = mid.run(estimates)
@@ -356,6 +370,8 @@ def _energy(
         "battery_time_h": hours,
         "battery_distance_km": hours * cfg.speed_mps * 3.6,
         "winding_temp_10min_c": winding_temp_after(p, mean_cu, THERMAL_HORIZON_S),
+        # discretisation error of the 1 kHz step: electrical − (out + losses + Δstored)
+        "energy_residual_pct": led.residual_j / max(led.electrical_positive_j, 1e-9) * 100.0,
     }
 
 
