@@ -21,8 +21,10 @@ def hardware_section(
     seed: int = 0,
     duration_s: float = DEMO_DURATION_S,
     fault: str = DEMO_FAULT,
+    model_dir: Path | None = None,
 ) -> dict[str, Any]:
-    """Run the loop, add the section, return the summary."""
+    """Run the loop, add the section, return the summary. With ``model_dir`` (a trained
+    model folder, e.g. the demo's), the streaming estimator runs it; else labels replay."""
     from anklegait.hardware.log import read_log
     from anklegait.hardware.log_plot import plot_log
     from anklegait.hardware.loop import LoopConfig
@@ -36,15 +38,26 @@ def hardware_section(
         log_path=work / "run.aglog",
         seed=seed,
     )
-    s = run_session(cfg)
+    estimator = None
+    if model_dir is not None and (model_dir / "model.json").is_file():
+        from anklegait.runtime.spec import load_runtime_model
+        from anklegait.runtime.stream import StreamingEstimator
+
+        estimator = StreamingEstimator(load_runtime_model(model_dir))
+    s = run_session(cfg, estimator)
     sec = report.section("Hardware: the 100 Hz loop on simulated devices")
     sec.text(
         f"`anklegait run --sim --speed 1.2 --duration {duration_s:g} --inject {fault} "
         f"--seed {seed}`: the simulated CMP10A streams a synthetic trial's WIT bytes and the "
         "simulated AK10-9 answers the CubeMars protocol from the prosthesis plant, each on a "
         "pseudo-terminal served by a child process; the loop reads them through pyserial and "
-        f"the same parsers as on hardware. Estimator: {s['estimator']} (with --sim and no "
-        "--model, the trial's labels are replayed: this measures the loop, not the estimator)."
+        f"the same parsers as on hardware. Estimator: {s['estimator']}"
+        + (
+            f" of the demo's trained model ({model_dir}, `--model`)."
+            if estimator is not None
+            else " (no trained model: the trial's labels are replayed, which measures the "
+            "loop, not the estimator)."
+        )
     )
     keys = (
         "ticks", "expected_ticks", "overruns", "parse_errors", "resyncs", "tracking_rmse_deg",
