@@ -41,6 +41,7 @@ class DemoConfig:
     tiny: bool = False
     screenshot: bool = True
     prosthesis: bool = True
+    hardware: bool = True
     runtime: bool = True  # streaming runtime: post-filter table (report/sections/runtime.py)
     export: bool = True  # the runtime model as C on the emulated Cortex-M4F (needs runtime)
 
@@ -148,6 +149,16 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
             "prosthesis simulation",
             lambda: prosthesis_section(
                 report, seed=cfg.seed, quick=not cfg.full, model_dir=work / "models" / "model"
+            ),
+        )
+    if cfg.hardware:
+        from anklegait.report.sections.hardware import hardware_section
+
+        result.results["hardware"] = _timed(
+            result,
+            "hardware loop (simulated devices)",
+            lambda: hardware_section(
+                report, work / "hardware", seed=cfg.seed, model_dir=work / "models" / "model"
             ),
         )
     _finish(report, cfg, result)

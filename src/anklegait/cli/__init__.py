@@ -56,6 +56,7 @@ def _register() -> None:
     from anklegait.cli import data as data_cli
     from anklegait.cli import demo as demo_cli
     from anklegait.cli import export as export_cli
+    from anklegait.cli import hardware as hardware_cli
     from anklegait.cli import models as models_cli
     from anklegait.cli import runtime as runtime_cli
     from anklegait.cli import sim as sim_cli
@@ -67,6 +68,7 @@ def _register() -> None:
     models_cli.register(app)
     runtime_cli.register(app)
     spring_cli.register(app)
+    hardware_cli.register(app)
     sim_cli.register(app)
 
 
