@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from anklegait.cli import data_import, data_synth, data_view
+from anklegait.cli import data_holdout, data_import, data_synth, data_view
 
 app = typer.Typer(
     help="Gait datasets: info, plot, import-opensim, synth, fit-template.", no_args_is_help=True
@@ -13,3 +13,4 @@ app = typer.Typer(
 data_view.register(app)
 data_import.register(app)
 data_synth.register(app)
+data_holdout.register(app)

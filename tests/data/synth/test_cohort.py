@@ -54,7 +54,7 @@ def test_regression_on_a_fixed_seed():
     assert got == pytest.approx(REGRESSION_SEED_3, abs=2e-3)
 
 
-REGRESSION_SEED_3 = [1650, -0.959, 21.894, 15]
+REGRESSION_SEED_3 = [1620, 1.097, 23.254, 15]  # template re-fitted on 13 subjects
 
 
 def test_phase_speed_and_stride_labels(small_cohort: Dataset):

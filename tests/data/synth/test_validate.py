@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.synth import synthesize_cohort
@@ -17,6 +18,7 @@ from anklegait.data.synth.validate import (
     bin_stats,
     compare,
     passes,
+    sd_ratio_interval,
     validate_against,
     validation_figures,
 )
@@ -34,8 +36,21 @@ def test_a_cohort_compared_with_itself(small_cohort: Dataset):
     assert rows and all(r["rms_mean_deg"] == 0.0 for r in rows)
     assert all(r["between_ratio"] == 1.0 and r["within_ratio"] == 1.0 for r in rows)
     assert all(passes(r) for r in rows)
-    bad = dict(rows[0], within_ratio=SPREAD_FACTOR * 1.1)
-    assert not passes(bad)
+    well_measured = dict(rows[0], real_subjects=10, real_strides=200)
+    assert not passes(dict(well_measured, within_ratio=SPREAD_FACTOR * 1.1))
+    assert not passes(dict(well_measured, between_ratio=1 / (SPREAD_FACTOR * 1.1)))
+    # 2 subjects x 2 strides: a spread ratio of 1.65 is within the sampling range (chi-square)
+    few = dict(rows[0], real_subjects=2, real_strides=4)
+    assert passes(dict(few, within_ratio=SPREAD_FACTOR * 1.1))
+    assert not passes(dict(few, within_ratio=8.0))
+    assert not passes(dict(well_measured, rms_mean_deg=RMS_LIMIT_DEG + 0.1))
+
+
+def test_sd_ratio_interval_is_the_chi_square_range():
+    lo, hi = sd_ratio_interval(10)
+    assert lo == pytest.approx(0.6987, abs=1e-3) and hi == pytest.approx(1.7549, abs=1e-3)
+    lo200, hi200 = sd_ratio_interval(200)
+    assert lo < lo200 < 1 < hi200 < hi
 
 
 def test_synthetic_stand_in_for_real_data(small_cohort: Dataset, tmp_path):

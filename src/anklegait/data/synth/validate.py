@@ -185,14 +185,37 @@ def compare(real: dict[str, BinStats], synth: dict[str, BinStats]) -> list[dict[
     return rows
 
 
+def sd_ratio_interval(dof: int, level: float = 0.95) -> tuple[float, float]:
+    """Where ``sigma / s`` lies with probability ``level`` when ``s`` is a normal sample sd
+    with ``dof`` degrees of freedom (chi-square): the sampling range of a spread ratio."""
+    from scipy.stats import chi2
+
+    lo, hi = chi2.ppf([(1 - level) / 2, (1 + level) / 2], dof)
+    return float(np.sqrt(dof / hi)), float(np.sqrt(dof / lo))
+
+
+def _spread_ok(ratio: float, dof: int) -> bool:
+    """Within the factor :data:`SPREAD_FACTOR`, or within the 95 % sampling range of the real
+    spread's estimate (a bin with 2 subjects and 4 strides cannot pin a spread to 1.5x)."""
+    if 1.0 / SPREAD_FACTOR <= ratio <= SPREAD_FACTOR:
+        return True
+    lo, hi = sd_ratio_interval(max(dof, 1))
+    return lo <= ratio <= hi
+
+
 def passes(row: dict[str, Any]) -> bool:
     """The acceptance test of one row (NaN ratios, where the real spread cannot be
-    measured, are not judged)."""
+    measured, are not judged). A spread ratio passes within a factor 1.5 or, where the real
+    spread rests on few degrees of freedom, within its 95 % chi-square sampling range."""
     ok = row["rms_mean_deg"] <= RMS_LIMIT_DEG
-    for key in ("between_ratio", "within_ratio"):
+    dofs = {
+        "between_ratio": row["real_subjects"] - 1,
+        "within_ratio": row["real_strides"] - row["real_subjects"],
+    }
+    for key, dof in dofs.items():
         r = row[key]
         if np.isfinite(r):
-            ok = ok and 1.0 / SPREAD_FACTOR <= r <= SPREAD_FACTOR
+            ok = ok and _spread_ok(float(r), int(dof))
     return bool(ok)
 
 
