@@ -5,40 +5,61 @@ Their shapes are a contract other tools script against (``docs/models.md``).
 
 from __future__ import annotations
 
-import json
 import warnings
 from pathlib import Path
 from typing import Any
 
 import typer
 
-from anklegait.data.dataset import Dataset, read_dataset
+from anklegait.cli._common import backend_option, print_table, write_json
+from anklegait.data.dataset import Dataset, read_datasets
 from anklegait.models.archs import ARCHS, DEFAULT_ARCH
 
 _DATA = typer.Option(..., "--data", help="Dataset folder; repeat to pool several.")
 
 
 def load_datasets(dirs: list[Path]) -> Dataset:
-    """Read and pool dataset folders; each row's ``source`` defaults to its folder name."""
-    parts = []
-    for d in dirs:
-        ds = read_dataset(d)
-        if "source" not in ds.frame.columns:
-            ds.frame["source"] = Path(d).name
-        ds.provenance = {"path": str(d), **ds.provenance}
-        parts.append(ds)
-    return parts[0] if len(parts) == 1 else Dataset.concat(parts)
+    """Read and pool dataset folders (:func:`anklegait.data.dataset.read_datasets`: each
+    row's ``source`` defaults to its folder name)."""
+    return read_datasets(dirs)
 
 
-def _params(arch: str, epochs: int | None, width: int | None, history_s: float | None) -> dict:
+def _estimator(
+    arch: str,
+    epochs: int | None,
+    width: int | None,
+    history_s: float | None,
+    seed: int,
+    threads: int | None = 1,
+    progress: bool = False,
+) -> Any:
+    """A ``NetworkEstimator`` of ``arch``'s documented defaults with the flags given."""
     if arch not in ARCHS:
-        raise typer.BadParameter(f"--arch must be one of {', '.join(ARCHS)}, got {arch!r}")
-    return {"arch": arch, "epochs": epochs, "width": width, "history_s": history_s}
+        raise typer.BadParameter(f"{arch!r} is not one of {', '.join(ARCHS)}", param_hint="--arch")
+    from anklegait.models.estimator import NetworkEstimator
+    from anklegait.models.networks import default_config
+
+    flags = {"epochs": epochs, "width": width, "history_s": history_s}
+    try:
+        config = default_config(arch, **{k: v for k, v in flags.items() if v is not None})
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from exc
+    return NetworkEstimator(config=config, seed=seed, threads=threads, progress=progress)
 
 
-def _write_json(path: Path, obj: Any) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(obj, indent=2, default=str))
+def print_metrics(metrics: dict[str, Any], title: str = "metrics", console: Any = None) -> None:
+    """Print the per-output table and the relative-error shares of ``metrics``."""
+    from anklegait.report.sections.models_tables import (
+        METRICS_HEADER,
+        RELATIVE_HEADER,
+        metrics_table_rows,
+        relative_error_rows,
+    )
+
+    print_table(METRICS_HEADER, metrics_table_rows(metrics), title, console)
+    rel = relative_error_rows(metrics)
+    if rel:
+        print_table(RELATIVE_HEADER, rel, f"{title}: relative-error shares", console)
 
 
 def train(
@@ -52,12 +73,10 @@ def train(
     threads: int = typer.Option(1, "--threads", help="torch threads."),
 ) -> None:
     """Train a network on one or more datasets and save it as a model folder."""
-    from anklegait.models.estimator import NetworkEstimator
     from anklegait.models.io import save_model
 
     ds = load_datasets(data)
-    params = _params(arch, epochs, width, history_s)
-    est = NetworkEstimator(**params, seed=seed, threads=threads, progress=True).fit(ds)
+    est = _estimator(arch, epochs, width, history_s, seed, threads, progress=True).fit(ds)
     save_model(est, out)
     best = min(h["val_loss"] for h in est.history_)
     typer.echo(
@@ -72,9 +91,9 @@ def evaluate(
     json_out: Path | None = typer.Option(None, "--json", help="Write the metrics JSON here."),
 ) -> None:
     """Evaluate a saved model on labelled data; print a table and write the metrics JSON."""
-    from anklegait.models.estimator import OutOfRangeWarning
+    from anklegait.models.base import OutOfRangeWarning
     from anklegait.models.io import load_model
-    from anklegait.models.metrics import compute_metrics, print_metrics
+    from anklegait.models.metrics import compute_metrics
 
     est = load_model(model)
     ds = load_datasets(data)
@@ -89,7 +108,7 @@ def evaluate(
     metrics["model"] = str(model)
     print_metrics(metrics, title=f"{model} on {', '.join(map(str, data))}")
     if json_out:
-        _write_json(json_out, metrics)
+        write_json(json_out, metrics)
 
 
 def cv(
@@ -101,7 +120,7 @@ def cv(
     width: int | None = typer.Option(None, "--width", help="Hidden width (default: the arch's)."),
     history_s: float | None = typer.Option(None, "--history-s", help="Input history (s)."),
     json_out: Path | None = typer.Option(None, "--json", help="Write the CV JSON here."),
-    backend: str = typer.Option("process", "--backend", help="process | ray | serial."),
+    backend: str = backend_option(),
     workers: int | None = typer.Option(None, "--workers", help="Parallel workers."),
     ray_address: str | None = typer.Option(None, "--ray-address", help="Existing Ray cluster."),
     test_source: list[str] | None = typer.Option(
@@ -126,24 +145,21 @@ def cv(
     from rich.console import Console
 
     from anklegait.models.cv import SPLITS, cross_validate
-    from anklegait.models.metrics import (
-        FOLD_SUMMARY_HEADER,
-        fold_summary_rows,
-        print_metrics,
-        print_table,
-    )
+    from anklegait.report.sections.models_tables import FOLD_SUMMARY_HEADER, fold_summary_rows
 
     if split not in SPLITS:
-        raise typer.BadParameter(f"--split must be one of {', '.join(SPLITS)}, got {split!r}")
+        raise typer.BadParameter(
+            f"{split!r} is not one of {', '.join(SPLITS)}", param_hint="--split"
+        )
     ds = load_datasets(data)
-    params = _params(arch, epochs, width, history_s)
+    est = _estimator(arch, epochs, width, history_s, seed)
     console = Console()
     if refit_template:
-        _refit_template_cv(ds, params, folds, split, seed, backend, workers, json_out, console)
+        _refit_template_cv(ds, est, folds, split, seed, backend, workers, json_out, console)
         return
     with console.status(f"{folds}-fold CV ({split}) of {arch} on backend {backend}"):
         res = cross_validate(
-            ds, params, folds, split, seed, backend, workers, test_source, ray_address, personalize
+            est, ds, folds, split, seed, backend, workers, test_source, ray_address, personalize
         )
     print_metrics(res.merged["pooled"], title=f"CV {split}, {arch}: pooled", console=console)
     print_table(
@@ -157,12 +173,12 @@ def cv(
         print_metrics(res.personal["personalized"], "personalised (first 40 %)", console)
     console.print(f"wall time {res.wall_s:.1f} s")
     if json_out:
-        _write_json(json_out, res.to_json())
+        write_json(json_out, res.to_json())
 
 
 def _refit_template_cv(
     ds: Dataset,
-    params: dict[str, Any],
+    est: Any,
     folds: int,
     split: str,
     seed: int,
@@ -171,23 +187,18 @@ def _refit_template_cv(
     json_out: Path | None,
     console: Any,
 ) -> None:
-    from anklegait.models.metrics import (
-        FOLD_SUMMARY_HEADER,
-        fold_summary_rows,
-        print_metrics,
-        print_table,
-    )
     from anklegait.models.template_cv import refit_template_cv
+    from anklegait.report.sections.models_tables import FOLD_SUMMARY_HEADER, fold_summary_rows
 
     if split != "subjects":
         raise typer.BadParameter("--refit-template folds over real subjects: use --split subjects")
     with console.status(f"{folds}-fold CV over real subjects, template re-fitted per fold"):
-        res = refit_template_cv(ds, params, folds, seed, backend, workers)
+        res = refit_template_cv(est, ds, folds, seed, backend, workers)
     print_metrics(res["pooled"], title="CV, template re-fitted per fold: pooled", console=console)
     print_table(FOLD_SUMMARY_HEADER, fold_summary_rows(res), "per-fold", console)
     console.print(f"wall time {res['wall_s']:.1f} s")
     if json_out:
-        _write_json(json_out, res)
+        write_json(json_out, res)
 
 
 def personalize_cmd(
