@@ -62,7 +62,8 @@ def _stream(
     save_runtime: Path | None,
 ) -> None:
     from anklegait.cli.models import load_datasets
-    from anklegait.models.metrics import compute_metrics, print_metrics
+    from anklegait.cli.models import print_metrics
+    from anklegait.models.metrics import compute_metrics
     from anklegait.runtime.filter import FilterParams
     from anklegait.runtime.inject import Injection
     from anklegait.runtime.replay import fit_filter_params, replay
