@@ -15,6 +15,7 @@ from anklegait.data.dataset import read_dataset
 from anklegait.data.opensim import import_manifest, import_trial
 from anklegait.data.opensim.manifest import MANIFEST_COLUMNS
 from anklegait.data.schema import REQUIRED_COLUMNS, DataFormatError, validate_frame
+from tests.conftest import SHARED_OPENSIM
 from tests.data.opensim._opensim_synth import gait, model_xml, write_storage
 
 
@@ -135,7 +136,10 @@ def test_shared_import(shared_import: object) -> None:
     assert result.skipped == []  # type: ignore[attr-defined]
     frame = result.dataset.frame  # type: ignore[attr-defined]
     validate_frame(frame)
-    assert frame.groupby(["subject", "trial", "side"]).ngroups == 56
+    # both legs of every manifest row (46 trials in today's MANIFEST.tsv: 92 trial-sides)
+    n_rows = len((SHARED_OPENSIM / "MANIFEST.tsv").read_text().strip().splitlines()) - 1
+    assert n_rows >= 28
+    assert frame.groupby(["subject", "trial", "side"]).ngroups == 2 * n_rows
     for rep in result.reports:  # type: ignore[attr-defined]
         # treadmill plates see every stride; overground plates need kinematic strikes
         expected = "plates" if rep["task"] == "run" else "plates + kinematics"

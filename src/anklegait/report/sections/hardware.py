@@ -82,7 +82,9 @@ def hardware_section(
     sec.figure(
         "hardware_run.png",
         "Command vs encoder angle (and the trial's label), motor current, supervisor state and "
-        "estimator health, loop step time and start lag; injected fault: " + fault + ".",
+        "estimator health, loop step time and start lag; injected fault: " + fault + ". Look "
+        "for the supervisor entering the safe state within 100 ms of the fault and the current "
+        "going to its safe value, and for step times well under the 10 ms period.",
     )
     sec.text(
         "Timing is that of the machine the demo ran on (shared CPUs inflate p99 and overruns); "

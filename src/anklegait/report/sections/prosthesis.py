@@ -132,8 +132,13 @@ def field_section(
         f"{u['feedforward']}. Loops: " + "; ".join(loops)
     )
     fig6(results, report.path("prosthesis_fig6.png"))
-    sec.figure("prosthesis_fig6.png", "Fig. 6 reproduced: mean over the analysed strides; "
-               "black biological reference, red rigid actuator, blue dashed SEA.")  # fmt: skip
+    sec.figure(
+        "prosthesis_fig6.png",
+        "Fig. 6 reproduced: mean over the analysed strides; black biological reference, red "
+        "rigid actuator, blue dashed SEA. Look for how far the coloured curves lag or fall "
+        "short of the black one in stance: at running speeds the motor's voltage and current "
+        "limits flatten the torque and power peaks.",
+    )
 
 
 def _sweep_plot(points: Sequence[SweepPoint], out: Path) -> Path:
@@ -181,7 +186,12 @@ def sweep_section(report: Report, points: list[SweepPoint], cycles: int) -> None
         parts.append(f"{v:g} m/s → {k} ({b.energy_per_stride_j:.1f} J)")
     sec.text("Least energy per stride: " + "; ".join(parts))
     _sweep_plot(points, report.path("prosthesis_sweep.png"))
-    sec.figure("prosthesis_sweep.png", "Energy, peak motor power and tracking vs stiffness.")
+    sec.figure(
+        "prosthesis_sweep.png",
+        "Energy per stride, peak motor power and tracking error against the SEA stiffness, one "
+        "line per speed. Look for the minimum of each energy curve (the stiffness named above) "
+        "and whether it costs tracking.",
+    )
 
 
 def run_section(
