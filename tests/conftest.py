@@ -1,14 +1,21 @@
-"""Shared fixtures: a tiny hand-made dataset and the location of the shared real data."""
+"""Shared fixtures: a tiny hand-made dataset, and the shared real recordings imported once."""
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 import pytest
 
+from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS
+from tests._cache import cached
+
+if TYPE_CHECKING:
+    from anklegait.data.opensim import ImportResult
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED_OPENSIM = REPO.parent / "shared" / "data" / "opensim"
@@ -65,9 +72,24 @@ def tiny_frame() -> pd.DataFrame:
     return pd.concat(parts, ignore_index=True)
 
 
-@pytest.fixture
-def shared_opensim() -> Path:
-    """The shared real recordings; skips the test when they are not beside the repo."""
+@pytest.fixture(scope="session")
+def shared_import() -> ImportResult:
+    """The shared recordings imported with the built-in engine, once: cached on disk for every
+    xdist worker and later runs until the data or ``anklegait.data`` changes; skips when the
+    recordings are not beside the repo."""
     if not (SHARED_OPENSIM / "MANIFEST.tsv").exists():
         pytest.skip(f"shared OpenSim recordings not found at {SHARED_OPENSIM}")
-    return SHARED_OPENSIM
+    from anklegait.data.opensim import import_manifest
+
+    def compute() -> ImportResult:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return import_manifest(SHARED_OPENSIM, engine="builtin")
+
+    return cached("shared-import", [SHARED_OPENSIM, REPO / "src" / "anklegait" / "data"], compute)
+
+
+@pytest.fixture(scope="session")
+def real_dataset(shared_import: ImportResult) -> Dataset:
+    """The imported shared recordings as a dataset (see :func:`shared_import`)."""
+    return shared_import.dataset

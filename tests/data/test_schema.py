@@ -1,11 +1,14 @@
 import numpy as np
+import pandas as pd
 import pytest
 
 from anklegait.data.schema import REQUIRED_COLUMNS, DataFormatError, validate_frame
 
 
-def test_valid_frame_passes(tiny_frame):
+def test_valid_frame_passes_unchanged(tiny_frame):
+    before = tiny_frame.copy()
     validate_frame(tiny_frame)
+    pd.testing.assert_frame_equal(tiny_frame, before)  # validation never edits the data
 
 
 def test_missing_column_is_named(tiny_frame):

@@ -1,7 +1,7 @@
 import numpy as np
 
 from anklegait.data.dataset import Dataset
-from anklegait.data.strides import mean_sd_by_speed, phase_curves, stride_ids
+from anklegait.data.strides import mean_sd_by_speed, stride_curves, stride_ids
 from anklegait.data.summary import summarize
 
 
@@ -15,14 +15,20 @@ def test_stride_ids_follow_phase_wraps(tiny_frame):
     assert len(np.unique(ids[: len(one)][ids[: len(one)] >= 0])) == expected
 
 
-def test_phase_curves_recover_the_sine(tiny_frame):
-    curves = phase_curves(tiny_frame, "ankle_angle_deg")
-    expected = 10 * np.sin(2 * np.pi * curves.phase_pct / 100 + 1.0)
-    groups = mean_sd_by_speed(curves)
+def test_stride_curves_recover_the_sine(tiny_frame):
+    curves = stride_curves(tiny_frame, ["ankle_angle_deg", "speed_mps"])
+    assert curves.n_strides == len(np.unique(stride_ids(tiny_frame)[stride_ids(tiny_frame) >= 0]))
+    expected = 10 * np.sin(2 * np.pi * curves.phase_frac + 1.0)
+    groups = mean_sd_by_speed(curves, "ankle_angle_deg")
     assert set(groups) == {1.0, 3.0}
-    mean, _sd, n = groups[1.0]
-    assert n >= 6
+    mean, sd, n = groups[1.0]
+    assert n == int(np.sum(curves.speed_mps == 1.0))
+    assert n >= 6 and np.max(sd) < 0.6
     assert np.max(np.abs(mean - expected)) < 0.6
+    # interior phases stay within the stride (the first/last grid points of a trial's
+    # first/last stride interpolate towards the neighbouring stride in the frame, which may
+    # be another trial)
+    assert np.allclose(curves.values["speed_mps"][curves.speed_mps == 3.0][:, 5:-5], 3.0)
 
 
 def test_summary(tiny_frame):

@@ -16,8 +16,8 @@ _CSS = """
 body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
 h1{border-bottom:2px solid #345}h2{color:#345;margin-top:2em}
 table{border-collapse:collapse;margin:1em 0;max-width:100%}
-td,th{border:1px solid #bbb;padding:3px 8px;overflow-wrap:anywhere}
-th{background:#eef}td.num{text-align:right;font-variant-numeric:tabular-nums}
+td,th{border:1px solid #bbb;padding:3px 8px;overflow-wrap:break-word}
+th{background:#eef}td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
 figure{display:inline-block;margin:0.5em}figure img{max-width:100%}
 .warn{background:#fff4e0;border-left:4px solid #e90;padding:0.5em 1em}
 .meta{color:#666;font-size:90%}

@@ -6,7 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-SHARED = Path(__file__).resolve().parents[3] / ".." / "shared" / "data" / "opensim"
+from tests.conftest import SHARED_OPENSIM
+
+SHARED = SHARED_OPENSIM  # the shared recordings beside the repo (tests/conftest.py)
 
 
 def _axis(name: str, coord: str | None, axis: str, func: str | None = None) -> str:

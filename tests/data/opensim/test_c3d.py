@@ -44,8 +44,9 @@ def test_c3d_plate_strikes_match_grf_files_and_stored_events() -> None:
         subject, trial = path.stem.split("_", 1)
         grf = read_storage(path.parents[1] / "grf" / f"{subject}_{trial}_grf.mot")
         stored = np.concatenate([foot_strike_events(rec, c) for c in ("Right", "Left")])
+        assert sorted(strikes) == [1, 2], strikes  # both plates, none left out
         for plate, times in strikes.items():
-            assert times.size >= 1
+            assert times.size >= 1, f"{path.name} plate {plate}: no strike"
             mot = grf_heel_strikes(grf.time_s, grf.column(f"ground_force_{plate}_vy"))
             np.testing.assert_allclose(times, mot, atol=0.005)  # same plate, same onset
             # every plate strike has a stored 'Foot Strike' event within 3 frames

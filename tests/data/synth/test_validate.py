@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
+from anklegait.data.strides import stride_curves
 from anklegait.data.synth import synthesize_cohort
-from anklegait.data.synth.curves import stride_curves
 from anklegait.data.synth.validate import (
     RMS_LIMIT_DEG,
     SPREAD_FACTOR,

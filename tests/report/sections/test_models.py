@@ -1,5 +1,5 @@
 """The gait-recognition report sections: Fig. 5 pictures, error histograms, the paper
-comparison table, and the whole section on a tiny cohort (every estimator, the saved model)."""
+comparison table (the whole section runs in the tiny demo: ``tests/report/test_browser.py``)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from anklegait.data.dataset import Dataset
 from anklegait.models.metrics import compute_metrics, merge_fold_metrics
 from anklegait.models.oracle import OracleEstimator
 from anklegait.report.html import Report
-from anklegait.report.sections.models import add_gait_figures, add_gait_recognition_section
+from anklegait.report.sections.models import add_gait_figures
 from anklegait.report.sections.models_plots import (
     fill_speed_gaps,
     phase_speed_means,
@@ -20,7 +20,6 @@ from anklegait.report.sections.models_plots import (
     plot_fig5,
 )
 from anklegait.report.sections.models_tables import PAPER_COMPARISON_HEADER, paper_comparison_rows
-from tests.models.models_toydata import toy_cohort
 
 
 def _oracle_pred(frame: pd.DataFrame) -> pd.DataFrame:
@@ -66,30 +65,3 @@ def test_figures_and_report_section(tiny_frame: pd.DataFrame, tmp_path: Path) ->
     assert "orc_fig5.png" in page and "orc_errors.png" in page and "0.443" in page
     assert "Look for" in page  # every figure says what to look for
     assert (tmp_path / "report" / "orc_fig5.png").exists()
-
-
-def test_gait_recognition_section_on_a_tiny_cohort(tmp_path: Path) -> None:
-    report = Report(tmp_path / "report")
-    out = add_gait_recognition_section(
-        report,
-        [toy_cohort()],
-        None,
-        tmp_path / "work",
-        seed=0,
-        quick=True,
-        backend="serial",
-        ours_params={"epochs": 2, "width": 16},
-        paper_params={"arch": "paper", "epochs": 1, "width": 8},
-    )
-    assert out["protocol"]["folds"] == 4  # one per subject of the 4-subject cohort (max 5)
-    assert out["protocol"]["ours_params"]["width"] == 16
-    assert {"ours (default)", "paper network", "oracle (true phase+speed)"} <= set(out["rmse"])
-    assert out["personalized_last60"]["phase_pct"] is not None
-    assert (Path(out["model_dir"]) / "weights.safetensors").exists()
-    assert (tmp_path / "work" / "models_demo.json").exists()
-    titles = [s.title for s in report.sections]
-    assert titles == [
-        "Gait recognition: held-out subjects",
-        "Gait recognition: ours on held-out subjects",
-    ]
-    assert (tmp_path / "report" / "gait_ours_fig5.png").exists()

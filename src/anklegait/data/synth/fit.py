@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.rotations import euler_zxy, rot
-from anklegait.data.synth.curves import StrideCurves, stride_curves
+from anklegait.data.strides import StrideCurves, stride_curves
 from anklegait.data.synth.kinematics import CHAIN_COLUMNS, tibia_orientation
 from anklegait.data.synth.template import (
     JOINTS,

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.data.dataset import Dataset
-from anklegait.data.synth.curves import StrideCurves, stride_curves
+from anklegait.data.strides import StrideCurves, stride_curves
 from anklegait.data.synth.template import GaitTemplate
 
 Array = NDArray[np.float64]

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from anklegait.data.dataset import Dataset
-from anklegait.data.strides import mean_sd_by_speed, phase_curves
+from anklegait.data.strides import mean_sd_by_speed, stride_curves
 from anklegait.data.summary import summarize
 from anklegait.data.synth.validate import (
     RMS_LIMIT_DEG,
@@ -145,12 +145,13 @@ def plot_phase(ds: Dataset, out: str | Path, title: str = "") -> Path:
     cmap = matplotlib.colormaps["viridis"]
     vmin, vmax = float(ds.frame["speed_mps"].min()), float(ds.frame["speed_mps"].max())
     norm = matplotlib.colors.Normalize(vmin=vmin, vmax=max(vmax, vmin + 1e-6))
+    curves = stride_curves(ds.frame, [c for c, _ in PLOT_COLUMNS])
+    phase_pct = 100.0 * curves.phase_frac
     for ax, (column, label) in zip(axes.ravel(), PLOT_COLUMNS, strict=True):
-        curves = phase_curves(ds.frame, column)
-        for speed, (mean, sd, n) in sorted(mean_sd_by_speed(curves).items()):
+        for speed, (mean, sd, n) in sorted(mean_sd_by_speed(curves, column).items()):
             colour = cmap(norm(speed))
-            ax.plot(curves.phase_pct, mean, color=colour, lw=1.5, label=f"{speed:g} m/s ({n})")
-            ax.fill_between(curves.phase_pct, mean - sd, mean + sd, color=colour, alpha=0.15)
+            ax.plot(phase_pct, mean, color=colour, lw=1.5, label=f"{speed:g} m/s ({n})")
+            ax.fill_between(phase_pct, mean - sd, mean + sd, color=colour, alpha=0.15)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     for ax in axes[1]:
