@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-from rich.table import Table
 
+from anklegait.cli._common import print_table, seed_option
 from anklegait.data.dataset import write_dataset
 from anklegait.data.schema import DataFormatError
 from anklegait.data.virtual_imu import TYPICAL_NOISE, ImuNoise, VirtualImu
+
+if TYPE_CHECKING:
+    from anklegait.data.opensim.importer import ImportResult
 
 
 def _imu(mount: str, noise: str) -> VirtualImu:
@@ -59,7 +63,7 @@ def import_opensim(
     side: str = typer.Option("both", "--side", help="right, left or both."),
     mount: str = typer.Option("0,0,0", "--mount", help="IMU mounting Z,X,Y Euler angles (deg)."),
     noise: str = typer.Option("none", "--noise", help="IMU error model: none or typical."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the IMU noise."),
+    seed: int = seed_option("the IMU noise"),
 ) -> None:
     """Import OpenSim IK + model + GRF recordings into a dataset folder."""
     from anklegait.data.opensim.importer import ImportOptions, import_specs
@@ -138,48 +142,43 @@ def _nothing_imported(skipped: list[tuple[str, str]], source: Path | None) -> st
     return f"{source}: no trial could be imported ({len(skipped)} skipped{first})"
 
 
-def _print_tables(console: Console, result: object) -> None:
-    reports = getattr(result, "reports", [])
-    skipped = getattr(result, "skipped", [])
-    table = Table(title=f"imported {len(reports)} recording(s)")
-    for col in (
-        "trial",
-        "task",
-        "speed m/s",
-        "from",
-        "heading °",
-        "strides R/L",
-        "events",
-        "engine",
-    ):
-        table.add_column(col)
-    for r in reports:
-        strides = "/".join(str(r[s]["valid_strides"]) if s in r else "-" for s in ("right", "left"))
-        short = {"plates": "grf", "plates + kinematics": "grf+kin", "kinematics": "kin"}
-        sources = {short[r[s]["event_source"]] for s in ("right", "left") if s in r}
-        speed = (
-            r["manifest_speed_mps"]
-            if r["speed_from"].startswith("manifest")
-            else r["pelvis_speed_mps"]
-        )
-        table.add_row(
-            r["trial_id"].split("/", 1)[-1],
-            r["task"],
-            f"{speed:.2f}",
-            r["speed_from"].split(" ")[0],
-            f"{r['heading_deg']:.0f}",
-            strides,
-            ", ".join(sorted(sources)),
-            r["engine"],
-        )
-    console.print(table)
+IMPORT_HEADER: tuple[str, ...] = (
+    "trial",
+    "task",
+    "speed m/s",
+    "from",
+    "heading °",
+    "strides R/L",
+    "events",
+    "engine",
+)
+
+
+def _import_row(r: dict[str, Any]) -> list[str]:
+    strides = "/".join(str(r[s]["valid_strides"]) if s in r else "-" for s in ("right", "left"))
+    short = {"plates": "grf", "plates + kinematics": "grf+kin", "kinematics": "kin"}
+    sources = {short[r[s]["event_source"]] for s in ("right", "left") if s in r}
+    from_manifest = r["speed_from"].startswith("manifest")
+    speed = r["manifest_speed_mps"] if from_manifest else r["pelvis_speed_mps"]
+    return [
+        r["trial_id"].split("/", 1)[-1],
+        r["task"],
+        f"{speed:.2f}",
+        r["speed_from"].split(" ")[0],
+        f"{r['heading_deg']:.0f}",
+        strides,
+        ", ".join(sorted(sources)),
+        r["engine"],
+    ]
+
+
+def _print_tables(console: Console, result: ImportResult) -> None:
+    reports, skipped = result.reports, result.skipped
+    rows = [_import_row(r) for r in reports]
+    print_table(IMPORT_HEADER, rows, f"imported {len(reports)} recording(s)", console)
     if skipped:
-        bad = Table(title=f"skipped {len(skipped)} trial(s)")
-        bad.add_column("trial")
-        bad.add_column("reason")
-        for trial_id, reason in skipped:
-            bad.add_row(trial_id, reason)
-        console.print(bad)
+        bad = [list(pair) for pair in skipped]
+        print_table(["trial", "reason"], bad, f"skipped {len(skipped)} trial(s)", console)
 
 
 def c3d_events(
@@ -197,26 +196,22 @@ def c3d_events(
     except (DataFormatError, ValueError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
-    console = Console()
-    table = Table(title=f"{path.name}: heel strikes")
-    for col in ("source", "label", "time s", "frame"):
-        table.add_column(col)
-    for plate, times in strikes.items():
-        for t in times:
-            table.add_row(
-                f"plate {plate}",
-                "force onset",
-                f"{t:.3f}",
-                str(round(t * rec.point_rate_hz)),
-            )
-    for event in rec.events:
-        table.add_row(
+    rows = [
+        [f"plate {plate}", "force onset", f"{t:.3f}", str(round(t * rec.point_rate_hz))]
+        for plate, times in strikes.items()
+        for t in times
+    ]
+    rows += [
+        [
             "C3D event",
             f"{event.context} {event.label}",
             f"{event.time_s:.3f}",
             str(round(event.time_s * rec.point_rate_hz)),
-        )
-    console.print(table)
+        ]
+        for event in rec.events
+    ]
+    header = ("source", "label", "time s", "frame")
+    print_table(header, rows, f"{path.name}: heel strikes", Console())
 
 
 def register(app: typer.Typer) -> None:

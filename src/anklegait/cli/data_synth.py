@@ -8,6 +8,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+from anklegait.cli._common import seed_option
 from anklegait.data.schema import DataFormatError
 from anklegait.data.virtual_imu import TYPICAL_NOISE, ImuNoise, VirtualImu
 
@@ -45,7 +46,7 @@ def synth(
         None, "--duration-s", help="Length of constant-speed trials (s); default 16 strides."
     ),
     noise: str = typer.Option("none", "--noise", help="IMU noise model: none or typical."),
-    seed: int = typer.Option(0, "--seed", help="Random seed."),
+    seed: int = seed_option("the cohort (subjects, strides, noise)"),
     template: Path | None = typer.Option(
         None, "--template", help="Template JSON (default: the calibrated one shipped)."
     ),
@@ -90,7 +91,7 @@ def synth(
 def fit_template(
     datasets: list[Path] = typer.Argument(..., help="Imported dataset folder(s)."),
     out: Path = typer.Option(..., "--out", help="Template JSON to write."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the variation calibration cohort."),
+    seed: int = seed_option("the variation calibration cohort"),
     calibrate_iterations: int = typer.Option(
         4, "--calibrate-iterations", min=0, help="Spread-calibration rounds (0: measured sds)."
     ),

@@ -5,9 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
+from anklegait.cli._common import print_table
 from anklegait.data.dataset import read_dataset
 from anklegait.data.summary import summarize
 from anklegait.report.sections.data import plot_phase, summary_rows
@@ -16,12 +15,8 @@ from anklegait.report.sections.data import plot_phase, summary_rows
 def info(directory: Path = typer.Argument(..., help="Dataset folder (Parquet files).")) -> None:
     """Print subjects, trials, speeds, samples, strides and the walk/run share."""
     ds = read_dataset(directory)
-    table = Table(title=f"dataset {directory}")
-    table.add_column("quantity")
-    table.add_column("value")
-    for name, value in summary_rows(summarize(ds)):
-        table.add_row(name, value)
-    Console().print(table)
+    rows = [list(row) for row in summary_rows(summarize(ds))]
+    print_table(["quantity", "value"], rows, f"dataset {directory}")
 
 
 def plot(
