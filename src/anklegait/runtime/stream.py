@@ -42,6 +42,8 @@ _REJECTED = int(SampleFlag.REJECTED)
 _CLAMPED = int(SampleFlag.CLAMPED)
 _FILLED_HISTORY = int(SampleFlag.FILLED_HISTORY)
 
+_FLAGS = tuple(SampleFlag(i) for i in range(128))
+
 #: Values of :attr:`Estimate.values`, in order.
 STREAM_OUTPUTS: tuple[str, ...] = (
     "phase_pct",
@@ -178,11 +180,9 @@ class StreamingEstimator:
         self._x2 = np.zeros((model.n_taps, model.n_signals), np.float32)
         self._x = self._x2.reshape(-1)
         self._sig = np.asarray(model.signal_index, dtype=np.intp)
-        self._bounds = np.array([self.sensor.bound(c) for c in model.signals])
-        self._sample = np.zeros(len(IMU_COLUMNS))
-        self._used = np.zeros(model.n_signals)
-        self._abs = np.zeros(model.n_signals)
-        self._ok = np.zeros(model.n_signals, bool)
+        self._bound_list = [self.sensor.bound(c) for c in model.signals]
+        self._sig_list = [int(i) for i in self._sig]
+        self._n_imu = len(IMU_COLUMNS)
         self._out = np.zeros(len(STREAM_OUTPUTS))
         self._lims = [
             (-math.inf, math.inf),
@@ -242,19 +242,20 @@ class StreamingEstimator:
         if not math.isfinite(t) or (not math.isnan(self._last_t) and t <= self._last_t):
             flags |= _TIME_BACKWARDS
             return self._finish(self._last_t, flags, ran=False)
-        s = self._sample
+        # only the signals the model uses are checked (Python scalars: cheaper than ufuncs)
         try:
-            s[:] = imu
-        except (ValueError, TypeError):
-            s[:] = math.nan
-        used = self._used
-        s.take(self._sig, out=used)  # only the signals the model uses are checked
-        np.abs(used, out=self._abs)
-        # one comparison catches both: NaN compares false
-        bad = not bool(np.less_equal(self._abs, self._bounds, out=self._ok).all())
-        if bad:
-            finite = bool(np.isfinite(used).all())
-            flags |= _OUT_OF_RANGE if finite else _NONFINITE
+            used = [float(imu[i]) for i in self._sig_list] if len(imu) == self._n_imu else None
+        except (TypeError, ValueError, IndexError):
+            used = None
+        bad = used is None
+        if used is not None:
+            for v, bound in zip(used, self._bound_list, strict=True):
+                if not abs(v) <= bound:  # NaN compares false
+                    bad = True
+                    flags |= _OUT_OF_RANGE if math.isfinite(v) else _NONFINITE
+                    break
+        else:
+            flags |= _NONFINITE
         if not math.isnan(self._last_t) and self._have_good:
             missing = round((t - self._last_t) * self.rate_hz) - 1
             if missing >= 1:
@@ -318,7 +319,6 @@ class StreamingEstimator:
 
     def _finish(self, t: float, flags: int, ran: bool) -> Estimate:
         e = self.estimate
-        e.raw[:] = math.nan
         accepted = False
         if ran:
             if self._clamp(self._out):
@@ -337,13 +337,15 @@ class StreamingEstimator:
                 self._held[:] = self.filter.value
             if accepted:
                 self._last_good_t = t
-        elif self.filter is not None and self.filter.started and math.isfinite(t):
-            self._held[:] = self.filter.coast(t)
+        else:
+            e.raw[:] = math.nan
+            if self.filter is not None and self.filter.started and math.isfinite(t):
+                self._held[:] = self.filter.coast(t)
         e.values[:] = self._held
         if self._clamp(e.values):
             flags |= _CLAMPED
         e.time_s = t
-        e.flags = SampleFlag(flags)
+        e.flags = _FLAGS[flags]
         e.phase_rate_pct_s = self.filter.phase_rate_pct_s() if self.filter else self._rate
         e.health = self.health_at(t, flags)
         return e
