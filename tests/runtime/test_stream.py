@@ -182,3 +182,25 @@ def test_an_unused_signal_may_be_bad(stream: StreamingEstimator) -> None:
     sample[1] = math.nan  # the coronal angle: not an input of this model
     e = stream.step(t[59], sample)
     assert e.flags == SampleFlag.NONE and e.health is Health.OK
+
+
+def test_garbage_never_raises(ours_est: Any) -> None:
+    rm = RuntimeModel.from_estimator(ours_est)
+    from anklegait.runtime.replay import fit_filter_params
+
+    se = StreamingEstimator(rm, post_filter=fit_filter_params(rm, toy_cohort(n_subjects=1)))
+    rng = np.random.default_rng(0)
+    t, x = _clean(400)
+    junk: list[Any] = [None, "imu", [1.0] * 7, [], [math.nan] * 6, [1e300] * 6, {"a": 1}]
+    for i in range(400):
+        r = rng.random()
+        sample: Any = x[i]
+        if r < 0.2:
+            sample = junk[int(rng.integers(len(junk)))]
+        elif r < 0.3:
+            sample = x[i] * rng.choice([-1e6, 1e6, math.inf, math.nan])
+        when = t[i] if rng.random() > 0.1 else rng.choice([math.nan, -1.0, t[max(i - 5, 0)]])
+        e = se.step(when, sample)
+        assert np.all(np.isfinite(e.values)) and e.health in tuple(Health)
+        assert abs(e.ankle_angle_deg) <= 50.0 and 0.0 <= e.speed_mps <= 5.5
+        assert 0.0 <= e.phase_pct < 100.0
