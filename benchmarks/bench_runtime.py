@@ -5,12 +5,13 @@ default (width 128), both ``ours`` (0.4 s history, sagittal signals):
 
 - per-sample latency and throughput of torch eager (batch 1 / batch 4096, one thread), the
   numpy streaming runtime (``StreamingEstimator.step``), onnxruntime (one thread), the
-  exported C step in a C loop (export flags ``-O2``, and ``-O3 -march=native``) and the
-  same C through ctypes;
+  exported C step in a C loop (export flags ``-O2``, and ``-O2 -march=native``: AVX-512;
+  ``-O3`` was slower, 63 against 25 us at width 192) and the same C through ctypes;
 - the emulated Cortex-M4F: executed instructions and modelled cycles per step, ms at 180 MHz;
 - the FLOP bound: MACs / the single-core FMA rate measured in this run by a C micro-
-  benchmark (ten independent vector FMA chains, ``-O3 -march=native``), and on the M4F one
-  MAC per cycle.
+  benchmark (ten independent vector FMA chains): with ``-march=native`` (AVX-512 FMA, the
+  machine's peak) and with the export's generic ``-O2`` (SSE multiply + add, what the
+  ``-O2`` build can use); on the M4F one MAC per cycle.
 
 Times are CPU time of the measuring thread (``CLOCK_THREAD_CPUTIME_ID`` /
 ``time.thread_time``), so other jobs on the shared machine inflate them less than wall time.
@@ -185,7 +186,7 @@ def bench_c(rm: Any, t: np.ndarray, imu: np.ndarray, work: Path) -> dict[str, An
     out: dict[str, Any] = {}
     for name, flags in (
         ("c_loop_O2_us", ["-std=c99", "-O2"]),
-        ("c_loop_native_us", ["-std=c99", "-O3", "-march=native"]),
+        ("c_loop_native_us", ["-std=c99", "-O2", "-march=native"]),
     ):
         exe = d / name
         _gcc([*flags, f"-I{d}", str(d / "loop.c"), str(d / "anklegait_model.c"), "-o", str(exe)])

@@ -1,15 +1,16 @@
 """The C text of the streaming step: the same loop as ``runtime.stream.StreamingEstimator``.
 
-One call of ``ag_step(state, time_us, imu, out)`` does what ``StreamingEstimator.step`` does
-(in float32, times as unsigned microseconds so differences stay exact and wrap safely):
-sensor check (NaN/infinite or beyond :class:`~anklegait.runtime.health.SensorLimits` ->
-flagged, the last good sample fills the history), gap filling from the timestamps, dropping
-a sample whose time does not advance, the ring-buffer window, the network, decoding,
-clamping to :class:`~anklegait.runtime.health.MotionLimits`, the post-filter of
-``runtime.filter`` (Lipschitz z-test against the last accepted value, re-acquisition,
-alpha-beta trackers (speed: level only), warm-up passes while the history fills, the phase
-on the circle advancing at its rate while coasting) and the
-health status (0 ok, 1 degraded, 2 stale). The flags use ``SampleFlag``'s bit values.
+One call of ``ag_step(state, time_us, imu, out)`` does what ``StreamingEstimator.step``
+does (in float32, times as unsigned microseconds so differences stay exact and wrap
+safely): the sensor check of the signals the model uses (NaN/infinite or beyond
+:class:`~anklegait.runtime.health.SensorLimits` -> flagged, the last good sample fills the
+history), gap filling from the timestamps, dropping a sample whose time does not advance,
+the ring-buffer window, the network, decoding, clamping to
+:class:`~anklegait.runtime.health.MotionLimits`, the post-filter of ``runtime.filter``
+(Lipschitz z-test against the last accepted value, re-acquisition, alpha-beta trackers with
+speed level-only, warm-up passes while the history fills, the phase on the circle advancing
+at its rate while coasting) and the health status (0 ok, 1 degraded, 2 stale). The flags
+use ``SampleFlag``'s bit values.
 """
 
 from __future__ import annotations
@@ -268,10 +269,11 @@ int32_t ag_step(ag_state_t *s, uint32_t time_us, const float imu[AG_N_IMU], floa
     if (s->have_last_t && (int32_t)(time_us - s->last_t_us) <= 0) {
         return ag_finish(s, s->have_last_t, s->last_t_us, AG_FLAG_TIME_BACKWARDS, 0, out);
     }
-    for (i = 0; i < AG_N_IMU; ++i) {
-        const float a = imu[i] < 0.0f ? -imu[i] : imu[i];
-        if (!(a <= ag_bound[i])) { bad = 1; }
-        if (!ag_is_finite(imu[i])) { finite = 0; }
+    for (j = 0; j < AG_N_SIGNALS; ++j) { /* only the signals the model uses are checked */
+        const float v = imu[ag_sig_index[j]];
+        const float a = v < 0.0f ? -v : v;
+        if (!(a <= ag_bound[ag_sig_index[j]])) { bad = 1; }
+        if (!ag_is_finite(v)) { finite = 0; }
     }
     if (bad) { flags |= finite ? AG_FLAG_OUT_OF_RANGE : AG_FLAG_NONFINITE; }
     if (s->have_last_t && s->have_good) {
