@@ -49,3 +49,15 @@ def test_export_rejects_a_bad_format(tmp_path: Path) -> None:
     )
     assert res.exit_code != 0
     assert "--format" in str(res.exception)
+
+
+def test_export_onnx_writes_the_file_and_its_check(tmp_path: Path) -> None:
+    model = random_model(8).save(tmp_path / "m.npz")
+    out = tmp_path / "onnx"
+    res = CliRunner().invoke(
+        app, ["export", "--model", str(model), "--format", "onnx", "--out", str(out)]
+    )
+    assert res.exit_code == 0, res.output
+    assert (out / "anklegait_model.onnx").is_file()
+    report = json.loads((out / "report.json").read_text())
+    assert max(report["max_abs_error"].values()) < 1e-3

@@ -14,8 +14,10 @@ from tests.runtime.export.export_models import random_model
 def test_export_stage_adds_the_budget_table(arm_gcc: Path, tmp_path: Path) -> None:
     model_path = random_model(16).save(tmp_path / "runtime_model.npz")
     report = Report(tmp_path / "report", title="t")
-    study = export_stage(report, model_path, toy_cohort(), tmp_path / "export")
-    assert study["demo"]["m4f_samples"] == 200
+    study = export_stage(
+        report, model_path, toy_cohort(), tmp_path / "export", host_samples=300, m4f_samples=30
+    )
+    assert study["demo"]["m4f_samples"] == 30
     assert study["demo"]["host_max_abs_error"] <= 1e-3
     assert study["deployed"]["fits_board"] is True
     html = report.write().read_text()

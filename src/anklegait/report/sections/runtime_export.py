@@ -66,8 +66,11 @@ def export_section(report: Any, study: dict[str, Any]) -> None:
     )
 
 
-def export_stage(report: Any, model_path: Path, check: Dataset, workdir: Path) -> dict[str, Any]:
-    """The demo stage: export, measure, add the section (skips when there is no model)."""
+def export_stage(
+    report: Any, model_path: Path, check: Dataset, workdir: Path, **sizes: int
+) -> dict[str, Any]:
+    """The demo stage: export, measure, add the section (skips when there is no model).
+    ``sizes``: ``host_samples``/``m4f_samples`` of :func:`export_study`."""
     from anklegait.runtime.export.toolchain import arm_toolchain
 
     if not Path(model_path).is_file() or arm_toolchain() is None:
@@ -77,6 +80,6 @@ def export_stage(report: Any, model_path: Path, check: Dataset, workdir: Path) -
         return {}
     from anklegait.runtime.export.demo import export_study
 
-    study = export_study(Path(model_path), check, workdir)
+    study = export_study(Path(model_path), check, workdir, **sizes)
     export_section(report, study)
     return study
