@@ -15,12 +15,13 @@ from tests.models.models_toydata import toy_cohort
 
 
 def test_study_and_section(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(runtime_demo, "QUICK", {"epochs": 1, "width": 16, "epoch_samples": 3000})
+    tiny = {"epochs": 1, "width": 16, "epoch_samples": 3000}
     conditions = {k: v for k, v in CONDITIONS.items() if k in ("clean", "noise+spikes+drops+nans")}
     monkeypatch.setattr(runtime_demo, "CONDITIONS", conditions)
     synth = toy_cohort(n_subjects=4, seed=1)
     report = Report(tmp_path / "report", title="t")
-    study = runtime_stage(report, synth, None, tmp_path / "work", seed=0)
+    study = runtime_stage(report, synth, None, tmp_path / "work", seed=0, network=tiny)
+    assert study["network"]["width"] == 16
     assert len(study["test_subjects"]) == 3 and study["source"] == "synthetic cohort"
     assert [r["condition"] for r in study["rows"]] == list(conditions)
     saved = json.loads((tmp_path / "work" / "runtime_study.json").read_text())

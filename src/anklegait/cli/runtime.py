@@ -61,8 +61,10 @@ def _stream(
     json_out: Path | None,
     save_runtime: Path | None,
 ) -> None:
+    from anklegait.cli import models as models_cli
     from anklegait.cli.models import load_datasets
-    from anklegait.models.metrics import compute_metrics, print_metrics
+    from anklegait.models import metrics as metrics_mod
+    from anklegait.models.metrics import compute_metrics
     from anklegait.runtime.filter import FilterParams
     from anklegait.runtime.inject import Injection
     from anklegait.runtime.replay import fit_filter_params, replay
@@ -91,6 +93,8 @@ def _stream(
     metrics.update(
         {"model": str(model), "filter": bool(params), "inject": list(injection.kinds), "seed": seed}
     )
+    # evaluate's table printer (in cli.models after the presentation refactor)
+    print_metrics = vars(models_cli).get("print_metrics") or vars(metrics_mod)["print_metrics"]
     print_metrics(metrics, title=f"stream {model} on {', '.join(map(str, data))}")
     typer.echo(
         f"steps {res.n_steps}, rejected samples {res.rejected_samples}, flagged "

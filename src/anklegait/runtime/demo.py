@@ -50,9 +50,16 @@ def held_out(ds: Dataset, n_test: int, seed: int) -> tuple[Dataset, Dataset]:
 
 
 def runtime_study(
-    synth: Dataset, real: Dataset | None, workdir: Path, seed: int = 0, n_test: int = 3
+    synth: Dataset,
+    real: Dataset | None,
+    workdir: Path,
+    seed: int = 0,
+    n_test: int = 3,
+    network: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """Train, fit the filter, replay; write ``workdir/runtime_study.json``; return it."""
+    """Train, fit the filter, replay; write ``workdir/runtime_study.json``; return it.
+    ``network`` replaces :data:`QUICK` (e.g. the demo's tiny settings)."""
+    quick = dict(QUICK if network is None else network)
     t0 = time.perf_counter()
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
@@ -63,7 +70,7 @@ def runtime_study(
     else:
         train, test = held_out(synth, n_test, seed)
         source = "synthetic cohort"
-    est = network_estimator(seed, **QUICK).fit(train)
+    est = network_estimator(seed, **quick).fit(train)
     model = RuntimeModel.from_estimator(est)
     params = fit_filter_params(model, train)
     model = model.with_post_filter(params.to_dict())
@@ -73,7 +80,7 @@ def runtime_study(
         "source": source,
         "test_subjects": test.subjects,
         "n_test_samples": len(test.frame),
-        "network": {"arch": model.arch, **QUICK, "macs": model.macs, "seed": seed},
+        "network": {"arch": model.arch, **quick, "macs": model.macs, "seed": seed},
         "filter": params.to_dict(),
         "step_delay_ms": step_delays_ms(params),
         "rows": rows,

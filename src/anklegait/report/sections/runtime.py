@@ -45,7 +45,7 @@ def runtime_section(report: Any, study: dict[str, Any]) -> None:
     sec = report.section("Streaming runtime and post-filter")
     f = study["filter"]
     sec.text(
-        f"A quick {study['network']['arch']} network ({study['network']['epochs']} epochs, "
+        f"A quick {study['network']['arch']} network ({study['network'].get('epochs')} epochs, "
         f"{study['network']['macs']} MACs per sample) trained without the held-out subjects "
         f"{', '.join(study['test_subjects'])} ({study['source']}, {study['n_test_samples']} "
         "samples), replayed sample by sample through the numpy streaming estimator, clean and "
@@ -77,11 +77,17 @@ def runtime_section(report: Any, study: dict[str, Any]) -> None:
 
 
 def runtime_stage(
-    report: Any, synth: Dataset, real: Dataset | None, workdir: Path, seed: int = 0
+    report: Any,
+    synth: Dataset,
+    real: Dataset | None,
+    workdir: Path,
+    seed: int = 0,
+    network: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """The demo stage: run the study and add its section."""
+    """The demo stage: run the study (``network``: settings of its quick network, default
+    ``runtime.demo.QUICK``) and add its section."""
     from anklegait.runtime.demo import runtime_study
 
-    study = runtime_study(synth, real, workdir, seed=seed)
+    study = runtime_study(synth, real, workdir, seed=seed, network=network)
     runtime_section(report, study)
     return study
