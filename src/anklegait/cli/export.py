@@ -56,6 +56,26 @@ def export(
     seed: int = typer.Option(0, "--seed", help="Seed of the synthetic check trial."),
 ) -> None:
     """Export a model: C (header, source, report.json with flash/RAM/cycles) or ONNX."""
+    from anklegait.data.schema import DataFormatError
+
+    try:
+        _export(model, fmt, out, data, samples, m4f_samples, no_m4f, rate_hz, seed)
+    except (AnkleGaitError, DataFormatError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(1) from exc
+
+
+def _export(
+    model: Path,
+    fmt: str,
+    out: Path,
+    data: list[Path] | None,
+    samples: int,
+    m4f_samples: int,
+    no_m4f: bool,
+    rate_hz: float,
+    seed: int,
+) -> None:
     from anklegait.runtime.spec import load_runtime_model
 
     if fmt not in FORMATS:

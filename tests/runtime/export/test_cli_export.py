@@ -47,8 +47,8 @@ def test_export_rejects_a_bad_format(tmp_path: Path) -> None:
     res = CliRunner().invoke(
         app, ["export", "--model", str(model), "--format", "vhdl", "--out", str(tmp_path / "o")]
     )
-    assert res.exit_code != 0
-    assert "--format" in str(res.exception)
+    assert res.exit_code == 1
+    assert "error: --format" in res.output
 
 
 def test_export_onnx_writes_the_file_and_its_check(tmp_path: Path) -> None:
