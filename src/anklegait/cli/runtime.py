@@ -61,8 +61,7 @@ def _stream(
     json_out: Path | None,
     save_runtime: Path | None,
 ) -> None:
-    from anklegait.cli.models import load_datasets
-    from anklegait.cli.models import print_metrics
+    from anklegait.cli.models import load_datasets, print_metrics
     from anklegait.models.metrics import compute_metrics
     from anklegait.runtime.filter import FilterParams
     from anklegait.runtime.inject import Injection
@@ -92,6 +91,7 @@ def _stream(
     metrics.update(
         {"model": str(model), "filter": bool(params), "inject": list(injection.kinds), "seed": seed}
     )
+    # evaluate's table printer (in cli.models after the presentation refactor)
     print_metrics(metrics, title=f"stream {model} on {', '.join(map(str, data))}")
     typer.echo(
         f"steps {res.n_steps}, rejected samples {res.rejected_samples}, flagged "
