@@ -58,6 +58,39 @@ def test_train_evaluate_personalize(tiny_frame: pd.DataFrame, tmp_path: Path) ->
         "ankle_velocity_dps",
     }
     assert "RMSE" in res.output
+    assert metrics["filter"]["speed_tau_s"] > 0  # scored as the device runs it
+    raw = tmp_path / "raw.json"
+    res = runner.invoke(
+        app,
+        [
+            "evaluate",
+            "--model",
+            str(model),
+            "--data",
+            str(train),
+            "--json",
+            str(raw),
+            "--no-filter",
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    raw_metrics = json.loads(raw.read_text())
+    assert raw_metrics["filter"] is None
+    assert raw_metrics["rmse"]["speed_mps"] != metrics["rmse"]["speed_mps"]
+    cal = tmp_path / "cal.json"
+    res = runner.invoke(
+        app,
+        ["calibrate", "--model", str(model), "--data", str(wearer), "--reference", str(train)]
+        + ["--out", str(cal)],
+    )
+    assert res.exit_code == 0, res.output
+    assert json.loads(cal.read_text())["format"] == "anklegait-calibration"
+    assert "speed =" in res.output
+    res = runner.invoke(
+        app,
+        ["evaluate", "--model", str(model), "--data", str(wearer), "--calibration", str(cal)],
+    )
+    assert res.exit_code == 0, res.output
     tuned = tmp_path / "m2"
     res = runner.invoke(
         app,

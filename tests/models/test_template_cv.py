@@ -54,3 +54,32 @@ def test_each_fold_fits_on_training_subjects_only(monkeypatch):
     assert set().union(*tested) == set(real.subjects)
     assert out["n_folds"] == 2 and out["pooled"]["n_samples"] > 0
     assert np.isfinite(out["pooled"]["rmse"]["ankle_angle_deg"])
+
+
+def test_strict_options_add_personal_clinic_oracle_rows_with_intervals():
+    from anklegait.models.personalize import PersonalizeConfig
+    from anklegait.models.smoothing import SmootherConfig
+    from anklegait.models.strict_variants import VARIANT_ROWS
+    from anklegait.models.template_cv import StrictOptions
+
+    real = _stand_in_real(4)
+    net = NetworkEstimator(config=default_config("ours", epochs=1, width=16, epoch_samples=2000))
+    opts = StrictOptions(SmootherConfig(), True, PersonalizeConfig(epochs=1))
+    out = refit_template_cv(
+        net,
+        real,
+        folds=2,
+        backend="serial",
+        synth_kwargs={"n_subjects": 3, "speeds_mps": (1.2, 3.0), "ramps": False},
+        options=opts,
+    )
+    strict = out["strict"]
+    assert set(VARIANT_ROWS) <= set(strict)
+    pop = strict["population (smoothed)"]
+    assert set(pop["per_subject"]) == {str(s) for s in real.subjects}
+    for out_name, (lo, hi) in pop["ci"].items():
+        assert lo <= pop["pooled"][out_name] <= hi
+    # the main pooled figure is the smoothed population row
+    assert np.isclose(out["pooled"]["rmse"]["speed_mps"], pop["pooled"]["speed_mps"])
+    assert "speed_mps" not in strict["oracle (true phase+speed), last 60 %"]["pooled"]
+    assert len(strict["personalize_wall_s_per_subject"]) == 4

@@ -89,23 +89,45 @@ def evaluate(
     model: Path = typer.Option(..., "--model", help="Model folder."),
     data: list[Path] = _DATA,
     json_out: Path | None = typer.Option(None, "--json", help="Write the metrics JSON here."),
+    use_filter: bool = typer.Option(
+        True,
+        "--filter/--no-filter",
+        help="Score the estimates after the causal speed/phase smoother the device applies "
+        "(models/smoothing.py); --no-filter scores the network's raw output.",
+    ),
+    speed_tau_s: float | None = typer.Option(
+        None, "--speed-tau-s", help="Speed smoothing time constant (s; default the documented)."
+    ),
+    calibration: Path | None = typer.Option(
+        None, "--calibration", help="A wearer's clinic calibration JSON (anklegait calibrate)."
+    ),
 ) -> None:
     """Evaluate a saved model on labelled data; print a table and write the metrics JSON."""
     from anklegait.models.base import OutOfRangeWarning
     from anklegait.models.io import load_model
     from anklegait.models.metrics import compute_metrics
+    from anklegait.models.smoothing import SmootherConfig, smooth_predictions
 
     est = load_model(model)
     ds = load_datasets(data)
+    smoother = SmootherConfig() if speed_tau_s is None else SmootherConfig(speed_tau_s=speed_tau_s)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", OutOfRangeWarning)
         pred = est.predict(ds)
+    if use_filter:
+        pred = smooth_predictions(ds.frame, pred, smoother)
+    if calibration is not None:
+        from anklegait.models.calibration import load_calibration
+
+        pred = load_calibration(calibration).apply(pred)
     flagged = [str(w.message) for w in caught if issubclass(w.category, OutOfRangeWarning)]
     for msg in flagged:
         typer.echo(f"WARNING: {msg}", err=True)
     metrics = compute_metrics(ds.frame, pred)
     metrics["warnings"] = flagged
     metrics["model"] = str(model)
+    metrics["filter"] = smoother.to_dict() if use_filter else None
+    metrics["calibration"] = str(calibration) if calibration else None
     print_metrics(metrics, title=f"{model} on {', '.join(map(str, data))}")
     if json_out:
         write_json(json_out, metrics)
@@ -140,6 +162,12 @@ def cv(
         "default cohort from it (folds over real subjects).",
     ),
     seed: int = typer.Option(0, "--seed", help="Seed of folds and training."),
+    use_filter: bool = typer.Option(
+        True,
+        "--filter/--no-filter",
+        help="With --refit-template: score after the causal speed/phase smoother (as the "
+        "device runs); --no-filter scores the raw network output.",
+    ),
 ) -> None:
     """k-fold cross-validation; pooled and per-fold metrics."""
     from rich.console import Console
@@ -155,7 +183,8 @@ def cv(
     est = _estimator(arch, epochs, width, history_s, seed)
     console = Console()
     if refit_template:
-        _refit_template_cv(ds, est, folds, split, seed, backend, workers, json_out, console)
+        opts = _strict_options(use_filter, personalize)
+        _refit_template_cv(ds, est, folds, split, seed, backend, workers, json_out, console, opts)
         return
     with console.status(f"{folds}-fold CV ({split}) of {arch} on backend {backend}"):
         res = cross_validate(
@@ -186,6 +215,7 @@ def _refit_template_cv(
     workers: int | None,
     json_out: Path | None,
     console: Any,
+    options: Any = None,
 ) -> None:
     from anklegait.models.template_cv import refit_template_cv
     from anklegait.report.sections.models_tables import FOLD_SUMMARY_HEADER, fold_summary_rows
@@ -193,12 +223,23 @@ def _refit_template_cv(
     if split != "subjects":
         raise typer.BadParameter("--refit-template folds over real subjects: use --split subjects")
     with console.status(f"{folds}-fold CV over real subjects, template re-fitted per fold"):
-        res = refit_template_cv(est, ds, folds, seed, backend, workers)
+        res = refit_template_cv(est, ds, folds, seed, backend, workers, options=options)
     print_metrics(res["pooled"], title="CV, template re-fitted per fold: pooled", console=console)
     print_table(FOLD_SUMMARY_HEADER, fold_summary_rows(res), "per-fold", console)
+    if "strict" in res:
+        from anklegait.report.sections.models_tables import STRICT_HEADER, strict_rows
+
+        print_table(STRICT_HEADER, strict_rows(res["strict"]), "strict rows, 95 % CI", console)
     console.print(f"wall time {res['wall_s']:.1f} s")
     if json_out:
         write_json(json_out, res)
+
+
+def _strict_options(use_filter: bool, personalize: bool) -> Any:
+    from anklegait.models.smoothing import SmootherConfig
+    from anklegait.models.template_cv import StrictOptions
+
+    return StrictOptions(SmootherConfig() if use_filter else None, personalize)
 
 
 def personalize_cmd(
@@ -220,9 +261,50 @@ def personalize_cmd(
     typer.echo(f"personalised {model} on {len(ds.frame)} samples; saved to {out}")
 
 
+def calibrate_cmd(
+    model: Path = typer.Option(..., "--model", help="Trained (population) model folder."),
+    data: list[Path] = _DATA,
+    reference: list[Path] = typer.Option(
+        ...,
+        "--reference",
+        help="Labelled training recordings (not the wearer) for the population's mid-stance "
+        "ankle-shank relation; repeatable.",
+    ),
+    out: Path = typer.Option(..., "--out", help="Calibration JSON to write."),
+    no_ankle: bool = typer.Option(False, "--no-ankle", help="Correct the speed only."),
+) -> None:
+    """Clinic calibration from a short walk at known belt speeds (speed labels only): a
+    per-wearer speed line and an ankle offset from the shank's mid-stance inclination."""
+    from anklegait.models.calibration import (
+        fit_clinic_calibration,
+        midstance_constant,
+        save_calibration,
+    )
+    from anklegait.models.io import load_model
+    from anklegait.models.smoothing import smooth_predictions
+
+    est = load_model(model)
+    ds = load_datasets(data)
+    k = None if no_ankle else midstance_constant(load_datasets(reference).frame)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        pred = smooth_predictions(ds.frame, est.predict(ds))
+    walk = ds.frame.drop(
+        columns=[c for c in ("phase_pct", "ankle_angle_deg", "ankle_velocity_dps") if c in ds.frame]
+    )
+    cal = fit_clinic_calibration(walk, pred, k)
+    save_calibration(cal, out)
+    typer.echo(
+        f"speed = {cal.speed_gain:.3f} x estimate {cal.speed_offset_mps:+.3f} m/s (belt speeds "
+        f"{', '.join(f'{v:g}' for v in cal.speeds_mps)}); ankle offset "
+        f"{cal.ankle_offset_deg:+.2f} deg; saved to {out}"
+    )
+
+
 def register(app: typer.Typer) -> None:
     """Add the gait-recognition commands to the root app."""
     app.command("train")(train)
     app.command("evaluate")(evaluate)
     app.command("cv")(cv)
     app.command("personalize")(personalize_cmd)
+    app.command("calibrate")(calibrate_cmd)

@@ -1,8 +1,10 @@
 """Personalisation: fine-tune a trained network on a short calibration recording of one wearer.
 
 The population model's input and target scaling are kept; all weights are fine-tuned with a
-small learning rate, and the best epoch is chosen on the last 20 % (in time) of each
-calibration trial, so nothing after the calibration is looked at.
+small learning rate for a fixed number of epochs (no early stopping by default: picking the
+best epoch on a tail of the calibration, ``val_tail``, chose on a few hundred correlated
+samples and often kept the starting weights; see ``docs/models.md``). Nothing after the
+calibration is looked at.
 
 Protocol we report (``personalization_protocol``): for each held-out subject, the first 40 %
 in time of each trial calibrates, the last 60 % tests.
@@ -37,9 +39,10 @@ class PersonalizeConfig:
     lr: float = 1e-3
     weight_decay: float = 0.0
     batch_size: int = 128
-    val_tail: float = 0.2
+    val_tail: float = 0.0
     calib_fraction: float = 0.4
     layers: str = "all"
+    keep_initial: bool = True
 
     def __post_init__(self) -> None:
         if self.epochs < 1 or self.batch_size < 1:
@@ -97,7 +100,7 @@ def personalize(
             epochs=cfg.epochs,
             progress=progress,
             optimizer=_optimizer(new, net_cfg, cfg.layers),
-            keep_initial=True,
+            keep_initial=cfg.keep_initial,
         )
     new.net_.eval()
     new.history_ = [*est.history_, *({**h, "stage": "personalize"} for h in hist)]

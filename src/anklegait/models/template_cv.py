@@ -10,6 +10,7 @@ subjects and scores the held-out real subjects: the strictly unseen-subject prot
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -20,9 +21,34 @@ from anklegait.data.schema import DataFormatError
 from anklegait.models.base import BaseEstimator
 from anklegait.models.cv import fold_estimator, make_folds
 from anklegait.models.metrics import compute_metrics, merge_fold_metrics
+from anklegait.models.personalize import PersonalizeConfig
+from anklegait.models.smoothing import SmootherConfig
+from anklegait.models.strict_variants import VARIANT_ROWS, fold_variants, summarize_variants
 from anklegait.parallel import parallel_map
 
-Job = tuple[Dataset, NDArray[np.bool_], BaseEstimator, int, int, dict[str, Any]]
+Job = tuple[Dataset, NDArray[np.bool_], BaseEstimator, int, int, dict[str, Any], "StrictOptions"]
+
+
+@dataclass(frozen=True)
+class StrictOptions:
+    """What each strict fold scores besides the population model.
+
+    smoother: the causal smoother applied to every network output (``None``: raw outputs,
+        as before); the population row is scored after it.
+    personalize: also the 40/60 protocol per held-out subject, fine-tune
+        (:mod:`.personalize`) and clinic calibration (:mod:`.calibration`), plus the oracle
+        fitted on the fold's training real subjects; per-subject RMSE and bootstrap
+        intervals over subjects (:mod:`.subject_stats`) go to ``strict``.
+    personalize_config: fine-tuning settings (``None``: the defaults).
+    compare_previous: with ``personalize``, also the fine-tune as it was before issue 11
+        (best epoch on the last 20 % of the calibration, starting weights a candidate, no
+        smoother), for the before/after row.
+    """
+
+    smoother: SmootherConfig | None = None
+    personalize: bool = False
+    personalize_config: PersonalizeConfig | None = None
+    compare_previous: bool = True
 
 
 def real_rows(dataset: Dataset) -> Dataset:
@@ -37,15 +63,24 @@ def _fold(job: Job) -> dict[str, Any]:
     from anklegait.data.synth import synthesize_cohort
     from anklegait.data.synth.fit import fit_template_to
 
-    real, test_mask, estimator, fold, seed, synth_kwargs = job
+    real, test_mask, estimator, fold, seed, synth_kwargs, opts = job
     train_real, test = real.select(~test_mask), real.select(test_mask)
     t0 = time.perf_counter()
     template, _ = fit_template_to(train_real, seed=seed)
     cohort = synthesize_cohort(seed=seed, template=template, **synth_kwargs)
     est = fold_estimator(estimator, fold).fit(Dataset.concat([cohort, train_real]))
-    metrics = compute_metrics(test.frame, est.predict(test))
+    t_fit = time.perf_counter() - t0
+    if opts.smoother is None and not opts.personalize:
+        metrics = compute_metrics(test.frame, est.predict(test))
+        variants = None
+    else:
+        variants = fold_variants(est, train_real, test, opts.smoother, opts, seed)
+        metrics = compute_metrics(test.frame, variants["population"])
     metrics["test_subjects"] = sorted(test.frame["subject"].astype(str).unique())
     metrics["wall_s"] = time.perf_counter() - t0
+    metrics["fit_wall_s"] = t_fit
+    if variants is not None:
+        metrics["_variants"] = variants
     return metrics
 
 
@@ -57,6 +92,7 @@ def refit_template_cv(
     backend: str = "process",
     workers: int | None = None,
     synth_kwargs: dict[str, Any] | None = None,
+    options: StrictOptions | None = None,
 ) -> dict[str, Any]:
     """Merged fold metrics (``pooled``, ``fold_mean``, ...) of the strict protocol.
 
@@ -64,16 +100,27 @@ def refit_template_cv(
     defaults to one per real subject. ``seed`` seeds the folds and fold ``i``'s template and
     cohort with ``seed + i``; the estimator's own ``seed`` (if any) trains fold ``i`` with
     ``seed + i`` (:func:`~anklegait.models.cv.fold_estimator`), on every backend.
+    ``options`` (:class:`StrictOptions`) adds the smoother, personalisation, clinic
+    calibration and oracle rows (``strict``: per variant pooled and per-subject RMSE with
+    bootstrap intervals over subjects).
     """
+    opts = options or StrictOptions()
     real = real_rows(dataset)
     k = folds or len(real.subjects)
     masks = make_folds(real.frame, k, "subjects", seed)
     jobs: list[Job] = [
-        (real, m, estimator, i, seed + i, dict(synth_kwargs or {})) for i, m in enumerate(masks)
+        (real, m, estimator, i, seed + i, dict(synth_kwargs or {}), opts)
+        for i, m in enumerate(masks)
     ]
     t0 = time.perf_counter()
     per_fold = parallel_map(_fold, jobs, backend=backend, workers=workers)
+    variants = [f.pop("_variants") for f in per_fold if "_variants" in f]
     merged = merge_fold_metrics(per_fold)
+    if variants:
+        merged["strict"] = summarize_variants(variants, seed=seed)
+        merged["strict_rows"] = dict(VARIANT_ROWS)
+    if opts.smoother is not None:
+        merged["filter"] = opts.smoother.to_dict()
     template = "re-fitted per fold on the training real subjects"
     merged["protocol"] = {"split": "subjects", "folds": k, "seed": seed, "template": template}
     merged["wall_s"] = time.perf_counter() - t0

@@ -194,3 +194,39 @@ def comparison_table(
             row += comparison_rows({name: m}, stat)[0][3:]
         rows.append(row)
     return header, rows
+
+
+STRICT_HEADER: tuple[str, ...] = (
+    "strict protocol row",
+    *(f"{o} RMSE [95 % CI]" for o in OUTPUTS),
+    "subjects",
+)
+
+
+def _ci_cell(summary: Mapping[str, Any], out: str) -> str:
+    value = summary["pooled"].get(out)
+    if value is None:
+        return "n/a"
+    lo, hi = summary["ci"][out]
+    digits = 3 if out == "speed_mps" else 2
+    return f"{value:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def strict_rows(strict: Mapping[str, Any]) -> list[list[Any]]:
+    """One row per strict-protocol variant: pooled RMSE with its bootstrap interval over
+    subjects (``template_cv`` ``strict``)."""
+    rows = []
+    for name, summary in strict.items():
+        if not isinstance(summary, Mapping) or "pooled" not in summary:
+            continue
+        cells = [_ci_cell(summary, o) if o in summary["pooled"] else "n/a" for o in OUTPUTS]
+        rows.append([name, *cells, summary["n_subjects"]])
+    return rows
+
+
+def strict_subject_rows(summary: Mapping[str, Any]) -> list[list[Any]]:
+    """Per-subject RMSE rows (subject, n, the four outputs) of one strict variant."""
+    rows = []
+    for subject, r in summary["per_subject"].items():
+        rows.append([subject, r["n"], *(_num(r.get(o), 3) for o in OUTPUTS)])
+    return rows

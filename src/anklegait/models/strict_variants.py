@@ -1,0 +1,116 @@
+"""What one strict fold scores on its held-out real subjects, and the summary over folds.
+
+Per fold (:func:`fold_variants`): the population network's raw and smoothed outputs, the
+40/60 personalisation (fine-tune on the first 40 % of each trial, score the last 60 %), the
+clinic calibration fitted on the same first 40 % from belt speeds and the shank only, and
+the oracle (true phase and speed -> the training real subjects' mean curves). Over folds
+(:func:`summarize_variants`): pooled and per-subject RMSE with bootstrap intervals over
+subjects, for every row of :data:`VARIANT_ROWS`.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pandas as pd
+
+from anklegait.data.dataset import Dataset
+from anklegait.data.schema import LABEL_COLUMNS
+from anklegait.models.base import OutOfRangeWarning
+from anklegait.models.calibration import fit_clinic_calibration
+from anklegait.models.personalize import PersonalizeConfig, personalize_subjects, time_fraction
+from anklegait.models.smoothing import SmootherConfig, smooth_predictions
+from anklegait.models.subject_stats import subject_summary
+
+if TYPE_CHECKING:
+    from anklegait.models.base import BaseEstimator
+
+#: Summary rows: name -> (prediction key, scored rows: "all" samples or the "last60" %).
+VARIANT_ROWS: dict[str, tuple[str, str]] = {
+    "population, raw network output": ("population_raw", "all"),
+    "population (smoothed)": ("population", "all"),
+    "population (smoothed), last 60 %": ("population", "last60"),
+    "oracle (true phase+speed), last 60 %": ("oracle", "last60"),
+    "clinic calibration (belt speeds), last 60 %": ("clinic", "last60"),
+    "personalised fine-tune (smoothed), last 60 %": ("personal", "last60"),
+    "personalised fine-tune, raw, last 60 %": ("personal_raw", "last60"),
+    "personalised, previous default (tail early stop, raw), last 60 %": (
+        "personal_before",
+        "last60",
+    ),
+}
+#: The fine-tune before issue 11: best epoch on the calibration's last 20 %.
+PREVIOUS_PERSONALIZE = PersonalizeConfig(val_tail=0.2, keep_initial=True)
+KEEP = ("subject", "trial", "side", "task", "source", "time_s", "stride_valid")
+
+
+def fold_variants(
+    est: BaseEstimator,
+    train_real: Dataset,
+    test: Dataset,
+    smoother: SmootherConfig | None,
+    options: Any,
+    seed: int,
+) -> dict[str, Any]:
+    """Predictions of every variant on ``test`` (row order of ``test.frame``)."""
+    from anklegait.models.oracle import OracleEstimator
+
+    frame = test.frame.reset_index(drop=True)
+    sm = smoother or SmootherConfig(speed_tau_s=0.0)
+
+    def smooth(p: pd.DataFrame) -> pd.DataFrame:
+        return smooth_predictions(frame, p, sm) if smoother is not None else p
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OutOfRangeWarning)
+        raw = est.predict(Dataset(frame)).reset_index(drop=True)
+    out: dict[str, Any] = {"population_raw": raw, "population": smooth(raw)}
+    cfg: PersonalizeConfig = options.personalize_config or PersonalizeConfig()
+    if options.personalize:
+        res = personalize_subjects(est, frame, cfg, seed)  # type: ignore[arg-type]
+        out["personal_raw"] = res["personalized"].reset_index(drop=True)
+        out["personal"] = smooth(out["personal_raw"])
+        out["wall_s"] = res["wall_s"]
+        if options.compare_previous:
+            before = personalize_subjects(est, frame, PREVIOUS_PERSONALIZE, seed)  # type: ignore[arg-type]
+            out["personal_before"] = before["personalized"].reset_index(drop=True)
+        out["clinic"] = _clinic(frame, out["population"], cfg.calib_fraction)
+        oracle = OracleEstimator().fit(train_real).predict(Dataset(frame))
+        out["oracle"] = oracle.reset_index(drop=True)
+    out["frame"] = frame[[c for c in (*KEEP, *LABEL_COLUMNS) if c in frame]].copy()
+    out["last60"] = time_fraction(frame) >= cfg.calib_fraction
+    return out
+
+
+def _clinic(frame: pd.DataFrame, pred: pd.DataFrame, calib_fraction: float) -> pd.DataFrame:
+    """Each subject's clinic calibration fitted on the first ``calib_fraction`` of their
+    trials (belt speeds only), applied to their smoothed predictions. The shank-based ankle
+    offset is left out: it made the ankle worse on held-out subjects (``docs/models.md``)."""
+    calib = time_fraction(frame) < calib_fraction
+    out = pred.copy()
+    walk = frame.drop(columns=["phase_pct", "ankle_angle_deg", "ankle_velocity_dps"])
+    for subject in frame["subject"].astype(str).unique():
+        rows = (frame["subject"].astype(str) == subject).to_numpy()
+        sel = rows & calib
+        cal = fit_clinic_calibration(walk.loc[sel], pred.loc[sel], None, settle_s=0.3)
+        out.loc[rows] = cal.apply(pred.loc[rows]).to_numpy()
+    return out
+
+
+def summarize_variants(folds: list[dict[str, Any]], seed: int = 0) -> dict[str, Any]:
+    """Per variant: pooled RMSE, per-subject RMSE and 95 % bootstrap intervals over subjects."""
+    frame = pd.concat([f["frame"] for f in folds], ignore_index=True)
+    last60 = np.concatenate([f["last60"] for f in folds])
+    summary: dict[str, Any] = {}
+    for name, (key, rows) in VARIANT_ROWS.items():
+        if not all(key in f for f in folds):
+            continue
+        pred = pd.concat([f[key] for f in folds], ignore_index=True)
+        mask = last60 if rows == "last60" else np.ones(len(frame), bool)
+        summary[name] = subject_summary(frame, pred, mask, seed=seed)
+    walls = {s: w for f in folds for s, w in f.get("wall_s", {}).items()}
+    if walls:
+        summary["personalize_wall_s_per_subject"] = walls
+    return summary
