@@ -26,10 +26,10 @@ from anklegait.models.cv import CvResult, cross_validate, eligible_rows
 if TYPE_CHECKING:
     from anklegait.models.estimator import NetworkEstimator
 
-#: Issue 3 targets on unseen real subjects (RMSE).
+#: Issue 11 targets on unseen real subjects (RMSE; issue 3 had 2.5 % for the phase).
 TARGETS: dict[str, dict[str, float]] = {
     "population": {
-        "phase_pct": 2.5,
+        "phase_pct": 1.5,
         "speed_mps": 0.30,
         "ankle_angle_deg": 5.0,
         "ankle_velocity_dps": 60.0,
@@ -91,17 +91,22 @@ def evaluate_gait_recognition(
     ours_net, paper_net = network(ours_p, seed), network(paper_p, seed)
     ds = Dataset(frame, pooled.provenance)
     kw: dict[str, Any] = {"folds": folds, "seed": seed, "backend": backend}
-    ours = cross_validate(ours_net, ds, test_source=test_source, personalize=True, **kw)
+    # the leaky row is not personalised any more: the targets table uses the strict folds
+    ours = cross_validate(ours_net, ds, test_source=test_source, personalize=real is None, **kw)
     paper = cross_validate(paper_net, ds, test_source=test_source, **kw)
     others, errors = _baselines_and_oracle(ds, test_source, kw)
     results = {"ours (default)": ours.merged, "paper network": paper.merged, **others}
     if real is not None:
-        from anklegait.models.template_cv import refit_template_cv
+        from anklegait.models.smoothing import SmootherConfig
+        from anklegait.models.template_cv import StrictOptions, refit_template_cv
 
-        strict = refit_template_cv(ours_net, ds, folds, seed, backend)
+        opts = StrictOptions(SmootherConfig(), personalize=True, compare_previous=False)
+        strict = refit_template_cv(ours_net, ds, folds, seed, backend, options=opts)
         results = {"ours (default)": ours.merged, STRICT: strict, **results}
     model_dir = _train_default(ds, ours_net, workdir)
     summary = _summary(ours, results, folds, test_source, quick, model_dir, ours_p, paper_p)
+    if STRICT in results and "strict" in results[STRICT]:
+        _strict_summary(summary, results[STRICT]["strict"])
     summary["errors"] = errors
     summary["wall_s"] = time.perf_counter() - t0
     (workdir / "models_demo.json").write_text(json.dumps(summary, indent=2, default=str))
@@ -152,6 +157,17 @@ def _train_default(ds: Dataset, est: NetworkEstimator, workdir: Path) -> Path:
 
 def _rmse(m: dict[str, Any]) -> dict[str, float | None]:
     return dict(m.get("pooled", m)["rmse"])
+
+
+def _strict_summary(summary: dict[str, Any], strict: dict[str, Any]) -> None:
+    """The targets table's rows from the strict folds (no leakage), with the intervals."""
+    pop = strict["population (smoothed), last 60 %"]
+    per = strict["personalised fine-tune (smoothed), last 60 %"]
+    summary["population_last60"] = pop["pooled"]
+    summary["personalized_last60"] = per["pooled"]
+    summary["targets_protocol"] = "strict (template re-fitted per fold), smoothed outputs"
+    summary["strict"] = strict
+    summary["personalize_wall_s_per_subject"] = strict.get("personalize_wall_s_per_subject")
 
 
 def _summary(

@@ -34,3 +34,30 @@ def test_fold_summary_rows() -> None:
     rows = fold_summary_rows(merge_fold_metrics(folds))
     assert len(rows) == 4 and all(len(r) == len(FOLD_SUMMARY_HEADER) for r in rows)
     assert rows[0][0] == "phase_pct" and "±" in rows[0][3]
+
+
+def test_strict_rows_show_intervals_and_per_subject_rows() -> None:
+    import numpy as np
+
+    from anklegait.models.subject_stats import subject_summary
+    from anklegait.report.sections.models_tables import (
+        STRICT_HEADER,
+        strict_rows,
+        strict_subject_rows,
+    )
+    from tests.models.models_toydata import toy_cohort
+
+    frame = toy_cohort(n_subjects=3).frame
+    pred = frame[["phase_pct", "speed_mps", "ankle_angle_deg", "ankle_velocity_dps"]].copy()
+    pred["speed_mps"] += np.random.default_rng(0).normal(0, 0.1, len(frame))
+    summary = subject_summary(frame, pred, n_boot=100)
+    oracle = subject_summary(frame, pred[["ankle_angle_deg", "ankle_velocity_dps"]], n_boot=100)
+    rows = strict_rows({"pop": summary, "oracle": oracle, "personalize_wall_s_per_subject": {}})
+    assert len(rows) == 2 and all(len(r) == len(STRICT_HEADER) for r in rows)
+    speed = rows[0][2]  # subject-free label, phase, then speed: "0.100 [0.090, 0.110]"
+    value = float(speed.split(" [")[0])
+    lo, hi = (float(x) for x in speed.split("[")[1].rstrip("]").split(", "))
+    assert lo <= value <= hi and value > 0.05
+    assert rows[1][1] == "n/a" and rows[1][-1] == 3
+    per = strict_subject_rows(summary)
+    assert [r[0] for r in per] == ["p0", "p1", "p2"]

@@ -22,8 +22,11 @@ from anklegait.report.html import Report, Section
 from anklegait.report.sections.models_plots import plot_error_histograms, plot_fig5
 from anklegait.report.sections.models_tables import (
     PAPER_COMPARISON_HEADER,
+    STRICT_HEADER,
     comparison_table,
     paper_comparison_rows,
+    strict_rows,
+    strict_subject_rows,
 )
 
 #: What to look for in the figures (their captions).
@@ -59,8 +62,17 @@ def add_gait_recognition_section(
     pred = ev.ours.predictions
     truth = pred[[c for c in pred.columns if not c.startswith("pred_")]]
     guess = pred[[f"pred_{c}" for c in OUTPUTS]].rename(columns=lambda c: c[5:])
-    title = "Gait recognition: ours on held-out subjects"
-    add_gait_figures(report, title, truth, guess, ev.ours.merged["pooled"], prefix="gait_ours")
+    strict = ev.results.get(STRICT)
+    if strict is not None:
+        title = (
+            "Gait recognition: ours on held-out subjects (table: strict protocol, template "
+            "re-fitted per fold; figures: shipped-template folds, LEAKY)"
+        )
+        metrics = strict["pooled"]
+    else:
+        title = "Gait recognition: ours on held-out subjects"
+        metrics = ev.ours.merged["pooled"]
+    add_gait_figures(report, title, truth, guess, metrics, prefix="gait_ours")
     return ev.summary
 
 
@@ -92,6 +104,25 @@ def _results_section(report: Report, ev: GaitEvaluation) -> None:
     for w in warns[:5]:
         sec.warning(w)
     _targets_table(sec, ev.summary)
+    if "strict" in ev.summary:
+        _strict_tables(sec, ev.summary["strict"])
+
+
+def _strict_tables(sec: Section, strict: Mapping[str, Any]) -> None:
+    """Strict rows with bootstrap intervals over subjects, and per-subject RMSE."""
+    sec.table(
+        list(STRICT_HEADER),
+        strict_rows(strict),
+        "strict protocol (template re-fitted per fold), outputs after the causal smoother; "
+        "RMSE pooled over held-out subjects [95 % bootstrap interval over subjects]",
+    )
+    for name in ("population (smoothed)", "personalised fine-tune (smoothed), last 60 %"):
+        if name in strict:
+            sec.table(
+                ["subject", "n", *(f"{o} ({UNITS[o]})" for o in OUTPUTS)],
+                strict_subject_rows(strict[name]),
+                f"per held-out subject, strict: {name}",
+            )
 
 
 def _cell(v: float | None) -> Any:
@@ -106,10 +137,14 @@ def _targets_table(sec: Section, summary: Mapping[str, Any]) -> None:
             value, target = got.get(out), TARGETS[kind][out]
             ok = value is not None and value <= target
             rows.append([kind, out, UNITS[out], _cell(value), target, "yes" if ok else "no"])
+    protocol = summary.get(
+        "targets_protocol", "shipped template (LEAKY: it has seen the test subjects)"
+    )
     sec.table(
         ["model", "output", "unit", "RMSE (last 60 % of each trial)", "target", "met"],
         rows,
-        "personalisation: first 40 % of each held-out trial calibrates, last 60 % tests",
+        "personalisation: first 40 % of each held-out trial calibrates, last 60 % tests; "
+        f"protocol: {protocol}",
     )
     walls = summary.get("personalize_wall_s_per_subject") or {}
     if walls:
