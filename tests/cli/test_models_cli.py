@@ -78,11 +78,8 @@ def test_train_evaluate_personalize(tiny_frame: pd.DataFrame, tmp_path: Path) ->
     assert raw_metrics["filter"] is None
     assert raw_metrics["rmse"]["speed_mps"] != metrics["rmse"]["speed_mps"]
     cal = tmp_path / "cal.json"
-    res = runner.invoke(
-        app,
-        ["calibrate", "--model", str(model), "--data", str(wearer), "--reference", str(train)]
-        + ["--out", str(cal)],
-    )
+    args = ["calibrate", "--model", str(model), "--data", str(wearer), "--out", str(cal)]
+    res = runner.invoke(app, [*args, "--reference", str(train)])
     assert res.exit_code == 0, res.output
     assert json.loads(cal.read_text())["format"] == "anklegait-calibration"
     assert "speed =" in res.output

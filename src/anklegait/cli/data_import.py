@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
 from pathlib import Path
 
 import typer
@@ -103,18 +102,14 @@ def import_opensim(
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
     console = Console()
-    with (
-        Progress(
-            TextColumn("{task.description}"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TimeElapsedColumn(),
-            console=console,
-            transient=True,
-        ) as bar,
-        warnings.catch_warnings(),
-    ):
-        warnings.simplefilter("ignore")
+    with Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+    ) as bar:
         job = bar.add_task("importing", total=len(specs))
         result = import_specs(
             specs,
@@ -124,13 +119,23 @@ def import_opensim(
             progress=lambda spec, _err: bar.update(job, advance=1, description=spec.trial_id),
         )
     _print_tables(console, result)
+    for trial, message in result.warnings:
+        where = "" if message.startswith(f"{trial}:") else f"{trial}: "
+        typer.echo(f"warning: {where}{message}", err=True)
     if not result.reports:
-        typer.echo("error: no trial could be imported", err=True)
-        raise typer.Exit(1)
+        raise DataFormatError(_nothing_imported(result.skipped, root or ik))
     if root is not None:
         result.dataset.provenance["root"] = str(root.resolve())
     write_dataset(result.dataset, out)
     console.print(f"wrote {out} ({len(result.dataset.frame)} samples)")
+
+
+def _nothing_imported(skipped: list[tuple[str, str]], source: Path | None) -> str:
+    """The error when every trial failed: the reason itself when there was one trial."""
+    if len(skipped) == 1:
+        return skipped[0][1]
+    first = f"; first: {skipped[0][0]}: {skipped[0][1]}" if skipped else ""
+    return f"{source}: no trial could be imported ({len(skipped)} skipped{first})"
 
 
 def _print_tables(console: Console, result: object) -> None:
