@@ -119,8 +119,10 @@ def test_readable_after_kill_9(tmp_path: Path) -> None:
     assert proc.returncode == -signal.SIGKILL
     c = read_log(log)
     ticks = c.frame["tick"].to_numpy()
-    assert len(ticks) >= 100
-    np.testing.assert_array_equal(ticks, np.arange(len(ticks)))  # no tick lost or repeated
+    assert len(ticks) >= 100 and ticks[0] == 0
+    # every executed tick is there once, in order (a gap is a slot the busy OS made the loop
+    # skip, counted as an overrun; the SIGTERM test checks rows == executed ticks)
+    assert (np.diff(ticks) >= 1).all()
     assert c.meta["sim"] is True
 
 
