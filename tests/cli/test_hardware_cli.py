@@ -28,16 +28,16 @@ def test_run_sim_json_and_log_commands(tmp_path: Path) -> None:
     res = runner.invoke(
         app,
         [
-            "run", "--sim", "--trial", str(recorded), "--duration", "1.5", "--inject",
-            "imu-silence@0.6", "--json", str(out), "--log", str(log), "--no-dashboard",
+            "run", "--sim", "--trial", str(recorded), "--duration", "2", "--inject",
+            "imu-silence@1.2", "--json", str(out), "--log", str(log), "--no-dashboard",
         ],
     )  # fmt: skip
     assert res.exit_code == 0, res.output
     s = json.loads(out.read_text())
-    assert set(s) >= KEYS and s["expected_ticks"] == 150 and s["log"] == str(log)
+    assert set(s) >= KEYS and s["expected_ticks"] == 200 and s["log"] == str(log)
     (f,) = s["faults"]
     assert set(f) >= {"injected_s", "detected_s", "safe_state_s", "recovered_s"}
-    assert f["injected_s"] == 0.6 and f["safe_state_s"] is not None  # timing: test_loop.py
+    assert f["injected_s"] == 1.2 and f["safe_state_s"] is not None  # timing: test_loop.py
     pq = tmp_path / "r.parquet"
     res = runner.invoke(app, ["log", "to-parquet", str(log), str(pq)])
     assert res.exit_code == 0, res.output
