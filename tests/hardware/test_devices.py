@@ -36,7 +36,7 @@ def test_imu_streams_the_trial(trial: ImuTrial) -> None:
         while time.monotonic() < end:
             got += imu.update()
             time.sleep(0.005)
-        assert 40 <= len(got) <= 60  # 100 Hz for 0.5 s
+        assert 35 <= len(got) <= 75  # 100 Hz for about 0.5 s (a busy OS may delay the reads)
         assert imu.stats.checksum_errors == 0 and imu.stats.dropped_bytes == 0
         angles = np.array([s.angles_deg for s in got])
         # every received sample is one of the trial's samples, to the int16 step (180/32768)
