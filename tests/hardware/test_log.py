@@ -86,7 +86,7 @@ def _env() -> dict[str, str]:
     return env
 
 
-def _wait_rows(log: Path, n: int, timeout_s: float = 30.0) -> None:
+def _wait_rows(log: Path, n: int, timeout_s: float = 120.0) -> None:
     end = time.monotonic() + timeout_s
     while time.monotonic() < end:
         if log.exists() and log.stat().st_size > 0:

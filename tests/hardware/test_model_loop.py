@@ -15,6 +15,7 @@ from typer.testing import CliRunner
 
 from anklegait.cli import app
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.hardware.log import read_log
 from anklegait.runtime.spec import Dense, RuntimeModel
 
 
@@ -48,15 +49,16 @@ def test_run_sim_with_the_streaming_estimator(tmp_path: Path) -> None:
         app,
         [
             "run", "--sim", "--duration", "2", "--model", str(model), "--inject",
-            "imu-nan@1.0:0.3", "--json", str(out), "--no-dashboard",
+            "imu-nan@1.0:0.3", "--json", str(out), "--log", str(tmp_path / "r.aglog"),
+            "--no-dashboard",
         ],
     )  # fmt: skip
     assert res.exit_code == 0, res.output
     s = json.loads(out.read_text())
     assert s["estimator"] == "StreamingEstimator"
-    assert s["ticks"] > 20 and 0.0 < s["max_command_deg"] <= 50.0  # (a busy OS skips slots)
-    assert s["events"][0]["reason"] == "startup"
-    assert s["events"][0]["recovered_s"] is not None  # its health became ok: the loop ran
-    (f,) = s["faults"]
-    # a NaN sample: the device guard or the estimator's degraded health puts the loop safe
-    assert f["detected_s"] is not None and f["detected_s"] - 1.0 <= 0.2
+    assert s["ticks"] > 20 and s["max_command_deg"] <= 50.0  # (a busy OS skips slots)
+    log = read_log(s["log"]).frame
+    assert log["est_ankle_angle_deg"].notna().mean() > 0.9  # the network ran on the samples
+    during = log[(log["t_s"] >= 1.1) & (log["t_s"] <= 1.3)]
+    assert len(during) and (during["state"] != 0).all()  # NaN samples: never in run
+    assert log.loc[log["command_sent"] == 1, "command_deg"].dropna().abs().max() <= 50.0

@@ -88,6 +88,11 @@ def run(
     log: Path = typer.Option(None, "--log", help="Tick log path (default: a temp folder)."),
     json_out: Path = typer.Option(None, "--json", help="Write the summary as JSON."),
     no_dashboard: bool = typer.Option(False, "--no-dashboard", help="No live view."),
+    rt_priority: int = typer.Option(
+        None,
+        "--rt-priority",
+        help="Run the loop under Linux SCHED_FIFO at this priority (1-99; needs CAP_SYS_NICE).",
+    ),
 ) -> None:
     """Run the 100 Hz loop: IMU → estimator → desired angle → motor, with the safety layer."""
     from anklegait.hardware.loop import LoopConfig
@@ -111,6 +116,7 @@ def run(
             sim=sim, imu_port=imu, motor_port=motor, baud=baud,
             framing=Framing.V3 if framing == "v3" else Framing.OLD, speed_mps=speed, seed=seed,
             loop=loop_cfg, faults=faults, log_path=log, trial=_recorded(trial) if trial else None,
+            rt_priority=rt_priority,
         )  # fmt: skip
         est = _load_estimator(model, rate, safety.imu_stale_s) if model else None
         if no_dashboard or not sys.stdout.isatty():

@@ -4,10 +4,10 @@ File = chunks, each self-delimiting: ``b"AGCK"``, kind (1 byte: ``H`` header JSO
 rows), payload length (uint32 LE), CRC-32 of the payload (uint32 LE), payload. The header
 chunk names the float64 columns; a rows chunk holds ``n × columns`` little-endian float64;
 a last ``S`` chunk (JSON) holds the run's summary when the run ended normally.
-Chunks go out with one ``write`` on an ``O_APPEND`` descriptor every ``flush_rows`` ticks,
-so after a ``kill -9`` the file holds every flushed chunk; a torn last chunk (short or
-failing its CRC) is detected and ignored by :func:`read_log`, which never raises on it. An
-``fsync`` every ``fsync_s`` (in a small thread) bounds what a power loss can take.
+Chunks go out with one ``write`` on an ``O_APPEND`` descriptor every ``flush_rows`` ticks
+(from a writer thread), so after a ``kill -9`` the file holds every written chunk; a torn
+last chunk (short or failing its CRC) is detected and ignored by :func:`read_log`, which
+never raises on it. An ``fsync`` every ``fsync_s`` bounds what a power loss can take.
 """
 
 from __future__ import annotations
@@ -16,7 +16,9 @@ import json
 import os
 import struct
 import threading
+import time
 import zlib
+from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -39,7 +41,12 @@ def _chunk(kind: bytes, payload: bytes) -> bytes:
 
 
 class TickLog:
-    """Writer: ``append(row)`` per tick; ``close()`` flushes. Columns fixed at creation."""
+    """Writer: ``append(row)`` per tick; ``close()`` flushes. Columns fixed at creation.
+
+    The loop thread only packs rows into chunks; a writer thread does the ``write`` and the
+    periodic ``fsync``, so a slow disk (an ``fsync`` blocks writes to its file) never stalls
+    a tick. ``flush()`` waits until everything appended so far is in the file.
+    """
 
     def __init__(
         self,
@@ -53,21 +60,41 @@ class TickLog:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.columns = list(columns)
         self.flush_rows = flush_rows
+        self.fsync_s = fsync_s
         self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_APPEND, 0o644)
         self._rows: list[tuple[float, ...]] = []
         self.rows_written = 0
-        self._lock = threading.Lock()
         header = {"columns": self.columns, "meta": meta or {}, "format": 1}
         os.write(self._fd, _chunk(b"H", json.dumps(header).encode()))
-        self._stop = threading.Event()
-        self._syncer = threading.Thread(target=self._sync_loop, args=(fsync_s,), daemon=True)
-        self._syncer.start()
+        self._pending: deque[tuple[bytes, int]] = deque()
+        self._wake = threading.Event()
+        self._idle = threading.Event()
+        self._idle.set()
+        self._stop = False
+        self._writer = threading.Thread(target=self._write_loop, name="ticklog", daemon=True)
+        self._writer.start()
 
-    def _sync_loop(self, period_s: float) -> None:
-        while not self._stop.wait(period_s):
-            with self._lock:
-                if self._fd >= 0:
-                    os.fsync(self._fd)
+    def _write_loop(self) -> None:
+        last_sync = time.monotonic()
+        while True:
+            self._wake.wait(0.1)
+            self._wake.clear()
+            while self._pending:
+                chunk, rows = self._pending.popleft()
+                os.write(self._fd, chunk)
+                self.rows_written += rows
+            if not self._pending:
+                self._idle.set()
+            if time.monotonic() - last_sync >= self.fsync_s:
+                os.fsync(self._fd)
+                last_sync = time.monotonic()
+            if self._stop and not self._pending:
+                return
+
+    def _enqueue(self, chunk: bytes, rows: int) -> None:
+        self._idle.clear()
+        self._pending.append((chunk, rows))
+        self._wake.set()
 
     def append(self, row: tuple[float, ...] | list[float]) -> None:
         """Add one tick (one value per column)."""
@@ -75,34 +102,37 @@ class TickLog:
             raise ValueError(f"{self.path}: row has {len(row)} values, need {len(self.columns)}")
         self._rows.append(tuple(row))
         if len(self._rows) >= self.flush_rows:
-            self.flush()
+            self._pack()
 
-    def flush(self) -> None:
-        """Write the buffered rows as one chunk."""
-        if not self._rows or self._fd < 0:
-            return
-        payload = np.asarray(self._rows, dtype="<f8").tobytes()
-        os.write(self._fd, _chunk(b"R", payload))
-        self.rows_written += len(self._rows)
-        self._rows.clear()
+    def _pack(self) -> None:
+        if self._rows and self._fd >= 0:
+            payload = np.asarray(self._rows, dtype="<f8").tobytes()
+            self._enqueue(_chunk(b"R", payload), len(self._rows))
+            self._rows = []
+
+    def flush(self, timeout_s: float = 5.0) -> None:
+        """Hand the buffered rows to the writer and wait until they are written."""
+        self._pack()
+        self._idle.wait(timeout_s)
 
     def write_summary(self, summary: dict[str, Any]) -> None:
         """Append the run's summary (timing statistics, faults) as a JSON chunk."""
-        self.flush()
+        self._pack()
         if self._fd >= 0:
-            os.write(self._fd, _chunk(b"S", json.dumps(summary, default=str).encode()))
+            self._enqueue(_chunk(b"S", json.dumps(summary, default=str).encode()), 0)
+        self._idle.wait(5.0)
 
     def close(self) -> None:
         """Flush, fsync and close (idempotent)."""
         if self._fd < 0:
             return
-        self.flush()
-        self._stop.set()
-        self._syncer.join(2.0)
-        with self._lock:
-            os.fsync(self._fd)
-            os.close(self._fd)
-            self._fd = -1
+        self._pack()
+        self._stop = True
+        self._wake.set()
+        self._writer.join(10.0)
+        os.fsync(self._fd)
+        os.close(self._fd)
+        self._fd = -1
 
     def __enter__(self) -> TickLog:
         return self

@@ -25,6 +25,7 @@ from anklegait.hardware.estimation import LabelReplayEstimator, OnlineEstimator
 from anklegait.hardware.log import TickLog
 from anklegait.hardware.loop import LOG_COLUMNS, ControlLoop, LoopConfig, TickView
 from anklegait.hardware.protocols.cubemars import Framing
+from anklegait.hardware.realtime import set_realtime
 from anklegait.hardware.safety import FaultEvent
 from anklegait.hardware.sim.faults import Fault
 from anklegait.hardware.sim.process import SimProcess
@@ -54,6 +55,7 @@ class SessionConfig:
     actuator: str = "rigid"
     body_mass_kg: float = 75.0
     load: bool = True
+    rt_priority: int | None = None
 
 
 def _physics(cfg: SessionConfig, trial: ImuTrial) -> tuple[Any, Any, float, Any, dict[str, Any]]:
@@ -92,7 +94,7 @@ def _sim_devices(
             return float(load_nm[int((t - start) * rate) % n])
 
     simm = SimulatedMotor(plant, pid, clock, cfg.faults, load, limit_a, directory=directory)
-    with SimProcess([simu, simm]) as sp:
+    with SimProcess([simu, simm], cfg.rt_priority) as sp:
         yield sp.paths[0], sp.paths[1], sp, used
 
 
@@ -173,7 +175,12 @@ def run_session(
     given, receives the simulated devices and the loop's start time (for tests)."""
     clock = time.monotonic
     log_path = cfg.log_path or Path(tempfile.mkdtemp(prefix="anklegait-run-")) / "run.aglog"
+    # real-time first: the log's writer thread and the devices' process inherit the policy
+    # (a normal-priority thread preempted while holding the interpreter lock stalls the loop)
+    unrt = set_realtime(cfg.rt_priority) if cfg.rt_priority is not None else None
     with ExitStack() as stack:
+        if unrt is not None:
+            stack.callback(unrt)
         sp: SimProcess | None = None
         trial = None
         physics: dict[str, Any] = {"plant": "hardware"}
@@ -225,6 +232,7 @@ def run_session(
             loop.run()
         finally:
             restore()
+        meta["realtime"] = unrt is not None
         summary = _summary(cfg, loop, imu, motor, log_path, meta)
         log.write_summary(summary)
     if keep_sims is not None and sp is not None:  # the child has stopped: reports are in
@@ -270,6 +278,7 @@ def _summary(
         "log": str(log_path),
         "physics": meta["physics"],
         "estimator": meta["estimator"],
+        "realtime": meta.get("realtime", False),
     }
     return out
 

@@ -38,7 +38,13 @@ def _counters(dev: PtyDevice) -> dict[str, Any]:
     return out
 
 
-def _serve(devices: list[PtyDevice], conn: Any, epoch: Any, imu_t0: Any) -> None:
+def _serve(
+    devices: list[PtyDevice], conn: Any, epoch: Any, imu_t0: Any, rt_priority: int | None
+) -> None:
+    if rt_priority is not None:
+        from anklegait.hardware.realtime import set_realtime
+
+        set_realtime(rt_priority)  # the device threads inherit it
     for d in devices:
         d.start()
     conn.send([d.path for d in devices])
@@ -71,7 +77,7 @@ def _serve(devices: list[PtyDevice], conn: Any, epoch: Any, imu_t0: Any) -> None
 class SimProcess:
     """``with SimProcess([imu, motor]) as sp: sp.paths ...``; reports in :attr:`reports`."""
 
-    def __init__(self, devices: list[PtyDevice]) -> None:
+    def __init__(self, devices: list[PtyDevice], rt_priority: int | None = None) -> None:
         self.devices = devices
         self.paths: list[str] = []
         self.reports: list[DeviceReport] = []
@@ -80,7 +86,9 @@ class SimProcess:
         self._epoch = ctx.Value("d", math.nan)
         self._imu_t0 = ctx.Value("d", math.nan)
         self._proc = ctx.Process(
-            target=_serve, args=(devices, child, self._epoch, self._imu_t0), daemon=True
+            target=_serve,
+            args=(devices, child, self._epoch, self._imu_t0, rt_priority),
+            daemon=True,
         )
 
     def start(self) -> None:
