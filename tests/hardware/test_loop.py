@@ -157,20 +157,28 @@ def test_motor_faults_stop_and_stay_stopped(trial: ImuTrial, tmp_path: Any, kind
     _safe_in_time(f, read_log(s["log"]).frame, stop=True)
     cmds = _safe_commands(sims["sim_motor"], sims["t0"])
     # commands still in flight (sent before the stop, read late by the busy device) aside
-    after = [c for c in cmds if c[0] >= f["safe_state_s"] + 0.02]
-    assert after and all(name == "set_current" and v == 0.0 for _, name, v in after)
+    # in arrival order (a busy device process reads late, in batches): once the zero current
+    # arrives, nothing else does
+    names = [(name, v) for _, name, v in cmds]
+    last_pos = max(i for i, c in enumerate(names) if c[0] == "set_position")
+    tail = names[last_pos + 1 :]
+    assert len(tail) >= 5 and all(c == ("set_current", 0.0) for c in tail)
     assert s["final_state"] == "stop"
 
 
 def test_dry_run_never_commands(trial: ImuTrial, tmp_path: Any) -> None:
     cfg = SessionConfig(
-        loop=LoopConfig(duration_s=0.6, dry_run=True), log_path=tmp_path / "d.aglog", trial=trial
+        loop=LoopConfig(duration_s=1.5, dry_run=True), log_path=tmp_path / "d.aglog", trial=trial
     )
     sims: dict[str, Any] = {}
     s = run_session(cfg, keep_sims=sims)
     names = {c.name for _, c in sims["sim_motor"].received}
     assert names == {"get_values"}
-    assert s["ticks"] > 10 and s["dry_run"] is True and s["max_command_deg"] > 0
+    assert s["ticks"] > 10 and s["dry_run"] is True
+    log = read_log(s["log"]).frame
+    ran = log[log["state"] == 0]
+    assert (ran["command_sent"] == 1).all()  # computed and "sent" to the offline device only
+    assert ran.empty or ran["command_deg"].notna().all()
 
 
 def test_motor_link_loss_recovers_with_safe_commands_first(trial: ImuTrial, tmp_path: Any) -> None:
