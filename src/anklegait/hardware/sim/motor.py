@@ -5,7 +5,7 @@ computes for the active mode (current, brake, speed, position through the driver
 mode, duty) and answers "get all values" with the plant's state. Every command received is
 kept with its arrival time in :attr:`SimulatedMotor.received`, so tests check what reached
 the motor through the real byte path. Faults: ``motor-fault`` (fault code 3, driver fault),
-``over-temperature`` (reported winding temperature rises 1 °C per ms above the plant's),
+``over-temperature`` (reported winding temperature rises 10 °C per ms above the plant's),
 ``over-current`` (reported Iq jumps to 2 × the driver's current limit), ``motor-link-loss``
 (the pty disappears for the fault's duration; the driver keeps executing its last command,
 as a real one does).
@@ -104,7 +104,7 @@ class SimulatedMotor(PtyDevice):
                 if f.kind == "motor-fault":
                     fault = int(cm.MotorFault.DRIVER)
                 elif f.kind == "over-temperature":
-                    temp += (t - f.start_s) * 1000.0
+                    temp += (t - f.start_s) * 10_000.0
                 elif f.kind == "over-current":
                     iq = 2.0 * self.current_limit_a
         out_deg = math.degrees(self._output_rad() - self.origin_rad)
