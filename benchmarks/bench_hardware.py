@@ -101,15 +101,17 @@ def _dummy() -> cm.MotorValues:
     return cm.MotorValues(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0)
 
 
-def bench_loop(seconds: float) -> dict[str, Any]:
+def bench_loop(seconds: float, rt_priority: int | None = None) -> dict[str, Any]:
     """Step-time percentiles of ``anklegait run --sim`` for ``seconds``."""
     from anklegait.hardware.loop import LoopConfig
     from anklegait.hardware.session import SessionConfig, run_session
 
-    s = run_session(SessionConfig(loop=LoopConfig(duration_s=seconds)))
+    s = run_session(SessionConfig(loop=LoopConfig(duration_s=seconds), rt_priority=rt_priority))
     t = s["timing_ms"]
     return {
         "duration_s": seconds,
+        "rt_priority": rt_priority,
+        "realtime": s["realtime"],
         "ticks": s["ticks"],
         "expected_ticks": s["expected_ticks"],
         "overruns": s["overruns"],
@@ -130,12 +132,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--loop-s", type=float, default=20.0)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--rt-priority", type=int, default=None, help="also run under SCHED_FIFO")
     args = ap.parse_args()
     parsers = bench_parsers(args.repeats)
     loop = bench_loop(args.loop_s)
+    loop_rt = bench_loop(args.loop_s, args.rt_priority) if args.rt_priority else None
     result = {
         "parsers": parsers,
         "loop": loop,
+        "loop_rt": loop_rt,
         "machine": {"platform": platform.platform(), "cpus": os.cpu_count()},
         "load_average": os.getloadavg(),
     }
@@ -151,6 +156,10 @@ def main() -> None:
             "p50_step_cpu_ms", "p99_step_cpu_ms")  # fmt: skip
     for key in keys:
         print(f"{'loop ' + key:38s} {loop[key]:14.3f}")
+    if loop_rt is not None:
+        print(f"{'loop_rt realtime':38s} {loop_rt['realtime']!s:>14s}")
+        for key in keys:
+            print(f"{'loop_rt ' + key:38s} {loop_rt[key]:14.3f}")
     print(f"load average {os.getloadavg()}; wrote {RESULTS}")
 
 
