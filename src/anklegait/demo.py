@@ -118,7 +118,9 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
         result.results["runtime"] = _timed(
             result,
             "streaming runtime",
-            lambda: runtime_stage(report, synth, real, work / "runtime", cfg.seed),
+            lambda: runtime_stage(
+                report, synth, real, work / "runtime", cfg.seed, TINY_OURS if cfg.tiny else None
+            ),
         )
     if cfg.export and cfg.runtime:
         from anklegait.report.sections.runtime_export import export_stage
@@ -131,6 +133,7 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
                 work / "runtime" / "runtime_model.npz",
                 real if real is not None else synth,
                 work / "export",
+                **({"host_samples": 300, "m4f_samples": 20} if cfg.tiny else {}),
             ),
         )
     if cfg.spring:
@@ -152,13 +155,22 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
             ),
         )
     if cfg.hardware:
-        from anklegait.report.sections.hardware import hardware_section
+        from anklegait.report.sections.hardware import (
+            DEMO_DURATION_S,
+            DEMO_FAULT,
+            hardware_section,
+        )
 
         result.results["hardware"] = _timed(
             result,
             "hardware loop (simulated devices)",
             lambda: hardware_section(
-                report, work / "hardware", seed=cfg.seed, model_dir=work / "models" / "model"
+                report,
+                work / "hardware",
+                seed=cfg.seed,
+                model_dir=work / "models" / "model",
+                duration_s=4.0 if cfg.tiny else DEMO_DURATION_S,
+                fault="imu-silence@2" if cfg.tiny else DEMO_FAULT,
             ),
         )
     _finish(report, cfg, result)
