@@ -169,8 +169,8 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
                 work / "hardware",
                 seed=cfg.seed,
                 model_dir=work / "models" / "model",
-                duration_s=4.0 if cfg.tiny else DEMO_DURATION_S,
-                fault="imu-silence@2" if cfg.tiny else DEMO_FAULT,
+                duration_s=5.0 if cfg.tiny else DEMO_DURATION_S,
+                fault="imu-silence@3" if cfg.tiny else DEMO_FAULT,
             ),
         )
     _finish(report, cfg, result)

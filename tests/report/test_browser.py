@@ -50,7 +50,15 @@ def _gait_recognition_ran(result: DemoResult) -> None:
     assert {"ours (default)", "paper network", "oracle (true phase+speed)"} <= set(out["rmse"])
     assert out["personalized_last60"]["phase_pct"] is not None
     assert (Path(out["model_dir"]) / "weights.safetensors").exists()
-    assert set(result.timings_s) == {"synthetic cohort", "real recordings", "gait recognition"}
+    assert set(result.timings_s) == {
+        "synthetic cohort",
+        "real recordings",
+        "gait recognition",
+        "streaming runtime",
+        "board export (M4F)",
+        "prosthesis simulation",
+        "hardware loop (simulated devices)",
+    }
 
 
 def _images_load(result: DemoResult, page: PageCheck) -> None:

@@ -10,7 +10,7 @@ from anklegait.report.sections.hardware import hardware_section
 
 def test_hardware_section(tmp_path: Path) -> None:
     report = Report(tmp_path / "report", title="t")
-    s = hardware_section(report, tmp_path / "work", duration_s=2.0, fault="imu-silence@1")
+    s = hardware_section(report, tmp_path / "work", duration_s=4.0, fault="imu-silence@2.5")
     assert (tmp_path / "report" / "hardware_run.png").stat().st_size > 10_000
     (f,) = s["faults"]
     assert f["kind"] == "imu-silence" and f["detected_s"] is not None

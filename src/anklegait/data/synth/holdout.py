@@ -25,8 +25,8 @@ from typing import Any
 import numpy as np
 
 from anklegait.data.dataset import Dataset
+from anklegait.data.strides import stride_curves
 from anklegait.data.synth import validate as val
-from anklegait.data.synth.curves import stride_curves
 from anklegait.data.synth.fit import fit_template_to
 from anklegait.data.synth.template import GaitTemplate
 
