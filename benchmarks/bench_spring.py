@@ -1,9 +1,10 @@
-"""Benchmark: one spring evaluation at the default (converged) mesh, and the whole study.
+"""Benchmark: one evaluation of each spring family at its converged mesh, side by side, and
+the demo's reduced study.
 
-Targets: one evaluation (mesh + solve + post-process) < 3 s; the whole study (single factor +
-L16 + confirmation) < 5 min on 2 cores. Writes benchmarks/results/bench_spring.json.
+Targets: one evaluation (mesh + solve + post-process) <= 3 s; the demo's reduced study (the
+demo's spring stage) <= 90 s on 2 cores. Writes benchmarks/results/bench_spring.json.
 
-    .venv/bin/python benchmarks/bench_spring.py [--skip-study] [--repeats 3]
+    PYTHONPATH=src .venv/bin/python benchmarks/bench_spring.py [--skip-study] [--repeats 3]
 """
 
 from __future__ import annotations
@@ -17,27 +18,32 @@ import time
 from pathlib import Path
 
 from anklegait.parallel import default_workers
+from anklegait.spring.feasibility import design_mesh_mm
 from anklegait.spring.params import CONTROL
-from anklegait.spring.solve import DEFAULT_MESH_MM, evaluate
-from anklegait.spring.study import StudySettings, run_study
+from anklegait.spring.solve import DEFAULT_MESH_MM, Design, evaluate
+from anklegait.spring.spiral import SPIRAL_EXAMPLE
+from anklegait.spring.study import run_study
 
 RESULTS = Path(__file__).resolve().parent / "results" / "bench_spring.json"
 TARGET_EVAL_S = 3.0
-TARGET_STUDY_S = 300.0
+TARGET_STUDY_S = 90.0
+#: Converged mesh of the spiral family: the verification mesh (0.35 mm, at most width / 3).
+SPIRAL_MESH_MM = design_mesh_mm(SPIRAL_EXAMPLE, 0.35, 3.0)
 
 
-def bench_evaluation(repeats: int) -> dict[str, float]:
-    """Median wall time of ``evaluate(CONTROL)`` and its parts."""
-    evaluate(CONTROL, DEFAULT_MESH_MM)  # warm imports and caches
+def bench_evaluation(p: Design, mesh_mm: float, repeats: int) -> dict[str, float]:
+    """Median wall time of ``evaluate(p)`` and its parts."""
+    evaluate(p, mesh_mm)  # warm imports and caches
     runs = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        r = evaluate(CONTROL, DEFAULT_MESH_MM).result
+        r = evaluate(p, mesh_mm).result
         runs.append((time.perf_counter() - t0, r))
     wall = statistics.median(t for t, _ in runs)
     r = runs[-1][1]
     return {
-        "mesh_mm": DEFAULT_MESH_MM,
+        "family": p.family,
+        "mesh_mm": mesh_mm,
         "dofs": r.dofs,
         "elements": r.elements,
         "seconds_median": wall,
@@ -51,9 +57,11 @@ def bench_evaluation(repeats: int) -> dict[str, float]:
 
 
 def bench_study() -> dict[str, float]:
-    """Wall time of the whole study on the process backend."""
+    """Wall time of the demo's reduced study on the process backend."""
+    from anklegait.report.sections.spring import demo_study_settings
+
     t0 = time.perf_counter()
-    res = run_study(StudySettings(backend="process"))
+    res = run_study(demo_study_settings("process", full=False))
     wall = time.perf_counter() - t0
     n = len(res["designs"])
     return {
@@ -62,8 +70,7 @@ def bench_study() -> dict[str, float]:
         "seconds_per_design_wall": wall / n,
         "mean_dofs": statistics.mean(d["dofs"] for d in res["designs"]),
         "workers": default_workers(),
-        "chosen_stiffness_nm_per_deg": res["chosen"]["stiffness_nm_per_deg"],
-        "chosen_max_von_mises_mpa": res["chosen"]["max_von_mises_mpa"],
+        "chosen": res["chosen"],
         "target_seconds": TARGET_STUDY_S,
         "meets_target": wall < TARGET_STUDY_S,
     }
@@ -77,25 +84,28 @@ def main() -> None:
     out: dict[str, object] = {
         "machine": platform.processor() or platform.machine(),
         "cpus": os.cpu_count(),
-        "evaluation": bench_evaluation(args.repeats),
+        "evaluation": bench_evaluation(CONTROL, DEFAULT_MESH_MM, args.repeats),
+        "evaluation_spiral": bench_evaluation(SPIRAL_EXAMPLE, SPIRAL_MESH_MM, args.repeats),
     }
     if not args.skip_study:
         out["study"] = bench_study()
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(json.dumps(out, indent=2), encoding="utf-8")
-    ev = out["evaluation"]
-    assert isinstance(ev, dict)
     print(f"{'case':<28}{'DOFs':>9}{'seconds':>10}{'target':>9}{'ok':>5}")
-    print(
-        f"{'one evaluation (median)':<28}{ev['dofs']:>9}{ev['seconds_median']:>10.2f}"
-        f"{TARGET_EVAL_S:>9.0f}{'yes' if ev['meets_target'] else 'NO':>5}"
-    )
-    print(f"{'  mesh / solve+post':<28}{'':>9}{ev['mesh_seconds']:>5.2f}/{ev['solve_seconds']:.2f}")
+    for key in ("evaluation", "evaluation_spiral"):
+        ev = out[key]
+        assert isinstance(ev, dict)
+        name = f"one {ev['family']} eval ({ev['mesh_mm']:.2f} mm)"
+        print(
+            f"{name:<28}{ev['dofs']:>9}{ev['seconds_median']:>10.2f}"
+            f"{TARGET_EVAL_S:>9.0f}{'yes' if ev['meets_target'] else 'NO':>5}"
+        )
+        print(f"{'  mesh / solve+post':<37}{ev['mesh_seconds']:>5.2f}/{ev['solve_seconds']:.2f}")
     if "study" in out:
         st = out["study"]
         assert isinstance(st, dict)
         print(
-            f"{'whole study':<28}{int(st['mean_dofs']):>9}{st['seconds']:>10.1f}"
+            f"{'demo reduced study':<28}{int(st['mean_dofs']):>9}{st['seconds']:>10.1f}"
             f"{TARGET_STUDY_S:>9.0f}{'yes' if st['meets_target'] else 'NO':>5}"
         )
         print(

@@ -96,12 +96,14 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
             ),
         )
     if cfg.spring:
-        from anklegait.spring.demo import run_demo as spring_demo
+        from anklegait.report.sections.spring import add_spring_design_section
 
         result.results["spring"] = _timed(
             result,
             "spring design study",
-            lambda: spring_demo(report, work / "spring", backend=cfg.backend),
+            lambda: add_spring_design_section(
+                report, work / "spring", backend=cfg.backend, full=cfg.full
+            ),
         )
     sec = report.section("Run")
     sec.table(["stage", "wall time (s)"], list(result.timings_s.items()))

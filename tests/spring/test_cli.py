@@ -7,6 +7,7 @@ from typing import Any
 import pytest
 from typer.testing import CliRunner
 
+import anklegait.spring.feasibility as feas_mod
 import anklegait.spring.study as study_mod
 from anklegait.cli import app
 
@@ -42,18 +43,22 @@ def test_draw(tmp_path: Path) -> None:
 def _surrogate(job: dict[str, Any]) -> dict[str, Any]:
     """A fast analytic stand-in for the FE evaluation (tests the study plumbing only)."""
     p = job["params"]
+    base = {"params": p, "family": job.get("family", "hairpin"), "torque_nm": 20.0, "dofs": 1}
+    base |= {"seconds": 0.0, "max_von_mises_xy_mm": [0.0, 0.0], "mesh_mm": job["mesh_mm"]}
+    if base["family"] == "spiral":
+        k = 2.0 * p["thickness_mm"] * p["mid_width_mm"]
+        vm = 600.0 * p["mid_width_mm"] / p["thickness_mm"]  # 160 w² MPa on the built plate
+        vm_k = {"stiffness_nm_per_deg": k, "max_von_mises_mpa": vm, "safety_factor": 1900 / vm}
+        return base | vm_k | {"area_mm2": 600.0}
     k = 6.5 * (p["d_mm"] / 1.5) ** 3 * (9.0 / p["l_mm"]) * (4.0 / p["r_outer_mm"])
     k *= 1.0 + 0.05 * (p["t_inner_mm"] - 1.0)
     vm = 3500.0 * (1.5 / p["d_mm"]) * (1 + 0.1 * (1.0 - p["t_inner_mm"]))
     vm *= (p["l_mm"] / 9.0) ** 0.2 * (p["r_outer_mm"] / 4.0) ** 0.5
-    return {
-        "params": p,
+    return base | {
         "stiffness_nm_per_deg": k,
         "max_von_mises_mpa": vm,
         "safety_factor": 1900 / vm,
-        "dofs": 1,
-        "seconds": 0.0,
-        "max_von_mises_xy_mm": [0.0, 0.0],
+        "area_mm2": 700.0 * p["thickness_mm"] / p["thickness_mm"],
     }
 
 
@@ -61,18 +66,24 @@ def test_study_writes_study_json_with_chosen(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setattr(study_mod, "evaluate_job", _surrogate)
-    res = runner.invoke(
-        app, ["spring", "study", "--out", str(tmp_path), "--backend", "serial", "--no-pictures"]
-    )
+    monkeypatch.setattr(feas_mod, "evaluate_job", _surrogate)
+    args = ["spring", "study", "--out", str(tmp_path), "--backend", "serial", "--no-pictures"]
+    res = runner.invoke(app, [*args, "--no-solid"])
     assert res.exit_code == 0, res.output
     data = json.loads((tmp_path / "study.json").read_text())
     assert len(data["single_factor"]) == 21
     assert len(data["orthogonal_array"]["runs"]) == 16
     chosen = data["chosen"]
-    assert {"params", "stiffness_nm_per_deg", "max_von_mises_mpa", "safety_factor"} <= set(chosen)
-    assert abs(chosen["stiffness_nm_per_deg"] / 7.5 - 1) < 0.2
+    keys = {"params", "stiffness_nm_per_deg", "max_von_mises_mpa", "safety_factor", "prediction"}
+    assert keys | {"goodman_factor", "mass_g", "family"} <= set(chosen)
+    assert abs(chosen["stiffness_nm_per_deg"] / 7.5 - 1) <= 0.05
+    assert chosen["meets_all"] and chosen["safety_factor"] >= 1.5 and chosen["goodman_factor"] >= 1
+    # the seed's L16 choice stays, with its failure stated
+    assert data["l16_choice"]["failure"] != "none"
+    assert keys <= set(data["l16_choice"])
+    assert data["stack"]["springs"] == 3
     assert len(data["designs"]) >= 30
-    assert (tmp_path / "tables.md").exists()
+    assert "L16 choice" in (tmp_path / "tables.md").read_text()
 
 
 def test_study_rejects_unknown_backend(tmp_path: Path) -> None:

@@ -15,12 +15,12 @@ from anklegait.spring.feasibility import (
     FeasibilitySettings,
     at_target,
     design_from_unit,
-    evaluate_design,
     latin_hypercube,
     pareto_front,
     run_feasibility,
 )
 from anklegait.spring.params import SEED_TABLE3
+from anklegait.spring.solve import evaluate_job
 
 #: A tiny, fast budget: coarse meshes, serial, a little refinement and one verification.
 TINY = FeasibilitySettings(
@@ -82,7 +82,7 @@ def test_result_has_the_documented_keys(tiny_result: dict[str, Any]) -> None:
 
 def test_stiffness_is_proportional_to_thickness() -> None:
     rows = [
-        evaluate_design(
+        evaluate_job(
             {"params": SEED_TABLE3.with_(thickness_mm=t).to_dict(), "mesh_mm": 1.6, "torque_nm": 20}
         )
         for t in (1.0, 3.0)
@@ -169,23 +169,54 @@ def test_energy_fraction_of_a_uniformly_stressed_volume_is_one() -> None:
     assert frac == pytest.approx(1.0)
 
 
-def test_demo_section_evaluates_the_example() -> None:
-    from anklegait.spring.feasibility import add_demo_section
+def _row(k: float, vm: float, t: float = 2.0, area: float = 1000.0) -> dict[str, Any]:
+    return {
+        "params": SEED_TABLE3.with_(thickness_mm=t).to_dict(),
+        "family": "hairpin",
+        "stiffness_nm_per_deg": k,
+        "max_von_mises_mpa": vm,
+        "torque_nm": 20.0,
+        "area_mm2": area,
+    }
 
-    class Sec:
-        def __init__(self) -> None:
-            self.tables: list[Any] = []
-            self.texts: list[str] = []
 
-        def table(self, header: Any, rows: Any, caption: str = "") -> None:
-            self.tables.append((header, rows, caption))
+def test_built_plate_is_rounded_and_checked_against_every_criterion() -> None:
+    s = FeasibilitySettings()
+    # k 3 Nm/° per 2 mm -> t* = 5 mm exactly; stress at 20 Nm on 5 mm = 1000 * 2/5 = 400 MPa
+    r = at_target(_row(3.0, 1000.0), s)
+    assert r["plate_mm"] == pytest.approx(5.0)
+    assert r["built_stiffness_nm_per_deg"] == pytest.approx(7.5)
+    assert r["built_max_von_mises_mpa"] == pytest.approx(400.0)
+    assert r["built_mass_g"] == pytest.approx(1000 * 5.0 * 8.0 / 1000)
+    assert r["meets_all"] and r["built_goodman_factor"] == pytest.approx(1.5)
+    # 1000 MPa on 5 mm: SF 1.9 passes, the fully reversed case fails, 0-to-peak passes narrowly
+    hot = at_target(_row(3.0, 2500.0), s)
+    assert hot["meets_safety"] and not hot["meets_goodman"] and not hot["meets_all"]
+    pulsating = at_target(_row(3.0, 2300.0), FeasibilitySettings(fatigue_cases="pulsating"))
+    assert pulsating["meets_goodman"] and pulsating["meets_all"]
+    # the ideal-bending mass at the design's own stress, and the utilisation against it
+    assert 0 < r["utilisation"] == pytest.approx(r["ideal_mass_g"] / r["mass_g"])
+    assert r["utilisation"] == pytest.approx(3 * r["energy_fraction"])
 
-        def text(self, t: str) -> None:
-            self.texts.append(t)
 
-    sec = Sec()
-    rows = add_demo_section(sec, mesh_mm=1.2)
-    assert len(sec.tables) == 1 and len(rows) == 2
-    seed, example = rows
-    assert example["max_von_mises_at_target_mpa"] < 0.5 * seed["max_von_mises_at_target_mpa"]
-    assert example["mass_g"] > seed["mass_g"]
+def test_outside_the_envelope_fails() -> None:
+    s = FeasibilitySettings(max_outer_diameter_mm=40.0)
+    assert not at_target(_row(3.0, 1000.0), s)["meets_envelope"]
+
+
+def test_spiral_mapping_stays_in_the_envelope() -> None:
+    from anklegait.spring.feasibility import unit_to_design
+
+    s = FeasibilitySettings(family="spiral", n_samples=32, seed=2)
+    designs = [unit_to_design(u, s) for u in latin_hypercube(s)]
+    assert latin_hypercube(s).shape == (32, 12)
+    assert all(2 * p.outer_radius_mm <= 60.0 + 1e-9 for p in designs)
+    assert sum(not p.problems() for p in designs) >= 16
+    assert {p.family for p in designs} == {"spiral"}
+
+
+def test_settings_reject_unknown_family_and_bad_start() -> None:
+    with pytest.raises(ValueError, match="family"):
+        FeasibilitySettings(family="leaf")
+    with pytest.raises(ValueError, match="start_units"):
+        FeasibilitySettings(start_units=((0.5, 0.5),))

@@ -20,8 +20,8 @@ def test_control_and_table3_are_valid() -> None:
         ({"r_outer_mm": 6.0}, "arms cross the rings (self-intersecting)"),
         ({"d_mm": 3.8}, "branches of a pair arm touch or overlap (self-intersecting)"),
         ({"l_mm": 3.0}, "branches shorter than their root"),
-        ({"d_mm": -1.0}, "d_mm must be > 0"),
-        ({"n_arms": 1}, "n_arms must be >= 2"),
+        ({"d_mm": -1.0}, "d_mm: must be > 0"),
+        ({"n_arms": 1}, "n_arms: must be >= 2"),
     ],
 )
 def test_invalid_sets_are_rejected_with_the_reason(changes: dict[str, float], reason: str) -> None:
@@ -43,3 +43,12 @@ def test_derived_radii() -> None:
     assert p.outer_radius_mm == pytest.approx(24.9)
     assert p.mid_radius_mm == pytest.approx(16.75)
     assert p.root_gap_mm == pytest.approx(1.75)
+
+
+def test_error_is_an_anklegait_error_that_names_the_parameter() -> None:
+    from anklegait.errors import AnkleGaitError
+
+    with pytest.raises(AnkleGaitError) as info:
+        CONTROL.with_(t_inner_mm=0.4).validate()
+    assert isinstance(info.value, ValueError)
+    assert str(info.value).startswith("t_inner_mm: inner ring thinner than the fillet")

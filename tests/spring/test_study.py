@@ -5,13 +5,14 @@ import itertools
 import numpy as np
 import pytest
 
+from anklegait.spring.criteria import fatigue_check, fatigue_verdict, stack_count
 from anklegait.spring.study import (
     FACTORS,
+    choose_design,
     choose_from_array,
     factor_statistics,
-    fatigue_check,
-    fatigue_verdict,
-    stack_count,
+    l16_failure,
+    stack_design,
     taguchi_l16,
 )
 
@@ -73,3 +74,47 @@ def test_fatigue_the_seed_half_yield_is_not_safe_for_1e7_cycles() -> None:
     assert f["goodman_factor_pulsating"] == pytest.approx(1 / (486 / 600 + 486 / 2060))
     assert fatigue_check(500.0)["safe_pulsating"]
     assert "NOT safe" in fatigue_verdict(f, "seed")
+
+
+def _verified(mass: float, ok: bool, sf: float = 2.0, goodman: float = 1.1) -> dict:
+    return {
+        "built_mass_g": mass,
+        "meets_all": ok,
+        "meets_envelope": True,
+        "meets_min_plate": True,
+        "built_safety_factor": sf,
+        "built_goodman_factor": goodman,
+    }
+
+
+def test_chosen_is_the_lightest_that_meets_every_criterion() -> None:
+    searches = [
+        {"verification": [_verified(30.0, True), _verified(10.0, False), {"failed": "x"}]},
+        {"verification": [_verified(25.0, True), _verified(40.0, True)]},
+    ]
+    assert choose_design(searches)["built_mass_g"] == 25.0
+    # none meets them all: the one closest to meeting them, flagged
+    none_ok = [{"verification": [_verified(5.0, False, 1.2, 0.5), _verified(9.0, False, 1.4, 0.9)]}]
+    assert choose_design(none_ok)["built_mass_g"] == 9.0
+    assert choose_design([{"verification": []}]) is None
+
+
+def test_stack_shares_the_torque_evenly() -> None:
+    chosen = {
+        "stiffness_nm_per_deg": 7.4,
+        "mass_g": 20.0,
+        "max_von_mises_mpa": 600.0,
+        "safety_factor": 3.17,
+        "goodman_factor": 1.0,
+        "params": {"thickness_mm": 4.0},
+    }
+    st = stack_design(chosen, 20.0)
+    assert st["springs"] == 3 and st["stack_mass_g"] == pytest.approx(60.0)
+    assert st["per_spring_stress_at_sea_torque_mpa"] == pytest.approx(200.0)
+    assert st["sea_torque_limit_nm"] == pytest.approx(60.0)
+
+
+def test_l16_failure_names_every_missed_criterion() -> None:
+    f = fatigue_check(2974.0)
+    why = l16_failure({"safety_factor": 1900 / 2974}, f)
+    assert "safety factor 0.64 < 1.5" in why and "0-to-peak" in why and "reversed" in why

@@ -47,7 +47,7 @@ def _params(values: dict[str, Any]) -> SpringParams:
     try:
         return p.validate()
     except InvalidSpringError as exc:
-        console.print(f"[red]{exc}[/red]")
+        console.print(f"error: {exc}", markup=False)
         raise typer.Exit(2) from exc
 
 
@@ -185,25 +185,45 @@ def study(
     mesh_mm: float = typer.Option(DEFAULT_MESH_MM, "--mesh-mm", help="Nominal mesh size (mm)."),
     torque_nm: float = typer.Option(DEFAULT_TORQUE_NM, "--torque-nm"),
     pictures: bool = typer.Option(True, "--pictures/--no-pictures"),
+    solid: bool = typer.Option(
+        True, "--solid/--no-solid", help="3-D (solid tetrahedra) check of the chosen design."
+    ),
+    reduced: bool = typer.Option(
+        False, "--reduced", help="The demo's reduced study (three levels, small search)."
+    ),
     ray_address: str = typer.Option(
         None, "--ray-address", help="Existing Ray cluster ('auto' or ray://host:port)."
     ),
 ) -> None:
-    """Single-factor sweeps + statistics, the L16 array, the stack count and fatigue."""
+    """The seed's study (single factor, statistics, L16), then a seeded search of both spring
+    families for the lightest design meeting every criterion; its stack, fatigue and 3-D check."""
+    from dataclasses import replace
+
+    from anklegait.report.sections.spring import (
+        demo_study_settings,
+        study_tables,
+        summary_lines,
+        write_tables_md,
+    )
     from anklegait.spring.report import write_study_outputs
     from anklegait.spring.study import StudySettings, run_study
 
     if backend not in ("process", "ray", "serial"):
         raise typer.BadParameter(f"--backend must be process, ray or serial, got {backend!r}")
-    settings = StudySettings(mesh_mm=mesh_mm, torque_nm=torque_nm, backend=backend, workers=workers)
+    if reduced:
+        settings = replace(demo_study_settings(backend, full=False), workers=workers)
+    else:
+        settings = StudySettings(
+            mesh_mm=mesh_mm, torque_nm=torque_nm, backend=backend, workers=workers
+        )
+    settings = replace(settings, solid_check=solid, ray_address=ray_address)
     with _spinner("design study") as say:
         res = run_study(settings, progress=say)
         say("writing tables and pictures")
         files = write_study_outputs(res, out, pictures=pictures)
-    for title, header, rows in res_tables(res):
+        files.append(write_tables_md(res, out))
+    for title, header, rows in study_tables(res):
         _print_table(title, header, rows)
-    from anklegait.spring.report import summary_lines
-
     for line in summary_lines(res):
         console.print(line)
     console.print(f"wrote {', '.join(str(f) for f in files)}")
@@ -212,6 +232,12 @@ def study(
 @app.command()
 def feasibility(
     json_out: Path = typer.Option(..., "--json", help="Write the search result as JSON here."),
+    family: str = typer.Option("hairpin", "--family", help="hairpin | spiral"),
+    fatigue_cases: str = typer.Option(
+        "both", "--fatigue-cases", help="both (0-to-peak and fully reversed) | pulsating"
+    ),
+    min_safety_factor: float = typer.Option(1.5, "--min-safety-factor"),
+    max_outer_diameter_mm: float = typer.Option(60.0, "--max-outer-diameter-mm"),
     target_k_nm_per_deg: float = typer.Option(7.5, "--target-k-nm-per-deg"),
     torque_nm: float = typer.Option(DEFAULT_TORQUE_NM, "--torque-nm", help="Torque (Nm)."),
     max_stress_fraction: float = typer.Option(
@@ -226,13 +252,19 @@ def feasibility(
     backend: str = typer.Option("process", "--backend", help="process | ray | serial"),
     workers: int = typer.Option(None, "--workers", help="Parallel workers (default: CPUs)."),
 ) -> None:
-    """Search an extended design family for the seed's stress target (Pareto fronts, verdict)."""
-    from anklegait.spring.feasibility import FeasibilitySettings, run_feasibility, summary_rows
+    """Search one design family (seeded): Pareto fronts, the seed's stress question and the
+    lightest design meeting every criterion (``chosen``)."""
+    from anklegait.report.sections.spring import summary_rows
+    from anklegait.spring.feasibility import FeasibilitySettings, run_feasibility
 
     if backend not in ("process", "ray", "serial"):
         raise typer.BadParameter(f"--backend must be process, ray or serial, got {backend!r}")
     try:
         settings = FeasibilitySettings(
+            family=family,
+            fatigue_cases=fatigue_cases,
+            min_safety_factor=min_safety_factor,
+            max_outer_diameter_mm=max_outer_diameter_mm,
             target_k_nm_per_deg=target_k_nm_per_deg,
             torque_nm=torque_nm,
             max_stress_fraction=max_stress_fraction,
@@ -253,13 +285,6 @@ def feasibility(
         _print_table(title, header, rows)
     _write_json(json_out, res)
     console.print(f"wrote {json_out}")
-
-
-def res_tables(res: dict[str, Any]) -> list[tuple[str, list[str], list[list[Any]]]]:
-    """The study's printable tables (shared with the report)."""
-    from anklegait.spring.report import study_tables
-
-    return study_tables(res)
 
 
 def register(root: typer.Typer) -> None:

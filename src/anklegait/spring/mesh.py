@@ -21,8 +21,12 @@ import numpy as np
 from anklegait._extras import require
 from anklegait.spring.geometry import Layout, Sector, layout
 from anklegait.spring.params import SpringParams
+from anklegait.spring.spiral import SpiralParams, arm_edges, root_corners
 
 _LOCK = threading.Lock()
+#: How far (mm) a fillet corner may lie from its predicted position (spline-circle crossings
+#: are predicted on the sampled edge polyline).
+CORNER_TOLERANCE_MM = 0.1
 #: Mesh size near the root fillets, as a fraction of the nominal mesh size.
 ROOT_REFINEMENT = 0.2
 #: ... but never coarser than the fillet radius divided by this.
@@ -86,24 +90,44 @@ def _annulus(occ: Any, r_in: float, r_out: float) -> list[tuple[int, int]]:
 def _filleted_face(gmsh: Any, lay: Layout, fillet_mm: float) -> int:
     """Fuse the pieces, fillet the root corners; return the plane surface tag."""
     occ = gmsh.model.occ
-    rings = _annulus(occ, lay.bore_r, lay.hub_r) + _annulus(occ, lay.ring_in_r, lay.outer_r)
-    fused, _ = occ.fuse(rings, [(2, _sector(occ, s)) for s in lay.pieces])
+    pieces = [_sector(occ, s) for s in lay.pieces]
+    radii = (lay.bore_r, lay.hub_r, lay.ring_in_r, lay.outer_r)
+    return _fuse_and_fillet(gmsh, radii, pieces, lay.corners, fillet_mm)
+
+
+def _fuse_and_fillet(
+    gmsh: Any,
+    radii: tuple[float, float, float, float],
+    pieces: Sequence[int],
+    corners: Sequence[tuple[float, float]],
+    fillet_mm: float,
+) -> int:
+    """Fuse two rings (bore, hub, ring inner, outer radius) with the arm ``pieces`` (surface
+    tags), fillet the vertical edges at ``corners`` of the extruded union, keep its bottom."""
+    occ = gmsh.model.occ
+    rings = _annulus(occ, radii[0], radii[1]) + _annulus(occ, radii[2], radii[3])
+    fused, _ = occ.fuse(rings, [(2, t) for t in pieces])
     if len(fused) != 1:
         raise RuntimeError(f"spring geometry did not fuse into one region ({len(fused)} parts)")
     volume = [t for d, t in occ.extrude(fused, 0.0, 0.0, 1.0) if d == 3]
     occ.synchronize()
-    eps = 1e-4
+    eps, tol = 1e-4, CORNER_TOLERANCE_MM
     edges = []
-    for x, y in lay.corners:
+    for x, y in corners:
         box = gmsh.model.getEntitiesInBoundingBox(
-            x - eps, y - eps, -eps, x + eps, y + eps, 1 + eps, 1
+            x - tol, y - tol, -eps, x + tol, y + tol, 1 + eps, 1
         )
-        edges += [t for _, t in box]
-    if len(edges) != len(lay.corners):
-        raise RuntimeError(f"found {len(edges)} of {len(lay.corners)} root edges to fillet")
+        vertical = []
+        for _, t in box:
+            x0, y0, _, x1, y1, _ = gmsh.model.getBoundingBox(1, t)
+            if max(x1 - x0, y1 - y0) < 2 * eps:  # a straight vertical edge
+                vertical.append((math.hypot((x0 + x1) / 2 - x, (y0 + y1) / 2 - y), t))
+        edges += [min(vertical)[1]] if vertical else []
+    if len(edges) != len(corners):
+        raise RuntimeError(f"found {len(edges)} of {len(corners)} root edges to fillet")
     occ.fillet(volume, edges, [fillet_mm], removeVolume=True)
     occ.synchronize()
-    big = 10.0 * lay.outer_r
+    big = 10.0 * radii[3]
     bottom = [t for _, t in gmsh.model.getEntitiesInBoundingBox(-big, -big, -eps, big, big, eps, 2)]
     if len(bottom) != 1:
         raise RuntimeError(f"expected one bottom face after filleting, found {len(bottom)}")
@@ -141,22 +165,26 @@ def _refine_near(
     field.setAsBackgroundMesh(thr)
 
 
-def _generate(gmsh: Any, surface: int, mesh_mm: float) -> tuple[np.ndarray, np.ndarray]:
-    """Second-order mesh of ``surface``: node xy (n, 2) and 6-node connectivity (m, 6)."""
+def _generate(
+    gmsh: Any, surface: int, mesh_mm: float, order: int = 2
+) -> tuple[np.ndarray, np.ndarray]:
+    """Mesh of ``surface``: node xy (n, 2) and 6-node (order 2) or 3-node connectivity."""
     opt = gmsh.option
     opt.setNumber("Mesh.MeshSizeMax", mesh_mm)
     opt.setNumber("Mesh.MeshSizeFromPoints", 0)
     opt.setNumber("Mesh.MeshSizeFromCurvature", 0)
     opt.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
-    opt.setNumber("Mesh.ElementOrder", 2)
+    opt.setNumber("Mesh.LcIntegrationPrecision", 1e-3)  # 40x faster 1-D meshing of splines
+    opt.setNumber("Mesh.ElementOrder", order)
     opt.setNumber("Mesh.SecondOrderLinear", 0)
     gmsh.model.mesh.generate(2)
     tags, xyz, _ = gmsh.model.mesh.getNodes(2, surface, includeBoundary=True)
     types, _, conn = gmsh.model.mesh.getElements(2, surface)
-    if list(types) != [9]:
-        raise RuntimeError(f"expected only 6-node triangles (type 9), got types {list(types)}")
-    order = np.argsort(tags)
-    idx = order[np.searchsorted(tags[order], np.asarray(conn[0]).reshape(-1, 6))]
+    kind, nodes = (9, 6) if order == 2 else (2, 3)
+    if list(types) != [kind]:
+        raise RuntimeError(f"expected only {nodes}-node triangles (type {kind}), got {list(types)}")
+    perm = np.argsort(tags)
+    idx = perm[np.searchsorted(tags[perm], np.asarray(conn[0]).reshape(-1, nodes))]
     return np.asarray(xyz).reshape(-1, 3)[:, :2], idx
 
 
@@ -197,7 +225,14 @@ def _facets_on_circle(mesh: Any, radius: float) -> np.ndarray:
 def _finish(
     xy: np.ndarray, tri6: np.ndarray, r_fix: float, r_load: float, mesh_mm: float, t0: float
 ) -> SpringMesh:
-    mesh = to_skfem(xy, tri6)
+    if tri6.shape[1] == 3:  # straight-sided triangles (the 3-D check extrudes these)
+        skfem = require("skfem", "spring")
+        used = np.unique(tri6)
+        renum = np.full(xy.shape[0], -1, dtype=np.int64)
+        renum[used] = np.arange(used.size)
+        mesh = skfem.MeshTri1(np.ascontiguousarray(xy[used].T), np.ascontiguousarray(renum[tri6].T))
+    else:
+        mesh = to_skfem(xy, tri6)
     fixed, loaded = _facets_on_circle(mesh, r_fix), _facets_on_circle(mesh, r_load)
     if fixed.size == 0 or loaded.size == 0:
         raise RuntimeError("no boundary facets found on the bore or the outer edge")
@@ -205,9 +240,10 @@ def _finish(
 
 
 def mesh_spring(
-    p: SpringParams, mesh_mm: float, root_refinement: float = ROOT_REFINEMENT
+    p: SpringParams, mesh_mm: float, root_refinement: float = ROOT_REFINEMENT, order: int = 2
 ) -> SpringMesh:
-    """Mesh the spring ``p`` with nominal size ``mesh_mm`` (finer near the root fillets)."""
+    """Mesh the spring ``p`` with nominal size ``mesh_mm`` (finer near the root fillets);
+    ``order`` 2 gives curved 6-node triangles, 1 straight 3-node ones."""
     if not mesh_mm > 0:
         raise ValueError(f"mesh_mm must be > 0, got {mesh_mm}")
     t0 = time.perf_counter()
@@ -216,11 +252,59 @@ def mesh_spring(
         surface = _filleted_face(gmsh, lay, p.fillet_mm)
         near = min(mesh_mm * root_refinement, p.fillet_mm / FILLET_DIVISIONS)
         _refine_near(gmsh, surface, lay.corners, mesh_mm, near, p.fillet_mm)
-        xy, tri6 = _generate(gmsh, surface, mesh_mm)
+        xy, tri6 = _generate(gmsh, surface, mesh_mm, order)
     return _finish(xy, tri6, lay.bore_r, lay.outer_r, mesh_mm, t0)
 
 
-def mesh_annulus(inner_mm: float, outer_mm: float, mesh_mm: float) -> SpringMesh:
+def _spiral_arm(occ: Any, p: SpiralParams, arm: int) -> int:
+    """One tapered spiral arm as an OCC plane surface bounded by two splines."""
+    left, right = arm_edges(p, arm)
+    lt = [occ.addPoint(float(x), float(y), 0.0) for x, y in left]
+    rt = [occ.addPoint(float(x), float(y), 0.0) for x, y in right]
+    curves = [  # counter-clockwise, so the face's normal is +z like the rings'
+        occ.addSpline(rt),
+        occ.addLine(rt[-1], lt[-1]),
+        occ.addSpline(lt[::-1]),
+        occ.addLine(lt[0], rt[0]),
+    ]
+    return int(occ.addPlaneSurface([occ.addCurveLoop(curves)]))
+
+
+def spiral_mesh_mm(p: SpiralParams, mesh_mm: float, divisions: float = 2.0) -> float:
+    """Nominal size for ``p``: ``mesh_mm``, at most the narrowest arm width / ``divisions``."""
+    return min(mesh_mm, min(p.mid_width_mm, p.root_width_mm, p.outer_root_width_mm) / divisions)
+
+
+def mesh_spiral(
+    p: SpiralParams, mesh_mm: float, root_refinement: float = ROOT_REFINEMENT, order: int = 2
+) -> SpringMesh:
+    """Mesh the spiral-arm spring ``p`` with size ``mesh_mm`` (finer near the root fillets).
+
+    The caller chooses ``mesh_mm``; :func:`spiral_mesh_mm` caps it by the arm width."""
+    if not mesh_mm > 0:
+        raise ValueError(f"mesh_mm must be > 0, got {mesh_mm}")
+    t0 = time.perf_counter()
+    p.validate()
+    corners = root_corners(p)
+    radii = (p.bore_radius_mm, p.hub_radius_mm, p.ring_inner_radius_mm, p.outer_radius_mm)
+    with gmsh_session("spiral") as gmsh:
+        occ = gmsh.model.occ
+        pieces = [_spiral_arm(occ, p, k) for k in range(p.n_arms)]
+        surface = _fuse_and_fillet(gmsh, radii, pieces, corners, p.fillet_mm)
+        near = min(mesh_mm * root_refinement, p.fillet_mm / FILLET_DIVISIONS)
+        _refine_near(gmsh, surface, corners, mesh_mm, near, p.fillet_mm)
+        xy, tri6 = _generate(gmsh, surface, mesh_mm, order)
+    return _finish(xy, tri6, radii[0], radii[3], mesh_mm, t0)
+
+
+def mesh_design(p: SpringParams | SpiralParams, mesh_mm: float, order: int = 2) -> SpringMesh:
+    """Mesh a design of either family (``order`` 2: curved P2-ready; 1: straight triangles)."""
+    if isinstance(p, SpiralParams):
+        return mesh_spiral(p, mesh_mm, order=order)
+    return mesh_spring(p, mesh_mm, order=order)
+
+
+def mesh_annulus(inner_mm: float, outer_mm: float, mesh_mm: float, order: int = 2) -> SpringMesh:
     """Mesh a plain annulus (the verification case with an exact solution)."""
     if not 0 < inner_mm < outer_mm:
         raise ValueError(f"annulus needs 0 < inner_mm < outer_mm, got {inner_mm}, {outer_mm}")
@@ -228,5 +312,5 @@ def mesh_annulus(inner_mm: float, outer_mm: float, mesh_mm: float) -> SpringMesh
     with gmsh_session("annulus") as gmsh:
         (surface,) = [t for _, t in _annulus(gmsh.model.occ, inner_mm, outer_mm)]
         gmsh.model.occ.synchronize()
-        xy, tri6 = _generate(gmsh, surface, mesh_mm)
+        xy, tri6 = _generate(gmsh, surface, mesh_mm, order)
     return _finish(xy, tri6, inner_mm, outer_mm, mesh_mm, t0)

@@ -20,11 +20,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, fields, replace
-from typing import Any
+from typing import Any, ClassVar
+
+from anklegait.errors import AnkleGaitError
 
 
-class InvalidSpringError(ValueError):
-    """A parameter set that cannot be built; the message lists every reason."""
+class InvalidSpringError(AnkleGaitError, ValueError):
+    """A parameter set that cannot be built; the message starts with the parameter at fault
+    and lists every reason (``"t_inner_mm: inner ring thinner than the fillet ...; ..."``)."""
+
+
+def raise_problems(problems: list[str]) -> None:
+    """Raise :class:`InvalidSpringError` for a non-empty list of ``"param: reason"`` strings."""
+    if problems:
+        raise InvalidSpringError("; ".join(problems) + " (invalid spring parameters)")
 
 
 #: Smallest tangential clearance (mm, on the mid radius) between neighbouring pair arms.
@@ -33,7 +42,10 @@ MIN_CLEARANCE_MM = 0.5
 
 @dataclass(frozen=True)
 class SpringParams:
-    """Planar torsional spring geometry; defaults are the seed's control design."""
+    """Planar torsional spring geometry (hairpin pair arms); defaults are the seed's control
+    design."""
+
+    family: ClassVar[str] = "hairpin"
 
     r_outer_mm: float = 4.0
     t_inner_mm: float = 1.0
@@ -50,12 +62,12 @@ class SpringParams:
     def problems(self) -> list[str]:
         """Every reason this parameter set cannot be built (empty when valid)."""
         out = [
-            f"{f.name} must be > 0, got {getattr(self, f.name)}"
+            f"{f.name}: must be > 0, got {getattr(self, f.name)}"
             for f in fields(self)
             if f.name.endswith("_mm") and not getattr(self, f.name) > 0
         ]
         if self.n_arms < 2:
-            out.append(f"n_arms must be >= 2, got {self.n_arms}")
+            out.append(f"n_arms: must be >= 2, got {self.n_arms}")
         if out:
             return out
         out += self._ring_problems()
@@ -66,12 +78,12 @@ class SpringParams:
         out = []
         if self.t_inner_mm <= self.fillet_mm:
             out.append(
-                f"inner ring thinner than the fillet: t_inner_mm={self.t_inner_mm} <= "
+                f"t_inner_mm: inner ring thinner than the fillet: t_inner_mm={self.t_inner_mm} <= "
                 f"fillet_mm={self.fillet_mm}"
             )
         if self.ring_mm <= self.fillet_mm:
             out.append(
-                f"outer ring thinner than the fillet: ring_mm={self.ring_mm} <= "
+                f"ring_mm: outer ring thinner than the fillet: ring_mm={self.ring_mm} <= "
                 f"fillet_mm={self.fillet_mm}"
             )
         return out
@@ -81,29 +93,29 @@ class SpringParams:
         slot = self.r_outer_mm - self.d_mm
         if slot < self.fillet_mm:
             out.append(
-                f"branches of a pair arm touch or overlap (self-intersecting): the U-turn's "
-                f"inner radius r_outer_mm - d_mm = {slot:.3g} must be >= fillet_mm="
+                "r_outer_mm: branches of a pair arm touch or overlap (self-intersecting): the "
+                f"U-turn's inner radius r_outer_mm - d_mm = {slot:.3g} must be >= fillet_mm="
                 f"{self.fillet_mm}"
             )
         gap = self.root_gap_mm
         if gap < 2.0 * self.fillet_mm:
             what = "arms cross the rings (self-intersecting)" if gap <= 0 else "roots too short"
             out.append(
-                f"{what}: radial gap (window_mm - 2 r_outer_mm)/2 = {gap:.3g} must be >= "
-                f"2 fillet_mm = {2 * self.fillet_mm:.3g}"
+                f"r_outer_mm: {what}: radial gap (window_mm - 2 r_outer_mm)/2 = {gap:.3g} must "
+                f"be >= 2 fillet_mm = {2 * self.fillet_mm:.3g}"
             )
             return out
         if self.l_mm < self.root_mm + 2.0 * self.fillet_mm:
             out.append(
-                f"branches shorter than their root: l_mm={self.l_mm} must be >= root_mm + "
+                f"l_mm: branches shorter than their root: l_mm={self.l_mm} must be >= root_mm + "
                 f"2 fillet_mm = {self.root_mm + 2 * self.fillet_mm:.3g}"
             )
         clearance = self.clearance_mm
         if clearance < MIN_CLEARANCE_MM:
             out.append(
-                f"neighbouring pair arms overlap (self-intersecting): clearance {clearance:.3g} mm "
-                f"on the mid radius must be >= {MIN_CLEARANCE_MM} mm (reduce n_arms={self.n_arms}, "
-                f"l_mm={self.l_mm} or r_outer_mm={self.r_outer_mm})"
+                "n_arms: neighbouring pair arms overlap (self-intersecting): clearance "
+                f"{clearance:.3g} mm on the mid radius must be >= {MIN_CLEARANCE_MM} mm (reduce "
+                f"n_arms={self.n_arms}, l_mm={self.l_mm} or r_outer_mm={self.r_outer_mm})"
             )
         return out
 
@@ -141,9 +153,7 @@ class SpringParams:
 
     def validate(self) -> SpringParams:
         """Return self, or raise :class:`InvalidSpringError` listing every problem."""
-        problems = self.problems()
-        if problems:
-            raise InvalidSpringError("invalid spring parameters: " + "; ".join(problems))
+        raise_problems(self.problems())
         return self
 
     def with_(self, **changes: Any) -> SpringParams:

@@ -17,8 +17,9 @@ import numpy as np
 
 from anklegait._extras import require
 from anklegait.spring.material import MARAGING_300, Material
-from anklegait.spring.mesh import SpringMesh, mesh_spring
-from anklegait.spring.params import SpringParams
+from anklegait.spring.mesh import SpringMesh, mesh_design
+from anklegait.spring.params import InvalidSpringError, SpringParams
+from anklegait.spring.spiral import SpiralParams
 
 #: Default mesh size (mm); with the root refinement the stiffness is converged to < 0.1 % and
 #: the peak stress to about 1.5 % (see docs/spring.md and ``anklegait spring convergence``).
@@ -176,20 +177,55 @@ def solve_mesh(
     return Solution(sm.mesh, u, np.asarray(u[basis.nodal_dofs]), vm_vertex, result)
 
 
+Design = SpringParams | SpiralParams
+#: The spring families by name (``family`` in jobs, rows and JSON).
+FAMILIES: dict[str, type[SpringParams] | type[SpiralParams]] = {
+    "hairpin": SpringParams,
+    "spiral": SpiralParams,
+}
+
+
+def design_from_dict(params: dict[str, Any], family: str = "hairpin") -> Design:
+    """The parameter set of ``family`` from its ``to_dict()`` (not validated)."""
+    if family not in FAMILIES:
+        raise InvalidSpringError(f"family: must be one of {sorted(FAMILIES)}, got {family!r}")
+    return FAMILIES[family](**params)
+
+
 def evaluate(
-    p: SpringParams,
+    p: Design,
     mesh_mm: float = DEFAULT_MESH_MM,
     torque_nm: float = DEFAULT_TORQUE_NM,
     material: Material = MARAGING_300,
 ) -> Solution:
-    """Mesh, solve and post-process one design (validated before meshing)."""
+    """Mesh, solve and post-process one design of either family (validated before meshing)."""
     p.validate()
-    sm = mesh_spring(p, mesh_mm)
+    sm = mesh_design(p, mesh_mm)
     return solve_mesh(sm, p.thickness_mm, torque_nm, material)
 
 
+def plate_area_mm2(mesh: Any) -> float:
+    """Plate area (mm²) integrated on the curved P2 mesh."""
+    skfem = require("skfem", "spring")
+    basis = skfem.CellBasis(mesh, skfem.ElementTriP2(), intorder=2)
+    one = skfem.Functional(lambda w: 1.0 + 0.0 * w.x[0])
+    return float(one.assemble(basis))
+
+
 def evaluate_job(job: dict[str, Any]) -> dict[str, Any]:
-    """Picklable worker for ``parallel_map``: ``{"params": {...}, "mesh_mm", "torque_nm"}``."""
-    p = SpringParams(**job["params"])
-    sol = evaluate(p, job.get("mesh_mm", DEFAULT_MESH_MM), job.get("torque_nm", DEFAULT_TORQUE_NM))
-    return {"params": p.to_dict(), **sol.result.to_dict()}
+    """The one picklable evaluation job (``parallel_map`` worker) of the study and the search.
+
+    ``job``: ``{"params": {...}, "family": "hairpin"|"spiral", "mesh_mm", "torque_nm"}``.
+    Returns the parameters, the family, every :class:`SpringResult` field and the plate area;
+    a mesh or solve failure comes back as ``{"params", "family", "failed": reason}``."""
+    family = job.get("family", "hairpin")
+    p = design_from_dict(job["params"], family)
+    mesh_mm = job.get("mesh_mm", DEFAULT_MESH_MM)
+    try:
+        p.validate()
+        sm = mesh_design(p, mesh_mm)
+        res = solve_mesh(sm, p.thickness_mm, job.get("torque_nm", DEFAULT_TORQUE_NM)).result
+        area = plate_area_mm2(sm.mesh)
+    except Exception as exc:  # a failed mesh/solve is counted by the caller, not fatal here
+        return {"params": p.to_dict(), "family": family, "failed": f"{type(exc).__name__}: {exc}"}
+    return {"params": p.to_dict(), "family": family, **res.to_dict(), "area_mm2": area}

@@ -1,5 +1,7 @@
-"""The seed's design study: single-factor sweeps, statistics, a Taguchi L16 array, the stack
-count and a fatigue check. Designs are evaluated with ``parallel_map`` (process or Ray)."""
+"""The design study: the seed's single-factor sweeps, statistics and Taguchi L16 array, then a
+seeded search of both spring families for the design to build (:func:`choose_design`: the
+lightest that meets the stiffness, safety-factor, fatigue and envelope criteria), its stack and
+its fatigue verdict. Designs are evaluated with ``parallel_map`` (process or Ray)."""
 
 from __future__ import annotations
 
@@ -7,13 +9,15 @@ import itertools
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 from scipy import stats
 
 from anklegait.parallel import parallel_map
+from anklegait.spring.criteria import fatigue_check, fatigue_factor, stack_count
+from anklegait.spring.feasibility import FeasibilitySettings, evaluate_at_target, run_feasibility
 from anklegait.spring.material import MARAGING_300, Material
 from anklegait.spring.params import (
     CONTROL,
@@ -22,7 +26,12 @@ from anklegait.spring.params import (
     SEED_TABLE3,
     SpringParams,
 )
-from anklegait.spring.solve import DEFAULT_MESH_MM, DEFAULT_TORQUE_NM, evaluate_job
+from anklegait.spring.solve import (
+    DEFAULT_MESH_MM,
+    DEFAULT_TORQUE_NM,
+    design_from_dict,
+    evaluate_job,
+)
 
 FACTORS = ("r_outer_mm", "t_inner_mm", "l_mm", "d_mm")
 FACTOR_LABELS = {"r_outer_mm": "R_outer", "t_inner_mm": "T_inner", "l_mm": "L", "d_mm": "d"}
@@ -42,10 +51,8 @@ OA_LEVELS: dict[str, tuple[float, ...]] = {
     "d_mm": (1.25, 1.5, 1.75, 2.0),
 }
 TARGET_STIFFNESS_NM_PER_DEG = SEED_STIFFNESS_NM_PER_DEG
-TARGET_TOTAL_NM_PER_DEG = 20.0
 #: Relative stiffness window around the target for the orthogonal-array choice.
 TARGET_TOLERANCE = 0.03
-FATIGUE_CYCLES = 1e7
 
 # GF(4) = {0, 1, 2=x, 3=x+1} with x² = x + 1: addition is XOR; multiplication table below.
 _GF4_MUL = np.array([[0, 0, 0, 0], [0, 1, 2, 3], [0, 2, 3, 1], [0, 3, 1, 2]])
@@ -73,6 +80,17 @@ class StudySettings:
         default_factory=lambda: dict(SINGLE_FACTOR_LEVELS)
     )
     oa_levels: dict[str, tuple[float, ...]] = field(default_factory=lambda: dict(OA_LEVELS))
+    #: 3-D check of the chosen design (solid P2 tetrahedra; mesh size and layers per half plate).
+    solid_check: bool = True
+    solid_mesh_mm: float = 1.0
+    solid_layers: int = 2
+    #: One seeded search per entry (its ``family``); the chosen design is the lightest of all.
+    searches: tuple[FeasibilitySettings, ...] = field(
+        default_factory=lambda: (
+            FeasibilitySettings(family="hairpin"),
+            FeasibilitySettings(family="spiral"),
+        )
+    )
 
 
 def _evaluate_all(designs: Sequence[SpringParams], s: StudySettings) -> list[dict[str, Any]]:
@@ -87,6 +105,9 @@ def _evaluate_all(designs: Sequence[SpringParams], s: StudySettings) -> list[dic
     rows = parallel_map(
         evaluate_job, jobs, backend=s.backend, workers=s.workers, ray_address=s.ray_address
     )
+    failed = [r for r in rows if "failed" in r]
+    if failed:
+        raise RuntimeError(f"study evaluation failed: {failed[0]['failed']}")
     by_key = {tuple(r["params"].values()): r for r in rows}
     return [by_key[tuple(p.to_dict().values())] for p in designs]
 
@@ -163,47 +184,6 @@ def choose_from_array(
     }
 
 
-def stack_count(
-    stiffness_nm_per_deg: float, total: float = TARGET_TOTAL_NM_PER_DEG
-) -> dict[str, Any]:
-    """Springs stacked axially act in parallel: n = round(total / k) (at least 1)."""
-    n = max(1, round(total / stiffness_nm_per_deg))
-    return {"springs": n, "total_nm_per_deg": n * stiffness_nm_per_deg, "target_nm_per_deg": total}
-
-
-def fatigue_check(max_stress_mpa: float, material: Material = MARAGING_300) -> dict[str, Any]:
-    """Goodman check for 10⁷ cycles of pulsating (0 → peak) torque, plus the fully reversed
-    (±peak) endurance check. No surface, size or reliability factors (optimistic)."""
-    se, su = material.endurance_mpa, material.ultimate_mpa
-    amp = mean = max_stress_mpa / 2.0
-    goodman = 1.0 / (amp / se + mean / su)
-    allowable = 2.0 * se * su / (se + su)
-    return {
-        "cycles": FATIGUE_CYCLES,
-        "endurance_mpa": se,
-        "ultimate_mpa": su,
-        "max_stress_mpa": max_stress_mpa,
-        "goodman_factor_pulsating": goodman,
-        "safe_pulsating": bool(goodman >= 1.0),
-        "reversed_factor": se / max_stress_mpa,
-        "safe_reversed": bool(max_stress_mpa <= se),
-        "allowable_peak_pulsating_mpa": allowable,
-    }
-
-
-def fatigue_verdict(f: dict[str, Any], label: str) -> str:
-    """One plain sentence on the 10⁷-cycle verdict."""
-    ok_p = "safe" if f["safe_pulsating"] else "NOT safe"
-    ok_r = "safe" if f["safe_reversed"] else "NOT safe"
-    return (
-        f"{label}: a peak von Mises stress of {f['max_stress_mpa']:.0f} MPa is {ok_p} for "
-        f"10^7 cycles of 0-to-peak torque (Goodman factor {f['goodman_factor_pulsating']:.2f}; "
-        f"allowable peak {f['allowable_peak_pulsating_mpa']:.0f} MPa) and {ok_r} for fully "
-        f"reversed torque (endurance limit {f['endurance_mpa']:.0f} MPa, factor "
-        f"{f['reversed_factor']:.2f})."
-    )
-
-
 def _metrics(r: dict[str, Any]) -> dict[str, Any]:
     keys = ("stiffness_nm_per_deg", "max_von_mises_mpa", "safety_factor", "dofs", "seconds")
     return {k: r[k] for k in keys} | {"max_von_mises_xy_mm": r["max_von_mises_xy_mm"]}
@@ -238,10 +218,25 @@ def run_study(
     chosen_p = s.base.with_(
         **{f: s.oa_levels[f][lv] for f, lv in zip(FACTORS, choice["levels"], strict=True)}
     )
-    say("confirming the chosen design")
+    say("confirming the L16 choice")
     (confirm,) = _evaluate_all([chosen_p], StudySettings(**{**s.__dict__, "backend": "serial"}))
     seed_row = rows[-1]
-    chosen = {"params": chosen_p.to_dict(), **_metrics(confirm), "prediction": choice}
+    l16 = {"params": chosen_p.to_dict(), **_metrics(confirm), "prediction": choice}
+    searches = []
+    for fs in s.searches:
+        say(f"searching the {fs.family} family ({fs.n_samples} + {fs.n_refine} designs)")
+        searches.append(run_feasibility(_with_backend(fs, s), progress=say))
+    chosen = choose_design(searches)
+    if chosen is not None:
+        say("confirming the chosen design at its plate thickness")
+        chosen = confirm_design(chosen, s.searches[0], s.torque_nm)
+    solid = None
+    if chosen is not None and s.solid_check:
+        say("3-D check of the chosen design")
+        solid = solid_check(chosen, s)
+    l16_fatigue = fatigue_check(confirm["max_von_mises_mpa"])
+    l16["goodman_factor"] = l16_fatigue["goodman_factor"]
+    l16["failure"] = l16_failure(l16, l16_fatigue)
     return {
         "settings": {
             "mesh_mm": s.mesh_mm,
@@ -250,15 +245,23 @@ def run_study(
             "base": s.base.to_dict(),
             "single_factor_levels": s.single_levels,
             "oa_levels": s.oa_levels,
+            "searches": [r["settings"] for r in searches],
         },
+        "criteria": searches[0]["criteria"] if searches else {},
         "single_factor": sf_rows,
         "statistics": factor_statistics(sf_rows),
         "orthogonal_array": {"array": "L16(4^5), first four columns", "runs": oa_rows},
         "chosen": chosen,
-        "stack": stack_count(confirm["stiffness_nm_per_deg"]),
+        "l16_choice": l16,
+        "stack": stack_design(chosen, s.torque_nm) if chosen else stack_count(7.5),
         "fatigue": {
-            "chosen": fatigue_check(confirm["max_von_mises_mpa"])
-            | _torque_limits(confirm["max_von_mises_mpa"], s.torque_nm),
+            "chosen": (
+                fatigue_check(chosen["max_von_mises_mpa"])
+                | _torque_limits(chosen["max_von_mises_mpa"], s.torque_nm)
+                if chosen
+                else None
+            ),
+            "l16_choice": l16_fatigue | _torque_limits(confirm["max_von_mises_mpa"], s.torque_nm),
             "seed_table3_reported": fatigue_check(SEED_MAX_VON_MISES_MPA),
         },
         "seed_table3": {
@@ -268,9 +271,119 @@ def run_study(
             },
             "our_model": {"params": SEED_TABLE3.to_dict(), **_metrics(seed_row)},
         },
+        "search": [_search_summary(r) for r in searches],
+        "solid_check": solid,
         "designs": [{"params": r["params"], **_metrics(r)} for r in _unique_rows([*rows, confirm])],
         "seconds": time.perf_counter() - t0,
     }
+
+
+def solid_check(chosen: dict[str, Any], s: StudySettings) -> dict[str, Any]:
+    """The chosen design in 3-D beside plane stress (:func:`anklegait.spring.solid.solve_solid`),
+    on one plate of its stack of plates (a plate over 6 mm is several identical plates)."""
+    from anklegait.spring.solid import solve_solid
+
+    p = design_from_dict(chosen["params"], chosen["family"])
+    plates = max(1, math.ceil(p.thickness_mm / s.searches[0].max_plate_mm))
+    one = p.with_(thickness_mm=p.thickness_mm / plates)
+    mesh = min(s.solid_mesh_mm, chosen["mesh_mm"] * 2.0)
+    return {"plates": plates, **solve_solid(one, mesh, s.solid_layers, s.torque_nm / plates)}
+
+
+def _with_backend(fs: FeasibilitySettings, s: StudySettings) -> FeasibilitySettings:
+    return replace(fs, backend=s.backend, workers=s.workers, torque_nm=s.torque_nm)
+
+
+def choose_design(searches: Sequence[dict[str, Any]]) -> dict[str, Any] | None:
+    """The lightest built plate among the searches' verified designs that meet every criterion;
+    if none does, the verified design closest to meeting them (``meets_all`` False)."""
+    verified = [v for r in searches for v in r["verification"] if "failed" not in v]
+    ok = [v for v in verified if v["meets_all"]]
+    if ok:
+        return min(ok, key=lambda v: v["built_mass_g"])
+    usable = [v for v in verified if v["meets_envelope"] and v["meets_min_plate"]]
+    if not usable:
+        return None
+    return max(usable, key=lambda v: min(v["built_safety_factor"] / 1.5, v["built_goodman_factor"]))
+
+
+def confirm_design(
+    row: dict[str, Any], fs: FeasibilitySettings, torque_nm: float
+) -> dict[str, Any]:
+    """Re-solve a search design at its built plate thickness on the verification mesh; the
+    study's ``chosen`` entry (the L16 choice's keys plus ``safety_factor``, ``goodman_factor``
+    (the worse load case), ``mass_g`` and every criterion)."""
+    p = design_from_dict(row["params"], row["family"]).with_(thickness_mm=row["plate_mm"])
+    conf = evaluate_at_target(p, replace(fs, torque_nm=torque_nm), fs.verify_mesh_mm)
+    if "failed" in conf:
+        raise RuntimeError(f"confirming the chosen design failed: {conf['failed']}")
+    f = fatigue_check(conf["max_von_mises_mpa"])
+    keys = ("meets_stiffness", "meets_safety", "meets_goodman", "meets_envelope")
+    k_ok = abs(conf["stiffness_nm_per_deg"] / fs.target_k_nm_per_deg - 1) <= fs.stiffness_tolerance
+    meets = {
+        "meets_stiffness": k_ok,
+        "meets_safety": conf["safety_factor"] >= fs.min_safety_factor,
+        "meets_goodman": fatigue_factor(f, fs.fatigue_cases) >= 1.0,
+        "meets_envelope": conf["meets_envelope"],
+    }
+    return {
+        "params": p.to_dict(),
+        "family": row["family"],
+        **_metrics(conf),
+        "prediction": {
+            "search_mesh_mm": row.get("search_mesh_mm"),
+            "stiffness_nm_per_deg": row["built_stiffness_nm_per_deg"],
+            "max_von_mises_mpa": row["built_max_von_mises_mpa"],
+        },
+        "goodman_factor": f["goodman_factor"],
+        "goodman_factor_pulsating": f["goodman_factor_pulsating"],
+        "goodman_factor_reversed": f["reversed_factor"],
+        "mass_g": conf["area_mm2"] * p.thickness_mm * MARAGING_300.density_g_cm3 / 1000.0,
+        "ideal_mass_g": conf["ideal_mass_g"],
+        "utilisation": conf["utilisation"],
+        "outer_diameter_mm": conf["outer_diameter_mm"],
+        "area_mm2": conf["area_mm2"],
+        "mesh_mm": conf["mesh_mm"],
+        **{k: bool(meets[k]) for k in keys},
+        "meets_all": bool(all(meets.values())),
+        "fatigue_cases": fs.fatigue_cases,
+    }
+
+
+def stack_design(chosen: dict[str, Any], torque_nm: float) -> dict[str, Any]:
+    """How many chosen springs make the ≈ 20 Nm/° stack, its mass, and how it shares stress:
+    stacked springs turn together, so each carries T·k_i/Σk (1/n of the SEA torque)."""
+    st = stack_count(chosen["stiffness_nm_per_deg"])
+    n = st["springs"]
+    margin = min(chosen["safety_factor"] / 1.5, chosen["goodman_factor"])
+    return {
+        **st,
+        "stack_mass_g": n * chosen["mass_g"],
+        "stack_axial_mm": n * chosen["params"]["thickness_mm"],
+        "torque_share": 1.0 / n,
+        "per_spring_torque_at_sea_torque_nm": torque_nm / n,
+        "per_spring_stress_at_sea_torque_mpa": chosen["max_von_mises_mpa"] / n,
+        "sea_torque_limit_nm": n * torque_nm * margin,
+        "sea_torque_nm": torque_nm,
+    }
+
+
+def l16_failure(l16: dict[str, Any], f: dict[str, Any]) -> str:
+    """Why the seed's L16 method's choice is not a design to build (one sentence)."""
+    reasons = []
+    if l16["safety_factor"] < 1.5:
+        reasons.append(f"safety factor {l16['safety_factor']:.2f} < 1.5 against yield")
+    if not f["safe_pulsating"]:
+        reasons.append(f"0-to-peak Goodman factor {f['goodman_factor_pulsating']:.2f} < 1")
+    if not f["safe_reversed"]:
+        reasons.append(f"fully reversed factor {f['reversed_factor']:.2f} < 1")
+    return "; ".join(reasons) if reasons else "none"
+
+
+def _search_summary(r: dict[str, Any]) -> dict[str, Any]:
+    """What the study keeps of one search (the full result comes from ``spring feasibility``)."""
+    keep = ("criteria", "counts", "verdict", "verification", "pareto_mass", "chosen", "seconds")
+    return {"family": r["settings"]["family"], **{k: r[k] for k in keep}}
 
 
 def _torque_limits(
