@@ -16,6 +16,8 @@ def test_spring_design_section_reduced(tmp_path: Path, monkeypatch: pytest.Monke
     monkeypatch.setattr(section, "DEMO_MESH_MM", 1.6)
     monkeypatch.setattr(section, "DEMO_SEARCH", (1, 0, 1))
     monkeypatch.setattr(section, "DEMO_LEVELS", 3)
+    monkeypatch.setattr(section, "DEMO_VERIFY_MESH_MM", 1.0)
+    monkeypatch.setattr(section, "DEMO_WIDTH_DIVISIONS", 0.6)  # verification at width / 1.2
     monkeypatch.setattr(mesh_mod, "FILLET_DIVISIONS", 2.0)  # a coarse smoke run
     report = Report(tmp_path / "report")
     res = section.add_spring_design_section(report, tmp_path / "work", backend="serial")

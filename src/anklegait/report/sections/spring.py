@@ -24,6 +24,9 @@ DEMO_SIZES_MM = (1.6, 1.0)
 DEMO_LEVELS = 3
 #: The demo's reduced spiral search: LHS designs, refinement designs, verified designs.
 DEMO_SEARCH = (6, 4, 2)
+#: The demo search's verification mesh (mm) and arm-width divisions (the search defaults).
+DEMO_VERIFY_MESH_MM = 0.35
+DEMO_WIDTH_DIVISIONS = 1.5
 #: Unit-cube point (spiral family, with the thickness coordinate) of the lightest design that
 #: met every criterion in the spiral search (``anklegait spring feasibility --family spiral
 #: --samples 16 --refine 8``, seed 0); the demo's reduced search starts from it and evaluates
@@ -514,7 +517,13 @@ def demo_study_settings(backend: str, full: bool) -> Any:
     n, refine, verify = DEMO_SEARCH
     start = (DEMO_START,) if DEMO_START else ()
     search = FeasibilitySettings(
-        family="spiral", n_samples=n, n_refine=refine, n_verify=verify, start_units=start
+        family="spiral",
+        n_samples=n,
+        n_refine=refine,
+        n_verify=verify,
+        start_units=start,
+        verify_mesh_mm=DEMO_VERIFY_MESH_MM,
+        width_divisions=DEMO_WIDTH_DIVISIONS,
     )
     levels = {
         f: lv[(len(lv) - DEMO_LEVELS) // 2 :][:DEMO_LEVELS]
