@@ -23,9 +23,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.data.opensim.ankle_strides import KineticStrides, bin_centres
+from anklegait.sim.ankle_load import CONVENTIONS, FORMAT
 
 Array = NDArray[np.float64]
-FORMAT = "anklegait-ankle-load"
 
 
 class KineticsFitError(ValueError):
@@ -142,15 +142,7 @@ def fit_ankle_load(
     data = {
         "format": FORMAT,
         "version": 1,
-        "conventions": {
-            "phase": "phase fraction p = phase_pct / 100, 0 = heel strike",
-            "moment": "net ankle moment, Nm per kg body mass, plantarflexion positive",
-            "angle": "OpenSim ankle_angle, deg, dorsiflexion positive",
-            "stance_moment": "sum_k c_k(u) sin(k pi p / p_to), k = 1..K_s",
-            "swing_moment": "sum_k c_k(u) sin(k pi (p - p_to) / (1 - p_to)), k = 1..K_w",
-            "angle_series": "1, cos(2 pi k p), sin(2 pi k p) for k = 1..K",
-            "speed_polynomial": "ascending in u = (clip(v) - center) / scale per regime",
-        },
+        "conventions": dict(CONVENTIONS),
         "transition_speed_mps": transition_speed_mps,
         "transition_width_mps": transition_width_mps,
         "source": src,

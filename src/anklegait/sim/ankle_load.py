@@ -49,6 +49,16 @@ from anklegait.errors import AnkleGaitError
 
 Array = NDArray[np.float64]
 FORMAT = "anklegait-ankle-load"
+#: What the JSON's coefficients mean (written into every file, by the fit and by ``to_dict``).
+CONVENTIONS: dict[str, str] = {
+    "phase": "phase fraction p = phase_pct / 100, 0 = heel strike",
+    "moment": "net ankle moment, Nm per kg body mass, plantarflexion positive",
+    "angle": "OpenSim ankle_angle, deg, dorsiflexion positive",
+    "stance_moment": "sum_k c_k(u) sin(k pi p / p_to), k = 1..K_s",
+    "swing_moment": "sum_k c_k(u) sin(k pi (p - p_to) / (1 - p_to)), k = 1..K_w",
+    "angle_series": "1, cos(2 pi k p), sin(2 pi k p) for k = 1..K",
+    "speed_polynomial": "ascending in u = (clip(v) - center) / scale per regime",
+}
 DEFAULT_FILE = "ankle_load_default.json"
 REGIMES: tuple[str, ...] = ("walk", "run")
 
@@ -412,15 +422,7 @@ class AnkleLoad:
         return {
             "format": FORMAT,
             "version": 1,
-            "conventions": {
-                "phase": "phase fraction p = phase_pct / 100, 0 = heel strike",
-                "moment": "net ankle moment, Nm per kg body mass, plantarflexion positive",
-                "angle": "OpenSim ankle_angle, deg, dorsiflexion positive",
-                "stance_moment": "sum_k c_k(u) sin(k pi p / p_to), k = 1..K_s",
-                "swing_moment": "sum_k c_k(u) sin(k pi (p - p_to) / (1 - p_to)), k = 1..K_w",
-                "angle_series": "1, cos(2 pi k p), sin(2 pi k p) for k = 1..K",
-                "speed_polynomial": "ascending in u = (clip(v) - center) / scale per regime",
-            },
+            "conventions": dict(CONVENTIONS),
             "transition_speed_mps": self.transition_speed_mps,
             "transition_width_mps": self.transition_width_mps,
             "source": self.source,
