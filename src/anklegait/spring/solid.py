@@ -37,8 +37,10 @@ def extrude_tets(p2d: np.ndarray, tri: np.ndarray, z: np.ndarray) -> tuple[np.nd
 
 
 def _solve_amg(K: Any, f: np.ndarray, fixed: np.ndarray, mesh: Any) -> np.ndarray:
-    """Conjugate gradients with a smoothed-aggregation AMG preconditioner (pyamg), built on
-    the rigid-body modes; a sparse LU would fill in far too much in 3-D."""
+    """Conjugate gradients with a smoothed-aggregation AMG preconditioner (pyamg, default
+    near-null space: no rigid-body modes given); a sparse LU would fill in far too much in 3-D.
+    It converges on the annulus and the Table 3 hairpin, but not within 2000 iterations on the
+    chosen spiral design (docs/spring.md)."""
     skfem = require("skfem", "spring")
     pyamg = require("pyamg", "spring")
     from scipy.sparse.linalg import cg
