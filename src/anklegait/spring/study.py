@@ -233,7 +233,10 @@ def run_study(
     solid = None
     if chosen is not None and s.solid_check:
         say("3-D check of the chosen design")
-        solid = solid_check(chosen, s)
+        try:
+            solid = solid_check(chosen, s)
+        except RuntimeError as exc:  # e.g. the 3-D CG not converging: reported, not fatal
+            solid = {"failed": str(exc)}
     l16_fatigue = fatigue_check(confirm["max_von_mises_mpa"])
     l16["goodman_factor"] = l16_fatigue["goodman_factor"]
     l16["failure"] = l16_failure(l16, l16_fatigue)

@@ -154,7 +154,7 @@ def study_tables(res: dict[str, Any]) -> list[Table]:
             utilisation_rows(res),
         )
     )
-    if res.get("solid_check"):
+    if res.get("solid_check") and "failed" not in res["solid_check"]:
         tables.append(("3-D check of the chosen design", ["quantity", "value"], solid_rows(res)))
     return tables
 
