@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import multiprocessing as mp
+import os
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -45,11 +46,14 @@ def _serve(
         from anklegait.hardware.realtime import set_realtime
 
         set_realtime(rt_priority)  # the device threads inherit it
+    parent = os.getppid()
     for d in devices:
         d.start()
     conn.send([d.path for d in devices])
     try:
         while not conn.poll(0.005):
+            if os.getppid() != parent:  # the loop died (kill -9): do not serve forever
+                os._exit(0)
             e = epoch.value
             if not math.isnan(e):
                 for d in devices:
