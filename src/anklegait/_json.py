@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -39,3 +40,33 @@ def write_json(path: str | Path, obj: Any, indent: int | None = 2) -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(dumps(obj, indent), encoding="utf-8")
     return out
+
+
+def read_json_object(
+    path: str | Path | None,
+    default: tuple[str, str],
+    error: type[Exception],
+) -> tuple[dict[str, Any], str]:
+    """Read a JSON object from ``path`` or, when ``path`` is None, from the packaged
+    resource ``default = (package, file name)``; return it and its name for messages.
+
+    Every failure (unreadable file, invalid JSON, not an object) raises ``error`` with a
+    message that starts with the file's name.
+    """
+    if path is None:
+        package, name = default
+        where = f"{package}/{name}"
+        text = resources.files(package).joinpath(name).read_text(encoding="utf-8")
+    else:
+        where = str(path)
+        try:
+            text = Path(path).read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise error(f"{where}: cannot read ({exc})") from exc
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise error(f"{where}: invalid JSON ({exc})") from exc
+    if not isinstance(data, dict):
+        raise error(f"{where}: expected a JSON object")
+    return data, where

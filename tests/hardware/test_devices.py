@@ -15,7 +15,7 @@ from anklegait.hardware.protocols import wit
 from anklegait.hardware.sim.imu import SimulatedImu
 from anklegait.hardware.sim.loadcell import SimulatedLoadcell
 from anklegait.hardware.sim.motor import BELT_RATIO, SimulatedMotor
-from anklegait.hardware.sim.standin import StandinPid, StandinPlant
+from anklegait.hardware.sim.prosthesis import plant_and_pid
 from anklegait.hardware.sim.trial import ImuTrial
 from anklegait.hardware.transport import SerialTransport
 
@@ -67,7 +67,8 @@ def test_nan_words_become_nan(trial: ImuTrial) -> None:
 
 
 def _motor_sim() -> SimulatedMotor:
-    return SimulatedMotor(StandinPlant(), StandinPid(), CLOCK)
+    plant, pid, _ = plant_and_pid("rigid")
+    return SimulatedMotor(plant, pid, CLOCK)
 
 
 def test_motor_mode_guard_raises_and_sends_nothing() -> None:

@@ -68,10 +68,12 @@ def test_layer_list_shape(ours_est: Any) -> None:
     assert rm.macs == sum(w.weight.size for w in rm.layers)
 
 
-def test_signal_sets_match_the_networks() -> None:
-    from anklegait.models.networks import SIGNAL_SETS as NET_SETS
+def test_signal_sets_and_targets_have_one_definition() -> None:
+    from anklegait.models import archs, networks
+    from anklegait.runtime import spec
 
-    assert SIGNAL_SETS == NET_SETS
+    assert SIGNAL_SETS is archs.SIGNAL_SETS is networks.SIGNAL_SETS
+    assert spec.TARGETS is archs.TARGETS and networks.OURS_TARGETS == archs.TARGETS["ours"]
 
 
 def test_loading_a_model_folder_never_imports_torch(ours_dir: Path) -> None:

@@ -22,6 +22,7 @@ from typer._click.exceptions import (
 )
 
 from anklegait import __version__
+from anklegait.cli._common import debugging
 from anklegait.errors import AnkleGaitError
 
 app = typer.Typer(
@@ -75,10 +76,6 @@ def _register() -> None:
 _register()
 
 
-def _debugging() -> bool:
-    return os.environ.get("ANKLEGAIT_DEBUG", "") not in ("", "0")
-
-
 def _usage_message(exc: UsageError) -> str:
     """``<option>: <what is wrong>`` for a bad parameter, else click's own message."""
     if isinstance(exc, BadParameter) and not isinstance(exc, MissingParameter) and exc.message:
@@ -100,12 +97,12 @@ def run(argv: Sequence[str] | None = None) -> int:
         typer.echo(exc.format_message())
         return 2
     except UsageError as exc:
-        if _debugging():
+        if debugging():
             raise
         typer.echo(f"error: {_usage_message(exc)}", err=True)
         return 2
     except AnkleGaitError as exc:
-        if _debugging():
+        if debugging():
             raise
         typer.echo(f"error: {exc}", err=True)
         return 1

@@ -6,9 +6,10 @@ what its seed seeds.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import typer
 from rich.console import Console
@@ -73,3 +74,17 @@ def print_table(
     for row in rows:
         table.add_row(*[cell_text(v) for v in row])
     (console or Console()).print(table)
+
+
+def debugging() -> bool:
+    """True when ``--debug`` or ``ANKLEGAIT_DEBUG=1`` asks for tracebacks."""
+    return os.environ.get("ANKLEGAIT_DEBUG", "") not in ("", "0")
+
+
+def fail(exc: BaseException, code: int = 2) -> NoReturn:
+    """End the command on ``exc``: one ``error: <what>`` line on stderr and exit ``code``
+    (2: bad input); with ``--debug`` / ``ANKLEGAIT_DEBUG=1`` re-raise it for the traceback."""
+    if debugging():
+        raise exc
+    typer.echo(f"error: {exc}", err=True)
+    raise typer.Exit(code) from exc

@@ -9,7 +9,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from anklegait.cli._common import print_table, seed_option
+from anklegait.cli._common import fail, print_table, seed_option
 from anklegait.data.dataset import write_dataset
 from anklegait.data.schema import DataFormatError
 from anklegait.data.virtual_imu import TYPICAL_NOISE, ImuNoise, VirtualImu
@@ -76,8 +76,7 @@ def import_opensim(
     except ValueError as exc:
         raise typer.BadParameter(str(exc)) from exc
     except ImportError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from exc
+        fail(exc)
     imu = _imu(mount, noise)
     try:
         if ik is not None:
@@ -103,8 +102,7 @@ def import_opensim(
         else:
             raise typer.BadParameter("give ROOT (with MANIFEST.tsv) or --ik/--model")
     except DataFormatError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from exc
+        fail(exc)
     console = Console()
     with Progress(
         TextColumn("{task.description}"),
@@ -194,8 +192,7 @@ def c3d_events(
         rec = read_c3d(path)
         strikes = c3d_heel_strikes(rec, GrfThresholds(on_n=on_n, off_n=off_n))
     except (DataFormatError, ValueError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from exc
+        fail(exc)
     rows = [
         [f"plate {plate}", "force onset", f"{t:.3f}", str(round(t * rec.point_rate_hz))]
         for plate, times in strikes.items()

@@ -9,6 +9,7 @@ from typing import Any
 import typer
 
 from anklegait import __version__
+from anklegait.cli._common import fail
 
 
 def _table(rows: list[dict[str, Any]], load: Any) -> list[str]:
@@ -98,8 +99,7 @@ def ankle_moment(
         load.save(out)
         comparisons = [compare_engines(by_id[tid], lowpass_hz) for tid in to_compare]
     except (DataFormatError, KineticsFitError, MissingExtraError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from exc
+        fail(exc)
     for line in lines:
         typer.echo(line)
     rows = peak_table(strides)

@@ -8,7 +8,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from anklegait.cli._common import seed_option
+from anklegait.cli._common import fail, seed_option
 from anklegait.data.schema import DataFormatError
 from anklegait.data.virtual_imu import TYPICAL_NOISE, ImuNoise, VirtualImu
 
@@ -61,8 +61,7 @@ def synth(
     try:
         tpl = load_template(template)
     except TemplateError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from exc
+        fail(exc)
     imu = VirtualImu(noise=NOISE_MODELS[noise])
     with _progress() as bar:
         task = bar.add_task("synthesising", total=1.0)
@@ -103,8 +102,7 @@ def fit_template(
     try:
         data = Dataset.concat([read_dataset(d) for d in datasets])
     except DataFormatError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from exc
+        fail(exc)
     command = (
         "anklegait data fit-template " + " ".join(str(d) for d in datasets) + f" --out {out}"
         + (f" --seed {seed}" if seed else "")
@@ -118,8 +116,7 @@ def fit_template(
                 progress=lambda f, what: bar.update(task, completed=f, description=what),
             )  # fmt: skip
         except FitError as exc:
-            typer.echo(f"error: {exc}", err=True)
-            raise typer.Exit(2) from exc
+            fail(exc)
     tpl.save(out)
     console = Console()
     for line in report:

@@ -9,6 +9,7 @@ from typing import Any
 
 import typer
 
+from anklegait.cli._common import fail
 from anklegait.errors import AnkleGaitError
 
 FORMATS = ("c", "onnx")
@@ -61,8 +62,7 @@ def export(
     try:
         _export(model, fmt, out, data, samples, m4f_samples, no_m4f, rate_hz, seed)
     except (AnkleGaitError, DataFormatError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(1) from exc
+        fail(exc, 1)
 
 
 def _export(

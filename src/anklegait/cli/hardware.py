@@ -11,6 +11,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from anklegait.cli._common import fail
 from anklegait.errors import AnkleGaitError
 
 console = Console(stderr=True)
@@ -127,8 +128,7 @@ def run(
             with Dashboard(Console()) as dash:
                 summary = run_session(cfg, est, on_tick=dash.on_tick)
     except (AnkleGaitError, ValueError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from exc
+        fail(exc)
     console.print(_summary_table(summary))
     if json_out is not None:
         json_out.parent.mkdir(parents=True, exist_ok=True)
@@ -146,8 +146,7 @@ def to_parquet(
     try:
         c = log_to_parquet(log, out)
     except AnkleGaitError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from exc
+        fail(exc)
     typer.echo(f"{len(c.frame)} ticks in {c.chunks} chunks -> {out}")
     for note in c.notes:
         typer.echo(f"note: {note}")
@@ -165,8 +164,7 @@ def plot(
     try:
         c = read_log(log)
     except AnkleGaitError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from exc
+        fail(exc)
     plot_log(c, out, title=str(log))
     typer.echo(f"{len(c.frame)} ticks -> {out}")
 

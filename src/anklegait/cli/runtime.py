@@ -11,6 +11,8 @@ from typing import Any
 
 import typer
 
+from anklegait.cli._common import fail
+
 
 def stream(
     model: Path = typer.Option(..., "--model", help="Model folder or .npz runtime model."),
@@ -46,8 +48,7 @@ def stream(
             model, data, use_filter, fit_filter, inject, seed, stale_after_s, json_out, save_runtime
         )
     except (AnkleGaitError, DataFormatError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(1) from exc
+        fail(exc, 1)
 
 
 def _stream(

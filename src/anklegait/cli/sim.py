@@ -11,6 +11,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from anklegait.cli._common import fail
 from anklegait.errors import AnkleGaitError
 
 console = Console()
@@ -74,8 +75,7 @@ def spec(
         s = derive_spec(p)
         dem = demands(p, load_ankle_load(), body_mass)
     except AnkleGaitError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from exc
+        fail(exc)
     _table("Table 1, derived from the components", list(TABLE1_HEADER), table1_rows(s))
     _table(
         f"Demands of the biological ankle ({body_mass:g} kg) vs the design",
@@ -129,8 +129,7 @@ def simulate(
         )  # fmt: skip
         res = run_field_test(cfg)
     except AnkleGaitError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from exc
+        fail(exc)
     m = res.metrics
     rows = [[k, v, PAPER_FIGURES.get(k, "")] for k, v in m.items()]
     _table(f"Field test {speed:g} m/s, {actuator}, {cycles} cycles, seed {seed}",

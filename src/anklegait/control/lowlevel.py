@@ -91,7 +91,14 @@ def pid_update(
     kp, ki_dt, kd, alpha, imax = g
     e = ref - y
     vf += alpha * ((pos_v - last) / dt - vf)
-    u = kp * e + integ + kd * (ref_vel - vf)
+    u, integ = saturate(kp * e + integ + kd * (ref_vel - vf), e, integ, ki_dt, imax)
+    return (integ, vf, pos_v), u
+
+
+def saturate(u: float, e: float, integ: float, ki_dt: float, imax: float) -> tuple[float, float]:
+    """Clamp the current command ``u`` (A) to ±``imax`` and integrate the error ``e`` (rad)
+    only when that does not wind the integral further into the limit (conditional
+    integration); the integral itself is clamped to ±``imax``. Returns (u, integral)."""
     if u > imax:
         u = imax
         if e < 0.0:
@@ -102,11 +109,7 @@ def pid_update(
             integ += ki_dt * e
     else:
         integ += ki_dt * e
-    if integ > imax:
-        integ = imax
-    elif integ < -imax:
-        integ = -imax
-    return (integ, vf, pos_v), u
+    return u, min(max(integ, -imax), imax)
 
 
 class PositionPid:

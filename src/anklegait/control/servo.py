@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from anklegait.control.lowlevel import PidGains
+from anklegait.control.lowlevel import PidGains, saturate
 from anklegait.sim.plant import Plant, make_stepper, substeps
 
 Array = NDArray[np.float64]
@@ -91,25 +91,11 @@ def run_servo(
         # measurement: quantised encoder (and deflection sensor with the SEA)
         enc = round(x[0] * iq) * quantum / ratio
         y = enc if on_encoder else enc - round((x[0] / ratio - x[2]) * iqd) * qd
-        # the PID of lowlevel.pid_update, inlined (tests check they agree)
+        # the PID of lowlevel.pid_update, inlined but for its saturation (tests check they agree)
         e = refs[k] - y
         vf += alpha * ((enc - last) * inv_dt - vf)
         last = enc
-        u = kp * e + integ + kd * (rvs[k] - vf) + ffs[k]
-        if u > imax:
-            u = imax
-            if e < 0.0:
-                integ += ki_dt * e
-        elif u < -imax:
-            u = -imax
-            if e > 0.0:
-                integ += ki_dt * e
-        else:
-            integ += ki_dt * e
-        if integ > imax:
-            integ = imax
-        elif integ < -imax:
-            integ = -imax
+        u, integ = saturate(kp * e + integ + kd * (rvs[k] - vf) + ffs[k], e, integ, ki_dt, imax)
         if m == 1:
             x = step(x, u_prev, loads[k], h)
         else:

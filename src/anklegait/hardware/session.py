@@ -51,7 +51,6 @@ class SessionConfig:
     faults: list[Fault] = field(default_factory=list)
     log_path: Path | None = None
     trial: ImuTrial | None = None
-    plant: str = "prosthesis"
     actuator: str = "rigid"
     body_mass_kg: float = 75.0
     load: bool = True
@@ -59,17 +58,12 @@ class SessionConfig:
 
 
 def _physics(cfg: SessionConfig, trial: ImuTrial) -> tuple[Any, Any, float, Any, dict[str, Any]]:
-    """Plant, driver PID, current limit (A), load array (Nm per trial sample) and what was
-    used: ``anklegait.sim``/``control`` (``cfg.plant='prosthesis'``) or the stand-in."""
-    if cfg.plant == "prosthesis":
-        from anklegait.hardware.sim.prosthesis import prosthesis_sim
+    """Plant (``anklegait.sim``), tuned driver PID (``anklegait.control``), current limit (A),
+    load array (Nm per trial sample) and what was used."""
+    from anklegait.hardware.sim.prosthesis import prosthesis_sim
 
-        ps = prosthesis_sim(trial, cfg.actuator, cfg.body_mass_kg, cfg.load)
-        return ps.plant, ps.pid, ps.current_limit_a, ps.load_nm, ps.used
-    from anklegait.hardware.sim.standin import StandinPid, StandinPlant
-
-    used = {"plant": "anklegait.hardware.sim.standin (DC motor + inertia)", "ankle_load": "none"}
-    return StandinPlant(), StandinPid(), 30.0, None, used
+    ps = prosthesis_sim(trial, cfg.actuator, cfg.body_mass_kg, cfg.load)
+    return ps.plant, ps.pid, ps.current_limit_a, ps.load_nm, ps.used
 
 
 @contextmanager

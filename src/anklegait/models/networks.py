@@ -28,15 +28,8 @@ import torch
 from numpy.typing import NDArray
 from torch import Tensor, nn
 
-from anklegait.data.schema import IMU_COLUMNS
-from anklegait.models.archs import ARCHS, DEFAULT_ARCH
+from anklegait.models.archs import ARCHS, DEFAULT_ARCH, SIGNAL_SETS, TARGETS
 from anklegait.models.features import Normalizer, WindowSpec, phase_rate_pct_s
-
-#: Named IMU input sets: all six signals (the paper) or the sagittal angle and rate only.
-SIGNAL_SETS: dict[str, tuple[str, ...]] = {
-    "all": IMU_COLUMNS,
-    "sagittal": ("shank_angle_sagittal_deg", "shank_rate_sagittal_dps"),
-}
 
 
 @dataclass(frozen=True)
@@ -176,16 +169,8 @@ def mlp(n_in: int, width: int, depth: int) -> nn.Sequential:
 
 # --------------------------------------------------------------------------- targets
 
-PAPER_TARGETS = ("phase_pct", "speed_mps", "ankle_angle_deg", "ankle_velocity_dps")
-OURS_TARGETS = (
-    "phase_cos",
-    "phase_sin",
-    "speed_mps",
-    "phase_rate_pct_s",
-    "ankle_angle_deg",
-    "ankle_velocity_dps",
-    "ankle_dangle_dphase_deg_pct",
-)
+PAPER_TARGETS = TARGETS["paper"]
+OURS_TARGETS = TARGETS["ours"]
 
 
 def encode_targets(arch: str, frame: pd.DataFrame) -> NDArray[np.float64]:

@@ -56,6 +56,7 @@ from numpy.typing import NDArray
 
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.errors import AnkleGaitError
+from anklegait.models.archs import N_MID, SIGNAL_SETS, TARGETS
 
 F32 = NDArray[np.float32]
 F64 = NDArray[np.float64]
@@ -66,27 +67,6 @@ RUNTIME_FORMAT_VERSION = 1
 #: Optional file in a model folder with the fitted post-filter (``FilterParams.to_dict``).
 POST_FILTER_FILE = "post_filter.json"
 
-#: Named IMU input sets of ``NetConfig.signals`` (kept equal to
-#: ``anklegait.models.networks.SIGNAL_SETS`` by a test; duplicated so that no torch is needed).
-SIGNAL_SETS: dict[str, tuple[str, ...]] = {
-    "all": IMU_COLUMNS,
-    "sagittal": ("shank_angle_sagittal_deg", "shank_rate_sagittal_dps"),
-}
-
-#: Training targets of each architecture, middle outputs first.
-TARGETS: dict[str, tuple[str, ...]] = {
-    "paper": ("phase_pct", "speed_mps", "ankle_angle_deg", "ankle_velocity_dps"),
-    "ours": (
-        "phase_cos",
-        "phase_sin",
-        "speed_mps",
-        "phase_rate_pct_s",
-        "ankle_angle_deg",
-        "ankle_velocity_dps",
-        "ankle_dangle_dphase_deg_pct",
-    ),
-}
-N_MID: dict[str, int] = {"paper": 2, "ours": 4}
 VELOCITY_MODES: tuple[str, ...] = ("direct", "chain", "mean")
 
 

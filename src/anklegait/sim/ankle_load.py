@@ -35,16 +35,16 @@ outside a regime's fitted range are clamped.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from anklegait._blend import blend_fields, check_blend, regime_fields, run_weight
+from anklegait._json import read_json_object, write_json
 from anklegait.errors import AnkleGaitError
 
 Array = NDArray[np.float64]
@@ -196,9 +196,7 @@ class AnkleLoadRegime:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready representation."""
         return {
-            "name": self.name,
-            "speed_min_mps": self.speed_min_mps,
-            "speed_max_mps": self.speed_max_mps,
+            **regime_fields(self),
             "toe_off_poly": list(self.toe_off_poly),
             "cadence_poly": list(self.cadence_poly),
             "stance_moment": np.round(self.stance_moment, 6).tolist(),
@@ -283,10 +281,7 @@ class AnkleLoad:
     source: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.walk.name != "walk" or self.run.name != "run":
-            raise AnkleLoadError("ankle load: regimes must be named 'walk' and 'run'")
-        if not (0.5 <= self.transition_speed_mps <= 3.5 and self.transition_width_mps > 0):
-            raise AnkleLoadError("ankle load: transition speed must be 0.5-3.5 m/s, width > 0")
+        check_blend(self, AnkleLoadError, "ankle load")
 
     @property
     def provisional(self) -> bool:
@@ -295,9 +290,7 @@ class AnkleLoad:
 
     def run_weight(self, speed_mps: ArrayLike) -> Array:
         """Run weight: 0 walking, 1 running, smoothstep across the transition band."""
-        lo = self.transition_speed_mps - 0.5 * self.transition_width_mps
-        x = np.clip((np.asarray(speed_mps, dtype=float) - lo) / self.transition_width_mps, 0, 1)
-        return np.asarray(x * x * (3.0 - 2.0 * x))
+        return run_weight(speed_mps, self.transition_speed_mps, self.transition_width_mps)[0]
 
     def _blend(self, phase_pct: ArrayLike, speed_mps: ArrayLike) -> tuple[Array, Array, Array]:
         """Flattened phase fraction, speed and run weight, and the output shape."""
@@ -423,11 +416,7 @@ class AnkleLoad:
             "format": FORMAT,
             "version": 1,
             "conventions": dict(CONVENTIONS),
-            "transition_speed_mps": self.transition_speed_mps,
-            "transition_width_mps": self.transition_width_mps,
-            "source": self.source,
-            "walk": self.walk.to_dict(),
-            "run": self.run.to_dict(),
+            **blend_fields(self),
         }
 
     @staticmethod
@@ -453,28 +442,10 @@ class AnkleLoad:
 
     def save(self, path: str | Path) -> Path:
         """Write as JSON."""
-        out = Path(path)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(self.to_dict(), indent=1) + "\n")
-        return out
+        return write_json(path, self.to_dict(), indent=1)
 
 
 def load_ankle_load(path: str | Path | None = None) -> AnkleLoad:
     """Load an ankle-load JSON; ``None`` loads the coefficients shipped with anklegait."""
-    if path is None:
-        ref = resources.files("anklegait.sim").joinpath(DEFAULT_FILE)
-        where = f"anklegait.sim/{DEFAULT_FILE}"
-        text = ref.read_text()
-    else:
-        where = str(path)
-        try:
-            text = Path(path).read_text()
-        except OSError as exc:
-            raise AnkleLoadError(f"{where}: cannot read ({exc})") from exc
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise AnkleLoadError(f"{where}: invalid JSON ({exc})") from exc
-    if not isinstance(data, dict):
-        raise AnkleLoadError(f"{where}: expected a JSON object")
+    data, where = read_json_object(path, ("anklegait.sim", DEFAULT_FILE), AnkleLoadError)
     return AnkleLoad.from_dict(data, where)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, fields, replace
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Self, cast
 
 from anklegait.errors import AnkleGaitError
 
@@ -40,8 +40,63 @@ def raise_problems(problems: list[str]) -> None:
 MIN_CLEARANCE_MM = 0.5
 
 
+class PlanarSpring:
+    """What both spring families share (a mixin of their frozen dataclasses): an inner ring
+    on the bore, an arm window and an outer ring, all in mm; the basic field checks; copies
+    and JSON form."""
+
+    bore_radius_mm: float
+    t_inner_mm: float
+    window_mm: float
+    ring_mm: float
+    n_arms: int
+
+    @property
+    def hub_radius_mm(self) -> float:
+        """Outer radius of the inner ring (where the arms start)."""
+        return self.bore_radius_mm + self.t_inner_mm
+
+    @property
+    def ring_inner_radius_mm(self) -> float:
+        """Inner radius of the outer ring (where the arms end)."""
+        return self.hub_radius_mm + self.window_mm
+
+    @property
+    def outer_radius_mm(self) -> float:
+        """Outer radius of the whole spring (where the torque is applied)."""
+        return self.ring_inner_radius_mm + self.ring_mm
+
+    def basic_problems(self) -> list[str]:
+        """Every length (``*_mm`` field) must be > 0 and there must be >= 2 arms."""
+        out = [
+            f"{f.name}: must be > 0, got {getattr(self, f.name)}"
+            for f in fields(cast(Any, self))
+            if f.name.endswith("_mm") and not getattr(self, f.name) > 0
+        ]
+        if self.n_arms < 2:
+            out.append(f"n_arms: must be >= 2, got {self.n_arms}")
+        return out
+
+    def problems(self) -> list[str]:
+        """Every reason this parameter set cannot be built (empty when valid)."""
+        raise NotImplementedError
+
+    def validate(self) -> Self:
+        """Return self, or raise :class:`InvalidSpringError` listing every problem."""
+        raise_problems(self.problems())
+        return self
+
+    def with_(self, **changes: Any) -> Self:
+        """A copy with some fields changed (not validated)."""
+        return cast(Self, replace(cast(Any, self), **changes))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict of the fields (JSON-ready)."""
+        return asdict(cast(Any, self))
+
+
 @dataclass(frozen=True)
-class SpringParams:
+class SpringParams(PlanarSpring):
     """Planar torsional spring geometry (hairpin pair arms); defaults are the seed's control
     design."""
 
@@ -61,13 +116,7 @@ class SpringParams:
 
     def problems(self) -> list[str]:
         """Every reason this parameter set cannot be built (empty when valid)."""
-        out = [
-            f"{f.name}: must be > 0, got {getattr(self, f.name)}"
-            for f in fields(self)
-            if f.name.endswith("_mm") and not getattr(self, f.name) > 0
-        ]
-        if self.n_arms < 2:
-            out.append(f"n_arms: must be >= 2, got {self.n_arms}")
+        out = self.basic_problems()
         if out:
             return out
         out += self._ring_problems()
@@ -125,24 +174,9 @@ class SpringParams:
         return (self.window_mm - 2.0 * self.r_outer_mm) / 2.0
 
     @property
-    def hub_radius_mm(self) -> float:
-        """Outer radius of the inner ring."""
-        return self.bore_radius_mm + self.t_inner_mm
-
-    @property
     def mid_radius_mm(self) -> float:
         """Radius of the pair-arm centre line (middle of the arm window)."""
         return self.hub_radius_mm + self.window_mm / 2.0
-
-    @property
-    def ring_inner_radius_mm(self) -> float:
-        """Inner radius of the outer ring."""
-        return self.hub_radius_mm + self.window_mm
-
-    @property
-    def outer_radius_mm(self) -> float:
-        """Outer radius of the whole spring (where the torque is applied)."""
-        return self.ring_inner_radius_mm + self.ring_mm
 
     @property
     def clearance_mm(self) -> float:
@@ -150,19 +184,6 @@ class SpringParams:
         rm = self.mid_radius_mm
         reach = math.asin(min(1.0, self.r_outer_mm / rm))
         return rm * (2.0 * math.pi / self.n_arms - self.l_mm / rm - reach)
-
-    def validate(self) -> SpringParams:
-        """Return self, or raise :class:`InvalidSpringError` listing every problem."""
-        raise_problems(self.problems())
-        return self
-
-    def with_(self, **changes: Any) -> SpringParams:
-        """A copy with some fields changed (not validated)."""
-        return replace(self, **changes)
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain dict of the fields (JSON-ready)."""
-        return asdict(self)
 
 
 #: The seed's control design of the single-factor study (R_outer 4, T_inner 1, L 9, d 1.5).

@@ -22,12 +22,12 @@ Everything is in mm.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields, replace
-from typing import Any, ClassVar
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from anklegait.spring.params import MIN_CLEARANCE_MM, raise_problems
+from anklegait.spring.params import MIN_CLEARANCE_MM, PlanarSpring
 
 #: Radial length (mm) by which each arm reaches into the ring it joins (a clean union).
 OVERLAP_MM = 0.3
@@ -38,7 +38,7 @@ SAMPLES = 17
 
 
 @dataclass(frozen=True)
-class SpiralParams:
+class SpiralParams(PlanarSpring):
     """Tapered spiral-arm spring geometry (mm); the defaults are a valid example."""
 
     family: ClassVar[str] = "spiral"
@@ -56,21 +56,6 @@ class SpiralParams:
     fillet_mm: float = 0.6
     thickness_mm: float = 3.0
 
-    @property
-    def hub_radius_mm(self) -> float:
-        """Outer radius of the inner ring (where the arms start)."""
-        return self.bore_radius_mm + self.t_inner_mm
-
-    @property
-    def ring_inner_radius_mm(self) -> float:
-        """Inner radius of the outer ring (where the arms end)."""
-        return self.hub_radius_mm + self.window_mm
-
-    @property
-    def outer_radius_mm(self) -> float:
-        """Outer radius of the whole spring (where the torque is applied)."""
-        return self.ring_inner_radius_mm + self.ring_mm
-
     def width_mm(self, s: np.ndarray) -> np.ndarray:
         """Arm width (mm) at centre-line parameter ``s`` (clipped to [0, 1])."""
         sc = np.clip(s, 0.0, 1.0)
@@ -80,13 +65,7 @@ class SpiralParams:
 
     def problems(self) -> list[str]:
         """Every reason this set cannot be built, each as ``"param: reason"`` (empty if valid)."""
-        out = [
-            f"{f.name}: must be > 0, got {getattr(self, f.name)}"
-            for f in fields(self)
-            if f.name.endswith("_mm") and not getattr(self, f.name) > 0
-        ]
-        if self.n_arms < 2:
-            out.append(f"n_arms: must be >= 2, got {self.n_arms}")
+        out = self.basic_problems()
         if not 0.0 <= self.sweep_deg <= 360.0:
             out.append(f"sweep_deg: must be in [0, 360], got {self.sweep_deg}")
         if not self.taper_exponent > 0:
@@ -155,19 +134,6 @@ class SpiralParams:
             r < self.ring_inner_radius_mm - self.fillet_mm
         )
         return float(cKDTree(b).query(a[keep])[0].min()) if keep.any() else math.inf
-
-    def validate(self) -> SpiralParams:
-        """Return self, or raise :class:`InvalidSpringError` listing every problem."""
-        raise_problems(self.problems())
-        return self
-
-    def with_(self, **changes: Any) -> SpiralParams:
-        """A copy with some fields changed (not validated)."""
-        return replace(self, **changes)
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain dict of the fields (JSON-ready)."""
-        return asdict(self)
 
 
 def rotate(xy: np.ndarray, angle: float) -> np.ndarray:

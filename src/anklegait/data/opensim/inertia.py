@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from anklegait.data.opensim.model import parse_osim
 from anklegait.data.schema import DataFormatError
 
 Array = NDArray[np.float64]
@@ -54,12 +55,7 @@ def _inertia(path: Path, name: str, el: ET.Element) -> Array:
 def body_inertias(path: str | Path) -> dict[str, BodyInertia]:
     """Mass properties of every body of the model at ``path``."""
     file = Path(path)
-    try:
-        root = ET.parse(file).getroot()
-    except FileNotFoundError:
-        raise DataFormatError(f"{file}: model file not found") from None
-    except ET.ParseError as exc:
-        raise DataFormatError(f"{file}: not a valid .osim XML file ({exc})") from exc
+    root = parse_osim(file)
     out: dict[str, BodyInertia] = {}
     for el in root.findall("Model/BodySet/objects/Body"):
         name = el.get("name", "?")

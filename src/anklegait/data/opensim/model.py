@@ -333,15 +333,21 @@ def _joint_elements(root: ET.Element) -> list[tuple[ET.Element, str | None]]:
     return out
 
 
-def load_model(path: str | Path) -> OsimModel:
-    """Parse an ``.osim`` file; :class:`DataFormatError` naming the file on bad input."""
-    file = Path(path)
+def parse_osim(file: Path) -> ET.Element:
+    """The XML root of the ``.osim`` file; :class:`DataFormatError` naming the file when it
+    is missing or not XML."""
     try:
-        root = ET.parse(file).getroot()
+        return ET.parse(file).getroot()
     except FileNotFoundError:
         raise DataFormatError(f"{file}: model file not found") from None
     except ET.ParseError as exc:
         raise DataFormatError(f"{file}: not a valid .osim XML file ({exc})") from exc
+
+
+def load_model(path: str | Path) -> OsimModel:
+    """Parse an ``.osim`` file; :class:`DataFormatError` naming the file on bad input."""
+    file = Path(path)
+    root = parse_osim(file)
     model_el = root.find("Model")
     if root.tag != "OpenSimDocument" or model_el is None:
         raise DataFormatError(f"{file}: not an OpenSim model (no OpenSimDocument/Model)")

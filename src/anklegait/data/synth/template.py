@@ -14,16 +14,16 @@ Walking and running are blended with a smoothstep run weight over a narrow band 
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from functools import cached_property
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from anklegait._blend import blend_fields, check_blend, regime_fields, run_weight
+from anklegait._json import read_json_object, write_json
 from anklegait.data.synth.variation import VariationModel
 from anklegait.errors import AnkleGaitError
 
@@ -211,9 +211,7 @@ class RegimeTemplate:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready representation."""
         return {
-            "name": self.name,
-            "speed_min_mps": self.speed_min_mps,
-            "speed_max_mps": self.speed_max_mps,
+            **regime_fields(self),
             "coefficients": np.round(self.coefficients, 6).tolist(),
             "cadence_poly": list(self.cadence_poly),
             "tibia_offset_zxy_deg": list(self.tibia_offset_zxy_deg),
@@ -259,12 +257,9 @@ class GaitTemplate:
     source: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.walk.name != "walk" or self.run.name != "run":
-            raise TemplateError("template: regimes must be named 'walk' and 'run'")
+        check_blend(self, TemplateError, "template")
         if self.walk.coefficients.shape[1] != self.run.coefficients.shape[1]:
             raise TemplateError("template: both regimes need the same number of harmonics")
-        if not (0.5 <= self.transition_speed_mps <= 3.5 and self.transition_width_mps > 0):
-            raise TemplateError("template: transition speed must be 0.5-3.5 m/s, width > 0")
 
     @property
     def n_harmonics(self) -> int:
@@ -273,9 +268,7 @@ class GaitTemplate:
 
     def run_weight(self, speed_mps: Array) -> tuple[Array, Array]:
         """Run weight (0 walk, 1 run) and its derivative wrt speed (per m/s)."""
-        lo = self.transition_speed_mps - 0.5 * self.transition_width_mps
-        x = np.clip((np.asarray(speed_mps, dtype=float) - lo) / self.transition_width_mps, 0, 1)
-        return x * x * (3.0 - 2.0 * x), 6.0 * x * (1.0 - x) / self.transition_width_mps
+        return run_weight(speed_mps, self.transition_speed_mps, self.transition_width_mps)
 
     def cadence_spm(self, speed_mps: Array) -> Array:
         """Cadence (strides per minute), blended across the transition."""
@@ -290,11 +283,7 @@ class GaitTemplate:
             "joints": list(JOINTS),
             "basis": "1, cos(2pi k p), sin(2pi k p) for k = 1..K; p = phase fraction",
             "speed_polynomial": "ascending in u = (clip(v) - center) / scale per regime",
-            "transition_speed_mps": self.transition_speed_mps,
-            "transition_width_mps": self.transition_width_mps,
-            "source": self.source,
-            "walk": self.walk.to_dict(),
-            "run": self.run.to_dict(),
+            **blend_fields(self),
         }
 
     @staticmethod
@@ -317,27 +306,10 @@ class GaitTemplate:
 
     def save(self, path: str | Path) -> Path:
         """Write the template as JSON."""
-        out = Path(path)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(self.to_dict(), indent=1))
-        return out
+        return write_json(path, self.to_dict(), indent=1)
 
 
 def load_template(path: str | Path | None = None) -> GaitTemplate:
     """Load a template JSON file; ``None`` loads the calibrated default shipped with anklegait."""
-    if path is None:
-        ref = resources.files("anklegait.data.synth").joinpath(DEFAULT_TEMPLATE)
-        text, where = ref.read_text(), f"anklegait.data.synth/{DEFAULT_TEMPLATE}"
-    else:
-        where = str(path)
-        try:
-            text = Path(path).read_text()
-        except OSError as exc:
-            raise TemplateError(f"{where}: cannot read ({exc})") from exc
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise TemplateError(f"{where}: invalid JSON ({exc})") from exc
-    if not isinstance(data, dict):
-        raise TemplateError(f"{where}: expected a JSON object")
+    data, where = read_json_object(path, ("anklegait.data.synth", DEFAULT_TEMPLATE), TemplateError)
     return GaitTemplate.from_dict(data, where)

@@ -1,6 +1,6 @@
-"""What the simulated motor needs from a plant and a driver PID (``anklegait.sim`` /
-``anklegait.control`` provide them; :mod:`anklegait.hardware.sim.standin` is a minimal
-physical stand-in with the same interface)."""
+"""What the simulated motor needs from a plant and a driver PID (``anklegait.sim.plant.Plant``
+and ``anklegait.control.lowlevel.PositionPid`` provide them, see
+:mod:`anklegait.hardware.sim.prosthesis`)."""
 
 from __future__ import annotations
 

@@ -32,14 +32,9 @@ def prosthesis_sim(
     trial: ImuTrial, actuator: str = "rigid", body_mass_kg: float = 75.0, load: bool = True
 ) -> ProsthesisSim:
     """Build the plant, the tuned PID and the stance load for ``trial``."""
-    from anklegait.control.fieldtest import tuned
-    from anklegait.control.lowlevel import PositionPid
     from anklegait.sim.ankle_load import load_ankle_load
-    from anklegait.sim.components import default_prosthesis
-    from anklegait.sim.plant import Plant
 
-    p = default_prosthesis(actuator)  # type: ignore[arg-type]
-    tuning = tuned(p)  # cached per drive train
+    plant, pid, tuning = plant_and_pid(actuator)
     gains = tuning.gains
     moment = np.zeros(trial.n)
     if load:
@@ -55,4 +50,17 @@ def prosthesis_sim(
         "body_mass_kg": body_mass_kg if load else None,
         "ankle_load": "anklegait.sim.ankle_load (stance)" if load else "none",
     }
-    return ProsthesisSim(Plant(p), PositionPid(gains), gains.current_limit_a, moment, used)
+    return ProsthesisSim(plant, pid, gains.current_limit_a, moment, used)
+
+
+def plant_and_pid(actuator: str = "rigid") -> tuple[Any, Any, Any]:
+    """The prosthesis plant with ``actuator`` ("rigid" or "sea"), its driver's position PID
+    with the model-based gains, and that tuning (cached per drive train)."""
+    from anklegait.control.fieldtest import tuned
+    from anklegait.control.lowlevel import PositionPid
+    from anklegait.sim.components import default_prosthesis
+    from anklegait.sim.plant import Plant
+
+    p = default_prosthesis(actuator)  # type: ignore[arg-type]
+    tuning = tuned(p)
+    return Plant(p), PositionPid(tuning.gains), tuning
