@@ -64,7 +64,7 @@ def test_strict_options_add_personal_clinic_oracle_rows_with_intervals():
 
     real = _stand_in_real(4)
     net = NetworkEstimator(config=default_config("ours", epochs=1, width=16, epoch_samples=2000))
-    opts = StrictOptions(SmootherConfig(), True, PersonalizeConfig(epochs=1))
+    opts = StrictOptions(SmootherConfig(), True, PersonalizeConfig(epochs=1), keep_predictions=True)
     out = refit_template_cv(
         net,
         real,
@@ -83,3 +83,13 @@ def test_strict_options_add_personal_clinic_oracle_rows_with_intervals():
     assert np.isclose(out["pooled"]["rmse"]["speed_mps"], pop["pooled"]["speed_mps"])
     assert "speed_mps" not in strict["oracle (true phase+speed), last 60 %"]["pooled"]
     assert len(strict["personalize_wall_s_per_subject"]) == 4
+    # the held-out rows with the smoothed population outputs (the demo's figures)
+    from anklegait.models.metrics import compute_metrics
+
+    pred = out["_predictions"]
+    assert set(pred["subject"].astype(str)) == {str(s) for s in real.subjects}
+    truth = pred[[c for c in pred.columns if not c.startswith("pred_")]]
+    guess = pred[[c for c in pred.columns if c.startswith("pred_")]]
+    m = compute_metrics(truth, guess.rename(columns=lambda c: c.removeprefix("pred_")))
+    for name in ("phase_pct", "speed_mps", "ankle_angle_deg"):
+        assert np.isclose(m["rmse"][name], pop["pooled"][name], rtol=1e-6), name

@@ -73,7 +73,7 @@ def test_signal_sets_and_targets_have_one_definition() -> None:
     from anklegait.runtime import spec
 
     assert SIGNAL_SETS is archs.SIGNAL_SETS is networks.SIGNAL_SETS
-    assert spec.TARGETS is archs.TARGETS and networks.OURS_TARGETS == archs.TARGETS["ours"]
+    assert spec.TARGETS is archs.TARGETS and networks.OURS_TARGETS is archs.TARGETS["ours"]
 
 
 def test_loading_a_model_folder_never_imports_torch(ours_dir: Path) -> None:

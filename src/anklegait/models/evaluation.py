@@ -1,13 +1,18 @@
 """The gait-recognition evaluation of ``anklegait demo``: every estimator on the same folds.
 
 Protocol: folds over the *real* subjects only (``test_source=["real"]``, grouped by
-subject); every fold trains on the synthetic cohort plus the other real subjects and is
-scored on its held-out real subjects; metrics are pooled over all their samples. Without
-real data the held-out subjects are synthetic ones. The same folds score the paper's
-network, the baselines and the oracle; each fold also runs the 40/60 personalisation.
-With real data the strict protocol (template re-fitted per fold, :mod:`.template_cv`) runs
-too, since the shipped template has seen every real subject. The report section that shows
-the result is :mod:`anklegait.report.sections.models`.
+subject; 4 folds in quick mode, 6 in full mode); every fold trains on the synthetic cohort
+plus the other real subjects and is scored on its held-out real subjects; metrics are
+pooled over all their samples. Without real data the held-out subjects are synthetic ones
+(5 folds). The same folds score the paper's network, the baselines and the oracle.
+
+With real data our network is scored under the strict protocol (template re-fitted per
+fold, :mod:`.template_cv`, with the causal smoother, the 40/60 personalisation, the clinic
+calibration and the oracle rows), since the shipped template has seen every real subject;
+the shipped-template ("leaky") CV of our network runs in full mode only. Without real data
+the shipped-template CV (personalised) is the only one. The report section that shows the
+result is :mod:`anklegait.report.sections.models`; ``stage_wall_s`` in the summary says
+where the time went.
 """
 
 from __future__ import annotations
@@ -43,13 +48,17 @@ TARGETS: dict[str, dict[str, float]] = {
     },
 }
 
+#: Folds over the real subjects in quick mode (the demo's budget); full mode uses 6.
+QUICK_REAL_FOLDS = 4
+
 #: Row name of the strict protocol (template re-fitted per fold, no leakage).
 STRICT = "ours, template re-fitted per fold (strict)"
 
-#: Quick mode (the demo's default) changes only the paper's network: 20 epochs instead of
-#: 200 (it has collapsed to a near-constant output long before, see docs/models.md); ours
-#: keeps its documented defaults, so the report shows the numbers we quote.
-QUICK_PAPER: dict[str, Any] = {"arch": "paper", "epochs": 20}
+#: Quick mode (the demo's default) changes the paper's network: 20 epochs of 60 000 drawn
+#: samples instead of 200 passes over every sample (it has collapsed to a near-constant
+#: output long before, see docs/models.md); ours keeps its documented defaults, so the
+#: report shows the numbers we quote (with real data under the strict protocol only).
+QUICK_PAPER: dict[str, Any] = {"arch": "paper", "epochs": 20, "epoch_samples": 60_000}
 
 
 class EvaluationOptions(TypedDict, total=False):
@@ -65,12 +74,16 @@ class EvaluationOptions(TypedDict, total=False):
 
 @dataclass
 class GaitEvaluation:
-    """Result of :func:`evaluate_gait_recognition`: the network's CV, every estimator's merged
-    metrics (same folds) and the JSON summary (also written to ``workdir``)."""
+    """Result of :func:`evaluate_gait_recognition`: the network's shipped-template CV (``None``
+    in quick mode with real data), every estimator's merged metrics (same folds), the JSON
+    summary (also written to ``workdir``), our network's held-out predictions (strict folds
+    when real data is given) and the fitting warnings."""
 
-    ours: CvResult
+    ours: CvResult | None
     results: dict[str, dict[str, Any]]
     summary: dict[str, Any]
+    predictions: pd.DataFrame
+    warnings: list[str]
 
 
 def evaluate_gait_recognition(
@@ -96,33 +109,82 @@ def evaluate_gait_recognition(
     frame = pooled.frame.reset_index(drop=True)
     test_source = ["real"] if real is not None else None
     n_groups = _n_test_subjects(frame, test_source)
-    folds = min(n_groups, 6 if real is not None else 5)
+    folds = (
+        min(n_groups, QUICK_REAL_FOLDS if quick else 6) if real is not None else min(n_groups, 5)
+    )
     ours_p = {} if ours_params is None else dict(ours_params)
     paper_p = dict(QUICK_PAPER if quick else {"arch": "paper"})
     paper_p = paper_p if paper_params is None else dict(paper_params)
     ours_net, paper_net = network(ours_p, seed), network(paper_p, seed)
     ds = Dataset(frame, pooled.provenance)
     kw: dict[str, Any] = {"folds": folds, "seed": seed, "backend": backend}
-    # the leaky row is not personalised any more: the targets table uses the strict folds
-    ours = cross_validate(ours_net, ds, test_source=test_source, personalize=real is None, **kw)
-    paper = cross_validate(paper_net, ds, test_source=test_source, **kw)
-    others, errors = _baselines_and_oracle(ds, test_source, kw)
-    results = {"ours (default)": ours.merged, "paper network": paper.merged, **others}
+    stage_s: dict[str, float] = {}
+    ours = None
+    if real is None or not quick:  # with real data the shipped-template row is leaky
+        ours = _timed_cv(stage_s, "ours (shipped template)", ours_net, ds, test_source, kw)
+    results: dict[str, dict[str, Any]] = {} if ours is None else {"ours (default)": ours.merged}
+    predictions = None if ours is None else ours.predictions
     if real is not None:
-        from anklegait.models.smoothing import SmootherConfig
-        from anklegait.models.template_cv import StrictOptions, refit_template_cv
-
-        opts = StrictOptions(SmootherConfig(), personalize=True, compare_previous=False)
-        strict = refit_template_cv(ours_net, ds, folds, seed, backend, options=opts)
-        results = {"ours (default)": ours.merged, STRICT: strict, **results}
+        strict = _strict(ours_net, ds, folds, seed, backend, stage_s)
+        predictions = strict.pop("_predictions")
+        results[STRICT] = strict
+    paper = _timed_cv(stage_s, "paper network", paper_net, ds, test_source, kw)
+    start = time.perf_counter()
+    others, errors = _baselines_and_oracle(ds, test_source, kw)
+    stage_s["baselines and oracle"] = time.perf_counter() - start
+    results.update({"paper network": paper.merged, **others})
+    start = time.perf_counter()
     model_dir = _train_default(ds, ours_net, workdir)
+    stage_s["default model (all data)"] = time.perf_counter() - start
     summary = _summary(ours, results, folds, test_source, quick, model_dir, ours_p, paper_p)
     if STRICT in results and "strict" in results[STRICT]:
         _strict_summary(summary, results[STRICT]["strict"])
     summary["errors"] = errors
+    summary["stage_wall_s"] = stage_s
     summary["wall_s"] = time.perf_counter() - t0
     write_json(workdir / "models_demo.json", summary)
-    return GaitEvaluation(ours, results, summary)
+    warns = sorted({w for f in (ours.folds if ours else []) for w in f.get("warnings", [])})
+    assert predictions is not None
+    return GaitEvaluation(ours, results, summary, predictions, warns)
+
+
+def _timed_cv(
+    stage_s: dict[str, float],
+    name: str,
+    est: Any,
+    ds: Dataset,
+    test_source: list[str] | None,
+    kw: dict[str, Any],
+) -> CvResult:
+    """:func:`cross_validate` (personalised without real data: the strict folds do it with
+    real data), its wall time (s) recorded under ``name``."""
+    start = time.perf_counter()
+    personalize = test_source is None and est.config.arch == "ours"
+    res = cross_validate(est, ds, test_source=test_source, personalize=personalize, **kw)
+    stage_s[name] = time.perf_counter() - start
+    return res
+
+
+def _strict(
+    est: NetworkEstimator,
+    ds: Dataset,
+    folds: int,
+    seed: int,
+    backend: str,
+    stage_s: dict[str, float],
+) -> dict[str, Any]:
+    """The strict protocol with the smoother, personalisation, clinic and oracle rows and
+    the held-out predictions (``_predictions``)."""
+    from anklegait.models.smoothing import SmootherConfig
+    from anklegait.models.template_cv import StrictOptions, refit_template_cv
+
+    start = time.perf_counter()
+    opts = StrictOptions(
+        SmootherConfig(), personalize=True, compare_previous=False, keep_predictions=True
+    )
+    strict = refit_template_cv(est, ds, folds, seed, backend, options=opts)
+    stage_s["ours, strict (template re-fitted per fold)"] = time.perf_counter() - start
+    return strict
 
 
 def _n_test_subjects(frame: pd.DataFrame, test_source: list[str] | None) -> int:
@@ -183,7 +245,7 @@ def _strict_summary(summary: dict[str, Any], strict: dict[str, Any]) -> None:
 
 
 def _summary(
-    ours: CvResult,
+    ours: CvResult | None,
     results: dict[str, dict[str, Any]],
     folds: int,
     test_source: list[str] | None,
@@ -192,7 +254,7 @@ def _summary(
     ours_params: dict[str, Any],
     paper_params: dict[str, Any],
 ) -> dict[str, Any]:
-    personal = ours.personal or {}
+    personal = (ours.personal if ours is not None else None) or {}
     return {
         "protocol": {
             "folds": folds,

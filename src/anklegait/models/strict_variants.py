@@ -114,3 +114,19 @@ def summarize_variants(folds: list[dict[str, Any]], seed: int = 0) -> dict[str, 
     if walls:
         summary["personalize_wall_s_per_subject"] = walls
     return summary
+
+
+def population_predictions(folds: list[dict[str, Any]]) -> pd.DataFrame:
+    """Every fold's held-out rows (labels) with the smoothed population outputs as ``pred_*``
+    columns: the layout of :attr:`anklegait.models.cv.CvResult.predictions`."""
+    parts = [
+        pd.concat(
+            [
+                f["frame"].reset_index(drop=True),
+                f["population"].reset_index(drop=True).add_prefix("pred_"),
+            ],
+            axis=1,
+        )
+        for f in folds
+    ]
+    return pd.concat(parts, ignore_index=True)

@@ -23,7 +23,12 @@ from anklegait.models.cv import fold_estimator, make_folds
 from anklegait.models.metrics import compute_metrics, merge_fold_metrics
 from anklegait.models.personalize import PersonalizeConfig
 from anklegait.models.smoothing import SmootherConfig
-from anklegait.models.strict_variants import VARIANT_ROWS, fold_variants, summarize_variants
+from anklegait.models.strict_variants import (
+    VARIANT_ROWS,
+    fold_variants,
+    population_predictions,
+    summarize_variants,
+)
 from anklegait.parallel import parallel_map
 
 Job = tuple[Dataset, NDArray[np.bool_], BaseEstimator, int, int, dict[str, Any], "StrictOptions"]
@@ -43,12 +48,16 @@ class StrictOptions:
     compare_previous: with ``personalize``, also the fine-tune as it was before issue 11
         (best epoch on the last 20 % of the calibration, starting weights a candidate, no
         smoother), for the before/after row.
+    keep_predictions: with the smoother or ``personalize``, also return the held-out rows
+        with their population predictions under ``_predictions`` (a DataFrame, not JSON:
+        the caller takes it out), e.g. for figures.
     """
 
     smoother: SmootherConfig | None = None
     personalize: bool = False
     personalize_config: PersonalizeConfig | None = None
     compare_previous: bool = True
+    keep_predictions: bool = False
 
 
 def real_rows(dataset: Dataset) -> Dataset:
@@ -119,6 +128,8 @@ def refit_template_cv(
     if variants:
         merged["strict"] = summarize_variants(variants, seed=seed)
         merged["strict_rows"] = dict(VARIANT_ROWS)
+        if opts.keep_predictions:
+            merged["_predictions"] = population_predictions(variants)
     if opts.smoother is not None:
         merged["filter"] = opts.smoother.to_dict()
     template = "re-fitted per fold on the training real subjects"

@@ -59,19 +59,19 @@ def add_gait_recognition_section(
     keyword arguments) and add the gait-recognition sections; returns the JSON summary."""
     ev = evaluate_gait_recognition(train_datasets, real, workdir, **options)
     _results_section(report, ev)
-    pred = ev.ours.predictions
+    pred = ev.predictions
     truth = pred[[c for c in pred.columns if not c.startswith("pred_")]]
     guess = pred[[f"pred_{c}" for c in OUTPUTS]].rename(columns=lambda c: c[5:])
     strict = ev.results.get(STRICT)
     if strict is not None:
         title = (
-            "Gait recognition: ours on held-out subjects (table: strict protocol, template "
-            "re-fitted per fold; figures: shipped-template folds, LEAKY)"
+            "Gait recognition: ours on held-out subjects (strict protocol: template re-fitted "
+            "per fold; outputs after the causal smoother)"
         )
         metrics = strict["pooled"]
     else:
         title = "Gait recognition: ours on held-out subjects"
-        metrics = ev.ours.merged["pooled"]
+        metrics = ev.results["ours (default)"]["pooled"]
     add_gait_figures(report, title, truth, guess, metrics, prefix="gait_ours")
     return ev.summary
 
@@ -80,7 +80,10 @@ def _results_section(report: Report, ev: GaitEvaluation) -> None:
     proto = ev.summary["protocol"]
     sec = report.section("Gait recognition: held-out subjects")
     mode = (
-        "quick mode: the paper network trains 20 epochs instead of 200 (--full)."
+        "quick mode: the paper network trains 20 epochs of 60 000 drawn samples instead of "
+        "200 passes over all samples, and with real data "
+        "our network is scored under the strict protocol only (the shipped-template row, "
+        "which has seen the held-out subjects through the template, needs --full)."
         if proto["quick"]
         else "full protocols."
     )
@@ -97,7 +100,7 @@ def _results_section(report: Report, ev: GaitEvaluation) -> None:
             rows,
             f"{stat.upper()} on the same folds; n/a: the estimator has no such output",
         )
-    if STRICT in ev.results:
+    if STRICT in ev.results and "ours (default)" in ev.results:
         sec.warning(
             "The shipped synthetic template is fitted on every real subject, so the 'ours "
             "(default)' row (and every other row trained with the synthetic cohort) has seen "
@@ -105,8 +108,16 @@ def _results_section(report: Report, ev: GaitEvaluation) -> None:
             "template on the training real subjects of each fold (`anklegait cv "
             "--refit-template`): that is the unseen-subject figure to quote."
         )
-    warns = sorted({w for f in ev.ours.folds for w in f.get("warnings", [])})
-    for w in warns[:5]:
+    elif STRICT in ev.results:
+        sec.warning(
+            "Every row but ours is fitted on the training folds together with the cohort of "
+            "the shipped synthetic template, which is fitted on every real subject, so those "
+            "rows (the paper network, the fitted baselines, the oracle) have seen the held-out "
+            "subject's mean curves; our network's row is strict (template re-fitted on the "
+            "training real subjects of each fold). The strict oracle, fitted on the training "
+            "real subjects only, is in the strict table below."
+        )
+    for w in ev.warnings[:5]:
         sec.warning(w)
     _targets_table(sec, ev.summary)
     if "strict" in ev.summary:
