@@ -122,8 +122,10 @@ def make_estimator(width: int) -> Any:
     from tests.models.models_toydata import toy_cohort
 
     from anklegait.models.estimator import NetworkEstimator
+    from anklegait.models.networks import default_config
 
-    return NetworkEstimator(width=width, epochs=1, epoch_samples=2000, seed=0).fit(toy_cohort())
+    config = default_config("ours", width=width, epochs=1, epoch_samples=2000)
+    return NetworkEstimator(config=config, seed=0).fit(toy_cohort())
 
 
 def _thread_time(fn: Any, n: int) -> float:
