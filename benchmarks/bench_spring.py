@@ -17,8 +17,11 @@ import statistics
 import time
 from pathlib import Path
 
+import numpy as np
+
 from anklegait.parallel import default_workers
-from anklegait.spring.feasibility import design_mesh_mm
+from anklegait.report.sections.spring import DEMO_START
+from anklegait.spring.feasibility import FeasibilitySettings, design_mesh_mm, unit_to_design
 from anklegait.spring.params import CONTROL
 from anklegait.spring.solve import DEFAULT_MESH_MM, Design, evaluate
 from anklegait.spring.spiral import SPIRAL_EXAMPLE
@@ -29,6 +32,10 @@ TARGET_EVAL_S = 3.0
 TARGET_STUDY_S = 90.0
 #: Converged mesh of the spiral family: the verification mesh (0.35 mm, at most width / 3).
 SPIRAL_MESH_MM = design_mesh_mm(SPIRAL_EXAMPLE, 0.35, 3.0)
+#: The study's chosen design (the demo's start point, at one 5.55 mm plate) and its
+#: verification mesh (0.35 mm, at most the narrowest width / 3).
+CHOSEN = unit_to_design(DEMO_START, FeasibilitySettings(family="spiral")).with_(thickness_mm=5.55)
+CHOSEN_MESH_MM = design_mesh_mm(CHOSEN, 0.35, 3.0)
 
 
 def bench_evaluation(p: Design, mesh_mm: float, repeats: int) -> dict[str, float]:
@@ -53,6 +60,56 @@ def bench_evaluation(p: Design, mesh_mm: float, repeats: int) -> dict[str, float
         "max_von_mises_mpa": r.max_von_mises_mpa,
         "target_seconds": TARGET_EVAL_S,
         "meets_target": wall < TARGET_EVAL_S,
+    }
+
+
+def bench_parts(p: Design, mesh_mm: float) -> dict[str, float]:
+    """Where one evaluation's time goes: gmsh meshing, assembly (the vectorised assembly beside
+    scikit-fem's form loop, side by side), the sparse LU, and the post-processing."""
+    import skfem
+    from skfem.helpers import ddot, sym_grad, trace
+
+    from anklegait.spring.material import MARAGING_300 as M
+    from anklegait.spring.mesh import mesh_design
+    from anklegait.spring.solve import _solve_spd, elasticity_matrix, solve_mesh
+
+    t0 = time.perf_counter()
+    sm = mesh_design(p, mesh_mm)
+    t_mesh = time.perf_counter() - t0
+    basis = skfem.CellBasis(sm.mesh, skfem.ElementVector(skfem.ElementTriP2()), intorder=4)
+    t0 = time.perf_counter()
+    K = elasticity_matrix(basis, M)
+    t_ours = time.perf_counter() - t0
+    lam, mu = M.lame_plane_stress_mpa, M.shear_mpa
+
+    @skfem.BilinearForm
+    def form(u, v, _):  # type: ignore[no-untyped-def]
+        eu = sym_grad(u)
+        return lam * trace(eu) * trace(sym_grad(v)) + 2.0 * mu * ddot(eu, sym_grad(v))
+
+    t0 = time.perf_counter()
+    K_ref = form.assemble(basis)
+    t_form = time.perf_counter() - t0
+    f = np.zeros(K.shape[0])
+    f[basis.nodal_dofs[0, -1]] = 1.0
+    fixed = basis.get_dofs(sm.fixed_facets).all()
+    t0 = time.perf_counter()
+    _solve_spd(K, f, fixed)
+    t_lu = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    res = solve_mesh(sm, p.thickness_mm).result
+    t_total = time.perf_counter() - t0
+    return {
+        "mesh_mm": mesh_mm,
+        "dofs": res.dofs,
+        "mesh_seconds": t_mesh,
+        "assembly_seconds": t_ours,
+        "assembly_skfem_form_seconds": t_form,
+        "assembly_speedup": t_form / t_ours,
+        "assembly_max_abs_diff_rel": float(abs(K - K_ref).max() / abs(K_ref).max()),
+        "lu_seconds": t_lu,
+        "solve_mesh_seconds": t_total,
+        "post_and_basis_seconds": t_total - t_ours - t_lu,
     }
 
 
@@ -86,13 +143,16 @@ def main() -> None:
         "cpus": os.cpu_count(),
         "evaluation": bench_evaluation(CONTROL, DEFAULT_MESH_MM, args.repeats),
         "evaluation_spiral": bench_evaluation(SPIRAL_EXAMPLE, SPIRAL_MESH_MM, args.repeats),
+        "evaluation_chosen": bench_evaluation(CHOSEN, CHOSEN_MESH_MM, args.repeats),
+        "parts_chosen": bench_parts(CHOSEN, CHOSEN_MESH_MM),
+        "load_average_1min": os.getloadavg()[0],
     }
     if not args.skip_study:
         out["study"] = bench_study()
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(json.dumps(out, indent=2), encoding="utf-8")
     print(f"{'case':<28}{'DOFs':>9}{'seconds':>10}{'target':>9}{'ok':>5}")
-    for key in ("evaluation", "evaluation_spiral"):
+    for key in ("evaluation", "evaluation_spiral", "evaluation_chosen"):
         ev = out[key]
         assert isinstance(ev, dict)
         name = f"one {ev['family']} eval ({ev['mesh_mm']:.2f} mm)"
@@ -101,6 +161,14 @@ def main() -> None:
             f"{TARGET_EVAL_S:>9.0f}{'yes' if ev['meets_target'] else 'NO':>5}"
         )
         print(f"{'  mesh / solve+post':<37}{ev['mesh_seconds']:>5.2f}/{ev['solve_seconds']:.2f}")
+    parts = out["parts_chosen"]
+    assert isinstance(parts, dict)
+    print(
+        "chosen design parts (s): mesh {mesh_seconds:.2f}, assembly {assembly_seconds:.2f} "
+        "(scikit-fem form loop {assembly_skfem_form_seconds:.2f}, {assembly_speedup:.1f}x), "
+        "LU {lu_seconds:.2f}, post+bases {post_and_basis_seconds:.2f}".format(**parts)
+    )
+    print(f"load average (1 min) at the end: {out['load_average_1min']:.2f}")
     if "study" in out:
         st = out["study"]
         assert isinstance(st, dict)

@@ -171,6 +171,12 @@ def study(
     solid: bool = typer.Option(
         True, "--solid/--no-solid", help="3-D (solid tetrahedra) check of the chosen design."
     ),
+    solid_mesh_mm: float = typer.Option(
+        None, "--solid-mesh-mm", help="In-plane mesh (mm) of the 3-D check (default 0.7)."
+    ),
+    solid_layers: int = typer.Option(
+        None, "--solid-layers", help="Tetrahedral layers per half plate (default 2)."
+    ),
     reduced: bool = typer.Option(
         False, "--reduced", help="The demo's reduced study (three levels, small search)."
     ),
@@ -198,6 +204,10 @@ def study(
             mesh_mm=mesh_mm, torque_nm=torque_nm, backend=backend, workers=workers
         )
     settings = replace(settings, solid_check=solid, ray_address=ray_address)
+    if solid_mesh_mm is not None:
+        settings = replace(settings, solid_mesh_mm=solid_mesh_mm)
+    if solid_layers is not None:
+        settings = replace(settings, solid_layers=solid_layers)
     with _spinner("design study") as say:
         res = run_study(settings, progress=say)
         say("writing tables and pictures")
@@ -208,6 +218,41 @@ def study(
     for line in summary_lines(res):
         console.print(line)
     console.print(f"wrote {', '.join(str(f) for f in files)}")
+
+
+@app.command()
+def solid(
+    study_json: Path = typer.Option(
+        ..., "--study", help="A study.json; its `chosen` design is checked in 3-D."
+    ),
+    json_out: Path = json_option("the 3-D check"),
+    mesh_mm: float = typer.Option(0.7, "--mesh-mm", help="In-plane mesh (mm), straight triangles."),
+    layers: int = typer.Option(2, "--layers", help="Tetrahedral layers per half plate."),
+    torque_nm: float = typer.Option(DEFAULT_TORQUE_NM, "--torque-nm"),
+) -> None:
+    """3-D check (solid P2 tetrahedra, sparse LU) of a study's chosen design against the
+    plane-stress model on the same triangles; prints the stiffness and peak-stress ratios."""
+    import json
+
+    from anklegait.errors import AnkleGaitError
+    from anklegait.spring.study import StudySettings, solid_check
+
+    need = {"params", "family", "stiffness_nm_per_deg", "max_von_mises_mpa"}
+    try:
+        chosen = json.loads(study_json.read_text()).get("chosen")
+    except (OSError, ValueError, AttributeError) as exc:
+        raise AnkleGaitError(f"{study_json}: not a readable study.json ({exc})") from exc
+    if not isinstance(chosen, dict) or not need <= set(chosen):
+        raise AnkleGaitError(f"{study_json}: chosen: needs a design with {sorted(need)}")
+    settings = StudySettings(solid_mesh_mm=mesh_mm, solid_layers=layers, torque_nm=torque_nm)
+    with _spinner("3-D check"):
+        res = solid_check(chosen, settings)
+    rows = [[k, v] for k, v in res.items() if not isinstance(v, dict)]
+    rows += [[f"chosen_3d.{k}", v] for k, v in res["chosen_3d"].items()]
+    print_table(["quantity", "value"], rows, "3-D check of the chosen design", console)
+    if json_out is not None:
+        write_json(json_out, res)
+        console.print(f"wrote {json_out}")
 
 
 @app.command()
@@ -235,6 +280,12 @@ def feasibility(
     seed: int = seed_option("the sampling and the refinement"),
     backend: str = backend_option(),
     workers: int = typer.Option(None, "--workers", help="Parallel workers (default: CPUs)."),
+    bound: list[str] = typer.Option(
+        [],
+        "--bound",
+        help="Override one search-box bound of the family, NAME=LO:HI (repeatable), e.g. "
+        "--bound n_arms=2:6 --bound sweep_deg=60:300 --bound taper_exponent=0.5:0.5.",
+    ),
 ) -> None:
     """Search one design family (seeded): Pareto fronts, the seed's stress question and the
     lightest design meeting every criterion (``chosen``)."""
@@ -259,6 +310,7 @@ def feasibility(
             backend=backend,
             workers=workers,
         )
+        settings = with_bounds(settings, bound)
     except ValueError as exc:
         raise typer.BadParameter(str(exc)) from exc
     with _spinner("feasibility search") as say:
@@ -267,6 +319,27 @@ def feasibility(
         print_table(header, rows, title, console)
     write_json(json_out, res)
     console.print(f"wrote {json_out}")
+
+
+def with_bounds(settings: Any, overrides: list[str]) -> Any:
+    """``settings`` with its family's box bounds overridden by ``NAME=LO:HI`` strings."""
+    from dataclasses import replace
+
+    field = "spiral_bounds" if settings.family == "spiral" else "bounds"
+    bounds = dict(getattr(settings, field))
+    for item in overrides:
+        name, _, span = item.partition("=")
+        lo, _, hi = span.partition(":")
+        if name not in bounds:
+            raise ValueError(f"--bound {item}: {name!r} is not one of {sorted(bounds)}")
+        try:
+            lo_v, hi_v = float(lo), float(hi)
+        except ValueError as exc:
+            raise ValueError(f"--bound {item}: expected NAME=LO:HI with numbers") from exc
+        if hi_v < lo_v:
+            raise ValueError(f"--bound {item}: HI must be >= LO")
+        bounds[name] = (lo_v, hi_v)
+    return replace(settings, **{field: bounds})
 
 
 def register(root: typer.Typer) -> None:

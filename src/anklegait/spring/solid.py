@@ -4,8 +4,12 @@ The 2-D triangulation of a design is extruded through the thickness (each prism 
 three tetrahedra by the vertex-order rule, which keeps neighbouring prisms conforming). The
 plate is symmetric about its mid-plane, so half of it is modelled (z from 0 to t/2, u_z = 0 on
 z = 0). The bore face is held in x and y, the outer face carries the same tangential traction
-τ = T/(2πR²t). Both models use the same straight-sided triangles and P2 elements, so their
-difference is the plane-stress error alone (not a meshing difference). Units: mm, N, MPa.
+τ = T/(2πR²t). The system is symmetric positive definite (the bore and mid-plane supports stop
+all six rigid-body modes) and is solved by a sparse LU: the plate is thin, so its graph is
+nearly two-dimensional and the fill stays moderate (AMG-preconditioned CG did not converge on
+the spiral arms, even with the rigid-body modes as near-null space). Both models use the same
+straight-sided triangles and P2 elements, so their difference is the plane-stress error alone
+(not a meshing difference). Units: mm, N, MPa.
 """
 
 from __future__ import annotations
@@ -19,7 +23,13 @@ import numpy as np
 from anklegait._extras import require
 from anklegait.spring.material import MARAGING_300, Material
 from anklegait.spring.mesh import SpringMesh, mesh_design
-from anklegait.spring.solve import DEFAULT_TORQUE_NM, Design, solve_mesh
+from anklegait.spring.solve import (
+    DEFAULT_TORQUE_NM,
+    Design,
+    _solve_spd,
+    isotropic_stiffness,
+    solve_mesh,
+)
 
 
 def extrude_tets(p2d: np.ndarray, tri: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -34,25 +44,6 @@ def extrude_tets(p2d: np.ndarray, tri: np.ndarray, z: np.ndarray) -> tuple[np.nd
         a2, b2, c2 = a + n, b + n, c + n
         tets += [np.array([a, b, c, c2]), np.array([a, b, b2, c2]), np.array([a, a2, b2, c2])]
     return pts, np.hstack(tets)
-
-
-def _solve_amg(K: Any, f: np.ndarray, fixed: np.ndarray, mesh: Any) -> np.ndarray:
-    """Conjugate gradients with a smoothed-aggregation AMG preconditioner (pyamg, default
-    near-null space: no rigid-body modes given); a sparse LU would fill in far too much in 3-D.
-    It converges on the annulus and the Table 3 hairpin, but not within 2000 iterations on the
-    chosen spiral design (docs/spring.md)."""
-    skfem = require("skfem", "spring")
-    pyamg = require("pyamg", "spring")
-    from scipy.sparse.linalg import cg
-
-    A, b, x, interior = skfem.condense(K, f, D=fixed)
-    ml = pyamg.smoothed_aggregation_solver(A.tocsr(), B=None, max_coarse=500)
-    sol, info = cg(A, b, rtol=1e-10, maxiter=2000, M=ml.aspreconditioner())
-    if info != 0:
-        raise RuntimeError(f"3-D solve did not converge (cg info {info})")
-    x = np.asarray(x, dtype=float).copy()
-    x[interior] = sol
-    return x
 
 
 def _vm3(g: np.ndarray, lam: float, mu: float) -> np.ndarray:
@@ -88,7 +79,6 @@ def solve_solid_mesh(
 ) -> dict[str, Any]:
     """:func:`solve_solid` on a straight-sided triangulation ``sm`` (order-1 mesh)."""
     skfem = require("skfem", "spring")
-    from skfem.helpers import ddot, sym_grad, trace
 
     if layers < 1:
         raise ValueError(f"layers must be >= 1, got {layers}")
@@ -99,15 +89,13 @@ def solve_solid_mesh(
     pts, tets = extrude_tets(sm.mesh.p, sm.mesh.t, np.linspace(0.0, t / 2.0, layers + 1))
     mesh = skfem.MeshTet1(pts, tets)
     element = skfem.ElementVector(skfem.ElementTetP2())
-    basis = skfem.CellBasis(mesh, element, intorder=4)
+    scalar = skfem.CellBasis(mesh, skfem.ElementTetP2(), intorder=2)
     nu = material.poisson
     lam = material.youngs_mpa * nu / ((1 + nu) * (1 - 2 * nu))  # 3-D Lamé λ (not plane stress)
     mu = material.shear_mpa
-
-    @skfem.BilinearForm
-    def stiffness(u: Any, v: Any, _: Any) -> Any:
-        eu = sym_grad(u)
-        return lam * trace(eu) * trace(sym_grad(v)) + 2.0 * mu * ddot(eu, sym_grad(v))
+    # P2 gradients are linear on straight tetrahedra: order 2 integrates the stiffness exactly.
+    K = isotropic_stiffness(scalar, lam, mu)
+    t_assemble = time.perf_counter() - t0 - t_2d
 
     r_f = np.linalg.norm(mesh.p[:2, mesh.facets], axis=0)
     z_f = mesh.p[2, mesh.facets]
@@ -124,10 +112,11 @@ def solve_solid_mesh(
         r = np.sqrt(w.x[0] ** 2 + w.x[1] ** 2)
         return tau * (-w.x[1] * v[0] + w.x[0] * v[1]) / r
 
-    fixed = np.unique(
-        np.concatenate([basis.get_dofs(bore).all(["u^1", "u^2"]), basis.get_dofs(mid).all(["u^3"])])
-    )
-    u = _solve_amg(stiffness.assemble(basis), traction.assemble(rim_basis), fixed, mesh)
+    # vector dof 3s + i is component i of scalar dof s (as in scikit-fem's ElementVector)
+    on_bore, on_mid = scalar.get_dofs(bore).all(), scalar.get_dofs(mid).all()
+    fixed = np.unique(np.concatenate([3 * on_bore, 3 * on_bore + 1, 3 * on_mid + 2]))
+    u = _solve_spd(K, traction.assemble(rim_basis), fixed)
+    t_solve = time.perf_counter() - t0 - t_2d - t_assemble
 
     @skfem.Functional
     def tangential(w: Any) -> Any:
@@ -148,7 +137,7 @@ def solve_solid_mesh(
     return {
         "mesh_mm": sm.mesh_mm,
         "layers_half_thickness": layers,
-        "dofs_3d": int(basis.N),
+        "dofs_3d": 3 * int(scalar.N),
         "dofs_2d": plane.dofs,
         "stiffness_2d_nm_per_deg": plane.stiffness_nm_per_deg,
         "stiffness_3d_nm_per_deg": k3,
@@ -159,4 +148,7 @@ def solve_solid_mesh(
         "max_von_mises_3d_z_mm": float(mesh.p[2, i]),
         "seconds_2d": t_2d,
         "seconds_3d": time.perf_counter() - t0 - t_2d,
+        "seconds_3d_assembly": t_assemble,
+        "seconds_3d_solve": t_solve,
+        "solver": "sparse LU (SuperLU, symmetric minimum-degree ordering)",
     }

@@ -67,19 +67,38 @@ class Solution:
     result: SpringResult
 
 
+def isotropic_stiffness(scalar_basis: Any, lam: float, mu: float) -> Any:
+    """Stiffness matrix of isotropic linear elasticity (Lamé ``lam``, ``mu`` in MPa) for a vector
+    field whose components each live on ``scalar_basis`` (2-D or 3-D).
+
+    Vectorised over elements, one einsum per term, instead of scikit-fem's Python loop over the
+    local pairs (144 for P2 triangles, 900 for P2 tetrahedra). Degrees of freedom are numbered as
+    scikit-fem's ``ElementVector`` numbers them: component i of scalar dof s is ``dim·s + i``."""
+    from scipy.sparse import coo_matrix
+
+    nloc = len(scalar_basis.basis)
+    g = np.stack([scalar_basis.basis[a][0].grad for a in range(nloc)])  # (a, dim, e, q)
+    dim = g.shape[1]
+    gw = g * scalar_basis.dx[None, None]
+    ke = lam * np.einsum("aieq,bjeq->eaibj", gw, g, optimize=True)
+    ke += mu * np.einsum("ajeq,bieq->eaibj", gw, g, optimize=True)
+    dot = mu * np.einsum("akeq,bkeq->eab", gw, g, optimize=True)
+    for i in range(dim):
+        ke[:, :, i, :, i] += dot
+    n = dim * nloc
+    dofs = (dim * scalar_basis.element_dofs.T[:, :, None] + np.arange(dim)).reshape(-1, n)
+    rows = np.repeat(dofs, n, axis=1).ravel()
+    cols = np.tile(dofs, (1, n)).ravel()
+    size = dim * scalar_basis.N
+    return coo_matrix((ke.ravel(), (rows, cols)), shape=(size, size)).tocsr()
+
+
 def elasticity_matrix(basis: Any, material: Material) -> Any:
-    """Stiffness matrix (per mm thickness) with the plane-stress Lamé parameters."""
+    """Stiffness matrix (per mm thickness) with the plane-stress Lamé parameters, for the
+    vector P2 ``basis`` (assembled on its scalar component's basis and quadrature)."""
     skfem = require("skfem", "spring")
-    from skfem.helpers import ddot, sym_grad, trace
-
-    lam, mu = material.lame_plane_stress_mpa, material.shear_mpa
-
-    @skfem.BilinearForm
-    def form(u: Any, v: Any, _: Any) -> Any:
-        eu = sym_grad(u)
-        return lam * trace(eu) * trace(sym_grad(v)) + 2.0 * mu * ddot(eu, sym_grad(v))
-
-    return form.assemble(basis)
+    scalar = basis.with_element(skfem.ElementTriP2())
+    return isotropic_stiffness(scalar, material.lame_plane_stress_mpa, material.shear_mpa)
 
 
 def _solve_spd(K: Any, f: np.ndarray, fixed: np.ndarray) -> np.ndarray:

@@ -51,6 +51,9 @@ OA_LEVELS: dict[str, tuple[float, ...]] = {
     "d_mm": (1.25, 1.5, 1.75, 2.0),
 }
 TARGET_STIFFNESS_NM_PER_DEG = SEED_STIFFNESS_NM_PER_DEG
+#: The full study's 3-D check: in-plane mesh (mm) and tetrahedral layers per half plate.
+SOLID_MESH_MM = 0.7
+SOLID_LAYERS = 2
 #: Relative stiffness window around the target for the orthogonal-array choice.
 TARGET_TOLERANCE = 0.03
 
@@ -80,10 +83,11 @@ class StudySettings:
         default_factory=lambda: dict(SINGLE_FACTOR_LEVELS)
     )
     oa_levels: dict[str, tuple[float, ...]] = field(default_factory=lambda: dict(OA_LEVELS))
-    #: 3-D check of the chosen design (solid P2 tetrahedra; mesh size and layers per half plate).
+    #: 3-D check of the chosen design (solid P2 tetrahedra on a ``solid_mesh_mm`` triangulation,
+    #: ``solid_layers`` layers per half plate; docs/spring.md has its mesh convergence).
     solid_check: bool = True
-    solid_mesh_mm: float = 1.0
-    solid_layers: int = 2
+    solid_mesh_mm: float = SOLID_MESH_MM
+    solid_layers: int = SOLID_LAYERS
     #: One seeded search per entry (its ``family``); the chosen design is the lightest of all.
     searches: tuple[FeasibilitySettings, ...] = field(
         default_factory=lambda: (
@@ -283,14 +287,39 @@ def run_study(
 
 def solid_check(chosen: dict[str, Any], s: StudySettings) -> dict[str, Any]:
     """The chosen design in 3-D beside plane stress (:func:`anklegait.spring.solid.solve_solid`),
-    on one plate of its stack of plates (a plate over 6 mm is several identical plates)."""
+    on one plate of its stack of plates (a plate over 6 mm is several identical plates), on a
+    ``solid_mesh_mm`` triangulation with ``solid_layers`` layers per half plate.
+
+    The 3-D/2-D ratios (same triangles, so the plane-stress error alone) are applied to the
+    chosen design's fine-mesh values: ``chosen_3d`` says whether it still meets the criteria."""
     from anklegait.spring.solid import solve_solid
 
     p = design_from_dict(chosen["params"], chosen["family"])
     plates = max(1, math.ceil(p.thickness_mm / s.searches[0].max_plate_mm))
     one = p.with_(thickness_mm=p.thickness_mm / plates)
-    mesh = min(s.solid_mesh_mm, chosen["mesh_mm"] * 2.0)
-    return {"plates": plates, **solve_solid(one, mesh, s.solid_layers, s.torque_nm / plates)}
+    out = solve_solid(one, s.solid_mesh_mm, s.solid_layers, s.torque_nm / plates)
+    k3 = chosen["stiffness_nm_per_deg"] * out["stiffness_ratio_3d_2d"]
+    vm3 = chosen["max_von_mises_mpa"] * out["stress_ratio_3d_2d"]
+    fs = s.searches[0]
+    f = fatigue_check(vm3)
+    corrected = {
+        "stiffness_nm_per_deg": k3,
+        "max_von_mises_mpa": vm3,
+        "safety_factor": MARAGING_300.yield_mpa / vm3,
+        "goodman_factor_pulsating": f["goodman_factor_pulsating"],
+        "goodman_factor_reversed": f["reversed_factor"],
+        "meets_stiffness": abs(k3 / fs.target_k_nm_per_deg - 1) <= fs.stiffness_tolerance,
+        "meets_safety": MARAGING_300.yield_mpa / vm3 >= fs.min_safety_factor,
+        "meets_goodman": fatigue_factor(f, fs.fatigue_cases) >= 1.0,
+    }
+    corrected["meets_all"] = all(v for k, v in corrected.items() if k.startswith("meets_"))
+    return {
+        "plates": plates,
+        **out,
+        "stiffness_difference_pct": 100.0 * (out["stiffness_ratio_3d_2d"] - 1.0),
+        "stress_difference_pct": 100.0 * (out["stress_ratio_3d_2d"] - 1.0),
+        "chosen_3d": corrected,
+    }
 
 
 def _with_backend(fs: FeasibilitySettings, s: StudySettings) -> FeasibilitySettings:

@@ -312,7 +312,8 @@ def utilisation_rows(res: dict[str, Any]) -> list[list[Any]]:
 def solid_rows(res: dict[str, Any]) -> list[list[Any]]:
     """The 3-D against the plane-stress model of the chosen design, on the same triangles."""
     s = res["solid_check"]
-    return [
+    rows: list[list[Any]] = [
+        ["plates in the chosen spring (one is modelled)", s.get("plates", 1)],
         [
             "mesh (mm) / tetrahedral layers per half plate",
             f"{s['mesh_mm']:.3g} / {s['layers_half_thickness']}",
@@ -330,6 +331,21 @@ def solid_rows(res: dict[str, Any]) -> list[list[Any]]:
         ["peak stress ratio 3-D / 2-D", _r(s["stress_ratio_3d_2d"], 4)],
         ["seconds 2-D / 3-D", f"{s['seconds_2d']:.1f} / {s['seconds_3d']:.1f}"],
     ]
+    c = s.get("chosen_3d")
+    if c:
+        rows += [
+            [
+                "chosen design with the 3-D ratios: k (Nm/°) / peak VM (MPa)",
+                f"{c['stiffness_nm_per_deg']:.3f} / {c['max_von_mises_mpa']:.0f}",
+            ],
+            [
+                "... safety factor / Goodman 0-to-peak / fully reversed",
+                f"{c['safety_factor']:.2f} / {c['goodman_factor_pulsating']:.2f} / "
+                f"{c['goodman_factor_reversed']:.2f}",
+            ],
+            ["... meets every criterion in 3-D", "yes" if c["meets_all"] else "no"],
+        ]
+    return rows
 
 
 def summary_lines(res: dict[str, Any]) -> list[str]:
@@ -364,6 +380,7 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
             f"{st['torque_share']:.2f} of the SEA torque."
         )
         out.append(fatigue_verdict(res["fatigue"]["chosen"], "The chosen design"))
+        out.append(solid_sentence(res.get("solid_check")))
     else:
         out.append("No searched design could be verified; see the search tables.")
     l16 = res["l16_choice"]
@@ -377,6 +394,24 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
         fatigue_verdict(res["fatigue"]["seed_table3_reported"], "The seed's reported design")
     )
     return out
+
+
+def solid_sentence(sc: dict[str, Any] | None) -> str:
+    """One sentence on the 3-D check of the chosen design (or why there is none)."""
+    if not sc:
+        return "3-D check: not run (--no-solid, or the demo's reduced study without it)."
+    if "failed" in sc:
+        return f"3-D check: failed ({sc['failed']})."
+    c = sc["chosen_3d"]
+    return (
+        f"3-D check ({sc['mesh_mm']:.3g} mm mesh, {sc['layers_half_thickness']} layers per half "
+        f"plate, {sc['dofs_3d']} DOFs): solid tetrahedra are {sc['stiffness_difference_pct']:+.1f} "
+        f"% stiffer and read {sc['stress_difference_pct']:+.1f} % peak stress against plane "
+        f"stress; with these corrections the chosen design has {c['stiffness_nm_per_deg']:.2f} "
+        f"Nm/° and {c['max_von_mises_mpa']:.0f} MPa (fully reversed Goodman "
+        f"{c['goodman_factor_reversed']:.2f}): "
+        + ("it still meets every criterion." if c["meets_all"] else "it misses a criterion.")
+    )
 
 
 def markdown(tables: Sequence[Table], lines: Sequence[str]) -> str:
