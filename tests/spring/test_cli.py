@@ -91,3 +91,26 @@ def test_study_writes_study_json_with_chosen(
 def test_study_rejects_unknown_backend(tmp_path: Path) -> None:
     res = runner.invoke(app, ["spring", "study", "--out", str(tmp_path), "--backend", "mpi"])
     assert res.exit_code != 0
+
+
+def test_solid_rejects_a_study_without_a_chosen_design(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bad = tmp_path / "study.json"
+    bad.write_text(json.dumps({"chosen": None}))
+    assert run(["spring", "solid", "--study", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert "study.json: chosen: needs a design" in err
+
+
+def test_feasibility_bound_overrides() -> None:
+    from anklegait.cli.spring import with_bounds
+    from anklegait.spring.feasibility import FeasibilitySettings
+
+    s = with_bounds(FeasibilitySettings(family="spiral"), ["n_arms=2:6", "taper_exponent=0.5:0.5"])
+    assert s.spiral_bounds["n_arms"] == (2.0, 6.0)
+    assert s.spiral_bounds["taper_exponent"] == (0.5, 0.5)
+    with pytest.raises(ValueError, match="'arms' is not one of"):
+        with_bounds(s, ["arms=2:6"])
+    with pytest.raises(ValueError, match="HI must be >= LO"):
+        with_bounds(s, ["sweep_deg=300:60"])

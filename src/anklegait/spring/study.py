@@ -52,7 +52,7 @@ OA_LEVELS: dict[str, tuple[float, ...]] = {
 }
 TARGET_STIFFNESS_NM_PER_DEG = SEED_STIFFNESS_NM_PER_DEG
 #: The full study's 3-D check: in-plane mesh (mm) and tetrahedral layers per half plate.
-SOLID_MESH_MM = 0.7
+SOLID_MESH_MM = 1.0
 SOLID_LAYERS = 2
 #: Relative stiffness window around the target for the orthogonal-array choice.
 TARGET_TOLERANCE = 0.03
@@ -313,12 +313,32 @@ def solid_check(chosen: dict[str, Any], s: StudySettings) -> dict[str, Any]:
         "meets_goodman": fatigue_factor(f, fs.fatigue_cases) >= 1.0,
     }
     corrected["meets_all"] = all(v for k, v in corrected.items() if k.startswith("meets_"))
+    corrected.update(_plate_for_3d(chosen, p.thickness_mm, k3, vm3, fs))
     return {
         "plates": plates,
         **out,
         "stiffness_difference_pct": 100.0 * (out["stiffness_ratio_3d_2d"] - 1.0),
         "stress_difference_pct": 100.0 * (out["stress_ratio_3d_2d"] - 1.0),
         "chosen_3d": corrected,
+    }
+
+
+def _plate_for_3d(
+    chosen: dict[str, Any], plate_mm: float, k3: float, vm3: float, fs: FeasibilitySettings
+) -> dict[str, Any]:
+    """The thinnest plate (a ``plate_step_mm`` multiple, not thinner than today's) on which the
+    3-D-corrected design meets the stress criteria (σ ∝ 1/t, k ∝ t), its stiffness and mass."""
+    need = max(plate_mm, plate_mm * vm3 / fs.allowable_mpa)
+    step = fs.plate_step_mm
+    plate = math.ceil(need / step - 1e-9) * step
+    k = k3 * plate / plate_mm
+    return {
+        "plate_meeting_stress_mm": plate,
+        "stiffness_at_that_plate_nm_per_deg": k,
+        "max_von_mises_at_that_plate_mpa": vm3 * plate_mm / plate,
+        "mass_at_that_plate_g": chosen["mass_g"] * plate / plate_mm,
+        "meets_stiffness_at_that_plate": abs(k / fs.target_k_nm_per_deg - 1)
+        <= fs.stiffness_tolerance,
     }
 
 

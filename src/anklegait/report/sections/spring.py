@@ -27,6 +27,10 @@ DEMO_SEARCH = (6, 4, 2)
 #: The demo search's verification mesh (mm) and arm-width divisions (the search defaults).
 DEMO_VERIFY_MESH_MM = 0.35
 DEMO_WIDTH_DIVISIONS = 1.5
+#: The demo's 3-D check: in-plane mesh (mm) and layers per half plate, coarser than the full
+#: study's (``study.SOLID_MESH_MM``, ``study.SOLID_LAYERS``): one layer reads the plane-stress
+#: error high (docs/spring.md: +2.9 % stiffness and +5.3 % stress, +2.3 % / +3.2 % with two).
+DEMO_SOLID: tuple[float, int] = (1.0, 1)
 #: Unit-cube point (spiral family, with the thickness coordinate) of the lightest design that
 #: met every criterion in the spiral search (``anklegait spring feasibility --family spiral
 #: --samples 16 --refine 8``, seed 0); the demo's reduced search starts from it and evaluates
@@ -344,6 +348,11 @@ def solid_rows(res: dict[str, Any]) -> list[list[Any]]:
                 f"{c['goodman_factor_reversed']:.2f}",
             ],
             ["... meets every criterion in 3-D", "yes" if c["meets_all"] else "no"],
+            [
+                "... plate that meets the stress criteria in 3-D (mm) / k (Nm/°) / mass (g)",
+                f"{c['plate_meeting_stress_mm']:.2f} / "
+                f"{c['stiffness_at_that_plate_nm_per_deg']:.3f} / {c['mass_at_that_plate_g']:.1f}",
+            ],
         ]
     return rows
 
@@ -410,7 +419,18 @@ def solid_sentence(sc: dict[str, Any] | None) -> str:
         f"stress; with these corrections the chosen design has {c['stiffness_nm_per_deg']:.2f} "
         f"Nm/° and {c['max_von_mises_mpa']:.0f} MPa (fully reversed Goodman "
         f"{c['goodman_factor_reversed']:.2f}): "
-        + ("it still meets every criterion." if c["meets_all"] else "it misses a criterion.")
+        + (
+            "it still meets every criterion."
+            if c["meets_all"]
+            else f"it misses a criterion; a {c['plate_meeting_stress_mm']:.2f} mm plate "
+            f"({c['mass_at_that_plate_g']:.1f} g, {c['stiffness_at_that_plate_nm_per_deg']:.2f} "
+            "Nm/°) meets the stress criteria in 3-D"
+            + (
+                " and the stiffness window."
+                if c["meets_stiffness_at_that_plate"]
+                else " but not the stiffness window."
+            )
+        )
     )
 
 
@@ -569,7 +589,8 @@ def demo_study_settings(backend: str, full: bool) -> Any:
         backend=backend,
         single_levels=levels,
         searches=(search,),
-        solid_check=False,  # the 3-D check takes minutes; `anklegait spring study` runs it
+        solid_mesh_mm=DEMO_SOLID[0],
+        solid_layers=DEMO_SOLID[1],
     )
 
 
