@@ -114,3 +114,27 @@ def test_feasibility_bound_overrides() -> None:
         with_bounds(s, ["arms=2:6"])
     with pytest.raises(ValueError, match="HI must be >= LO"):
         with_bounds(s, ["sweep_deg=300:60"])
+
+
+def test_rescreen_reads_a_search_json(tmp_path: Path) -> None:
+    from anklegait.spring.spiral import SpiralParams
+
+    row = {
+        "params": SpiralParams().to_dict(),
+        "family": "spiral",
+        "stiffness_nm_per_deg": 2.5,
+        "max_von_mises_mpa": 900.0,
+        "torque_nm": 20.0,
+        "area_mm2": 1500.0,
+        "unit": [],
+    }
+    src = tmp_path / "search.json"
+    src.write_text(json.dumps({"settings": {"family": "spiral"}, "designs": [row]}))
+    out = tmp_path / "re.json"
+    res = runner.invoke(
+        app,
+        ["spring", "rescreen", "--search", str(src), "--torque-nm", "6.667", "--json", str(out)],
+    )
+    assert res.exit_code == 0, res.output
+    data = json.loads(out.read_text())
+    assert data["designs"] == 1 and data["criteria"]["torque_nm"] == pytest.approx(6.667)

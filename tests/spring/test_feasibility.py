@@ -21,6 +21,7 @@ from anklegait.spring.feasibility import (
 )
 from anklegait.spring.params import SEED_TABLE3
 from anklegait.spring.solve import evaluate_job
+from anklegait.spring.spiral import SpiralParams
 
 #: A tiny, fast budget: coarse meshes, serial, a little refinement and one verification.
 TINY = FeasibilitySettings(
@@ -220,3 +221,27 @@ def test_settings_reject_unknown_family_and_bad_start() -> None:
         FeasibilitySettings(family="leaf")
     with pytest.raises(ValueError, match="start_units"):
         FeasibilitySettings(start_units=((0.5, 0.5),))
+
+
+def test_rescreen_scales_the_torque_exactly() -> None:
+    """Judging a row again at a third of the torque: the stress at the target is a third, and
+    so the mass at the target (a function of the in-plane shape) is unchanged."""
+    from anklegait.spring.feasibility import rescreen
+
+    row = {
+        "params": SpiralParams().to_dict(),
+        "family": "spiral",
+        "stiffness_nm_per_deg": 2.5,
+        "max_von_mises_mpa": 900.0,
+        "torque_nm": 20.0,
+        "area_mm2": 1500.0,
+    }
+    s20 = FeasibilitySettings(family="spiral")
+    s7 = FeasibilitySettings(family="spiral", torque_nm=20.0 / 3.0)
+    a, b = at_target(row, s20), at_target(row, s7)
+    assert b["max_von_mises_at_target_mpa"] == pytest.approx(a["max_von_mises_at_target_mpa"] / 3)
+    assert b["built_max_von_mises_mpa"] == pytest.approx(a["built_max_von_mises_mpa"] / 3)
+    assert b["mass_g"] == pytest.approx(a["mass_g"])
+    out = rescreen({"designs": [row]}, s7)
+    assert out["designs"] == 1 and out["verified"] is False
+    assert out["meet_all"] == (1 if b["meets_all"] else 0)

@@ -321,6 +321,52 @@ def feasibility(
     console.print(f"wrote {json_out}")
 
 
+@app.command()
+def rescreen(
+    search_json: Path = typer.Option(..., "--search", help="A `spring feasibility` JSON."),
+    torque_nm: float = typer.Option(
+        DEFAULT_TORQUE_NM,
+        "--torque-nm",
+        help="Torque per spring (Nm); 20/3 reads the 20 Nm as the SEA torque of a 3-spring stack.",
+    ),
+    fatigue_cases: str = choice_option(
+        "--fatigue-cases", ("both", "pulsating"), "both", "Goodman load cases."
+    ),
+    json_out: Path = json_option("the rescreen"),
+) -> None:
+    """Judge a finished search's designs again under another torque or fatigue case, by the
+    exact linear scaling (no new solves; search-mesh values, not verified)."""
+    import json
+
+    from anklegait.errors import AnkleGaitError
+    from anklegait.spring.feasibility import FeasibilitySettings
+    from anklegait.spring.feasibility import rescreen as do_rescreen
+
+    try:
+        result = json.loads(search_json.read_text())
+        family = result["settings"]["family"]
+        if not isinstance(result["designs"], list):
+            raise TypeError("designs is not a list")
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise AnkleGaitError(f"{search_json}: not a feasibility JSON ({exc})") from exc
+    s = FeasibilitySettings(family=family, torque_nm=torque_nm, fatigue_cases=fatigue_cases)
+    out = do_rescreen(result, s)
+    best = out["lightest_meets_all"]
+    console.print(
+        f"{out['meet_all']} of {out['designs']} designs meet every criterion at {torque_nm:.3g} "
+        f"Nm per spring ({fatigue_cases})"
+    )
+    if best:
+        console.print(
+            f"lightest: {best['built_mass_g']:.1f} g on a {best['plate_mm']:.2f} mm plate, "
+            f"{best['built_max_von_mises_mpa']:.0f} MPa, ⌀ {best['outer_diameter_mm']:.1f} mm, "
+            f"{best['params']['n_arms']} arms (search mesh, not verified)"
+        )
+    if json_out is not None:
+        write_json(json_out, out)
+        console.print(f"wrote {json_out}")
+
+
 def with_bounds(settings: Any, overrides: list[str]) -> Any:
     """``settings`` with its family's box bounds overridden by ``NAME=LO:HI`` strings."""
     from dataclasses import replace

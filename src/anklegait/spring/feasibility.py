@@ -316,7 +316,9 @@ def at_target(row: dict[str, Any], s: FeasibilitySettings, m: Material = MARAGIN
     p = design_from_dict(row["params"], row.get("family", "hairpin"))
     k, t = row["stiffness_nm_per_deg"], p.thickness_mm
     t_star = t * s.target_k_nm_per_deg / k
-    stress_star = row["max_von_mises_mpa"] * k / s.target_k_nm_per_deg
+    # linear: σ ∝ torque, and at fixed torque σ ∝ 1/t ∝ k (the row may be solved at another torque)
+    torque_scale = s.torque_nm / row.get("torque_nm", s.torque_nm)
+    stress_star = row["max_von_mises_mpa"] * torque_scale * k / s.target_k_nm_per_deg
     mass_g = row["area_mm2"] * t_star * m.density_g_cm3 / 1000.0
     stack = stack_count(s.target_k_nm_per_deg, s.total_k_nm_per_deg)
     fatigue = fatigue_check(stress_star, m)
@@ -571,6 +573,7 @@ def _criteria(s: FeasibilitySettings, m: Material = MARAGING_300) -> dict[str, A
         "stiffness_tolerance": s.stiffness_tolerance,
         "stiffness_per": "spring",
         "torque_nm": s.torque_nm,
+        "torque_per": "spring",
         "target_rotation_deg": s.target_rotation_deg,
         "allowable_stress_mpa": s.max_stress_fraction * m.yield_mpa,
         "fatigue_allowable_peak_mpa": allow,
@@ -585,6 +588,22 @@ def _criteria(s: FeasibilitySettings, m: Material = MARAGING_300) -> dict[str, A
         "max_plate_mm": s.max_plate_mm,
         "material": m.name,
         "density_g_cm3": m.density_g_cm3,
+    }
+
+
+def rescreen(result: dict[str, Any], s: FeasibilitySettings) -> dict[str, Any]:
+    """A finished search's evaluated designs judged again under other criteria ``s`` (e.g. a
+    torque shared by a stack, or one fatigue case) by the exact linear scaling, without solving
+    again: counts and the lightest design meeting every criterion (on the search mesh, not
+    verified)."""
+    rows = [{**r, **at_target(r, s)} for r in result["designs"]]
+    ok = sorted((r for r in rows if r["meets_all"]), key=lambda r: r["built_mass_g"])
+    return {
+        "criteria": _criteria(s),
+        "designs": len(rows),
+        "meet_all": len(ok),
+        "lightest_meets_all": ok[0] if ok else None,
+        "verified": False,
     }
 
 
