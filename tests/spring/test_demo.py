@@ -18,6 +18,7 @@ def test_spring_design_section_reduced(tmp_path: Path, monkeypatch: pytest.Monke
     monkeypatch.setattr(section, "DEMO_LEVELS", 3)
     monkeypatch.setattr(section, "DEMO_VERIFY_MESH_MM", 1.0)
     monkeypatch.setattr(section, "DEMO_WIDTH_DIVISIONS", 0.6)  # verification at width / 1.2
+    monkeypatch.setattr(section, "DEMO_SOLID", (1.6, 1))
     monkeypatch.setattr(mesh_mod, "FILLET_DIVISIONS", 2.0)  # a coarse smoke run
     report = Report(tmp_path / "report")
     res = section.add_spring_design_section(report, tmp_path / "work", backend="serial")
@@ -30,3 +31,8 @@ def test_spring_design_section_reduced(tmp_path: Path, monkeypatch: pytest.Monke
     assert "L16 choice" in html and "10^7 cycles" in html
     assert res["l16_choice"]["failure"] != "none"
     assert res["search"][0]["family"] == "spiral"
+    sc = res["solid_check"]
+    assert sc is not None and "failed" not in sc, sc
+    assert sc["mesh_mm"] == 1.6 and sc["layers_half_thickness"] == 1
+    assert 0.9 < sc["stiffness_ratio_3d_2d"] < 1.1
+    assert "3-D check of the chosen design" in html

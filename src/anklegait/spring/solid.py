@@ -146,6 +146,8 @@ def solve_solid_mesh(
         "max_von_mises_3d_mpa": float(vm_v[i]),
         "stress_ratio_3d_2d": float(vm_v[i]) / plane.max_von_mises_mpa,
         "max_von_mises_3d_z_mm": float(mesh.p[2, i]),
+        "max_von_mises_3d_xy_mm": [float(mesh.p[0, i]), float(mesh.p[1, i])],
+        "max_von_mises_2d_xy_mm": list(plane.max_von_mises_xy_mm),
         "seconds_2d": t_2d,
         "seconds_3d": time.perf_counter() - t0 - t_2d,
         "seconds_3d_assembly": t_assemble,

@@ -408,7 +408,7 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
 def solid_sentence(sc: dict[str, Any] | None) -> str:
     """One sentence on the 3-D check of the chosen design (or why there is none)."""
     if not sc:
-        return "3-D check: not run (--no-solid, or the demo's reduced study without it)."
+        return "3-D check: not run (--no-solid)."
     if "failed" in sc:
         return f"3-D check: failed ({sc['failed']})."
     c = sc["chosen_3d"]
@@ -631,7 +631,9 @@ def add_spring_design_section(
             f"Reduced study for the demo: three levels per factor, the L16 array and a "
             f"{DEMO_MESH_MM} mm mesh away from the roots (default {DEFAULT_MESH_MM} mm), and a "
             f"spiral search of {sum(DEMO_SEARCH[:2])} designs started at the full search's "
-            "choice. `anklegait spring study` (or `anklegait demo --full`) runs it all."
+            f"choice, and a 3-D check on a {DEMO_SOLID[0]} mm mesh with {DEMO_SOLID[1]} layer(s) "
+            "per half plate (reads the plane-stress error high). `anklegait spring study` (or "
+            "`anklegait demo --full`) runs it all."
         )
     for title, header, table in study_tables(res):
         sec.table(header, table, caption=title)
