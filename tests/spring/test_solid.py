@@ -64,14 +64,15 @@ def test_vectorised_assembly_matches_scikit_fem(dim: int) -> None:
     assert abs(ours - ref).max() < 1e-12 * abs(ref).max()
 
 
-def test_thin_plate_tends_to_plane_stress() -> None:
+def test_thin_plate_tends_to_plane_stress(monkeypatch: pytest.MonkeyPatch) -> None:
     """Radial spokes (0.6 mm wide, bending in-plane): a 0.06 mm plate is plane stress to < 0.5 %
     in stiffness; a 6 mm plate (10× the arm width) is stiffer, but by less than the
     plane-strain bound 1/(1 − ν²) = 1.099."""
-    from anklegait.spring.mesh import mesh_spiral
+    import anklegait.spring.mesh as mesh_mod
     from tests.spring.test_spiral import SPOKES
 
-    sm = mesh_spiral(SPOKES, 1.6, order=1)
+    monkeypatch.setattr(mesh_mod, "FILLET_DIVISIONS", 2.0)  # ratios on a coarse mesh suffice
+    sm = mesh_mod.mesh_spiral(SPOKES, 1.6, order=1)
     thin = solve_solid_mesh(sm, 0.06, layers=1)
     thick = solve_solid_mesh(sm, 6.0, layers=1)
     assert thin["stiffness_ratio_3d_2d"] == pytest.approx(1.0, abs=5e-3)
