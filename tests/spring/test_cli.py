@@ -91,3 +91,50 @@ def test_study_writes_study_json_with_chosen(
 def test_study_rejects_unknown_backend(tmp_path: Path) -> None:
     res = runner.invoke(app, ["spring", "study", "--out", str(tmp_path), "--backend", "mpi"])
     assert res.exit_code != 0
+
+
+def test_solid_rejects_a_study_without_a_chosen_design(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bad = tmp_path / "study.json"
+    bad.write_text(json.dumps({"chosen": None}))
+    assert run(["spring", "solid", "--study", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert "study.json: chosen: needs a design" in err
+
+
+def test_feasibility_bound_overrides() -> None:
+    from anklegait.cli.spring import with_bounds
+    from anklegait.spring.feasibility import FeasibilitySettings
+
+    s = with_bounds(FeasibilitySettings(family="spiral"), ["n_arms=2:6", "taper_exponent=0.5:0.5"])
+    assert s.spiral_bounds["n_arms"] == (2.0, 6.0)
+    assert s.spiral_bounds["taper_exponent"] == (0.5, 0.5)
+    with pytest.raises(ValueError, match="'arms' is not one of"):
+        with_bounds(s, ["arms=2:6"])
+    with pytest.raises(ValueError, match="HI must be >= LO"):
+        with_bounds(s, ["sweep_deg=300:60"])
+
+
+def test_rescreen_reads_a_search_json(tmp_path: Path) -> None:
+    from anklegait.spring.spiral import SpiralParams
+
+    row = {
+        "params": SpiralParams().to_dict(),
+        "family": "spiral",
+        "stiffness_nm_per_deg": 2.5,
+        "max_von_mises_mpa": 900.0,
+        "torque_nm": 20.0,
+        "area_mm2": 1500.0,
+        "unit": [],
+    }
+    src = tmp_path / "search.json"
+    src.write_text(json.dumps({"settings": {"family": "spiral"}, "designs": [row]}))
+    out = tmp_path / "re.json"
+    res = runner.invoke(
+        app,
+        ["spring", "rescreen", "--search", str(src), "--torque-nm", "6.667", "--json", str(out)],
+    )
+    assert res.exit_code == 0, res.output
+    data = json.loads(out.read_text())
+    assert data["designs"] == 1 and data["criteria"]["torque_nm"] == pytest.approx(6.667)

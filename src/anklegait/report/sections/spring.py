@@ -27,6 +27,10 @@ DEMO_SEARCH = (6, 4, 2)
 #: The demo search's verification mesh (mm) and arm-width divisions (the search defaults).
 DEMO_VERIFY_MESH_MM = 0.35
 DEMO_WIDTH_DIVISIONS = 1.5
+#: The demo's 3-D check: in-plane mesh (mm) and layers per half plate, coarser than the full
+#: study's (``study.SOLID_MESH_MM``, ``study.SOLID_LAYERS``): one layer reads the plane-stress
+#: error high (docs/spring.md: +2.9 % stiffness and +5.3 % stress, +2.3 % / +3.2 % with two).
+DEMO_SOLID: tuple[float, int] = (1.0, 1)
 #: Unit-cube point (spiral family, with the thickness coordinate) of the lightest design that
 #: met every criterion in the spiral search (``anklegait spring feasibility --family spiral
 #: --samples 16 --refine 8``, seed 0); the demo's reduced search starts from it and evaluates
@@ -312,7 +316,8 @@ def utilisation_rows(res: dict[str, Any]) -> list[list[Any]]:
 def solid_rows(res: dict[str, Any]) -> list[list[Any]]:
     """The 3-D against the plane-stress model of the chosen design, on the same triangles."""
     s = res["solid_check"]
-    return [
+    rows: list[list[Any]] = [
+        ["plates in the chosen spring (one is modelled)", s.get("plates", 1)],
         [
             "mesh (mm) / tetrahedral layers per half plate",
             f"{s['mesh_mm']:.3g} / {s['layers_half_thickness']}",
@@ -330,6 +335,26 @@ def solid_rows(res: dict[str, Any]) -> list[list[Any]]:
         ["peak stress ratio 3-D / 2-D", _r(s["stress_ratio_3d_2d"], 4)],
         ["seconds 2-D / 3-D", f"{s['seconds_2d']:.1f} / {s['seconds_3d']:.1f}"],
     ]
+    c = s.get("chosen_3d")
+    if c:
+        rows += [
+            [
+                "chosen design with the 3-D ratios: k (Nm/°) / peak VM (MPa)",
+                f"{c['stiffness_nm_per_deg']:.3f} / {c['max_von_mises_mpa']:.0f}",
+            ],
+            [
+                "... safety factor / Goodman 0-to-peak / fully reversed",
+                f"{c['safety_factor']:.2f} / {c['goodman_factor_pulsating']:.2f} / "
+                f"{c['goodman_factor_reversed']:.2f}",
+            ],
+            ["... meets every criterion in 3-D", "yes" if c["meets_all"] else "no"],
+            [
+                "... plate that meets the stress criteria in 3-D (mm) / k (Nm/°) / mass (g)",
+                f"{c['plate_meeting_stress_mm']:.2f} / "
+                f"{c['stiffness_at_that_plate_nm_per_deg']:.3f} / {c['mass_at_that_plate_g']:.1f}",
+            ],
+        ]
+    return rows
 
 
 def summary_lines(res: dict[str, Any]) -> list[str]:
@@ -364,6 +389,7 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
             f"{st['torque_share']:.2f} of the SEA torque."
         )
         out.append(fatigue_verdict(res["fatigue"]["chosen"], "The chosen design"))
+        out.append(solid_sentence(res.get("solid_check")))
     else:
         out.append("No searched design could be verified; see the search tables.")
     l16 = res["l16_choice"]
@@ -377,6 +403,35 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
         fatigue_verdict(res["fatigue"]["seed_table3_reported"], "The seed's reported design")
     )
     return out
+
+
+def solid_sentence(sc: dict[str, Any] | None) -> str:
+    """One sentence on the 3-D check of the chosen design (or why there is none)."""
+    if not sc:
+        return "3-D check: not run (--no-solid)."
+    if "failed" in sc:
+        return f"3-D check: failed ({sc['failed']})."
+    c = sc["chosen_3d"]
+    return (
+        f"3-D check ({sc['mesh_mm']:.3g} mm mesh, {sc['layers_half_thickness']} layers per half "
+        f"plate, {sc['dofs_3d']} DOFs): solid tetrahedra are {sc['stiffness_difference_pct']:+.1f} "
+        f"% stiffer and read {sc['stress_difference_pct']:+.1f} % peak stress against plane "
+        f"stress; with these corrections the chosen design has {c['stiffness_nm_per_deg']:.2f} "
+        f"Nm/° and {c['max_von_mises_mpa']:.0f} MPa (fully reversed Goodman "
+        f"{c['goodman_factor_reversed']:.2f}): "
+        + (
+            "it still meets every criterion."
+            if c["meets_all"]
+            else f"it misses a criterion; a {c['plate_meeting_stress_mm']:.2f} mm plate "
+            f"({c['mass_at_that_plate_g']:.1f} g, {c['stiffness_at_that_plate_nm_per_deg']:.2f} "
+            "Nm/°) meets the stress criteria in 3-D"
+            + (
+                " and the stiffness window."
+                if c["meets_stiffness_at_that_plate"]
+                else " but not the stiffness window."
+            )
+        )
+    )
 
 
 def markdown(tables: Sequence[Table], lines: Sequence[str]) -> str:
@@ -534,7 +589,8 @@ def demo_study_settings(backend: str, full: bool) -> Any:
         backend=backend,
         single_levels=levels,
         searches=(search,),
-        solid_check=False,  # the 3-D check takes minutes; `anklegait spring study` runs it
+        solid_mesh_mm=DEMO_SOLID[0],
+        solid_layers=DEMO_SOLID[1],
     )
 
 
@@ -575,7 +631,9 @@ def add_spring_design_section(
             f"Reduced study for the demo: three levels per factor, the L16 array and a "
             f"{DEMO_MESH_MM} mm mesh away from the roots (default {DEFAULT_MESH_MM} mm), and a "
             f"spiral search of {sum(DEMO_SEARCH[:2])} designs started at the full search's "
-            "choice. `anklegait spring study` (or `anklegait demo --full`) runs it all."
+            f"choice, and a 3-D check on a {DEMO_SOLID[0]} mm mesh with {DEMO_SOLID[1]} layer(s) "
+            "per half plate (reads the plane-stress error high). `anklegait spring study` (or "
+            "`anklegait demo --full`) runs it all."
         )
     for title, header, table in study_tables(res):
         sec.table(header, table, caption=title)
