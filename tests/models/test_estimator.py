@@ -78,3 +78,9 @@ def test_speed_outside_the_trained_range_is_flagged(cohort: Dataset) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error", OutOfRangeWarning)
         est.predict(toy_cohort(1, seed=2))  # inside the range: no warning
+
+
+def test_shank_mean_input_trains_and_predicts(cohort: Dataset) -> None:
+    est = NetworkEstimator(config=_ours(epochs=1, shank_mean_tau_s=1.0)).fit(cohort)
+    assert est.config_.window.n_inputs == 23 and len(est.input_norm_.mean) == 23
+    assert np.isfinite(est.predict(cohort).to_numpy()).all()

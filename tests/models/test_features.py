@@ -85,3 +85,26 @@ def test_check_frame_names_the_problem() -> None:
         check_frame(bad)
     with pytest.raises(DataFormatError, match="no samples"):
         check_frame(frame.iloc[:0])
+
+
+def test_shank_mean_input_is_a_causal_exponential_mean_per_trial() -> None:
+    frame = _two_trials()
+    spec = WindowSpec(0.4, 0.04, ("shank_angle_sagittal_deg",), mean_tau_s=0.5)
+    assert spec.n_inputs == 12
+    x = window_inputs(frame, spec)
+    shank = frame["shank_angle_sagittal_deg"].to_numpy(float)
+    first_b = int(np.flatnonzero(frame["subject"].eq("b"))[0])
+    k = np.exp(-1.0 / (100.0 * 0.5))
+    expected = np.empty(first_b)
+    expected[0] = shank[0]
+    for i in range(1, first_b):
+        expected[i] = k * expected[i - 1] + (1 - k) * shank[i]
+    assert np.allclose(x[:first_b, -1], expected, atol=1e-4)
+    assert x[first_b, -1] == np.float32(shank[first_b])  # restarts with trial b
+    changed = frame.copy()
+    changed.loc[300:, "shank_angle_sagittal_deg"] += 50.0  # the future of row 299
+    assert np.array_equal(window_inputs(changed, spec)[:300], x[:300])
+    perm = np.random.default_rng(1).permutation(len(frame))
+    assert np.array_equal(window_inputs(frame.iloc[perm], spec), x[perm])
+    with pytest.raises(ValueError, match="mean_tau_s"):
+        WindowSpec(mean_tau_s=-1.0)

@@ -94,3 +94,14 @@ def test_augmentation_offsets_only_the_angle_taps() -> None:
     out = aug(x, torch.Generator().manual_seed(0))
     assert torch.all(out[:, 1::2] == 0)  # rates untouched
     assert torch.all(out[:, 0] == out[:, 2]) and torch.any(out[:, 0] != 0)  # same offset per tap
+
+
+def test_augmentation_moves_the_shank_mean_input_with_the_shank_taps() -> None:
+    cfg = default_config("ours", aug_offset_deg=5.0, history_s=0.08, shank_mean_tau_s=1.0)
+    n_in = cfg.window.n_inputs  # 3 taps x (angle, rate) + the shank mean
+    assert n_in == 7
+    aug = input_augmentation(cfg, (0.0,) * n_in, (1.0,) * n_in)
+    assert aug is not None
+    out = aug(torch.zeros(4, n_in), torch.Generator().manual_seed(0))
+    assert torch.all(out[:, -1] == out[:, 0]) and torch.any(out[:, -1] != 0)
+    assert torch.all(out[:, 1:-1:2] == 0)  # rates untouched

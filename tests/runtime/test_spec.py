@@ -113,3 +113,15 @@ def test_inconsistent_shapes_are_rejected(ours_est: Any) -> None:
         replace(rm, input_mean=rm.input_mean[:-1])
     with pytest.raises(RuntimeModelError, match="stage2"):
         replace(rm, stage2=rm.stage2[1:])
+
+
+def test_a_shank_mean_model_is_refused_not_mis_run(ours_dir: Path, tmp_path: Path) -> None:
+    folder = tmp_path / "shank-mean"
+    folder.mkdir()
+    for f in ours_dir.iterdir():
+        (folder / f.name).write_bytes(f.read_bytes())
+    meta = json.loads((folder / "model.json").read_text())
+    meta["config"]["shank_mean_tau_s"] = 1.0
+    (folder / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(RuntimeModelError, match="shank_mean_tau_s"):
+        load_runtime_model(folder)

@@ -26,12 +26,16 @@ class WindowSpec:
 
     ``history_s = 0`` is an instantaneous input (one tap). ``signals`` names the IMU columns
     used: the window's own default is all six (the paper's input); the networks choose theirs
-    through ``NetConfig.signals`` (ours: the two sagittal signals).
+    through ``NetConfig.signals`` (ours: the two sagittal signals). ``mean_tau_s > 0`` appends
+    one more input after the taps: a causal exponential mean of the sagittal shank angle (deg)
+    with that time constant (s), started at each trial's first sample: the wearer's mean
+    shank inclination over the last strides (0: off).
     """
 
     history_s: float = 0.0
     step_s: float = 0.04
     signals: tuple[str, ...] = IMU_COLUMNS
+    mean_tau_s: float = 0.0
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.history_s) and self.history_s >= 0):
@@ -41,6 +45,8 @@ class WindowSpec:
         unknown = [c for c in self.signals if c not in IMU_COLUMNS]
         if unknown or not self.signals:
             raise ValueError(f"signals must be a non-empty subset of {IMU_COLUMNS}, got {unknown}")
+        if not (np.isfinite(self.mean_tau_s) and self.mean_tau_s >= 0):
+            raise ValueError(f"mean_tau_s must be >= 0, got {self.mean_tau_s}")
 
     @property
     def lags_s(self) -> NDArray[np.float64]:
@@ -50,8 +56,9 @@ class WindowSpec:
 
     @property
     def n_inputs(self) -> int:
-        """Input width: ``len(signals)`` values per tap (2 for ours, 6 for the paper's)."""
-        return len(self.signals) * len(self.lags_s)
+        """Input width: ``len(signals)`` values per tap (2 for ours, 6 for the paper's), plus
+        one for the shank mean when ``mean_tau_s > 0``."""
+        return len(self.signals) * len(self.lags_s) + (1 if self.mean_tau_s > 0 else 0)
 
 
 def check_frame(frame: pd.DataFrame, where: str = "data", labels: bool = True) -> None:
@@ -105,7 +112,33 @@ def window_inputs(frame: pd.DataFrame, spec: WindowSpec) -> F32:
     gathered = signals[order][src]  # (n, taps, 6)
     out = np.empty_like(gathered)
     out[order] = gathered
-    return out.reshape(len(frame), -1)
+    flat = out.reshape(len(frame), -1)
+    if spec.mean_tau_s <= 0:
+        return flat
+    shank = frame[SHANK_MEAN_SIGNAL].to_numpy(dtype=np.float64)[order]
+    mean = np.empty(len(frame), dtype=np.float32)
+    mean[order] = causal_mean(shank, start, rate, spec.mean_tau_s)
+    return np.concatenate([flat, mean[:, None]], axis=1)
+
+
+#: The signal whose causal mean ``WindowSpec.mean_tau_s`` appends.
+SHANK_MEAN_SIGNAL = "shank_angle_sagittal_deg"
+
+
+def causal_mean(
+    x: NDArray[np.float64], start: I64, rate_hz: NDArray[np.float64], tau_s: float
+) -> NDArray[np.float64]:
+    """Exponential mean ``m[i] = m[i-1] + a (x[i] - m[i-1])``, ``a = 1 - exp(-1 / (rate tau))``,
+    of trial-sorted samples; ``m`` restarts at each trial's first sample (``start``)."""
+    from scipy.signal import lfilter
+
+    out = np.empty_like(x)
+    firsts = np.flatnonzero(start == np.arange(len(x)))
+    for a, b in zip(firsts, [*firsts[1:], len(x)], strict=True):
+        k = float(np.exp(-1.0 / (rate_hz[a] * tau_s)))
+        seg = x[a:b]
+        out[a:b], _ = lfilter([1.0 - k], [1.0, -k], seg, zi=[k * seg[0]])
+    return out
 
 
 def phase_rate_pct_s(frame: pd.DataFrame) -> NDArray[np.float64]:

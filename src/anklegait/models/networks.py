@@ -55,6 +55,8 @@ class NetConfig:
     aug_offset_deg, aug_gain: training-time input perturbation (0: off).
     source_balance: 0..1, how far each source gets equal weight in training (``source``).
     epoch_samples: rows drawn per epoch (0: every row once).
+    shank_mean_tau_s: time constant (s) of an extra input, the causal exponential mean of
+        the sagittal shank angle (the wearer's inclination over the last strides); 0: off.
     """
 
     arch: str = DEFAULT_ARCH
@@ -76,6 +78,7 @@ class NetConfig:
     aug_gain: float = 0.0
     source_balance: float = 1.0
     epoch_samples: int = 60_000
+    shank_mean_tau_s: float = 0.0
 
     def __post_init__(self) -> None:
         if self.arch not in ARCHS:
@@ -108,7 +111,9 @@ class NetConfig:
     @property
     def window(self) -> WindowSpec:
         """The input window."""
-        return WindowSpec(self.history_s, self.step_s, SIGNAL_SETS[self.signals])
+        return WindowSpec(
+            self.history_s, self.step_s, SIGNAL_SETS[self.signals], self.shank_mean_tau_s
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form."""

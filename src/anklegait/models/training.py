@@ -20,6 +20,7 @@ from torch import Tensor, nn
 
 from anklegait.data.dataset import TRIAL_KEY
 from anklegait.data.schema import DataFormatError
+from anklegait.models.features import SHANK_MEAN_SIGNAL
 from anklegait.models.networks import NetConfig, OursNet, PaperNet
 
 EVAL_BATCH = 65536
@@ -38,19 +39,22 @@ def input_augmentation(
     if config.aug_gain == 0 and config.aug_offset_deg == 0:
         return None
     spec = config.window
-    is_angle = torch.tensor(
-        [s.endswith("_deg") for _ in spec.lags_s for s in spec.signals], dtype=torch.float32
-    )
+    angle = [s.endswith("_deg") for _ in spec.lags_s for s in spec.signals]
+    is_angle = torch.tensor(angle + [True] * (spec.n_inputs - len(angle)), dtype=torch.float32)
     m = torch.tensor(mean, dtype=torch.float32)
     sc = torch.tensor(scale, dtype=torch.float32)
     n_sig = len(spec.signals)
+    extra = spec.n_inputs - len(angle)  # the shank-mean input shares the shank's offset
+    sag = spec.signals.index(SHANK_MEAN_SIGNAL) if SHANK_MEAN_SIGNAL in spec.signals else 0
 
     def apply(x: Tensor, gen: torch.Generator) -> Tensor:
         n = len(x)
         gain = 1.0 + config.aug_gain * torch.randn(n, 1, generator=gen)
-        offset = config.aug_offset_deg * torch.randn(n, n_sig, generator=gen)
-        offset = offset.repeat(1, len(spec.lags_s)) * is_angle
-        return x * gain + ((gain - 1.0) * m + offset) / sc
+        draw = config.aug_offset_deg * torch.randn(n, n_sig, generator=gen)
+        offset = draw.repeat(1, len(spec.lags_s))
+        if extra:
+            offset = torch.cat([offset, draw[:, sag : sag + 1]], dim=1)
+        return x * gain + ((gain - 1.0) * m + offset * is_angle) / sc
 
     return apply
 

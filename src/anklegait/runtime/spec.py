@@ -429,6 +429,11 @@ def _assemble(
         raise RuntimeModelError(
             f"{where}: config field 'arch' is {arch!r}, not one of {list(TARGETS)}"
         )
+    if float(config.get("shank_mean_tau_s", 0.0) or 0.0) > 0:
+        raise RuntimeModelError(
+            f"{where}: config field 'shank_mean_tau_s' > 0 (the shank-mean input) is not "
+            "supported by the runtime and the C export yet"
+        )
     return RuntimeModel(
         arch=arch,
         signals=signals,
