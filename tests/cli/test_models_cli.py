@@ -166,3 +166,17 @@ def test_refit_template_needs_subject_split(tmp_path):
     res = runner.invoke(app, ["cv", "--data", str(folder), "--refit-template", "--split", "frames"])
     assert res.exit_code == 2
     assert "--refit-template folds over real subjects" in " ".join(res.output.split())
+
+
+def test_signal_and_shank_mean_flags_reach_the_config(
+    tiny_frame: pd.DataFrame, tmp_path: Path
+) -> None:
+    train, _ = _data(tiny_frame, tmp_path)
+    model = tmp_path / "m"
+    flags = ["--signals", "all", "--shank-mean-tau-s", "1.5", "--epochs", "1"]
+    res = runner.invoke(app, ["train", "--data", str(train), "--out", str(model), *flags])
+    assert res.exit_code == 0, res.output
+    config = json.loads((model / "model.json").read_text())["config"]
+    assert config["signals"] == "all" and config["shank_mean_tau_s"] == 1.5
+    bad = runner.invoke(app, ["train", "--data", str(train), "--out", str(model), "--signals", "x"])
+    assert bad.exit_code != 0 and "signals" in bad.output

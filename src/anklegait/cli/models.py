@@ -32,14 +32,16 @@ def _estimator(
     seed: int,
     threads: int | None = 1,
     progress: bool = False,
+    **more: Any,
 ) -> Any:
-    """A ``NetworkEstimator`` of ``arch``'s documented defaults with the flags given."""
+    """A ``NetworkEstimator`` of ``arch``'s documented defaults with the flags given
+    (``more``: further ``NetConfig`` fields; ``None`` keeps the default)."""
     if arch not in ARCHS:
         raise typer.BadParameter(f"{arch!r} is not one of {', '.join(ARCHS)}", param_hint="--arch")
     from anklegait.models.estimator import NetworkEstimator
     from anklegait.models.networks import default_config
 
-    flags = {"epochs": epochs, "width": width, "history_s": history_s}
+    flags = {"epochs": epochs, "width": width, "history_s": history_s, **more}
     try:
         config = default_config(arch, **{k: v for k, v in flags.items() if v is not None})
     except ValueError as exc:
@@ -69,6 +71,15 @@ def train(
     epochs: int | None = typer.Option(None, "--epochs", help="Epochs (default: the arch's)."),
     width: int | None = typer.Option(None, "--width", help="Hidden width (default: the arch's)."),
     history_s: float | None = typer.Option(None, "--history-s", help="Input history (s)."),
+    signals: str | None = typer.Option(
+        None, "--signals", help="Input signals: sagittal | all (default: the arch's)."
+    ),
+    shank_mean_tau_s: float | None = typer.Option(
+        None,
+        "--shank-mean-tau-s",
+        help="Add the causal mean of the shank angle with this time constant (s) as an input "
+        "(0: off, the default).",
+    ),
     seed: int = typer.Option(0, "--seed", help="Seed of weights, hold-out and batches."),
     threads: int = typer.Option(1, "--threads", help="torch threads."),
 ) -> None:
@@ -76,7 +87,8 @@ def train(
     from anklegait.models.io import save_model
 
     ds = load_datasets(data)
-    est = _estimator(arch, epochs, width, history_s, seed, threads, progress=True).fit(ds)
+    more: dict[str, Any] = {"signals": signals, "shank_mean_tau_s": shank_mean_tau_s}
+    est = _estimator(arch, epochs, width, history_s, seed, threads, True, **more).fit(ds)
     save_model(est, out)
     best = min(h["val_loss"] for h in est.history_)
     typer.echo(
@@ -141,6 +153,15 @@ def cv(
     epochs: int | None = typer.Option(None, "--epochs", help="Epochs (default: the arch's)."),
     width: int | None = typer.Option(None, "--width", help="Hidden width (default: the arch's)."),
     history_s: float | None = typer.Option(None, "--history-s", help="Input history (s)."),
+    signals: str | None = typer.Option(
+        None, "--signals", help="Input signals: sagittal | all (default: the arch's)."
+    ),
+    shank_mean_tau_s: float | None = typer.Option(
+        None,
+        "--shank-mean-tau-s",
+        help="Add the causal mean of the shank angle with this time constant (s) as an input "
+        "(0: off, the default).",
+    ),
     json_out: Path | None = typer.Option(None, "--json", help="Write the CV JSON here."),
     backend: str = backend_option(),
     workers: int | None = typer.Option(None, "--workers", help="Parallel workers."),
@@ -180,7 +201,8 @@ def cv(
             f"{split!r} is not one of {', '.join(SPLITS)}", param_hint="--split"
         )
     ds = load_datasets(data)
-    est = _estimator(arch, epochs, width, history_s, seed)
+    more: dict[str, Any] = {"signals": signals, "shank_mean_tau_s": shank_mean_tau_s}
+    est = _estimator(arch, epochs, width, history_s, seed, **more)
     console = Console()
     if refit_template:
         opts = _strict_options(use_filter, personalize)
