@@ -117,17 +117,9 @@ def test_feasibility_bound_overrides() -> None:
 
 
 def test_rescreen_reads_a_search_json(tmp_path: Path) -> None:
-    from anklegait.spring.spiral import SpiralParams
+    from tests.spring.rows import spiral_row
 
-    row = {
-        "params": SpiralParams().to_dict(),
-        "family": "spiral",
-        "stiffness_nm_per_deg": 2.5,
-        "max_von_mises_mpa": 900.0,
-        "torque_nm": 20.0,
-        "area_mm2": 1500.0,
-        "unit": [],
-    }
+    row = spiral_row(unit=[])
     src = tmp_path / "search.json"
     src.write_text(json.dumps({"settings": {"family": "spiral"}, "designs": [row]}))
     out = tmp_path / "re.json"

@@ -21,7 +21,6 @@ from anklegait.spring.feasibility import (
 )
 from anklegait.spring.params import SEED_TABLE3
 from anklegait.spring.solve import evaluate_job
-from anklegait.spring.spiral import SpiralParams
 
 #: A tiny, fast budget: coarse meshes, serial, a little refinement and one verification.
 TINY = FeasibilitySettings(
@@ -227,15 +226,9 @@ def test_rescreen_scales_the_torque_exactly() -> None:
     """Judging a row again at a third of the torque: the stress at the target is a third, and
     so the mass at the target (a function of the in-plane shape) is unchanged."""
     from anklegait.spring.feasibility import rescreen
+    from tests.spring.rows import spiral_row
 
-    row = {
-        "params": SpiralParams().to_dict(),
-        "family": "spiral",
-        "stiffness_nm_per_deg": 2.5,
-        "max_von_mises_mpa": 900.0,
-        "torque_nm": 20.0,
-        "area_mm2": 1500.0,
-    }
+    row = spiral_row()
     s20 = FeasibilitySettings(family="spiral")
     s7 = FeasibilitySettings(family="spiral", torque_nm=20.0 / 3.0)
     a, b = at_target(row, s20), at_target(row, s7)

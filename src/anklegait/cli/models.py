@@ -64,6 +64,23 @@ def print_metrics(metrics: dict[str, Any], title: str = "metrics", console: Any 
         print_table(RELATIVE_HEADER, rel, f"{title}: relative-error shares", console)
 
 
+def _signals_option() -> Any:
+    """``--signals``: the network's IMU input set (NetConfig.signals)."""
+    return typer.Option(
+        None, "--signals", help="Input signals: sagittal | all (default: the arch's)."
+    )
+
+
+def _shank_mean_option() -> Any:
+    """``--shank-mean-tau-s``: the optional causal shank-mean input (NetConfig field)."""
+    return typer.Option(
+        None,
+        "--shank-mean-tau-s",
+        help="Add the causal mean of the shank angle with this time constant (s) as an input "
+        "(0: off, the default).",
+    )
+
+
 def train(
     data: list[Path] = _DATA,
     out: Path = typer.Option(..., "--out", help="Model folder to write."),
@@ -71,15 +88,8 @@ def train(
     epochs: int | None = typer.Option(None, "--epochs", help="Epochs (default: the arch's)."),
     width: int | None = typer.Option(None, "--width", help="Hidden width (default: the arch's)."),
     history_s: float | None = typer.Option(None, "--history-s", help="Input history (s)."),
-    signals: str | None = typer.Option(
-        None, "--signals", help="Input signals: sagittal | all (default: the arch's)."
-    ),
-    shank_mean_tau_s: float | None = typer.Option(
-        None,
-        "--shank-mean-tau-s",
-        help="Add the causal mean of the shank angle with this time constant (s) as an input "
-        "(0: off, the default).",
-    ),
+    signals: str | None = _signals_option(),
+    shank_mean_tau_s: float | None = _shank_mean_option(),
     seed: int = typer.Option(0, "--seed", help="Seed of weights, hold-out and batches."),
     threads: int = typer.Option(1, "--threads", help="torch threads."),
 ) -> None:
@@ -153,15 +163,8 @@ def cv(
     epochs: int | None = typer.Option(None, "--epochs", help="Epochs (default: the arch's)."),
     width: int | None = typer.Option(None, "--width", help="Hidden width (default: the arch's)."),
     history_s: float | None = typer.Option(None, "--history-s", help="Input history (s)."),
-    signals: str | None = typer.Option(
-        None, "--signals", help="Input signals: sagittal | all (default: the arch's)."
-    ),
-    shank_mean_tau_s: float | None = typer.Option(
-        None,
-        "--shank-mean-tau-s",
-        help="Add the causal mean of the shank angle with this time constant (s) as an input "
-        "(0: off, the default).",
-    ),
+    signals: str | None = _signals_option(),
+    shank_mean_tau_s: float | None = _shank_mean_option(),
     json_out: Path | None = typer.Option(None, "--json", help="Write the CV JSON here."),
     backend: str = backend_option(),
     workers: int | None = typer.Option(None, "--workers", help="Parallel workers."),
