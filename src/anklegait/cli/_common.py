@@ -47,9 +47,9 @@ def json_option(what: str = "the results") -> Any:
     return typer.Option(None, "--json", help=f"Write {what} as JSON here.")
 
 
-def write_json(path: Path, obj: Any) -> Path:
+def write_json(path: Path, obj: Any, indent: int = 2) -> Path:
     """Write ``obj`` as indented JSON, creating the folder (:func:`anklegait._json.write_json`)."""
-    return _json.write_json(path, obj)
+    return _json.write_json(path, obj, indent)
 
 
 def cell_text(value: Any) -> str:

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import typer
 from rich.console import Console
 from rich.table import Table
+
+from anklegait.cli._common import write_json
 
 
 def template_holdout(
@@ -33,7 +34,7 @@ def template_holdout(
         table.add_row(src, *(f"{vals.get(k, float('nan')):.2f}" for k in keys))
     Console().print(table)
     if json_out is not None:
-        json_out.write_text(json.dumps({"summary": summary, "rows": rows}, indent=1))
+        write_json(json_out, {"summary": summary, "rows": rows}, indent=1)
 
 
 def register(app: typer.Typer) -> None:

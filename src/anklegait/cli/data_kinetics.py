@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 import typer
 
 from anklegait import __version__
-from anklegait.cli._common import fail
+from anklegait.cli._common import fail, write_json
 
 
 def _table(rows: list[dict[str, Any]], load: Any) -> list[str]:
@@ -117,10 +116,9 @@ def ankle_moment(
         typer.echo(f"skipped {tid}: {why}", err=True)
     typer.echo(f"wrote {out} ({strides.n_strides} strides)")
     if report is not None:
-        report.parent.mkdir(parents=True, exist_ok=True)
         payload = {"command": command, "fit": lines, "bins": rows, "comparisons": comparisons,
                    "trials": [r.to_dict() for r in reports], "skipped": skipped}  # fmt: skip
-        report.write_text(json.dumps(payload, indent=1))
+        write_json(report, payload, indent=1)
 
 
 def register(app: typer.Typer) -> None:

@@ -9,7 +9,7 @@ from typing import Any
 
 import typer
 
-from anklegait.cli._common import fail
+from anklegait.cli._common import fail, write_json
 from anklegait.errors import AnkleGaitError
 
 FORMATS = ("c", "onnx")
@@ -110,7 +110,7 @@ def _export_onnx(rm: Any, out: Path) -> None:
     except ImportError as exc:
         raise ExportError(f"--format onnx: the ONNX exporter is not available ({exc})") from exc
     result = mod.export_onnx(rm, out)
-    (out / "report.json").write_text(json.dumps(result, indent=2, default=str))
+    write_json(out / "report.json", result)
     errors = result.get("max_abs_error", {})
     worst = max((float(v) for v in errors.values()), default=float("nan"))
     typer.echo(f"wrote {result['onnx']} (onnxruntime vs numpy runtime: max |error| {worst:.2e})")

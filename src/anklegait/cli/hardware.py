@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -11,7 +10,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from anklegait.cli._common import fail
+from anklegait.cli._common import fail, write_json
 from anklegait.errors import AnkleGaitError
 
 console = Console(stderr=True)
@@ -131,8 +130,7 @@ def run(
         fail(exc)
     console.print(_summary_table(summary))
     if json_out is not None:
-        json_out.parent.mkdir(parents=True, exist_ok=True)
-        json_out.write_text(json.dumps(summary, indent=2), encoding="utf-8")
+        write_json(json_out, summary)
 
 
 @log_app.command("to-parquet")

@@ -5,13 +5,12 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 import typer
 
-from anklegait.cli._common import fail
+from anklegait.cli._common import fail, write_json
 
 
 def stream(
@@ -100,8 +99,7 @@ def _stream(
         f"step time median {res.median_step_us:.1f} us, max {res.max_step_us:.1f} us"
     )
     if json_out:
-        json_out.parent.mkdir(parents=True, exist_ok=True)
-        json_out.write_text(json.dumps(metrics, indent=2, default=str))
+        write_json(json_out, metrics)
 
 
 def register(app: typer.Typer) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Any
@@ -11,7 +10,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from anklegait.cli._common import fail
+from anklegait.cli._common import fail, write_json
 from anklegait.errors import AnkleGaitError
 
 console = Console()
@@ -43,10 +42,9 @@ def _table(title: str, header: list[str], rows: list[list[Any]]) -> None:
 
 
 def _json(path: Path, data: dict[str, Any]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
     clean = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
              for k, v in data.items()}  # fmt: skip
-    path.write_text(json.dumps(clean, indent=2, default=str), encoding="utf-8")
+    write_json(path, clean)
 
 
 def spec(
