@@ -1,8 +1,10 @@
 """Benchmark: one evaluation of each spring family at its converged mesh, side by side, and
 the demo's reduced study.
 
-Targets: one evaluation (mesh + solve + post-process) <= 3 s; the demo's reduced study (the
-demo's spring stage) <= 90 s on 2 cores. Writes benchmarks/results/bench_spring.json.
+Targets: one evaluation (mesh + solve + post-process) <= 3 s, as the study evaluates it (a
+spiral on one cyclic-symmetric sector; the whole spring beside it for the ratio); the demo's
+reduced study (the demo's spring stage) <= 90 s on 2 cores.
+Writes benchmarks/results/bench_spring.json.
 
     PYTHONPATH=src .venv/bin/python benchmarks/bench_spring.py [--skip-study] [--repeats 3]
 """
@@ -38,18 +40,22 @@ CHOSEN = unit_to_design(DEMO_START, FeasibilitySettings(family="spiral")).with_(
 CHOSEN_MESH_MM = design_mesh_mm(CHOSEN, 0.35, 3.0)
 
 
-def bench_evaluation(p: Design, mesh_mm: float, repeats: int) -> dict[str, float]:
-    """Median wall time of ``evaluate(p)`` and its parts."""
-    evaluate(p, mesh_mm)  # warm imports and caches
+def bench_evaluation(
+    p: Design, mesh_mm: float, repeats: int, sector: bool = True
+) -> dict[str, float]:
+    """Median wall time of ``evaluate(p)`` and its parts (``sector``: as the study and the
+    search evaluate a spiral, on one cyclic-symmetric sector; False: the whole spring)."""
+    evaluate(p, mesh_mm, sector=sector)  # warm imports and caches
     runs = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        r = evaluate(p, mesh_mm).result
+        r = evaluate(p, mesh_mm, sector=sector).result
         runs.append((time.perf_counter() - t0, r))
     wall = statistics.median(t for t, _ in runs)
     r = runs[-1][1]
     return {
         "family": p.family,
+        "sector": sector and p.family == "spiral",
         "mesh_mm": mesh_mm,
         "dofs": r.dofs,
         "elements": r.elements,
@@ -64,17 +70,17 @@ def bench_evaluation(p: Design, mesh_mm: float, repeats: int) -> dict[str, float
 
 
 def bench_parts(p: Design, mesh_mm: float) -> dict[str, float]:
-    """Where one evaluation's time goes: gmsh meshing, assembly (the vectorised assembly beside
-    scikit-fem's form loop, side by side), the sparse LU, and the post-processing."""
+    """Where one sector evaluation's time goes: gmsh meshing, assembly (the vectorised
+    assembly beside scikit-fem's form loop, side by side), the sparse LU, post-processing."""
     import skfem
     from skfem.helpers import ddot, sym_grad, trace
 
     from anklegait.spring.material import MARAGING_300 as M
     from anklegait.spring.mesh import mesh_design
-    from anklegait.spring.solve import _solve_spd, elasticity_matrix, solve_mesh
+    from anklegait.spring.solve import _solve_spd, cyclic_map, elasticity_matrix, solve_mesh
 
     t0 = time.perf_counter()
-    sm = mesh_design(p, mesh_mm)
+    sm = mesh_design(p, mesh_mm, sector=True)
     t_mesh = time.perf_counter() - t0
     basis = skfem.CellBasis(sm.mesh, skfem.ElementVector(skfem.ElementTriP2()), intorder=4)
     t0 = time.perf_counter()
@@ -93,8 +99,9 @@ def bench_parts(p: Design, mesh_mm: float) -> dict[str, float]:
     f = np.zeros(K.shape[0])
     f[basis.nodal_dofs[0, -1]] = 1.0
     fixed = basis.get_dofs(sm.fixed_facets).all()
+    T, kept = cyclic_map(sm, basis)
     t0 = time.perf_counter()
-    _solve_spd(K, f, fixed)
+    _solve_spd((T.T @ K @ T).tocsr(), T.T @ f, np.flatnonzero(np.isin(kept, fixed)))
     t_lu = time.perf_counter() - t0
     t0 = time.perf_counter()
     res = solve_mesh(sm, p.thickness_mm).result
@@ -144,6 +151,9 @@ def main() -> None:
         "evaluation": bench_evaluation(CONTROL, DEFAULT_MESH_MM, args.repeats),
         "evaluation_spiral": bench_evaluation(SPIRAL_EXAMPLE, SPIRAL_MESH_MM, args.repeats),
         "evaluation_chosen": bench_evaluation(CHOSEN, CHOSEN_MESH_MM, args.repeats),
+        "evaluation_chosen_whole": bench_evaluation(
+            CHOSEN, CHOSEN_MESH_MM, args.repeats, sector=False
+        ),
         "parts_chosen": bench_parts(CHOSEN, CHOSEN_MESH_MM),
         "load_average_1min": os.getloadavg()[0],
     }
@@ -152,15 +162,24 @@ def main() -> None:
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(json.dumps(out, indent=2), encoding="utf-8")
     print(f"{'case':<28}{'DOFs':>9}{'seconds':>10}{'target':>9}{'ok':>5}")
-    for key in ("evaluation", "evaluation_spiral", "evaluation_chosen"):
+    for key in ("evaluation", "evaluation_spiral", "evaluation_chosen", "evaluation_chosen_whole"):
         ev = out[key]
         assert isinstance(ev, dict)
-        name = f"one {ev['family']} eval ({ev['mesh_mm']:.2f} mm)"
+        name = f"one {ev['family']} eval ({ev['mesh_mm']:.2f} mm{', 1/n' if ev['sector'] else ''})"
         print(
             f"{name:<28}{ev['dofs']:>9}{ev['seconds_median']:>10.2f}"
             f"{TARGET_EVAL_S:>9.0f}{'yes' if ev['meets_target'] else 'NO':>5}"
         )
         print(f"{'  mesh / solve+post':<37}{ev['mesh_seconds']:>5.2f}/{ev['solve_seconds']:.2f}")
+    sec, whole = out["evaluation_chosen"], out["evaluation_chosen_whole"]
+    assert isinstance(sec, dict) and isinstance(whole, dict)
+    out["sector_speedup"] = whole["seconds_median"] / sec["seconds_median"]
+    print(
+        f"chosen design, whole spring / sector: {out['sector_speedup']:.2f}x time; stiffness "
+        f"{sec['stiffness_nm_per_deg'] / whole['stiffness_nm_per_deg'] - 1:+.1e}, peak stress "
+        f"{sec['max_von_mises_mpa'] / whole['max_von_mises_mpa'] - 1:+.1e} (relative)"
+    )
+    RESULTS.write_text(json.dumps(out, indent=2), encoding="utf-8")
     parts = out["parts_chosen"]
     assert isinstance(parts, dict)
     print(

@@ -1,15 +1,17 @@
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
+from skfem import CellBasis, ElementTriP2, ElementVector
 
 from anklegait.errors import AnkleGaitError
 from anklegait.spring.material import MARAGING_300
 from anklegait.spring.mesh import mesh_spiral
 from anklegait.spring.params import InvalidSpringError
-from anklegait.spring.solve import design_from_dict, evaluate_job, solve_mesh
+from anklegait.spring.solve import cyclic_map, design_from_dict, evaluate_job, solve_mesh
 from anklegait.spring.spiral import SPIRAL_EXAMPLE, SpiralParams, arm_edges, root_corners
 
 #: Four straight radial spokes of constant width: a beam-theory case.
@@ -109,3 +111,42 @@ def test_failed_mesh_is_reported_not_raised() -> None:
         {"params": SPIRAL_EXAMPLE.with_(n_arms=1).to_dict(), "family": "spiral", "mesh_mm": 1.0}
     )
     assert row["failed"].startswith("InvalidSpringError: n_arms")
+
+
+@pytest.mark.parametrize(
+    "p", [SPIRAL_EXAMPLE, SPIRAL_EXAMPLE.with_(n_arms=2, sweep_deg=90.0), SPOKES], ids=str
+)
+def test_symmetry_sector_solves_like_the_whole_spring(p: SpiralParams) -> None:
+    """One cyclic-symmetric 1/n sector: same stiffness, peak stress and plate area, n× smaller."""
+    mesh_mm = 0.8
+    whole = evaluate_job(
+        {"params": p.to_dict(), "family": "spiral", "mesh_mm": mesh_mm, "sector": False}
+    )
+    part = evaluate_job({"params": p.to_dict(), "family": "spiral", "mesh_mm": mesh_mm})
+    assert part["stiffness_nm_per_deg"] == pytest.approx(whole["stiffness_nm_per_deg"], rel=2e-4)
+    assert part["max_von_mises_mpa"] == pytest.approx(whole["max_von_mises_mpa"], rel=0.02)
+    assert part["area_mm2"] == pytest.approx(whole["area_mm2"], rel=1e-6)
+    assert part["dofs"] < 1.3 * whole["dofs"] / p.n_arms
+
+
+def test_sector_mesh_is_one_arm_with_matching_cuts() -> None:
+    p = SPIRAL_EXAMPLE
+    sm = mesh_spiral(p, 0.8, sector=True)
+    assert sm.copies == p.n_arms and len(sm.cut_angles_rad) == 2
+    ang = np.arctan2(sm.mesh.p[1], sm.mesh.p[0])
+    span = np.ptp(np.unwrap(np.sort(ang)))
+    assert span < 2 * math.pi * (1 - 1 / p.n_arms)  # not the whole ring
+    basis = CellBasis(sm.mesh, ElementVector(ElementTriP2()))
+    T, kept = cyclic_map(sm, basis)
+    assert T.shape == (basis.N, kept.size) and kept.size < basis.N
+    # a rigid rotation is cyclic-symmetric: T maps the kept part of it back onto all of it
+    x, y = basis.doflocs[0], basis.doflocs[1]
+    rigid = np.where(np.arange(basis.N) % 2 == 0, -y, x)
+    assert np.allclose(T @ rigid[kept], rigid, atol=1e-9)
+
+
+def test_cyclic_map_rejects_a_whole_spring() -> None:
+    whole = mesh_spiral(SPIRAL_EXAMPLE, 1.2)
+    fake = dataclasses.replace(whole, copies=4, cut_angles_rad=(0.3, 0.9))
+    with pytest.raises(RuntimeError, match="cyclic cut at"):
+        cyclic_map(fake, CellBasis(fake.mesh, ElementVector(ElementTriP2())))

@@ -13,7 +13,7 @@ import threading
 import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -21,12 +21,21 @@ import numpy as np
 from anklegait._extras import require
 from anklegait.spring.geometry import Layout, Sector, layout
 from anklegait.spring.params import SpringParams
-from anklegait.spring.spiral import SpiralParams, arm_edges, root_corners
+from anklegait.spring.spiral import (
+    SAMPLES,
+    SpiralParams,
+    arm_edges,
+    centreline,
+    root_corners,
+    rotate,
+)
 
 _LOCK = threading.Lock()
 #: How far (mm) a fillet corner may lie from its predicted position (spline-circle crossings
 #: are predicted on the sampled edge polyline).
 CORNER_TOLERANCE_MM = 0.1
+#: The arm a symmetry sector holds (between the gap mid-lines half a pitch either side).
+SECTOR_ARM = 1
 #: Mesh size near the root fillets, as a fraction of the nominal mesh size.
 ROOT_REFINEMENT = 0.2
 #: ... but never coarser than the fillet radius divided by this.
@@ -44,6 +53,11 @@ class SpringMesh:
     loaded_radius_mm: float
     mesh_mm: float
     seconds: float
+    #: Rotational copies the mesh stands for: 1, the whole spring; n, one 1/n sector whose
+    #: two cut lines are cyclic-symmetric (the master cuts at ``cut_angles_rad`` from +x, the
+    #: slave cuts one pitch 2π/n further counter-clockwise; nodes match across them).
+    copies: int = 1
+    cut_angles_rad: tuple[float, ...] = ()
 
 
 @contextmanager
@@ -144,8 +158,8 @@ def _refine_near(
     size: float,
     near: float,
     radius: float,
-) -> None:
-    """Mesh size ``near`` within ``radius`` of the fillet curves, growing to ``size``."""
+) -> int:
+    """A size field: ``near`` within ``radius`` of the fillet curves, growing to ``size``."""
     curves = []
     for _, c in gmsh.model.getBoundary([(2, surface)], oriented=False):
         x0, y0, _, x1, y1, _ = gmsh.model.getBoundingBox(1, abs(c))
@@ -162,14 +176,18 @@ def _refine_near(
     field.setNumber(thr, "SizeMax", size)
     field.setNumber(thr, "DistMin", 0.5 * radius)
     field.setNumber(thr, "DistMax", 0.5 * radius + 3.0 * size)
-    field.setAsBackgroundMesh(thr)
+    return int(thr)
 
 
 def _generate(
     gmsh: Any, surface: int, mesh_mm: float, order: int = 2
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Mesh of ``surface``: node xy (n, 2) and 6-node (order 2) or 3-node connectivity."""
+    """Mesh of ``surface``: node xy (n, 2) and 6-node (order 2) or 3-node connectivity.
+
+    gmsh's Laplacian smoothing pass is off: it took a quarter to a third of the meshing time
+    and moved the stiffness by < 0.01 % and the peak stress by < 0.15 % (docs/spring.md)."""
     opt = gmsh.option
+    opt.setNumber("Mesh.Smoothing", 0)
     opt.setNumber("Mesh.MeshSizeMax", mesh_mm)
     opt.setNumber("Mesh.MeshSizeFromPoints", 0)
     opt.setNumber("Mesh.MeshSizeFromCurvature", 0)
@@ -251,7 +269,9 @@ def mesh_spring(
     with gmsh_session("spring") as gmsh:
         surface = _filleted_face(gmsh, lay, p.fillet_mm)
         near = min(mesh_mm * root_refinement, p.fillet_mm / FILLET_DIVISIONS)
-        _refine_near(gmsh, surface, lay.corners, mesh_mm, near, p.fillet_mm)
+        gmsh.model.mesh.field.setAsBackgroundMesh(
+            _refine_near(gmsh, surface, lay.corners, mesh_mm, near, p.fillet_mm)
+        )
         xy, tri6 = _generate(gmsh, surface, mesh_mm, order)
     return _finish(xy, tri6, lay.bore_r, lay.outer_r, mesh_mm, t0)
 
@@ -276,10 +296,16 @@ def spiral_mesh_mm(p: SpiralParams, mesh_mm: float, divisions: float = 2.0) -> f
 
 
 def mesh_spiral(
-    p: SpiralParams, mesh_mm: float, root_refinement: float = ROOT_REFINEMENT, order: int = 2
+    p: SpiralParams,
+    mesh_mm: float,
+    root_refinement: float = ROOT_REFINEMENT,
+    order: int = 2,
+    sector: bool = False,
 ) -> SpringMesh:
     """Mesh the spiral-arm spring ``p`` with size ``mesh_mm`` (finer near the root fillets).
 
+    ``sector``: mesh one 1/``n_arms`` sector (one arm, cut through both rings on the gap
+    mid-lines, nodes matched across the cuts) for a cyclic-symmetric solve, n_arms× smaller.
     The caller chooses ``mesh_mm``; :func:`spiral_mesh_mm` caps it by the arm width."""
     if not mesh_mm > 0:
         raise ValueError(f"mesh_mm must be > 0, got {mesh_mm}")
@@ -289,18 +315,110 @@ def mesh_spiral(
     radii = (p.bore_radius_mm, p.hub_radius_mm, p.ring_inner_radius_mm, p.outer_radius_mm)
     with gmsh_session("spiral") as gmsh:
         occ = gmsh.model.occ
-        pieces = [_spiral_arm(occ, p, k) for k in range(p.n_arms)]
+        arms = [SECTOR_ARM] if sector else list(range(p.n_arms))  # the sector holds arm 1
+        corners = [c for k in arms for c in corners[4 * k : 4 * k + 4]]
+        pieces = [_spiral_arm(occ, p, k) for k in arms]
         surface = _fuse_and_fillet(gmsh, radii, pieces, corners, p.fillet_mm)
+        cuts = _cut_sector(gmsh, p, surface) if sector else ()
+        if sector:
+            surface = int(gmsh.model.getEntities(2)[0][1])
         near = min(mesh_mm * root_refinement, p.fillet_mm / FILLET_DIVISIONS)
-        _refine_near(gmsh, surface, corners, mesh_mm, near, p.fillet_mm)
+        gmsh.model.mesh.field.setAsBackgroundMesh(
+            _refine_near(gmsh, surface, corners, mesh_mm, near, p.fillet_mm)
+        )
         xy, tri6 = _generate(gmsh, surface, mesh_mm, order)
-    return _finish(xy, tri6, radii[0], radii[3], mesh_mm, t0)
+    sm = _finish(xy, tri6, radii[0], radii[3], mesh_mm, t0)
+    return replace(sm, copies=p.n_arms, cut_angles_rad=cuts) if sector else sm
 
 
-def mesh_design(p: SpringParams | SpiralParams, mesh_mm: float, order: int = 2) -> SpringMesh:
-    """Mesh a design of either family (``order`` 2: curved P2-ready; 1: straight triangles)."""
+def sector_cut_angles_rad(p: SpiralParams) -> tuple[float, float]:
+    """Angles (rad) of the master cut through the hub ring and through the outer ring: the
+    mid-line of the gap between arm 0 and arm 1, which leaves the hub and meets the ring
+    radially (so both cuts are radial segments)."""
+    half = math.pi / p.n_arms
+    return half, half + math.radians(p.sweep_deg)
+
+
+def _arc(
+    occ: Any, centre: int, radius: float, start: float, stop: float
+) -> tuple[int, int, list[int]]:
+    """Counter-clockwise arc from angle ``start`` to ``stop`` (rad) in two halves (each < π,
+    so gmsh's three-point arcs are unambiguous): its start and end point and its curves."""
+    angles = (start, 0.5 * (start + stop), stop)
+    pts = [occ.addPoint(radius * math.cos(t), radius * math.sin(t), 0.0) for t in angles]
+    curves = [occ.addCircleArc(pts[0], centre, pts[1]), occ.addCircleArc(pts[1], centre, pts[2])]
+    return pts[0], pts[2], curves
+
+
+def _gap_line(occ: Any, p: SpiralParams, angle: float, p_in: int, p_out: int) -> list[int]:
+    """Curves from ``p_in`` (inside the bore) to ``p_out`` (outside the rim) along arm 0's
+    centre line turned by ``angle``: radial through the hub ring, a spline through the gap
+    between two arms, radial through the outer ring."""
+    x, y = centreline(p, np.linspace(0.0, 1.0, 4 * SAMPLES))
+    mid = rotate(np.column_stack([x, y]), angle)
+    pts = [occ.addPoint(float(u), float(v), 0.0) for u, v in mid]
+    return [occ.addLine(p_in, pts[0]), occ.addSpline(pts), occ.addLine(pts[-1], p_out)]
+
+
+def _cut_sector(gmsh: Any, p: SpiralParams, surface: int) -> tuple[float, float]:
+    """Keep the 1/n_arms sector of ``surface`` between two neighbouring gap mid-lines (it
+    holds arm 1 whole) and make the mesh periodic across its cuts: the master cut angles."""
+    occ = gmsh.model.occ
+    beta = 2.0 * math.pi / p.n_arms
+    cuts = sector_cut_angles_rad(p)
+    r_in, r_out = 0.5 * p.bore_radius_mm, p.outer_radius_mm + 1.0
+    centre = occ.addPoint(0.0, 0.0, 0.0)
+    p0, p3, inner = _arc(occ, centre, r_in, cuts[0], cuts[0] + beta)
+    p1, p2, outer = _arc(occ, centre, r_out, cuts[1], cuts[1] + beta)
+    first = _gap_line(occ, p, cuts[0], p0, p1)
+    second = _gap_line(occ, p, cuts[0] + beta, p3, p2)
+    loop = [*first, *outer, *(-c for c in reversed(second)), *(-c for c in reversed(inner))]
+    wedge = occ.addPlaneSurface([occ.addCurveLoop(loop)])
+    kept, _ = occ.intersect([(2, surface)], [(2, wedge)])
+    occ.synchronize()
+    if len(kept) != 1:
+        raise RuntimeError(f"the symmetry sector is not one region ({len(kept)} parts)")
+    _make_periodic(gmsh, int(kept[0][1]), cuts, beta)
+    return cuts
+
+
+def _make_periodic(gmsh: Any, face: int, cuts: tuple[float, float], beta: float) -> None:
+    """Tie each slave cut (a master cut turned by ``beta``) to its master by the rotation."""
+    radial = []  # (curve, angle, inner radius, outer radius) of the straight radial edges
+    for _, c in gmsh.model.getBoundary([(2, face)], oriented=False):
+        ends = gmsh.model.getBoundary([(1, abs(c))], oriented=False)
+        xy = [gmsh.model.getValue(0, abs(t), [])[:2] for _, t in ends]
+        ang = [math.atan2(y, x) for x, y in xy]
+        if len(ang) == 2 and abs(math.remainder(ang[0] - ang[1], 2 * math.pi)) < 1e-9:
+            r = sorted(math.hypot(x, y) for x, y in xy)
+            radial.append((abs(c), ang[0], r[0], r[1]))
+
+    def at(angle: float) -> list[tuple[int, float, float, float]]:
+        return [e for e in radial if abs(math.remainder(e[1] - angle, 2 * math.pi)) < 1e-9]
+
+    co, si = math.cos(beta), math.sin(beta)
+    rot = [co, -si, 0.0, 0.0, si, co, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+    masters = {e for cut in cuts for e in at(cut)}
+    if len(masters) != 2:
+        raise RuntimeError(f"expected two cuts (hub and ring), found {len(masters)}")
+    for master in masters:
+        slave = [
+            e for e in at(master[1] + beta) if abs(e[2] - master[2]) + abs(e[3] - master[3]) < 1e-6
+        ]
+        if len(slave) != 1:
+            raise RuntimeError(f"no cut matches the one at {math.degrees(master[1]):.3f} deg")
+        gmsh.model.mesh.setPeriodic(1, [slave[0][0]], [master[0]], rot)
+
+
+def mesh_design(
+    p: SpringParams | SpiralParams, mesh_mm: float, order: int = 2, sector: bool = False
+) -> SpringMesh:
+    """Mesh a design of either family (``order`` 2: curved P2-ready; 1: straight triangles).
+
+    ``sector``: a spiral design is meshed as one cyclic-symmetric 1/n_arms sector (solved as
+    fast, same answer); the hairpin family is always meshed whole."""
     if isinstance(p, SpiralParams):
-        return mesh_spiral(p, mesh_mm, order=order)
+        return mesh_spiral(p, mesh_mm, order=order, sector=sector)
     return mesh_spring(p, mesh_mm, order=order)
 
 

@@ -4,6 +4,11 @@ Units are mm, N and MPa throughout (torques in N·mm inside, Nm at the interface
 fixed; the torque acts as a uniform tangential traction τ = T / (2π R² t) on the outer edge of
 radius R (a deformable ring, as a moment load on a face). The rotation conjugate to that load
 is θ = ∫ u_t ds / (2π R²), and the stiffness is T / θ.
+
+A mesh of one 1/n sector (``SpringMesh.copies`` n, spiral arms) is solved with cyclic
+symmetry: every slave-cut degree of freedom is the master-cut one turned by 2π/n
+(u_s = R u_m), eliminated by u = T u_r before the solve; the sector carries T/n and turns as
+the whole spring does.
 """
 
 from __future__ import annotations
@@ -101,6 +106,65 @@ def elasticity_matrix(basis: Any, material: Material) -> Any:
     return isotropic_stiffness(scalar, material.lame_plane_stress_mpa, material.shear_mpa)
 
 
+def _facets_at_angle(mesh: Any, angle: float, tol: float = 1e-7) -> np.ndarray:
+    """Boundary facets whose two vertices lie on the ray at ``angle`` (rad) from +x."""
+    bf = mesh.boundary_facets()
+    xy = mesh.p[:, mesh.facets[:, bf]]  # (2, 2 vertices, n)
+    off = np.abs(np.remainder(np.arctan2(xy[1], xy[0]) - angle + math.pi, 2 * math.pi) - math.pi)
+    return np.asarray(bf[np.all(off < tol, axis=0)])
+
+
+def _cut_dofs(sm: SpringMesh, scalar: Any, turn: float) -> np.ndarray:
+    """Scalar dofs on every cut of ``sm`` turned by ``turn`` (rad; each listed once)."""
+    dofs = [scalar.get_dofs(_facets_at_angle(sm.mesh, a + turn)).all() for a in sm.cut_angles_rad]
+    return np.unique(np.concatenate(dofs)).astype(np.int64)
+
+
+def cyclic_map(sm: SpringMesh, basis: Any) -> tuple[Any, np.ndarray]:
+    """T (n_dofs × n_kept) with u = T u_r for a cyclic-symmetric sector, and the kept dofs.
+
+    Slave-cut nodes are matched to master-cut nodes turned by one pitch (to 1e-6 mm);
+    component i of scalar dof s is 2s + i, as :func:`isotropic_stiffness` numbers them."""
+    from scipy.sparse import coo_matrix
+    from scipy.spatial import cKDTree
+
+    skfem = require("skfem", "spring")
+    scalar = basis.with_element(skfem.ElementTriP2())
+    beta = 2.0 * math.pi / sm.copies
+    c, s = math.cos(beta), math.sin(beta)
+    rot = np.array([[c, -s], [s, c]])
+    m = _cut_dofs(sm, scalar, 0.0)
+    sl = _cut_dofs(sm, scalar, beta)
+    if m.size == 0 or m.size != sl.size:
+        dist = np.array([np.inf])
+    else:
+        dist, idx = cKDTree(scalar.doflocs[:, sl].T).query((rot @ scalar.doflocs[:, m]).T)
+    if float(np.max(dist)) > 1e-6:
+        raise RuntimeError(
+            f"cyclic cut at {np.degrees(sm.cut_angles_rad).round(3).tolist()} deg: {m.size} "
+            f"master and {sl.size} slave nodes do not match under the rotation"
+        )
+    sl = sl[idx]
+    n = 2 * scalar.N
+    is_slave = np.zeros(n, dtype=bool)
+    is_slave[2 * sl] = is_slave[2 * sl + 1] = True
+    kept = np.flatnonzero(~is_slave)
+    col = np.full(n, -1)
+    col[kept] = np.arange(kept.size)
+    rows = [kept]
+    cols = [np.arange(kept.size)]
+    vals = [np.ones(kept.size)]
+    for i in range(2):
+        for j in range(2):
+            rows.append(2 * sl + i)
+            cols.append(col[2 * m + j])
+            vals.append(np.full(sl.size, rot[i, j]))
+    T = coo_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, kept.size)
+    ).tocsr()
+    return T, kept
+
+
 def _solve_spd(K: Any, f: np.ndarray, fixed: np.ndarray) -> np.ndarray:
     """Sparse LU of the condensed symmetric system with a symmetric (A+Aᵀ) ordering."""
     skfem = require("skfem", "spring")
@@ -162,14 +226,20 @@ def solve_mesh(
     K = elasticity_matrix(basis, material)
     f = traction.assemble(rim)
     fixed = basis.get_dofs(sm.fixed_facets).all()
-    u = _solve_spd(K, f, fixed)
+    if sm.copies > 1:
+        T, kept = cyclic_map(sm, basis)
+        fixed_r = np.flatnonzero(np.isin(kept, fixed))
+        u = T @ _solve_spd((T.T @ K @ T).tocsr(), T.T @ f, fixed_r)
+    else:
+        u = _solve_spd(K, f, fixed)
 
     @skfem.Functional
     def tangential(w: Any) -> Any:
         r = np.sqrt(w.x[0] ** 2 + w.x[1] ** 2)
         return (-w.x[1] * w["u"][0] + w.x[0] * w["u"][1]) / r
 
-    theta = float(tangential.assemble(rim, u=rim.interpolate(u))) / (2.0 * math.pi * radius**2)
+    arc = 2.0 * math.pi * radius**2 / sm.copies
+    theta = float(tangential.assemble(rim, u=rim.interpolate(u))) / arc
     vm_nodes = _stresses(sm.mesh, element, u, material)
     vm_vertex = _vertex_average(sm.mesh, vm_nodes)
     i_max = int(np.argmax(vm_vertex))
@@ -216,10 +286,14 @@ def evaluate(
     mesh_mm: float = DEFAULT_MESH_MM,
     torque_nm: float = DEFAULT_TORQUE_NM,
     material: Material = MARAGING_300,
+    sector: bool = False,
 ) -> Solution:
-    """Mesh, solve and post-process one design of either family (validated before meshing)."""
+    """Mesh, solve and post-process one design of either family (validated before meshing).
+
+    ``sector``: solve a spiral design on one cyclic-symmetric sector (n_arms× fewer unknowns,
+    same stiffness and stress; the returned mesh is that sector, so pictures want False)."""
     p.validate()
-    sm = mesh_design(p, mesh_mm)
+    sm = mesh_design(p, mesh_mm, sector=sector)
     return solve_mesh(sm, p.thickness_mm, torque_nm, material)
 
 
@@ -234,7 +308,8 @@ def plate_area_mm2(mesh: Any) -> float:
 def evaluate_job(job: dict[str, Any]) -> dict[str, Any]:
     """The one picklable evaluation job (``parallel_map`` worker) of the study and the search.
 
-    ``job``: ``{"params": {...}, "family": "hairpin"|"spiral", "mesh_mm", "torque_nm"}``.
+    ``job``: ``{"params": {...}, "family": "hairpin"|"spiral", "mesh_mm", "torque_nm"}`` and
+    optionally ``"sector"`` (default True: a spiral design is solved on one symmetric sector).
     Returns the parameters, the family, every :class:`SpringResult` field and the plate area;
     a mesh or solve failure comes back as ``{"params", "family", "failed": reason}``."""
     family = job.get("family", "hairpin")
@@ -242,9 +317,9 @@ def evaluate_job(job: dict[str, Any]) -> dict[str, Any]:
     mesh_mm = job.get("mesh_mm", DEFAULT_MESH_MM)
     try:
         p.validate()
-        sm = mesh_design(p, mesh_mm)
+        sm = mesh_design(p, mesh_mm, sector=job.get("sector", True))
         res = solve_mesh(sm, p.thickness_mm, job.get("torque_nm", DEFAULT_TORQUE_NM)).result
-        area = plate_area_mm2(sm.mesh)
+        area = sm.copies * plate_area_mm2(sm.mesh)
     except Exception as exc:  # a failed mesh/solve is counted by the caller, not fatal here
         return {"params": p.to_dict(), "family": family, "failed": f"{type(exc).__name__}: {exc}"}
     return {"params": p.to_dict(), "family": family, **res.to_dict(), "area_mm2": area}
