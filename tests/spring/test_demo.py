@@ -36,3 +36,6 @@ def test_spring_design_section_reduced(tmp_path: Path, monkeypatch: pytest.Monke
     assert sc["mesh_mm"] == 1.6 and sc["layers_half_thickness"] == 1
     assert 0.9 < sc["stiffness_ratio_3d_2d"] < 1.1
     assert "3-D check of the chosen design" in html
+    assert res["chosen"]["criteria_basis"] in ("3-D corrected", "plane stress (misses in 3-D)")
+    assert res["chosen"]["meets_all_3d"] == sc["chosen_3d"]["meets_all"]
+    assert "judged on" in html or "Plane stress alone chose" in html

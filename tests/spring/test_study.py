@@ -1,10 +1,12 @@
 from __future__ import annotations
 
 import itertools
+from typing import Any
 
 import numpy as np
 import pytest
 
+from anklegait.spring import study
 from anklegait.spring.criteria import fatigue_check, fatigue_verdict, stack_count
 from anklegait.spring.study import (
     FACTORS,
@@ -118,3 +120,70 @@ def test_l16_failure_names_every_missed_criterion() -> None:
     f = fatigue_check(2974.0)
     why = l16_failure({"safety_factor": 1900 / 2974}, f)
     assert "safety factor 0.64 < 1.5" in why and "0-to-peak" in why and "reversed" in why
+
+
+def _fake_3d(need_mm: float, stiff_ok: bool = True) -> Any:
+    """A solid check whose 3-D-corrected design meets the criteria from a ``need_mm`` plate."""
+
+    def check(chosen: dict[str, Any], s: Any) -> dict[str, Any]:
+        t = chosen["params"]["thickness_mm"]
+        c3 = {
+            "meets_all": t >= need_mm,
+            "plate_meeting_stress_mm": max(t, need_mm),
+            "meets_stiffness_at_that_plate": stiff_ok,
+            "stiffness_at_that_plate_nm_per_deg": 7.6,
+            "max_von_mises_at_that_plate_mpa": 600.0,
+        }
+        return {"chosen_3d": c3, "checked_mm": t}
+
+    return check
+
+
+def _confirm(row: dict[str, Any], fs: Any, torque_nm: float) -> dict[str, Any]:
+    params = {**row["params"], "thickness_mm": row["plate_mm"]}
+    return {**_CHOSEN, "params": params, "mass_g": 10.0 * row["plate_mm"]}
+
+
+_CHOSEN = {
+    "params": {"thickness_mm": 5.55},
+    "family": "spiral",
+    "mass_g": 55.5,
+    "stiffness_nm_per_deg": 7.5,
+    "max_von_mises_mpa": 610.0,
+}
+
+
+def test_a_design_failing_in_3d_gets_the_plate_the_3d_check_asks_for(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(study, "solid_check", _fake_3d(5.7))
+    monkeypatch.setattr(study, "confirm_design", _confirm)
+    kept, solid = study.check_in_3d(dict(_CHOSEN), study.StudySettings())
+    assert kept["params"]["thickness_mm"] == 5.7 and solid["checked_mm"] == 5.7
+    assert kept["criteria_basis"] == "3-D corrected" and kept["meets_all_3d"]
+    assert kept["plane_stress_choice"]["mass_g"] == 55.5
+
+
+def test_a_design_passing_in_3d_is_kept(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(study, "solid_check", _fake_3d(5.0))
+    kept, _ = study.check_in_3d(dict(_CHOSEN), study.StudySettings())
+    assert kept["params"]["thickness_mm"] == 5.55 and "plane_stress_choice" not in kept
+    assert kept["criteria_basis"] == "3-D corrected"
+
+
+def test_no_thicker_plate_when_it_would_leave_the_stiffness_window(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(study, "solid_check", _fake_3d(5.7, stiff_ok=False))
+    kept, _ = study.check_in_3d(dict(_CHOSEN), study.StudySettings())
+    assert kept["params"]["thickness_mm"] == 5.55
+    assert kept["criteria_basis"] == "plane stress (misses in 3-D)" and not kept["meets_all_3d"]
+
+
+def test_a_failed_3d_solve_is_reported(monkeypatch: pytest.MonkeyPatch) -> None:
+    def broken(chosen: dict[str, Any], s: Any) -> dict[str, Any]:
+        raise RuntimeError("singular")
+
+    monkeypatch.setattr(study, "solid_check", broken)
+    kept, solid = study.check_in_3d(dict(_CHOSEN), study.StudySettings())
+    assert solid == {"failed": "singular"} and kept == _CHOSEN

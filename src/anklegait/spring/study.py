@@ -236,11 +236,7 @@ def run_study(
         chosen = confirm_design(chosen, s.searches[0], s.torque_nm)
     solid = None
     if chosen is not None and s.solid_check:
-        say("3-D check of the chosen design")
-        try:
-            solid = solid_check(chosen, s)
-        except RuntimeError as exc:  # e.g. the 3-D CG not converging: reported, not fatal
-            solid = {"failed": str(exc)}
+        chosen, solid = check_in_3d(chosen, s, say)
     l16_fatigue = fatigue_check(confirm["max_von_mises_mpa"])
     l16["goodman_factor"] = l16_fatigue["goodman_factor"]
     l16["failure"] = l16_failure(l16, l16_fatigue)
@@ -321,6 +317,54 @@ def solid_check(chosen: dict[str, Any], s: StudySettings) -> dict[str, Any]:
         "stress_difference_pct": 100.0 * (out["stress_ratio_3d_2d"] - 1.0),
         "chosen_3d": corrected,
     }
+
+
+#: How often the study may thicken the chosen plate after a failed 3-D check.
+MAX_3D_ROUNDS = 2
+
+
+def check_in_3d(
+    chosen: dict[str, Any], s: StudySettings, say: Callable[[str], None] = lambda _m: None
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The 3-D check of ``chosen``, and the choice the study keeps after it.
+
+    Where the 3-D-corrected design misses the stress criteria but a thicker plate (a
+    ``plate_step_mm`` multiple) meets them and the stiffness window, that plate is confirmed in
+    plane stress and checked in 3-D again (at most :data:`MAX_3D_ROUNDS` times). The kept
+    ``chosen`` records ``meets_all_3d``, ``criteria_basis`` ("3-D corrected" when it meets
+    every criterion after the 3-D correction) and, when the plate was thickened,
+    ``plane_stress_choice`` (what plane stress alone had chosen)."""
+    first = chosen
+    for round_ in range(MAX_3D_ROUNDS + 1):
+        say(f"3-D check of the chosen design ({chosen['params']['thickness_mm']:.2f} mm plate)")
+        try:
+            solid = solid_check(chosen, s)
+        except RuntimeError as exc:  # e.g. a singular 3-D system: reported, not fatal
+            return chosen, {"failed": str(exc)}
+        c3 = solid["chosen_3d"]
+        plate = c3["plate_meeting_stress_mm"]
+        if (
+            c3["meets_all"]
+            or round_ == MAX_3D_ROUNDS
+            or not c3["meets_stiffness_at_that_plate"]
+            or plate <= chosen["params"]["thickness_mm"] + 1e-9
+        ):
+            break
+        row = {
+            "params": chosen["params"],
+            "family": chosen["family"],
+            "plate_mm": plate,
+            "built_stiffness_nm_per_deg": c3["stiffness_at_that_plate_nm_per_deg"],
+            "built_max_von_mises_mpa": c3["max_von_mises_at_that_plate_mpa"],
+        }
+        chosen = confirm_design(row, s.searches[0], s.torque_nm)
+    basis = "3-D corrected" if c3["meets_all"] else "plane stress (misses in 3-D)"
+    kept = {**chosen, "criteria_basis": basis, "meets_all_3d": bool(c3["meets_all"])}
+    if chosen is not first:
+        kept["plane_stress_choice"] = {
+            k: first[k] for k in ("params", "mass_g", "stiffness_nm_per_deg", "max_von_mises_mpa")
+        }
+    return kept, solid
 
 
 def _plate_for_3d(

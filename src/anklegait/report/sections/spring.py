@@ -382,6 +382,7 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
             f"SF {ch['safety_factor']:.2f}, Goodman {ch['goodman_factor']:.2f} (worse case); "
             f"{verdict}."
         )
+        out += basis_sentence(ch)
         st = res["stack"]
         out.append(
             f"Stack: {st['springs']} springs give {st['total_nm_per_deg']:.1f} Nm/° "
@@ -403,6 +404,22 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
         fatigue_verdict(res["fatigue"]["seed_table3_reported"], "The seed's reported design")
     )
     return out
+
+
+def basis_sentence(ch: dict[str, Any]) -> list[str]:
+    """Whether the chosen design was judged in plane stress or with the 3-D correction."""
+    first = ch.get("plane_stress_choice")
+    if first:
+        return [
+            f"Plane stress alone chose this geometry on a {first['params']['thickness_mm']:.2f} mm "
+            f"plate ({first['mass_g']:.1f} g); with the 3-D check's correction it missed a "
+            f"criterion, so the study thickened the plate to {ch['params']['thickness_mm']:.2f} "
+            "mm, checked again in 3-D: "
+            + ("it meets every criterion." if ch.get("meets_all_3d") else "it still misses one.")
+        ]
+    if "criteria_basis" in ch:
+        return [f"The choice is judged on: {ch['criteria_basis']} criteria."]
+    return []
 
 
 def solid_sentence(sc: dict[str, Any] | None) -> str:
