@@ -172,10 +172,12 @@ def study(
         True, "--solid/--no-solid", help="3-D (solid tetrahedra) check of the chosen design."
     ),
     solid_mesh_mm: float = typer.Option(
-        None, "--solid-mesh-mm", help="In-plane mesh (mm) of the 3-D check (default 0.7)."
+        None, "--solid-mesh-mm", help="In-plane mesh (mm) of the 3-D check (default 1.0)."
     ),
     solid_layers: int = typer.Option(
-        None, "--solid-layers", help="Tetrahedral layers per half plate (default 2)."
+        None,
+        "--solid-layers",
+        help="Tetrahedral layers per half plate (default 2; 1 with --reduced).",
     ),
     reduced: bool = typer.Option(
         False, "--reduced", help="The demo's reduced study (three levels, small search)."
