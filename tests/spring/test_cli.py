@@ -45,16 +45,17 @@ def test_draw(tmp_path: Path) -> None:
 def _surrogate(job: dict[str, Any]) -> dict[str, Any]:
     """A fast analytic stand-in for the FE evaluation (tests the study plumbing only)."""
     p = job["params"]
-    base = {"params": p, "family": job.get("family", "hairpin"), "torque_nm": 20.0, "dofs": 1}
+    t = job.get("torque_nm", 20.0)
+    base = {"params": p, "family": job.get("family", "hairpin"), "torque_nm": t, "dofs": 1}
     base |= {"seconds": 0.0, "max_von_mises_xy_mm": [0.0, 0.0], "mesh_mm": job["mesh_mm"]}
     if base["family"] == "spiral":
         k = 2.0 * p["thickness_mm"] * p["mid_width_mm"]
-        vm = 600.0 * p["mid_width_mm"] / p["thickness_mm"]  # 160 w² MPa on the built plate
+        vm = 30.0 * t * p["mid_width_mm"] / p["thickness_mm"]  # 160 w² MPa built, at 20 Nm
         vm_k = {"stiffness_nm_per_deg": k, "max_von_mises_mpa": vm, "safety_factor": 1900 / vm}
         return base | vm_k | {"area_mm2": 600.0}
     k = 6.5 * (p["d_mm"] / 1.5) ** 3 * (9.0 / p["l_mm"]) * (4.0 / p["r_outer_mm"])
     k *= 1.0 + 0.05 * (p["t_inner_mm"] - 1.0)
-    vm = 3500.0 * (1.5 / p["d_mm"]) * (1 + 0.1 * (1.0 - p["t_inner_mm"]))
+    vm = 175.0 * t * (1.5 / p["d_mm"]) * (1 + 0.1 * (1.0 - p["t_inner_mm"]))
     vm *= (p["l_mm"] / 9.0) ** 0.2 * (p["r_outer_mm"] / 4.0) ** 0.5
     return base | {
         "stiffness_nm_per_deg": k,
@@ -86,6 +87,31 @@ def test_study_writes_study_json_with_chosen(
     assert data["stack"]["springs"] == 3
     assert len(data["designs"]) >= 30
     assert "L16 choice" in (tmp_path / "tables.md").read_text()
+
+
+def test_study_with_the_torque_shared_by_the_stack(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(study_mod, "evaluate_job", _surrogate)
+    monkeypatch.setattr(feas_mod, "evaluate_job", _surrogate)
+    args = ["spring", "study", "--out", str(tmp_path), "--backend", "serial", "--no-pictures"]
+    res = runner.invoke(app, [*args, "--no-solid", "--torque-per", "stack"])
+    assert res.exit_code == 0, res.output
+    data = json.loads((tmp_path / "study.json").read_text())
+    crit = data["criteria"]
+    assert crit["torque_per"] == "stack" and crit["stack_springs"] == 3
+    assert crit["torque_nm"] == pytest.approx(20.0 / 3) and crit["sea_torque_nm"] == 20.0
+    assert data["settings"]["spring_torque_nm"] == pytest.approx(20.0 / 3)
+
+    def torque_behind(case: str, row: dict[str, Any]) -> float:  # the torque the limits scale
+        return data["fatigue"][case]["yield_torque_nm"] * row["max_von_mises_mpa"] / 1900.0
+
+    assert torque_behind("l16_choice", data["l16_choice"]) == pytest.approx(20.0)  # the seed's
+    assert torque_behind("chosen", data["chosen"]) == pytest.approx(20.0 / 3)
+    assert data["stack"]["designed_spring_torque_nm"] == pytest.approx(20.0 / 3)
+    assert "shared by 3 springs" in (tmp_path / "tables.md").read_text()
+    bad = runner.invoke(app, [*args, "--no-solid", "--torque-per", "plate"])
+    assert bad.exit_code == 2 and "--torque-per" in bad.output
 
 
 def test_study_rejects_unknown_backend(tmp_path: Path) -> None:

@@ -187,3 +187,35 @@ def test_a_failed_3d_solve_is_reported(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(study, "solid_check", broken)
     kept, solid = study.check_in_3d(dict(_CHOSEN), study.StudySettings())
     assert solid == {"failed": "singular"} and kept == _CHOSEN
+
+
+def test_torque_per_stack_designs_each_spring_for_its_share() -> None:
+    s = study.StudySettings(torque_per="stack", stack_springs=3)
+    assert s.spring_torque_nm == pytest.approx(20.0 / 3)
+    assert study.StudySettings().spring_torque_nm == 20.0
+    fs = study._with_backend(s.searches[1], s)
+    assert fs.torque_nm == pytest.approx(20.0 / 3)
+    assert fs.spiral_bounds["n_arms"] == study.STACK_SPIRAL_BOUNDS["n_arms"]
+    assert study._with_backend(s.searches[1], study.StudySettings()).spiral_bounds["n_arms"] == (
+        2,
+        4,
+    )
+    with pytest.raises(ValueError, match="torque_per"):
+        study.StudySettings(torque_per="plate")
+    with pytest.raises(ValueError, match="stack_springs"):
+        study.StudySettings(stack_springs=0)
+
+
+def test_stack_of_springs_designed_for_a_third_of_the_torque() -> None:
+    chosen = {
+        "stiffness_nm_per_deg": 7.4,
+        "mass_g": 18.0,
+        "max_von_mises_mpa": 420.0,  # at 20/3 Nm, its share
+        "safety_factor": 4.5,
+        "goodman_factor": 1.4,
+        "params": {"thickness_mm": 4.6},
+    }
+    st = stack_design(chosen, 20.0, 20.0 / 3)
+    assert st["springs"] == 3 and st["stack_mass_g"] == pytest.approx(54.0)
+    assert st["per_spring_stress_at_sea_torque_mpa"] == pytest.approx(420.0)
+    assert st["sea_torque_limit_nm"] == pytest.approx(3 * 20.0 / 3 * 1.4)

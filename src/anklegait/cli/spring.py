@@ -21,6 +21,7 @@ from anklegait.cli._common import (
     seed_option,
     write_json,
 )
+from anklegait.spring.criteria import TORQUE_PER
 from anklegait.spring.params import CONTROL, SpringParams
 from anklegait.spring.solve import DEFAULT_MESH_MM, DEFAULT_TORQUE_NM
 
@@ -182,6 +183,17 @@ def study(
     reduced: bool = typer.Option(
         False, "--reduced", help="The demo's reduced study (three levels, small search)."
     ),
+    torque_per: str = choice_option(
+        "--torque-per",
+        TORQUE_PER,
+        "spring",
+        "Does every spring carry --torque-nm ('spring'), or does the stack share it ('stack': "
+        "each spring is designed for --torque-nm / --stack-springs; the seed's L16 part stays "
+        "at --torque-nm)?",
+    ),
+    stack_springs: int = typer.Option(
+        3, "--stack-springs", min=1, help="Springs sharing the torque with --torque-per stack."
+    ),
     ray_address: str = typer.Option(
         None, "--ray-address", help="Existing Ray cluster ('auto' or ray://host:port)."
     ),
@@ -205,7 +217,13 @@ def study(
         settings = StudySettings(
             mesh_mm=mesh_mm, torque_nm=torque_nm, backend=backend, workers=workers
         )
-    settings = replace(settings, solid_check=solid, ray_address=ray_address)
+    settings = replace(
+        settings,
+        solid_check=solid,
+        ray_address=ray_address,
+        torque_per=torque_per,
+        stack_springs=stack_springs,
+    )
     if solid_mesh_mm is not None:
         settings = replace(settings, solid_mesh_mm=solid_mesh_mm)
     if solid_layers is not None:

@@ -13,6 +13,8 @@ TARGET_TOTAL_NM_PER_DEG = 20.0
 FATIGUE_CYCLES = 1e7
 #: Fatigue load cases a design may be required to pass.
 FATIGUE_CASES = ("both", "pulsating")
+#: Readings of the design torque: every spring carries it, or the stack shares it.
+TORQUE_PER = ("spring", "stack")
 
 
 def stack_count(

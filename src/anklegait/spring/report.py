@@ -49,6 +49,7 @@ def write_study_outputs(res: dict[str, Any], out: Path, pictures: bool = True) -
         ch = res.get("chosen")
         if ch:
             p = design_from_dict(ch["params"], ch["family"])
-            sol = evaluate(p, ch["mesh_mm"], res["settings"]["torque_nm"])
+            torque = res["settings"].get("spring_torque_nm", res["settings"]["torque_nm"])
+            sol = evaluate(p, ch["mesh_mm"], torque)
             files.append(stress_map(sol, out / "chosen_stress.png"))
     return files

@@ -16,7 +16,7 @@ import numpy as np
 from scipy import stats
 
 from anklegait.parallel import parallel_map
-from anklegait.spring.criteria import fatigue_check, fatigue_factor, stack_count
+from anklegait.spring.criteria import TORQUE_PER, fatigue_check, fatigue_factor, stack_count
 from anklegait.spring.feasibility import FeasibilitySettings, evaluate_at_target, run_feasibility
 from anklegait.spring.material import MARAGING_300, Material
 from anklegait.spring.params import (
@@ -88,6 +88,12 @@ class StudySettings:
     solid_check: bool = True
     solid_mesh_mm: float = SOLID_MESH_MM
     solid_layers: int = SOLID_LAYERS
+    #: "spring": every spring meets the criteria at ``torque_nm``; "stack": the SEA's
+    #: ``torque_nm`` is shared by ``stack_springs`` springs turning together, so each spring
+    #: is designed for ``torque_nm / stack_springs`` (the seed's L16 part stays at
+    #: ``torque_nm``), and the spiral search gets :data:`STACK_SPIRAL_BOUNDS`.
+    torque_per: str = "spring"
+    stack_springs: int = 3
     #: One seeded search per entry (its ``family``); the chosen design is the lightest of all.
     searches: tuple[FeasibilitySettings, ...] = field(
         default_factory=lambda: (
@@ -95,6 +101,19 @@ class StudySettings:
             FeasibilitySettings(family="spiral"),
         )
     )
+
+    def __post_init__(self) -> None:
+        if self.torque_per not in TORQUE_PER:
+            raise ValueError(
+                f"StudySettings.torque_per must be one of {TORQUE_PER}, got {self.torque_per!r}"
+            )
+        if self.stack_springs < 1:
+            raise ValueError(f"StudySettings.stack_springs must be >= 1, got {self.stack_springs}")
+
+    @property
+    def spring_torque_nm(self) -> float:
+        """The torque (Nm) one spring is designed for."""
+        return self.torque_nm / (self.stack_springs if self.torque_per == "stack" else 1)
 
 
 def _evaluate_all(designs: Sequence[SpringParams], s: StudySettings) -> list[dict[str, Any]]:
@@ -233,7 +252,7 @@ def run_study(
     chosen = choose_design(searches)
     if chosen is not None:
         say("confirming the chosen design at its plate thickness")
-        chosen = confirm_design(chosen, s.searches[0], s.torque_nm)
+        chosen = confirm_design(chosen, s.searches[0], s.spring_torque_nm)
     solid = None
     if chosen is not None and s.solid_check:
         chosen, solid = check_in_3d(chosen, s, say)
@@ -244,23 +263,36 @@ def run_study(
         "settings": {
             "mesh_mm": s.mesh_mm,
             "torque_nm": s.torque_nm,
+            "torque_per": s.torque_per,
+            "spring_torque_nm": s.spring_torque_nm,
             "backend": s.backend,
             "base": s.base.to_dict(),
             "single_factor_levels": s.single_levels,
             "oa_levels": s.oa_levels,
             "searches": [r["settings"] for r in searches],
         },
-        "criteria": searches[0]["criteria"] if searches else {},
+        "criteria": (
+            {
+                **searches[0]["criteria"],
+                "torque_per": s.torque_per,
+                "sea_torque_nm": s.torque_nm,
+                "stack_springs": s.stack_springs if s.torque_per == "stack" else 1,
+            }
+            if searches
+            else {}
+        ),
         "single_factor": sf_rows,
         "statistics": factor_statistics(sf_rows),
         "orthogonal_array": {"array": "L16(4^5), first four columns", "runs": oa_rows},
         "chosen": chosen,
         "l16_choice": l16,
-        "stack": stack_design(chosen, s.torque_nm) if chosen else stack_count(7.5),
+        "stack": (
+            stack_design(chosen, s.torque_nm, s.spring_torque_nm) if chosen else stack_count(7.5)
+        ),
         "fatigue": {
             "chosen": (
                 fatigue_check(chosen["max_von_mises_mpa"])
-                | _torque_limits(chosen["max_von_mises_mpa"], s.torque_nm)
+                | _torque_limits(chosen["max_von_mises_mpa"], s.spring_torque_nm)
                 if chosen
                 else None
             ),
@@ -293,7 +325,7 @@ def solid_check(chosen: dict[str, Any], s: StudySettings) -> dict[str, Any]:
     p = design_from_dict(chosen["params"], chosen["family"])
     plates = max(1, math.ceil(p.thickness_mm / s.searches[0].max_plate_mm))
     one = p.with_(thickness_mm=p.thickness_mm / plates)
-    out = solve_solid(one, s.solid_mesh_mm, s.solid_layers, s.torque_nm / plates)
+    out = solve_solid(one, s.solid_mesh_mm, s.solid_layers, s.spring_torque_nm / plates)
     k3 = chosen["stiffness_nm_per_deg"] * out["stiffness_ratio_3d_2d"]
     vm3 = chosen["max_von_mises_mpa"] * out["stress_ratio_3d_2d"]
     fs = s.searches[0]
@@ -319,6 +351,13 @@ def solid_check(chosen: dict[str, Any], s: StudySettings) -> dict[str, Any]:
     }
 
 
+#: The spiral search box when the torque is shared by the stack (more and longer arms,
+#: narrower middles: where the per-stack searches in docs/spring.md found 18.5 g).
+STACK_SPIRAL_BOUNDS: dict[str, tuple[float, float]] = {
+    "n_arms": (4, 8),
+    "sweep_deg": (90.0, 220.0),
+    "mid_width_mm": (0.4, 1.2),
+}
 #: How often the study may thicken the chosen plate after a failed 3-D check.
 MAX_3D_ROUNDS = 2
 
@@ -357,7 +396,7 @@ def check_in_3d(
             "built_stiffness_nm_per_deg": c3["stiffness_at_that_plate_nm_per_deg"],
             "built_max_von_mises_mpa": c3["max_von_mises_at_that_plate_mpa"],
         }
-        chosen = confirm_design(row, s.searches[0], s.torque_nm)
+        chosen = confirm_design(row, s.searches[0], s.spring_torque_nm)
     basis = "3-D corrected" if c3["meets_all"] else "plane stress (misses in 3-D)"
     kept = {**chosen, "criteria_basis": basis, "meets_all_3d": bool(c3["meets_all"])}
     if chosen is not first:
@@ -387,7 +426,10 @@ def _plate_for_3d(
 
 
 def _with_backend(fs: FeasibilitySettings, s: StudySettings) -> FeasibilitySettings:
-    return replace(fs, backend=s.backend, workers=s.workers, torque_nm=s.torque_nm)
+    out = replace(fs, backend=s.backend, workers=s.workers, torque_nm=s.spring_torque_nm)
+    if s.torque_per == "stack":
+        out = replace(out, spiral_bounds={**out.spiral_bounds, **STACK_SPIRAL_BOUNDS})
+    return out
 
 
 def choose_design(searches: Sequence[dict[str, Any]]) -> dict[str, Any] | None:
@@ -446,11 +488,15 @@ def confirm_design(
     }
 
 
-def stack_design(chosen: dict[str, Any], torque_nm: float) -> dict[str, Any]:
+def stack_design(
+    chosen: dict[str, Any], torque_nm: float, spring_torque_nm: float | None = None
+) -> dict[str, Any]:
     """How many chosen springs make the ≈ 20 Nm/° stack, its mass, and how it shares stress:
-    stacked springs turn together, so each carries T·k_i/Σk (1/n of the SEA torque)."""
+    stacked springs turn together, so each carries T·k_i/Σk (1/n of the SEA torque
+    ``torque_nm``). ``chosen``'s stress is at ``spring_torque_nm`` (default ``torque_nm``)."""
     st = stack_count(chosen["stiffness_nm_per_deg"])
     n = st["springs"]
+    t_spring = torque_nm if spring_torque_nm is None else spring_torque_nm
     margin = min(chosen["safety_factor"] / 1.5, chosen["goodman_factor"])
     return {
         **st,
@@ -458,9 +504,12 @@ def stack_design(chosen: dict[str, Any], torque_nm: float) -> dict[str, Any]:
         "stack_axial_mm": n * chosen["params"]["thickness_mm"],
         "torque_share": 1.0 / n,
         "per_spring_torque_at_sea_torque_nm": torque_nm / n,
-        "per_spring_stress_at_sea_torque_mpa": chosen["max_von_mises_mpa"] / n,
-        "sea_torque_limit_nm": n * torque_nm * margin,
+        "per_spring_stress_at_sea_torque_mpa": chosen["max_von_mises_mpa"]
+        * torque_nm
+        / (n * t_spring),
+        "sea_torque_limit_nm": n * t_spring * margin,
         "sea_torque_nm": torque_nm,
+        "designed_spring_torque_nm": t_spring,
     }
 
 

@@ -367,7 +367,8 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
         out.append(
             f"Criteria: {crit['target_k_nm_per_deg']} Nm/° "
             f"± {100 * crit['stiffness_tolerance']:.0f} %"
-            f" per spring at {crit['torque_nm']:g} Nm, safety factor ≥ {crit['min_safety_factor']}"
+            f" per spring at {crit['torque_nm']:.4g} Nm{_shared(crit)}, safety factor ≥ "
+            f"{crit['min_safety_factor']}"
             f" against yield, Goodman ≥ 1 at 10^7 cycles ({crit['fatigue_cases']} load cases), "
             f"outer diameter ≤ {crit['max_outer_diameter_mm']:g} mm (design stress "
             f"{crit['design_allowable_mpa']:.0f} MPa; ideal-bending mass there "
@@ -378,7 +379,8 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
         out.append(
             f"Chosen: a {ch['family']} spring of {ch['mass_g']:.1f} g on a "
             f"{ch['params']['thickness_mm']:.2f} mm plate, ⌀ {ch['outer_diameter_mm']:.1f} mm: "
-            f"{ch['stiffness_nm_per_deg']:.2f} Nm/°, {ch['max_von_mises_mpa']:.0f} MPa at 20 Nm, "
+            f"{ch['stiffness_nm_per_deg']:.2f} Nm/°, {ch['max_von_mises_mpa']:.0f} MPa at "
+            f"{crit.get('torque_nm', 20.0):.4g} Nm, "
             f"SF {ch['safety_factor']:.2f}, Goodman {ch['goodman_factor']:.2f} (worse case); "
             f"{verdict}."
         )
@@ -404,6 +406,13 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
         fatigue_verdict(res["fatigue"]["seed_table3_reported"], "The seed's reported design")
     )
     return out
+
+
+def _shared(crit: dict[str, Any]) -> str:
+    """ " (the SEA's 20 Nm shared by 3 springs)" on the per-stack reading, else ""."""
+    if crit.get("torque_per") != "stack":
+        return ""
+    return f" (the SEA's {crit['sea_torque_nm']:g} Nm shared by {crit['stack_springs']} springs)"
 
 
 def basis_sentence(ch: dict[str, Any]) -> list[str]:
