@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -17,7 +19,15 @@ from anklegait.models.personalize import (
     personalize,
     time_fraction,
 )
-from tests.models.models_toydata import toy_trial
+from tests.models.models_toydata import toy_cohort, toy_trial
+
+
+@pytest.fixture(scope="module")
+def population() -> NetworkEstimator:
+    """A small population model of the toy cohort (shared by the guard tests)."""
+    return NetworkEstimator(config=default_config("ours", epochs=6, width=64), seed=0).fit(
+        toy_cohort()
+    )
 
 
 def test_time_fraction_spans_each_trial(cohort: Dataset) -> None:
@@ -60,3 +70,57 @@ def test_personalize_records_provenance_and_rejects_bad_data(cohort: Dataset) ->
         torch.equal(a, b)
         for a, b in zip(frozen.net_.stage1.parameters(), est.net_.stage1.parameters(), strict=True)
     )
+
+
+def _wearer(first_offset_deg: float, last_offset_deg: float) -> Dataset:
+    """A calibration walk whose ankle offset is ``first_offset_deg`` until 75 % of each trial
+    and ``last_offset_deg`` after (equal: a steady wearer; different: a strap that slipped)."""
+    frame = pd.concat(
+        [toy_trial("w", v, offset_deg=first_offset_deg, seed=5) for v in (1.0, 3.0)],
+        ignore_index=True,
+    )
+    late = time_fraction(frame) >= 0.75
+    frame.loc[late, "ankle_angle_deg"] += last_offset_deg - first_offset_deg
+    return Dataset(frame)
+
+
+def test_guard_keeps_the_population_model_when_the_fine_tune_hurts(
+    population: NetworkEstimator,
+) -> None:
+    calib = _wearer(10.0, -10.0)  # the first 75 % teaches +10 deg, the last 25 % shows -10
+    tuned = personalize(population, calib, PersonalizeConfig(epochs=10, guard_tail=0.25))
+    guard = tuned.provenance_["personalized_on"]["guard"]
+    assert guard["kept"] == "population"
+    assert guard["population_loss"] < guard["fine_tune_loss"]
+    pd.testing.assert_frame_equal(tuned.predict(calib), population.predict(calib))
+
+
+def test_guard_keeps_the_fine_tune_when_it_helps(population: NetworkEstimator) -> None:
+    calib = _wearer(10.0, 10.0)
+    cfg = PersonalizeConfig(epochs=10, guard_tail=0.25)
+    tuned = personalize(population, calib, cfg)
+    guard = tuned.provenance_["personalized_on"]["guard"]
+    assert guard["kept"] == "fine-tune"
+    assert guard["fine_tune_loss"] < 0.5 * guard["population_loss"]
+    plain = personalize(population, calib, PersonalizeConfig(epochs=10))  # refit on it all
+    pd.testing.assert_frame_equal(tuned.predict(calib), plain.predict(calib))
+    with pytest.raises(ValueError, match="guard_tail"):
+        PersonalizeConfig(guard_tail=1.0)
+
+
+def test_pseudo_labels_keep_the_phase_where_the_calibration_has_no_labels(
+    population: NetworkEstimator,
+) -> None:
+    frame = _wearer(8.0, 8.0).frame
+    swing = frame["phase_pct"].to_numpy() >= 60.0
+    calib = Dataset(frame.assign(stride_valid=~swing))  # stance labels only, as overground
+    cfg = PersonalizeConfig(epochs=15)
+    plain = personalize(population, calib, cfg)
+    pseudo = personalize(population, calib, replace(cfg, pseudo_unlabelled=True))
+    assert pseudo.provenance_["personalized_on"]["n_pseudo_labelled"] == int(swing.sum())
+
+    def swing_phase_rmse(est: NetworkEstimator) -> float:
+        err = (est.predict(Dataset(frame))["phase_pct"] - frame["phase_pct"] + 50) % 100 - 50
+        return float(np.sqrt(np.mean(err.to_numpy()[swing] ** 2)))
+
+    assert swing_phase_rmse(pseudo) < 0.7 * swing_phase_rmse(plain)

@@ -21,19 +21,36 @@ import numpy as np
 import pandas as pd
 import torch
 from numpy.typing import NDArray
+from torch import Tensor
 
 from anklegait.data.dataset import TRIAL_KEY, Dataset
 from anklegait.models.base import OutOfRangeWarning
 from anklegait.models.estimator import NetworkEstimator, labelled_rows
 from anklegait.models.features import check_frame, window_inputs
 from anklegait.models.metrics import compute_metrics
-from anklegait.models.networks import encode_targets
-from anklegait.models.training import make_optimizer, torch_threads, train_network
+from anklegait.models.networks import OursNet, encode_targets
+from anklegait.models.training import (
+    batched_loss,
+    make_optimizer,
+    torch_threads,
+    train_network,
+)
 
 
 @dataclass(frozen=True)
 class PersonalizeConfig:
-    """Fine-tuning settings (defaults documented in ``docs/models.md``)."""
+    """Fine-tuning settings (defaults documented in ``docs/models.md``).
+
+    guard_tail: share (in time) at the end of each calibration trial held out by the guard:
+        a fine-tune of the rest and the population model are compared there (two
+        candidates, lower loss wins); the population model is kept when it wins, so a
+        wearer is not left worse than before as far as the calibration can tell; 0: off.
+    guard_refit: after the guard chose the fine-tune, fine-tune again on the whole
+        calibration (else keep the guard's candidate).
+    pseudo_unlabelled: also train on the calibration rows without labels (outside valid
+        strides) with the population model's outputs as targets, so the fine-tune stays
+        near the population model on inputs whose labels the calibration lacks.
+    """
 
     epochs: int = 40
     lr: float = 1e-3
@@ -43,12 +60,17 @@ class PersonalizeConfig:
     calib_fraction: float = 0.4
     layers: str = "all"
     keep_initial: bool = True
+    guard_tail: float = 0.0
+    guard_refit: bool = True
+    pseudo_unlabelled: bool = False
 
     def __post_init__(self) -> None:
         if self.epochs < 1 or self.batch_size < 1:
             raise ValueError("epochs and batch_size must be >= 1")
         if not 0.0 <= self.val_tail < 1.0:
             raise ValueError(f"val_tail must be in [0, 1), got {self.val_tail}")
+        if not 0.0 <= self.guard_tail < 1.0:
+            raise ValueError(f"guard_tail must be in [0, 1), got {self.guard_tail}")
         if self.layers not in ("all", "heads", "stage2"):
             raise ValueError(f"layers must be all|heads|stage2, got {self.layers!r}")
         if not 0.0 < self.calib_fraction < 1.0:
@@ -65,6 +87,17 @@ def time_fraction(frame: pd.DataFrame) -> NDArray[np.float64]:
     return ((t - t0) / span).to_numpy()
 
 
+@dataclass(frozen=True)
+class _Calib:
+    """One calibration recording as tensors: inputs, targets (both normalised), and per row
+    its position in its trial and whether it carries labels (else population targets)."""
+
+    x: Tensor
+    y: Tensor
+    frac: NDArray[np.float64]
+    labelled: NDArray[np.bool_]
+
+
 def personalize(
     est: NetworkEstimator,
     calibration: Dataset,
@@ -72,48 +105,123 @@ def personalize(
     seed: int = 0,
     progress: bool = False,
 ) -> NetworkEstimator:
-    """A fine-tuned copy of the fitted ``est`` (``est`` itself is left unchanged)."""
+    """A fine-tuned copy of the fitted ``est`` (``est`` itself is left unchanged).
+
+    With ``guard_tail`` the copy may be the population model itself: the decision and both
+    hold-out losses are in ``provenance_["personalized_on"]["guard"]``.
+    """
     cfg = config or PersonalizeConfig()
     frame = calibration.frame.reset_index(drop=True)
     check_frame(frame, where="calibration data")
-    new = est.fitted_copy()
-    net_cfg = replace(est.config_, lr=cfg.lr, weight_decay=cfg.weight_decay)
-    net_cfg = replace(net_cfg, batch_size=cfg.batch_size, optimizer="adamw")
-    x_raw = window_inputs(frame, net_cfg.window)
-    y_raw = encode_targets(net_cfg.arch, frame)
-    usable = labelled_rows(frame, y_raw)
-    val = (time_fraction(frame) >= 1.0 - cfg.val_tail)[usable] if cfg.val_tail else None
-    if val is None or val.all() or not val.any():
-        val = np.zeros(int(usable.sum()), dtype=bool)
     with torch_threads(est.threads):
-        torch.manual_seed(seed)
-        x = torch.from_numpy(new.input_norm_.apply(x_raw[usable]))
-        y = torch.from_numpy(new.target_norm_.apply(y_raw[usable]))
-        new.net_.train()
-        hist = train_network(
-            new.net_,
-            x,
-            y,
-            val,
-            net_cfg,
-            seed,
-            epochs=cfg.epochs,
-            progress=progress,
-            optimizer=_optimizer(new, net_cfg, cfg.layers),
-            keep_initial=cfg.keep_initial,
-        )
-    new.net_.eval()
+        data = _calibration_tensors(est, frame, cfg)
+        guard = _guard(est, data, cfg, seed) if cfg.guard_tail else None
+        if guard is not None and guard["kept"] == "population":
+            new, hist = est.fitted_copy(), []
+        elif guard is not None and not cfg.guard_refit:
+            new, hist = guard.pop("_candidate")
+        else:
+            new, hist = _fine_tune(est, data, np.ones(len(data.frac), bool), cfg, seed, progress)
+    if guard is not None:
+        guard.pop("_candidate", None)
     new.history_ = [*est.history_, *({**h, "stage": "personalize"} for h in hist)]
     new.provenance_ = {
         **est.provenance_,
         "personalized_on": {
             "subjects": sorted(frame["subject"].astype(str).unique()),
-            "n_samples": int(usable.sum()),
+            "n_samples": int(data.labelled.sum()),
+            "n_pseudo_labelled": int((~data.labelled).sum()),
             "config": cfg.__dict__,
             "datasets": calibration.provenance,
+            **({"guard": guard} if guard is not None else {}),
         },
     }
     return new
+
+
+def _calibration_tensors(
+    est: NetworkEstimator, frame: pd.DataFrame, cfg: PersonalizeConfig
+) -> _Calib:
+    """Labelled rows (and, with ``pseudo_unlabelled``, the others with the population
+    model's outputs as targets) in the population model's normalised units."""
+    spec = est.config_.window
+    x_raw = window_inputs(frame, spec)
+    y_raw = encode_targets(est.config_.arch, frame)
+    usable = labelled_rows(frame, y_raw)
+    x = torch.from_numpy(est.input_norm_.apply(x_raw[usable]))
+    y = torch.from_numpy(est.target_norm_.apply(y_raw[usable]))
+    frac = time_fraction(frame)
+    labelled = np.ones(len(x), bool)
+    if cfg.pseudo_unlabelled and isinstance(est.net_, OursNet):
+        rest = ~usable & np.isfinite(x_raw).all(axis=1)
+        new_x = torch.from_numpy(est.input_norm_.apply(x_raw[rest]))
+        with torch.no_grad():
+            est.net_.eval()
+            mid, final = est.net_(new_x)
+        x, y = torch.cat([x, new_x]), torch.cat([y, torch.cat([mid, final], dim=1).to(y.dtype)])
+        frac = np.concatenate([frac[usable], frac[rest]])
+        labelled = np.concatenate([labelled, np.zeros(int(rest.sum()), bool)])
+        return _Calib(x, y, frac, labelled)
+    return _Calib(x, y, frac[usable], labelled)
+
+
+def _fine_tune(
+    est: NetworkEstimator,
+    data: _Calib,
+    rows: NDArray[np.bool_],
+    cfg: PersonalizeConfig,
+    seed: int,
+    progress: bool = False,
+) -> tuple[NetworkEstimator, list[dict[str, Any]]]:
+    """A copy of ``est`` fine-tuned on ``rows`` of ``data`` (``val_tail``: best epoch on the
+    last part of each trial, else a fixed number of epochs)."""
+    new = est.fitted_copy()
+    net_cfg = replace(est.config_, lr=cfg.lr, weight_decay=cfg.weight_decay)
+    net_cfg = replace(net_cfg, batch_size=cfg.batch_size, optimizer="adamw")
+    frac = data.frac[rows]
+    val = frac >= 1.0 - cfg.val_tail if cfg.val_tail else np.zeros(len(frac), bool)
+    if val.all():
+        val = np.zeros(len(frac), dtype=bool)
+    torch.manual_seed(seed)
+    sel = torch.from_numpy(rows)
+    new.net_.train()
+    hist = train_network(
+        new.net_,
+        data.x[sel],
+        data.y[sel],
+        val,
+        net_cfg,
+        seed,
+        epochs=cfg.epochs,
+        progress=progress,
+        optimizer=_optimizer(new, net_cfg, cfg.layers),
+        keep_initial=cfg.keep_initial,
+    )
+    new.net_.eval()
+    return new, hist
+
+
+def _guard(
+    est: NetworkEstimator, data: _Calib, cfg: PersonalizeConfig, seed: int
+) -> dict[str, Any] | None:
+    """Population model vs a fine-tune of all but the last ``guard_tail`` of each
+    calibration trial, by their loss on that labelled last part; ``None`` when either part
+    would be empty (nothing to compare: the fine-tune is kept)."""
+    hold = data.frac >= 1.0 - cfg.guard_tail
+    held = torch.from_numpy(hold & data.labelled)
+    if not held.any() or hold.all():
+        return None
+    candidate, hist = _fine_tune(est, data, ~hold, cfg, seed)
+    est.net_.eval()
+    pop_loss = batched_loss(est.net_, data.x[held], data.y[held])
+    tuned_loss = batched_loss(candidate.net_, data.x[held], data.y[held])
+    return {
+        "kept": "fine-tune" if tuned_loss < pop_loss else "population",
+        "population_loss": pop_loss,
+        "fine_tune_loss": tuned_loss,
+        "n_holdout": int(held.sum()),
+        "_candidate": (candidate, hist),
+    }
 
 
 def _optimizer(est: NetworkEstimator, net_cfg: Any, layers: str) -> torch.optim.Optimizer:
