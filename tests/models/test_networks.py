@@ -79,3 +79,26 @@ def test_config_validation_and_round_trip() -> None:
     with pytest.raises(ValueError, match="width must be an integer"):
         default_config("ours", width=None)
     assert NetConfig.from_dict(cfg.to_dict()) == cfg
+
+
+def test_ours_loss_leaves_nan_targets_out() -> None:
+    norm = Normalizer(tuple([0.0] * 7), tuple([1.0] * 7))
+    torch.manual_seed(0)
+    net = OursNet(4, 8, 1, norm)
+    x = torch.randn(6, 4)
+    y = torch.randn(6, 7)
+    mid, final = net(x)
+    partial = y.clone()
+    partial[3:, 4:] = torch.nan  # the ankle targets of the last three rows unknown
+    loss = net.loss(mid, final, partial)
+    loss.backward()
+    assert torch.isfinite(loss)
+    assert all(torch.isfinite(p.grad).all() for p in net.parameters() if p.grad is not None)
+    mse = nn.functional.mse_loss
+    expected = (
+        mse(mid, y[:, :4])
+        + mse(final[:3], y[:3, 4:])
+        + mse(net.chain_velocity(mid, final)[:3], y[:3, 5])
+    )
+    assert torch.isclose(loss, expected)
+    assert not torch.isclose(loss, net.loss(mid, final, y))

@@ -115,12 +115,17 @@ def test_pseudo_labels_keep_the_phase_where_the_calibration_has_no_labels(
     swing = frame["phase_pct"].to_numpy() >= 60.0
     calib = Dataset(frame.assign(stride_valid=~swing))  # stance labels only, as overground
     cfg = PersonalizeConfig(epochs=15)
-    plain = personalize(population, calib, cfg)
-    pseudo = personalize(population, calib, replace(cfg, pseudo_unlabelled=True))
+    plain = personalize(population, calib, replace(cfg, pseudo_unlabelled="off"))
+    pseudo = personalize(population, calib, cfg)  # the default: all but the ankle angle
+    everything = personalize(population, calib, replace(cfg, pseudo_unlabelled="all"))
     assert pseudo.provenance_["personalized_on"]["n_pseudo_labelled"] == int(swing.sum())
+    assert plain.provenance_["personalized_on"]["n_pseudo_labelled"] == 0
 
     def swing_phase_rmse(est: NetworkEstimator) -> float:
         err = (est.predict(Dataset(frame))["phase_pct"] - frame["phase_pct"] + 50) % 100 - 50
         return float(np.sqrt(np.mean(err.to_numpy()[swing] ** 2)))
 
     assert swing_phase_rmse(pseudo) < 0.7 * swing_phase_rmse(plain)
+    assert swing_phase_rmse(everything) < 0.7 * swing_phase_rmse(plain)
+    with pytest.raises(ValueError, match="pseudo_unlabelled"):
+        PersonalizeConfig(pseudo_unlabelled="yes")

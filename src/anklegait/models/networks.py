@@ -253,13 +253,24 @@ class OursNet(nn.Module):
         return (slope * rate - m[5]) / s[5]
 
     def loss(self, mid: Tensor, final: Tensor, y: Tensor) -> Tensor:
-        """MSE on middle + final + the chained alpha-dot (all standardised)."""
-        mse = nn.functional.mse_loss
+        """MSE on middle + final + the chained alpha-dot (all standardised; NaN targets,
+        e.g. the ankle of a pseudo-labelled row in personalisation, are left out)."""
+        mse = _finite_mse
         return (
             mse(mid, y[:, :4])
             + mse(final, y[:, 4:])
             + mse(self.chain_velocity(mid, final), y[:, 5])
         )
+
+
+def _finite_mse(pred: Tensor, target: Tensor) -> Tensor:
+    """``mse_loss`` over the finite entries of ``target`` (all of them: plain ``mse_loss``)."""
+    ok = torch.isfinite(target)
+    if bool(ok.all()):
+        return nn.functional.mse_loss(pred, target)
+    if not bool(ok.any()):
+        return (pred * 0.0).sum()
+    return nn.functional.mse_loss(pred[ok], target[ok])
 
 
 def build_network(config: NetConfig, target_norm: Normalizer) -> PaperNet | OursNet:

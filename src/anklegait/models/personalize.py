@@ -49,7 +49,11 @@ class PersonalizeConfig:
         calibration (else keep the guard's candidate).
     pseudo_unlabelled: also train on the calibration rows without labels (outside valid
         strides) with the population model's outputs as targets, so the fine-tune stays
-        near the population model on inputs whose labels the calibration lacks.
+        near the population model on inputs whose labels the calibration lacks (overground
+        walks label one stride per trial, whose first 40 % is stance only): ``"no_angle"``
+        (the default) every output but the ankle angle, ``"middle"`` phase, speed and phase
+        rate only, ``"all"`` also the angle (shifted by the wearer's mean ankle residual on
+        the labelled rows), ``"off"``.
     """
 
     epochs: int = 40
@@ -62,7 +66,7 @@ class PersonalizeConfig:
     keep_initial: bool = True
     guard_tail: float = 0.0
     guard_refit: bool = True
-    pseudo_unlabelled: bool = False
+    pseudo_unlabelled: str = "no_angle"
 
     def __post_init__(self) -> None:
         if self.epochs < 1 or self.batch_size < 1:
@@ -71,6 +75,10 @@ class PersonalizeConfig:
             raise ValueError(f"val_tail must be in [0, 1), got {self.val_tail}")
         if not 0.0 <= self.guard_tail < 1.0:
             raise ValueError(f"guard_tail must be in [0, 1), got {self.guard_tail}")
+        if self.pseudo_unlabelled not in ("off", "middle", "no_angle", "all"):
+            raise ValueError(
+                f"pseudo_unlabelled must be off|middle|all, got {self.pseudo_unlabelled!r}"
+            )
         if self.layers not in ("all", "heads", "stage2"):
             raise ValueError(f"layers must be all|heads|stage2, got {self.layers!r}")
         if not 0.0 < self.calib_fraction < 1.0:
@@ -152,17 +160,35 @@ def _calibration_tensors(
     y = torch.from_numpy(est.target_norm_.apply(y_raw[usable]))
     frac = time_fraction(frame)
     labelled = np.ones(len(x), bool)
-    if cfg.pseudo_unlabelled and isinstance(est.net_, OursNet):
+    if cfg.pseudo_unlabelled != "off" and isinstance(est.net_, OursNet):
         rest = ~usable & np.isfinite(x_raw).all(axis=1)
         new_x = torch.from_numpy(est.input_norm_.apply(x_raw[rest]))
-        with torch.no_grad():
-            est.net_.eval()
-            mid, final = est.net_(new_x)
-        x, y = torch.cat([x, new_x]), torch.cat([y, torch.cat([mid, final], dim=1).to(y.dtype)])
+        x, y = (
+            torch.cat([x, new_x]),
+            torch.cat([y, _pseudo_targets(est.net_, x, y, new_x, cfg.pseudo_unlabelled)]),
+        )
         frac = np.concatenate([frac[usable], frac[rest]])
         labelled = np.concatenate([labelled, np.zeros(int(rest.sum()), bool)])
         return _Calib(x, y, frac, labelled)
     return _Calib(x, y, frac[usable], labelled)
+
+
+def _pseudo_targets(net: OursNet, x: Tensor, y: Tensor, x_new: Tensor, mode: str) -> Tensor:
+    """The population network's outputs on ``x_new`` as targets: ``"middle"`` only phase,
+    speed and phase rate (the ankle targets NaN, left out of the loss); ``"all"`` also the
+    ankle, its angle shifted by the wearer's mean ankle residual on the labelled rows
+    ``x, y`` (the shape outside the labels is the population's)."""
+    with torch.no_grad():
+        net.eval()
+        mid, final = net(x)
+        offset = (y[:, 4] - final[:, 0]).mean() if len(x) else 0.0
+        mid, final = net(x_new)
+        final[:, 0] += offset
+        if mode == "middle":
+            final[:] = torch.nan
+        elif mode == "no_angle":
+            final[:, 0] = torch.nan
+        return torch.cat([mid, final], dim=1).to(y.dtype)
 
 
 def _fine_tune(

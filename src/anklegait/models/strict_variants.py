@@ -42,7 +42,7 @@ VARIANT_ROWS: dict[str, tuple[str, str]] = {
     ),
 }
 #: The fine-tune before issue 11: best epoch on the calibration's last 20 %.
-PREVIOUS_PERSONALIZE = PersonalizeConfig(val_tail=0.2, keep_initial=True)
+PREVIOUS_PERSONALIZE = PersonalizeConfig(val_tail=0.2, keep_initial=True, pseudo_unlabelled="off")
 KEEP = ("subject", "trial", "side", "task", "source", "time_s", "stride_valid")
 
 
