@@ -113,11 +113,13 @@ def test_pseudo_labels_keep_the_phase_where_the_calibration_has_no_labels(
 ) -> None:
     frame = _wearer(8.0, 8.0).frame
     swing = frame["phase_pct"].to_numpy() >= 60.0
-    calib = Dataset(frame.assign(stride_valid=~swing))  # stance labels only, as overground
+    calib = frame.assign(stride_valid=~swing)  # stance strides only, as overground
+    calib.loc[swing, "phase_pct"] = np.nan
+    calib = Dataset(calib)
     cfg = PersonalizeConfig(epochs=15)
     plain = personalize(population, calib, replace(cfg, pseudo_unlabelled="off"))
-    pseudo = personalize(population, calib, cfg)  # the default: all but the ankle angle
-    everything = personalize(population, calib, replace(cfg, pseudo_unlabelled="all"))
+    pseudo = personalize(population, calib, cfg)  # the default: recorded labels but phase
+    no_angle = personalize(population, calib, replace(cfg, pseudo_unlabelled="no_angle"))
     assert pseudo.provenance_["personalized_on"]["n_pseudo_labelled"] == int(swing.sum())
     assert plain.provenance_["personalized_on"]["n_pseudo_labelled"] == 0
 
@@ -126,6 +128,6 @@ def test_pseudo_labels_keep_the_phase_where_the_calibration_has_no_labels(
         return float(np.sqrt(np.mean(err.to_numpy()[swing] ** 2)))
 
     assert swing_phase_rmse(pseudo) < 0.7 * swing_phase_rmse(plain)
-    assert swing_phase_rmse(everything) < 0.7 * swing_phase_rmse(plain)
+    assert swing_phase_rmse(no_angle) < 0.7 * swing_phase_rmse(plain)
     with pytest.raises(ValueError, match="pseudo_unlabelled"):
         PersonalizeConfig(pseudo_unlabelled="yes")

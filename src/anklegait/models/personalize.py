@@ -44,16 +44,16 @@ class PersonalizeConfig:
     guard_tail: share (in time) at the end of each calibration trial held out by the guard:
         a fine-tune of the rest and the population model are compared there (two
         candidates, lower loss wins); the population model is kept when it wins, so a
-        wearer is not left worse than before as far as the calibration can tell; 0: off.
+        wearer is not left worse than before as far as the calibration can tell; 0: off
+        (the default: on the real walkers it kept harmful and dropped helpful fine-tunes).
     guard_refit: after the guard chose the fine-tune, fine-tune again on the whole
         calibration (else keep the guard's candidate).
-    pseudo_unlabelled: also train on the calibration rows without labels (outside valid
-        strides) with the population model's outputs as targets, so the fine-tune stays
-        near the population model on inputs whose labels the calibration lacks (overground
-        walks label one stride per trial, whose first 40 % is stance only): ``"no_angle"``
-        (the default) every output but the ankle angle, ``"middle"`` phase, speed and phase
-        rate only, ``"all"`` also the angle (shifted by the wearer's mean ankle residual on
-        the labelled rows), ``"off"``.
+    pseudo_unlabelled: also train on the calibration rows outside complete strides (no
+        phase label) with the population model's phase and phase rate as targets, so the
+        fine-tune does not forget the part of the cycle the labelled strides miss
+        (overground walks hold one stride per trial, whose first 40 % is stance only):
+        ``"recorded"`` (the default) with the recorded speed, ankle angle and velocity,
+        ``"no_angle"`` with the population's speed and velocity and no angle, ``"off"``.
     """
 
     epochs: int = 40
@@ -66,7 +66,7 @@ class PersonalizeConfig:
     keep_initial: bool = True
     guard_tail: float = 0.0
     guard_refit: bool = True
-    pseudo_unlabelled: str = "no_angle"
+    pseudo_unlabelled: str = "recorded"
 
     def __post_init__(self) -> None:
         if self.epochs < 1 or self.batch_size < 1:
@@ -75,9 +75,9 @@ class PersonalizeConfig:
             raise ValueError(f"val_tail must be in [0, 1), got {self.val_tail}")
         if not 0.0 <= self.guard_tail < 1.0:
             raise ValueError(f"guard_tail must be in [0, 1), got {self.guard_tail}")
-        if self.pseudo_unlabelled not in ("off", "middle", "no_angle", "all"):
+        if self.pseudo_unlabelled not in ("off", "no_angle", "recorded"):
             raise ValueError(
-                f"pseudo_unlabelled must be off|middle|all, got {self.pseudo_unlabelled!r}"
+                f"pseudo_unlabelled must be off|no_angle|recorded, got {self.pseudo_unlabelled!r}"
             )
         if self.layers not in ("all", "heads", "stage2"):
             raise ValueError(f"layers must be all|heads|stage2, got {self.layers!r}")
@@ -150,8 +150,8 @@ def personalize(
 def _calibration_tensors(
     est: NetworkEstimator, frame: pd.DataFrame, cfg: PersonalizeConfig
 ) -> _Calib:
-    """Labelled rows (and, with ``pseudo_unlabelled``, the others with the population
-    model's outputs as targets) in the population model's normalised units."""
+    """Labelled rows (and, with ``pseudo_unlabelled``, the rows without a phase label, see
+    :func:`_pseudo_targets`) in the population model's normalised units."""
     spec = est.config_.window
     x_raw = window_inputs(frame, spec)
     y_raw = encode_targets(est.config_.arch, frame)
@@ -163,9 +163,10 @@ def _calibration_tensors(
     if cfg.pseudo_unlabelled != "off" and isinstance(est.net_, OursNet):
         rest = ~usable & np.isfinite(x_raw).all(axis=1)
         new_x = torch.from_numpy(est.input_norm_.apply(x_raw[rest]))
+        rec = torch.from_numpy(est.target_norm_.apply(y_raw[rest]))
         x, y = (
             torch.cat([x, new_x]),
-            torch.cat([y, _pseudo_targets(est.net_, x, y, new_x, cfg.pseudo_unlabelled)]),
+            torch.cat([y, _pseudo_targets(est.net_, new_x, rec, cfg.pseudo_unlabelled)]),
         )
         frac = np.concatenate([frac[usable], frac[rest]])
         labelled = np.concatenate([labelled, np.zeros(int(rest.sum()), bool)])
@@ -173,22 +174,22 @@ def _calibration_tensors(
     return _Calib(x, y, frac[usable], labelled)
 
 
-def _pseudo_targets(net: OursNet, x: Tensor, y: Tensor, x_new: Tensor, mode: str) -> Tensor:
-    """The population network's outputs on ``x_new`` as targets: ``"middle"`` only phase,
-    speed and phase rate (the ankle targets NaN, left out of the loss); ``"all"`` also the
-    ankle, its angle shifted by the wearer's mean ankle residual on the labelled rows
-    ``x, y`` (the shape outside the labels is the population's)."""
+def _pseudo_targets(net: OursNet, x_new: Tensor, recorded: Tensor, mode: str) -> Tensor:
+    """Targets of the calibration rows without a phase label (``x_new``; ``recorded``: their
+    normalised labels): the population network's phase and phase rate; with ``"recorded"``
+    the recorded speed, ankle angle and velocity (motion capture has them outside complete
+    strides too), with ``"no_angle"`` the population's speed and velocity and no angle.
+    Missing targets are NaN (left out of the loss)."""
     with torch.no_grad():
         net.eval()
-        mid, final = net(x)
-        offset = (y[:, 4] - final[:, 0]).mean() if len(x) else 0.0
         mid, final = net(x_new)
-        final[:, 0] += offset
-        if mode == "middle":
-            final[:] = torch.nan
-        elif mode == "no_angle":
-            final[:, 0] = torch.nan
-        return torch.cat([mid, final], dim=1).to(y.dtype)
+    out = torch.cat([mid, final], dim=1).to(recorded.dtype)
+    if mode == "no_angle":
+        out[:, 4] = torch.nan
+        return out
+    out[:, [2, 4, 5]] = recorded[:, [2, 4, 5]]
+    out[:, 6] = torch.nan  # d alpha / d phase: the chained velocity term covers it
+    return out
 
 
 def _fine_tune(
