@@ -106,6 +106,14 @@ def test_train_evaluate_personalize(tiny_frame: pd.DataFrame, tmp_path: Path) ->
     assert res.exit_code == 0, res.output
     prov = json.loads((tuned / "provenance.json").read_text())
     assert prov["personalized_on"]["subjects"] == ["s2"]
+    assert prov["personalized_on"]["config"]["pseudo_unlabelled"] == "recorded"
+    args = ["personalize", "--model", str(model), "--data", str(wearer), "--out", str(tuned)]
+    res = runner.invoke(app, [*args, "--epochs", "2", "--guard-tail", "0.25"])
+    assert res.exit_code == 0, res.output
+    assert "guard kept the" in res.output
+    assert "guard" in json.loads((tuned / "provenance.json").read_text())["personalized_on"]
+    res = runner.invoke(app, [*args, "--pseudo-labels", "some"])
+    assert res.exit_code != 0 and "pseudo_unlabelled" in res.output
 
 
 def test_cv_writes_the_metrics_layout(tiny_frame: pd.DataFrame, tmp_path: Path) -> None:

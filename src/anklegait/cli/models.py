@@ -282,6 +282,18 @@ def personalize_cmd(
     out: Path = typer.Option(..., "--out", help="Personalised model folder to write."),
     epochs: int | None = typer.Option(None, "--epochs", help="Fine-tuning epochs."),
     seed: int = typer.Option(0, "--seed", help="Seed of the fine-tuning."),
+    pseudo_labels: str = typer.Option(
+        "recorded",
+        "--pseudo-labels",
+        help="Rows outside complete strides: recorded (population phase, recorded "
+        "speed/ankle) | no_angle | off (train on complete strides only).",
+    ),
+    guard_tail: float = typer.Option(
+        0.0,
+        "--guard-tail",
+        help="Hold out this last share of each trial, keep the population model if it "
+        "beats the fine-tune there (0: off).",
+    ),
 ) -> None:
     """Fine-tune a trained model on a calibration recording of one wearer."""
     from anklegait.models.io import load_model, save_model
@@ -289,10 +301,16 @@ def personalize_cmd(
 
     est = load_model(model)
     ds = load_datasets(data)
-    cfg = PersonalizeConfig() if epochs is None else PersonalizeConfig(epochs=epochs)
+    more: dict[str, Any] = {} if epochs is None else {"epochs": epochs}
+    try:
+        cfg = PersonalizeConfig(pseudo_unlabelled=pseudo_labels, guard_tail=guard_tail, **more)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from exc
     tuned = personalize(est, ds, cfg, seed=seed, progress=True)
     save_model(tuned, out)
-    typer.echo(f"personalised {model} on {len(ds.frame)} samples; saved to {out}")
+    guard = tuned.provenance_["personalized_on"].get("guard")
+    kept = f"; guard kept the {guard['kept']}" if guard else ""
+    typer.echo(f"personalised {model} on {len(ds.frame)} samples{kept}; saved to {out}")
 
 
 def calibrate_cmd(
