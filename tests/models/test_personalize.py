@@ -104,6 +104,10 @@ def test_guard_keeps_the_fine_tune_when_it_helps(population: NetworkEstimator) -
     assert guard["fine_tune_loss"] < 0.5 * guard["population_loss"]
     plain = personalize(population, calib, PersonalizeConfig(epochs=10))  # refit on it all
     pd.testing.assert_frame_equal(tuned.predict(calib), plain.predict(calib))
+    candidate = personalize(population, calib, replace(cfg, guard_refit=False))
+    assert candidate.provenance_["personalized_on"]["guard"]["kept"] == "fine-tune"
+    assert len(candidate.history_) == len(population.history_) + 10
+    assert not candidate.predict(calib).equals(plain.predict(calib))  # trained on 75 % only
     with pytest.raises(ValueError, match="guard_tail"):
         PersonalizeConfig(guard_tail=1.0)
 
