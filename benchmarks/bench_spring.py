@@ -22,8 +22,12 @@ from pathlib import Path
 import numpy as np
 
 from anklegait.parallel import default_workers
-from anklegait.report.sections.spring import DEMO_START
-from anklegait.spring.feasibility import FeasibilitySettings, design_mesh_mm, unit_to_design
+from anklegait.spring.feasibility import (
+    KNOWN_SPIRAL_START,
+    FeasibilitySettings,
+    design_mesh_mm,
+    unit_to_design,
+)
 from anklegait.spring.params import CONTROL
 from anklegait.spring.solve import DEFAULT_MESH_MM, Design, evaluate
 from anklegait.spring.spiral import SPIRAL_EXAMPLE
@@ -36,7 +40,9 @@ TARGET_STUDY_S = 90.0
 SPIRAL_MESH_MM = design_mesh_mm(SPIRAL_EXAMPLE, 0.35, 3.0)
 #: The study's chosen design (the demo's start point, at one 5.55 mm plate) and its
 #: verification mesh (0.35 mm, at most the narrowest width / 3).
-CHOSEN = unit_to_design(DEMO_START, FeasibilitySettings(family="spiral")).with_(thickness_mm=5.55)
+CHOSEN = unit_to_design(KNOWN_SPIRAL_START, FeasibilitySettings(family="spiral")).with_(
+    thickness_mm=5.55
+)
 CHOSEN_MESH_MM = design_mesh_mm(CHOSEN, 0.35, 3.0)
 
 

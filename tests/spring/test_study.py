@@ -8,6 +8,7 @@ import pytest
 
 from anklegait.spring import study
 from anklegait.spring.criteria import fatigue_check, fatigue_verdict, stack_count
+from anklegait.spring.feasibility import KNOWN_SPIRAL_START
 from anklegait.spring.study import (
     FACTORS,
     choose_design,
@@ -200,6 +201,9 @@ def test_torque_per_stack_designs_each_spring_for_its_share() -> None:
         2,
         4,
     )
+    # the per-spring search also evaluates the best design known; the per-stack box does not
+    assert study.StudySettings().searches[1].start_units == (KNOWN_SPIRAL_START,)
+    assert fs.start_units == ()
     with pytest.raises(ValueError, match="torque_per"):
         study.StudySettings(torque_per="plate")
     with pytest.raises(ValueError, match="stack_springs"):

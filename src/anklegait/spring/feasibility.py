@@ -107,6 +107,25 @@ SPIRAL_BOUNDS: dict[str, tuple[float, float]] = {
     "ring_mm": (0.8, 2.4),
     "fillet_mm": (0.3, 0.6),
 }
+#: Unit-cube point (``SPIRAL_BOUNDS``, with the thickness coordinate) of the lightest spiral
+#: design known to meet every criterion per spring at 20 Nm: the search ``anklegait spring
+#: feasibility --family spiral --samples 16 --refine 8`` (seed 0) found it. The study's and
+#: the demo's spiral searches evaluate it beside their own samples (and verify it afresh),
+#: so a search with another budget or seed cannot end on a heavier design than this.
+KNOWN_SPIRAL_START: tuple[float, ...] = (
+    0.15477,
+    1.0,
+    0.461898,
+    0.549308,
+    0.749162,
+    0.548838,
+    0.766555,
+    0.068214,
+    0.47505,
+    0.334848,
+    0.230335,
+    0.615438,
+)
 #: Keys every feasibility JSON has at the top level (the CLI contract).
 RESULT_KEYS = (
     "settings",

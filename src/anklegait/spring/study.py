@@ -17,7 +17,12 @@ from scipy import stats
 
 from anklegait.parallel import parallel_map
 from anklegait.spring.criteria import TORQUE_PER, fatigue_check, fatigue_factor, stack_count
-from anklegait.spring.feasibility import FeasibilitySettings, evaluate_at_target, run_feasibility
+from anklegait.spring.feasibility import (
+    KNOWN_SPIRAL_START,
+    FeasibilitySettings,
+    evaluate_at_target,
+    run_feasibility,
+)
 from anklegait.spring.material import MARAGING_300, Material
 from anklegait.spring.params import (
     CONTROL,
@@ -98,7 +103,7 @@ class StudySettings:
     searches: tuple[FeasibilitySettings, ...] = field(
         default_factory=lambda: (
             FeasibilitySettings(family="hairpin"),
-            FeasibilitySettings(family="spiral"),
+            FeasibilitySettings(family="spiral", start_units=(KNOWN_SPIRAL_START,)),
         )
     )
 
@@ -427,8 +432,9 @@ def _plate_for_3d(
 
 def _with_backend(fs: FeasibilitySettings, s: StudySettings) -> FeasibilitySettings:
     out = replace(fs, backend=s.backend, workers=s.workers, torque_nm=s.spring_torque_nm)
-    if s.torque_per == "stack":
-        out = replace(out, spiral_bounds={**out.spiral_bounds, **STACK_SPIRAL_BOUNDS})
+    if s.torque_per == "stack":  # another box: the per-spring start points mean nothing there
+        box = {**out.spiral_bounds, **STACK_SPIRAL_BOUNDS}
+        out = replace(out, spiral_bounds=box, start_units=())
     return out
 
 

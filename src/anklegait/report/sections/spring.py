@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from anklegait.report import Report, Section
+from anklegait.spring.feasibility import KNOWN_SPIRAL_START
 
 Table = tuple[str, list[str], list[list[Any]]]
 
@@ -31,24 +32,9 @@ DEMO_WIDTH_DIVISIONS = 1.5
 #: study's (``study.SOLID_MESH_MM``, ``study.SOLID_LAYERS``): one layer reads the plane-stress
 #: error high (docs/spring.md: +2.9 % stiffness and +5.3 % stress, +2.3 % / +3.2 % with two).
 DEMO_SOLID: tuple[float, int] = (1.0, 1)
-#: Unit-cube point (spiral family, with the thickness coordinate) of the lightest design that
-#: met every criterion in the spiral search (``anklegait spring feasibility --family spiral
-#: --samples 16 --refine 8``, seed 0); the demo's reduced search starts from it and evaluates
-#: and verifies everything afresh (docs/spring.md).
-DEMO_START: tuple[float, ...] = (
-    0.15477,
-    1.0,
-    0.461898,
-    0.549308,
-    0.749162,
-    0.548838,
-    0.766555,
-    0.068214,
-    0.47505,
-    0.334848,
-    0.230335,
-    0.615438,
-)
+#: The demo's reduced search starts from the best spiral design known (it evaluates and
+#: verifies everything afresh; docs/spring.md).
+DEMO_START: tuple[float, ...] = KNOWN_SPIRAL_START
 
 FRONT_HEADER = [
     "N",
