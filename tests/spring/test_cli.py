@@ -65,15 +65,24 @@ def _surrogate(job: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def test_study_writes_study_json_with_chosen(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
+@pytest.fixture
+def surrogate_study(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Any:
+    """``spring study --no-solid`` with the analytic stand-in: (CLI result, study.json)."""
     monkeypatch.setattr(study_mod, "evaluate_job", _surrogate)
     monkeypatch.setattr(feas_mod, "evaluate_job", _surrogate)
     args = ["spring", "study", "--out", str(tmp_path), "--backend", "serial", "--no-pictures"]
-    res = runner.invoke(app, [*args, "--no-solid"])
+
+    def run(*extra: str) -> tuple[Any, dict[str, Any]]:
+        res = runner.invoke(app, [*args, "--no-solid", *extra])
+        ok = res.exit_code == 0
+        return res, json.loads((tmp_path / "study.json").read_text()) if ok else {}
+
+    return run
+
+
+def test_study_writes_study_json_with_chosen(tmp_path: Path, surrogate_study: Any) -> None:
+    res, data = surrogate_study()
     assert res.exit_code == 0, res.output
-    data = json.loads((tmp_path / "study.json").read_text())
     assert len(data["single_factor"]) == 21
     assert len(data["orthogonal_array"]["runs"]) == 16
     chosen = data["chosen"]
@@ -89,15 +98,9 @@ def test_study_writes_study_json_with_chosen(
     assert "L16 choice" in (tmp_path / "tables.md").read_text()
 
 
-def test_study_with_the_torque_shared_by_the_stack(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.setattr(study_mod, "evaluate_job", _surrogate)
-    monkeypatch.setattr(feas_mod, "evaluate_job", _surrogate)
-    args = ["spring", "study", "--out", str(tmp_path), "--backend", "serial", "--no-pictures"]
-    res = runner.invoke(app, [*args, "--no-solid", "--torque-per", "stack"])
+def test_study_with_the_torque_shared_by_the_stack(tmp_path: Path, surrogate_study: Any) -> None:
+    res, data = surrogate_study("--torque-per", "stack")
     assert res.exit_code == 0, res.output
-    data = json.loads((tmp_path / "study.json").read_text())
     crit = data["criteria"]
     assert crit["torque_per"] == "stack" and crit["stack_springs"] == 3
     assert crit["torque_nm"] == pytest.approx(20.0 / 3) and crit["sea_torque_nm"] == 20.0
@@ -110,7 +113,7 @@ def test_study_with_the_torque_shared_by_the_stack(
     assert torque_behind("chosen", data["chosen"]) == pytest.approx(20.0 / 3)
     assert data["stack"]["designed_spring_torque_nm"] == pytest.approx(20.0 / 3)
     assert "shared by 3 springs" in (tmp_path / "tables.md").read_text()
-    bad = runner.invoke(app, [*args, "--no-solid", "--torque-per", "plate"])
+    bad, _ = surrogate_study("--torque-per", "plate")
     assert bad.exit_code == 2 and "--torque-per" in bad.output
 
 
