@@ -38,4 +38,7 @@ def test_spring_design_section_reduced(tmp_path: Path, monkeypatch: pytest.Monke
     assert "3-D check of the chosen design" in html
     assert res["chosen"]["criteria_basis"] in ("3-D corrected", "plane stress (misses in 3-D)")
     assert res["chosen"]["meets_all_3d"] == sc["chosen_3d"]["meets_all"]
-    assert "judged on" in html or "Plane stress alone chose" in html
+    assert any(
+        t in html
+        for t in ("Plane stress alone chose", "also meets every criterion with the 3-D", "rests on")
+    )

@@ -412,9 +412,15 @@ def basis_sentence(ch: dict[str, Any]) -> list[str]:
             "mm, checked again in 3-D: "
             + ("it meets every criterion." if ch.get("meets_all_3d") else "it still misses one.")
         ]
-    if "criteria_basis" in ch:
-        return [f"The choice is judged on: {ch['criteria_basis']} criteria."]
-    return []
+    if "meets_all_3d" not in ch:
+        return []
+    if ch["meets_all_3d"]:
+        return ["It also meets every criterion with the 3-D check's correction."]
+    return [
+        "With the 3-D check's correction it misses a criterion, and no thicker plate fixes "
+        "that inside the stiffness window, so this choice rests on plane stress alone (see the "
+        "3-D check)."
+    ]
 
 
 def solid_sentence(sc: dict[str, Any] | None) -> str:
@@ -425,7 +431,8 @@ def solid_sentence(sc: dict[str, Any] | None) -> str:
         return f"3-D check: failed ({sc['failed']})."
     c = sc["chosen_3d"]
     return (
-        f"3-D check ({sc['mesh_mm']:.3g} mm mesh, {sc['layers_half_thickness']} layers per half "
+        f"3-D check ({sc['mesh_mm']:.3g} mm mesh, {sc['layers_half_thickness']} "
+        f"layer{'' if sc['layers_half_thickness'] == 1 else 's'} per half "
         f"plate, {sc['dofs_3d']} DOFs): solid tetrahedra are {sc['stiffness_difference_pct']:+.1f} "
         f"% stiffer and read {sc['stress_difference_pct']:+.1f} % peak stress against plane "
         f"stress; with these corrections the chosen design has {c['stiffness_nm_per_deg']:.2f} "
