@@ -178,7 +178,7 @@ def study(
     solid_layers: int = typer.Option(
         None,
         "--solid-layers",
-        help="Tetrahedral layers per half plate (default 2; 1 with --reduced).",
+        help="Tetrahedral layers per half plate (default 2).",
     ),
     reduced: bool = typer.Option(
         False, "--reduced", help="The demo's reduced study (three levels, small search)."

@@ -28,10 +28,11 @@ DEMO_SEARCH = (6, 4, 2)
 #: The demo search's verification mesh (mm) and arm-width divisions (the search defaults).
 DEMO_VERIFY_MESH_MM = 0.35
 DEMO_WIDTH_DIVISIONS = 1.5
-#: The demo's 3-D check: in-plane mesh (mm) and layers per half plate, coarser than the full
-#: study's (``study.SOLID_MESH_MM``, ``study.SOLID_LAYERS``): one layer reads the plane-stress
-#: error high (docs/spring.md: +2.9 % stiffness and +5.3 % stress, +2.3 % / +3.2 % with two).
-DEMO_SOLID: tuple[float, int] = (1.0, 1)
+#: The demo's 3-D check: in-plane mesh (mm) and layers per half plate, the full study's
+#: (``study.SOLID_MESH_MM``, ``study.SOLID_LAYERS``). One layer read the plane-stress error
+#: high (+6.2 % peak stress against +3.85 % with two) and made the demo's choice disagree with
+#: the full study's; since the symmetry sector the demo can afford two (docs/spring.md).
+DEMO_SOLID: tuple[float, int] = (1.0, 2)
 #: The demo's reduced search starts from the best spiral design known (it evaluates and
 #: verifies everything afresh; docs/spring.md).
 DEMO_START: tuple[float, ...] = KNOWN_SPIRAL_START
@@ -651,8 +652,7 @@ def add_spring_design_section(
             f"{DEMO_MESH_MM} mm mesh away from the roots (default {DEFAULT_MESH_MM} mm), and a "
             f"spiral search of {sum(DEMO_SEARCH[:2])} designs started at the full search's "
             f"choice, and a 3-D check on a {DEMO_SOLID[0]} mm mesh with {DEMO_SOLID[1]} layer(s) "
-            "per half plate (reads the plane-stress error high). `anklegait spring study` (or "
-            "`anklegait demo --full`) runs it all."
+            "per half plate. `anklegait spring study` (or `anklegait demo --full`) runs it all."
         )
     for title, header, table in study_tables(res):
         sec.table(header, table, caption=title)
