@@ -158,8 +158,8 @@ def _refine_near(
     size: float,
     near: float,
     radius: float,
-) -> int:
-    """A size field: ``near`` within ``radius`` of the fillet curves, growing to ``size``."""
+) -> None:
+    """Mesh size ``near`` within ``radius`` of the fillet curves, growing to ``size``."""
     curves = []
     for _, c in gmsh.model.getBoundary([(2, surface)], oriented=False):
         x0, y0, _, x1, y1, _ = gmsh.model.getBoundingBox(1, abs(c))
@@ -176,7 +176,7 @@ def _refine_near(
     field.setNumber(thr, "SizeMax", size)
     field.setNumber(thr, "DistMin", 0.5 * radius)
     field.setNumber(thr, "DistMax", 0.5 * radius + 3.0 * size)
-    return int(thr)
+    field.setAsBackgroundMesh(thr)
 
 
 def _generate(
@@ -269,9 +269,7 @@ def mesh_spring(
     with gmsh_session("spring") as gmsh:
         surface = _filleted_face(gmsh, lay, p.fillet_mm)
         near = min(mesh_mm * root_refinement, p.fillet_mm / FILLET_DIVISIONS)
-        gmsh.model.mesh.field.setAsBackgroundMesh(
-            _refine_near(gmsh, surface, lay.corners, mesh_mm, near, p.fillet_mm)
-        )
+        _refine_near(gmsh, surface, lay.corners, mesh_mm, near, p.fillet_mm)
         xy, tri6 = _generate(gmsh, surface, mesh_mm, order)
     return _finish(xy, tri6, lay.bore_r, lay.outer_r, mesh_mm, t0)
 
@@ -319,13 +317,11 @@ def mesh_spiral(
         corners = [c for k in arms for c in corners[4 * k : 4 * k + 4]]
         pieces = [_spiral_arm(occ, p, k) for k in arms]
         surface = _fuse_and_fillet(gmsh, radii, pieces, corners, p.fillet_mm)
-        cuts = _cut_sector(gmsh, p, surface) if sector else ()
+        cuts: tuple[float, ...] = ()
         if sector:
-            surface = int(gmsh.model.getEntities(2)[0][1])
+            surface, cuts = _cut_sector(gmsh, p, surface)
         near = min(mesh_mm * root_refinement, p.fillet_mm / FILLET_DIVISIONS)
-        gmsh.model.mesh.field.setAsBackgroundMesh(
-            _refine_near(gmsh, surface, corners, mesh_mm, near, p.fillet_mm)
-        )
+        _refine_near(gmsh, surface, corners, mesh_mm, near, p.fillet_mm)
         xy, tri6 = _generate(gmsh, surface, mesh_mm, order)
     sm = _finish(xy, tri6, radii[0], radii[3], mesh_mm, t0)
     return replace(sm, copies=p.n_arms, cut_angles_rad=cuts) if sector else sm
@@ -360,9 +356,10 @@ def _gap_line(occ: Any, p: SpiralParams, angle: float, p_in: int, p_out: int) ->
     return [occ.addLine(p_in, pts[0]), occ.addSpline(pts), occ.addLine(pts[-1], p_out)]
 
 
-def _cut_sector(gmsh: Any, p: SpiralParams, surface: int) -> tuple[float, float]:
+def _cut_sector(gmsh: Any, p: SpiralParams, surface: int) -> tuple[int, tuple[float, float]]:
     """Keep the 1/n_arms sector of ``surface`` between two neighbouring gap mid-lines (it
-    holds arm 1 whole) and make the mesh periodic across its cuts: the master cut angles."""
+    holds arm 1 whole) and make the mesh periodic across its cuts: the sector's face and the
+    master cut angles."""
     occ = gmsh.model.occ
     beta = 2.0 * math.pi / p.n_arms
     cuts = sector_cut_angles_rad(p)
@@ -378,8 +375,9 @@ def _cut_sector(gmsh: Any, p: SpiralParams, surface: int) -> tuple[float, float]
     occ.synchronize()
     if len(kept) != 1:
         raise RuntimeError(f"the symmetry sector is not one region ({len(kept)} parts)")
-    _make_periodic(gmsh, int(kept[0][1]), cuts, beta)
-    return cuts
+    face = int(kept[0][1])
+    _make_periodic(gmsh, face, cuts, beta)
+    return face, cuts
 
 
 def _make_periodic(gmsh: Any, face: int, cuts: tuple[float, float], beta: float) -> None:

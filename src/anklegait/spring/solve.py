@@ -135,11 +135,11 @@ def cyclic_map(sm: SpringMesh, basis: Any) -> tuple[Any, np.ndarray]:
     rot = np.array([[c, -s], [s, c]])
     m = _cut_dofs(sm, scalar, 0.0)
     sl = _cut_dofs(sm, scalar, beta)
-    if m.size == 0 or m.size != sl.size:
-        dist = np.array([np.inf])
-    else:
+    matched = m.size > 0 and m.size == sl.size
+    if matched:
         dist, idx = cKDTree(scalar.doflocs[:, sl].T).query((rot @ scalar.doflocs[:, m]).T)
-    if float(np.max(dist)) > 1e-6:
+        matched = float(np.max(dist)) <= 1e-6
+    if not matched:
         raise RuntimeError(
             f"cyclic cut at {np.degrees(sm.cut_angles_rad).round(3).tolist()} deg: {m.size} "
             f"master and {sl.size} slave nodes do not match under the rotation"

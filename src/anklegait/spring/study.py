@@ -116,9 +116,14 @@ class StudySettings:
             raise ValueError(f"StudySettings.stack_springs must be >= 1, got {self.stack_springs}")
 
     @property
+    def sharing_springs(self) -> int:
+        """How many springs share ``torque_nm`` (1 on the per-spring reading)."""
+        return self.stack_springs if self.torque_per == "stack" else 1
+
+    @property
     def spring_torque_nm(self) -> float:
         """The torque (Nm) one spring is designed for."""
-        return self.torque_nm / (self.stack_springs if self.torque_per == "stack" else 1)
+        return self.torque_nm / self.sharing_springs
 
 
 def _evaluate_all(designs: Sequence[SpringParams], s: StudySettings) -> list[dict[str, Any]]:
@@ -281,7 +286,7 @@ def run_study(
                 **searches[0]["criteria"],
                 "torque_per": s.torque_per,
                 "sea_torque_nm": s.torque_nm,
-                "stack_springs": s.stack_springs if s.torque_per == "stack" else 1,
+                "stack_springs": s.sharing_springs,
             }
             if searches
             else {}

@@ -396,7 +396,7 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
 
 
 def _shared(crit: dict[str, Any]) -> str:
-    """ " (the SEA's 20 Nm shared by 3 springs)" on the per-stack reading, else ""."""
+    """On the per-stack reading, e.g. " (the SEA's 20 Nm shared by 3 springs)"; else empty."""
     if crit.get("torque_per") != "stack":
         return ""
     return f" (the SEA's {crit['sea_torque_nm']:g} Nm shared by {crit['stack_springs']} springs)"
@@ -590,13 +590,12 @@ def demo_study_settings(backend: str, full: bool) -> Any:
     if full:
         return StudySettings(backend=backend)
     n, refine, verify = DEMO_SEARCH
-    start = (DEMO_START,) if DEMO_START else ()
     search = FeasibilitySettings(
         family="spiral",
         n_samples=n,
         n_refine=refine,
         n_verify=verify,
-        start_units=start,
+        start_units=(DEMO_START,),
         verify_mesh_mm=DEMO_VERIFY_MESH_MM,
         width_divisions=DEMO_WIDTH_DIVISIONS,
     )
