@@ -234,11 +234,17 @@ def _rmse(m: dict[str, Any]) -> dict[str, float | None]:
 
 
 def _strict_summary(summary: dict[str, Any], strict: dict[str, Any]) -> None:
-    """The targets table's rows from the strict folds (no leakage), with the intervals."""
+    """The targets table's rows from the strict folds (no leakage), with the intervals: on
+    all trials, and on the trials inside the specified speed range."""
+    from anklegait.models.strict_variants import PERSONAL_RANGE_ROW, POP_RANGE_ROW
+
     pop = strict["population (smoothed), last 60 %"]
     per = strict["personalised fine-tune (smoothed), last 60 %"]
     summary["population_last60"] = pop["pooled"]
     summary["personalized_last60"] = per["pooled"]
+    for kind, row in (("population", POP_RANGE_ROW), ("personalized", PERSONAL_RANGE_ROW)):
+        if row in strict:
+            summary[f"{kind}_last60_range"] = strict[row]["pooled"]
     summary["targets_protocol"] = "strict (template re-fitted per fold), smoothed outputs"
     summary["strict"] = strict
     summary["personalize_wall_s_per_subject"] = strict.get("personalize_wall_s_per_subject")

@@ -30,6 +30,11 @@ UNITS: dict[str, str] = {
 #: Speed bands (m/s) of the true speed, half-open ``[lo, hi)``; "2-5" takes all v >= 2.
 SPEED_BANDS_MPS: dict[str, tuple[float, float]] = {"0-2": (0.0, 2.0), "2-5": (2.0, math.inf)}
 
+#: The speed range (m/s) the estimator is specified for: the seed paper's 0.5-5 m/s. A trial
+#: is inside it when the mean of its labelled speed is (the strict protocol's "in range" rows).
+OPERATING_SPEED_MPS: tuple[float, float] = (0.5, 5.0)
+OPERATING_RANGE_TEXT = f"{OPERATING_SPEED_MPS[0]:g}-{OPERATING_SPEED_MPS[1]:g} m/s"
+
 #: Relative-error thresholds (fractions) for speed and angle; phase uses percentage points.
 PHASE_THRESHOLDS_PCT: tuple[int, ...] = (5, 10)
 RELATIVE_THRESHOLDS: tuple[int, ...] = (10, 25)

@@ -15,19 +15,36 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
+from numpy.typing import NDArray
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import LABEL_COLUMNS
 from anklegait.models.base import OutOfRangeWarning
 from anklegait.models.calibration import fit_clinic_calibration
+from anklegait.models.metrics import OPERATING_RANGE_TEXT, OPERATING_SPEED_MPS
 from anklegait.models.personalize import PersonalizeConfig, personalize_subjects, time_fraction
 from anklegait.models.smoothing import SmootherConfig, smooth_predictions
+from anklegait.models.stride_floor import stride_floor
 from anklegait.models.subject_stats import subject_summary
 
 if TYPE_CHECKING:
     from anklegait.models.base import BaseEstimator
 
-#: Summary rows: name -> (prediction key, scored rows: "all" samples or the "last60" %).
+_RANGE = OPERATING_RANGE_TEXT
+#: The population and personalised rows on the trials inside the range (the targets table).
+POP_RANGE_ROW = f"population (smoothed), last 60 %, {_RANGE}"
+PERSONAL_RANGE_ROW = f"personalised fine-tune (smoothed), last 60 %, {_RANGE}"
+#: Rows of the stride-to-stride floor (both estimates) and of the personalised model on the
+#: rows the floor covers (trial sides with >= 3 strides in the last 60 %: the runners).
+FLOOR_ROWS: dict[str, str] = {
+    "floor_loo": f"floor: own other strides' mean curve, true phase, last 60 %, {_RANGE}",
+    "floor_in": f"floor: own mean curve incl. the stride, true phase, last 60 %, {_RANGE}",
+}
+FLOOR_PERSONAL_ROW = f"personalised fine-tune (smoothed), last 60 %, {_RANGE}, floor's rows"
+
+#: Summary rows: name -> (prediction key, scored rows: "all" samples, the "last60" %, the
+#: last 60 % of the trials inside :data:`OPERATING_SPEED_MPS` ("last60_range"), or those of
+#: them that the stride-to-stride floor covers ("floor")).
 VARIANT_ROWS: dict[str, tuple[str, str]] = {
     "population, raw network output": ("population_raw", "all"),
     "population (smoothed)": ("population", "all"),
@@ -40,10 +57,17 @@ VARIANT_ROWS: dict[str, tuple[str, str]] = {
         "personal_before",
         "last60",
     ),
+    POP_RANGE_ROW: ("population", "last60_range"),
+    f"oracle (true phase+speed), last 60 %, {_RANGE}": ("oracle", "last60_range"),
+    f"clinic calibration (belt speeds), last 60 %, {_RANGE}": ("clinic", "last60_range"),
+    PERSONAL_RANGE_ROW: ("personal", "last60_range"),
+    FLOOR_ROWS["floor_loo"]: ("floor_loo", "floor"),
+    FLOOR_ROWS["floor_in"]: ("floor_in", "floor"),
+    FLOOR_PERSONAL_ROW: ("personal", "floor"),
 }
 #: The fine-tune before issue 11: best epoch on the calibration's last 20 %.
 PREVIOUS_PERSONALIZE = PersonalizeConfig(val_tail=0.2, keep_initial=True, pseudo_unlabelled="off")
-KEEP = ("subject", "trial", "side", "task", "source", "time_s", "stride_valid")
+KEEP = ("subject", "trial", "side", "task", "source", "time_s", "stride_valid", "stride_index")
 
 
 def fold_variants(
@@ -99,21 +123,49 @@ def _clinic(frame: pd.DataFrame, pred: pd.DataFrame, calib_fraction: float) -> p
     return out
 
 
+def in_operating_range(frame: pd.DataFrame) -> NDArray[np.bool_]:
+    """Rows of trials whose mean labelled speed lies in :data:`OPERATING_SPEED_MPS`."""
+    keys = [frame["subject"], frame["trial"]]
+    mean = frame["speed_mps"].astype(float).groupby(keys, observed=True).transform("mean")
+    lo, hi = OPERATING_SPEED_MPS
+    return ((mean >= lo) & (mean <= hi)).to_numpy()
+
+
 def summarize_variants(folds: list[dict[str, Any]], seed: int = 0) -> dict[str, Any]:
     """Per variant: pooled RMSE, per-subject RMSE and 95 % bootstrap intervals over subjects."""
     frame = pd.concat([f["frame"] for f in folds], ignore_index=True)
     last60 = np.concatenate([f["last60"] for f in folds])
+    masks = {"all": np.ones(len(frame), bool), "last60": last60}
+    masks["last60_range"] = last60 & in_operating_range(frame)
+    floors = {
+        "floor_loo": stride_floor(frame, masks["last60_range"], "leave_one_out"),
+        "floor_in": stride_floor(frame, masks["last60_range"], "in_sample"),
+    }
+    masks["floor"] = floors["floor_loo"][1]
+    if not all("personal" in f for f in folds):
+        masks["floor"][:] = False  # the floor is the personalised rows' yardstick
     summary: dict[str, Any] = {}
     for name, (key, rows) in VARIANT_ROWS.items():
-        if not all(key in f for f in folds):
+        if key in floors:
+            pred = floors[key][0]
+        elif all(key in f for f in folds):
+            pred = pd.concat([f[key] for f in folds], ignore_index=True)
+        else:
             continue
-        pred = pd.concat([f[key] for f in folds], ignore_index=True)
-        mask = last60 if rows == "last60" else np.ones(len(frame), bool)
-        summary[name] = subject_summary(frame, pred, mask, seed=seed)
+        if not masks[rows].any():
+            continue
+        summary[name] = subject_summary(frame, pred, masks[rows], seed=seed)
+    summary["trials_outside_range"] = _outside_range(frame, masks["last60_range"] | ~last60)
     walls = {s: w for f in folds for s, w in f.get("wall_s", {}).items()}
     if walls:
         summary["personalize_wall_s_per_subject"] = walls
     return summary
+
+
+def _outside_range(frame: pd.DataFrame, inside: NDArray[np.bool_]) -> list[dict[str, Any]]:
+    """The trials left out of the in-range rows: subject, trial and mean speed (m/s)."""
+    out = frame.loc[~inside].groupby(["subject", "trial"], observed=True)["speed_mps"].mean()
+    return [{"subject": str(s), "trial": str(t), "speed_mps": float(v)} for (s, t), v in out.items()]
 
 
 def population_predictions(folds: list[dict[str, Any]]) -> pd.DataFrame:

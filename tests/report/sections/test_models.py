@@ -65,3 +65,63 @@ def test_figures_and_report_section(tiny_frame: pd.DataFrame, tmp_path: Path) ->
     assert "orc_fig5.png" in page and "orc_errors.png" in page and "0.443" in page
     assert "Look for" in page  # every figure says what to look for
     assert (tmp_path / "report" / "orc_fig5.png").exists()
+
+
+def _pooled(value: float) -> dict[str, float]:
+    return {
+        "phase_pct": value,
+        "speed_mps": value / 10,
+        "ankle_angle_deg": value,
+        "ankle_velocity_dps": value * 10,
+    }
+
+
+def test_targets_table_scores_all_trials_and_the_specified_range() -> None:
+    from anklegait.report.html import Section
+    from anklegait.report.sections.models import _targets_table
+
+    summary = {
+        "population_last60": _pooled(9.0),
+        "personalized_last60": _pooled(2.5),
+        "personalized_last60_range": _pooled(1.5),
+        "population_last60_range": _pooled(8.0),
+    }
+    sec = Section("t")
+    _targets_table(sec, summary)
+    html = sec.blocks[0]
+    rows = [r for r in html.split("<tr>")[2:]]
+    assert len(rows) == 2 * 2 * 4  # population/personalised x all/in range x 4 outputs
+    phase = [r for r in rows if "phase_pct" in r]
+    # personalised phase: 2.5 % on all trials misses the 2.0 % target, 1.5 % in range meets it
+    assert (
+        "all trials" in phase[2] and ">2.5<" in phase[2] and phase[2].endswith("<td>no</td></tr>")
+    )
+    assert "0.5-5 m/s" in phase[3] and ">1.5<" in phase[3] and "<td>yes</td>" in phase[3]
+    sec = Section("t")
+    _targets_table(sec, {k: v for k, v in summary.items() if "range" not in k})
+    assert sec.blocks[0].count("<tr>") == 1 + 2 * 4  # no range rows without range figures
+
+
+def test_strict_tables_name_the_trials_outside_the_range() -> None:
+    from anklegait.report.html import Section
+    from anklegait.report.sections.models import _strict_tables
+
+    row = {
+        "pooled": _pooled(2.0),
+        "ci": {k: [1.0, 3.0] for k in _pooled(2.0)},
+        "n_subjects": 2,
+        "per_subject": {},
+    }
+    strict = {
+        "population (smoothed)": row,
+        "floor: own other strides' mean curve, true phase, last 60 %, 0.5-5 m/s": row,
+        "trials_outside_range": [
+            {"subject": "w1", "trial": "slow1", "speed_mps": 0.27},
+            {"subject": "w1", "trial": "slow2", "speed_mps": 0.4},
+        ],
+    }
+    sec = Section("t")
+    _strict_tables(sec, strict)
+    text = " ".join(sec.blocks)
+    assert "2 trials outside the specified speed range (0.27-0.40 m/s; subjects w1)" in text
+    assert "floor rows bracket the stride-to-stride scatter" in text

@@ -23,7 +23,7 @@ from anklegait.models.evaluation import (
     GaitEvaluation,
     evaluate_gait_recognition,
 )
-from anklegait.models.metrics import OUTPUTS, UNITS
+from anklegait.models.metrics import OPERATING_RANGE_TEXT, OUTPUTS, UNITS
 from anklegait.report.html import Report, Section
 from anklegait.report.sections.models_plots import plot_error_histograms, plot_fig5
 from anklegait.report.sections.models_tables import (
@@ -132,6 +132,24 @@ def _strict_tables(sec: Section, strict: Mapping[str, Any]) -> None:
         "strict protocol (template re-fitted per fold), outputs after the causal smoother; "
         "RMSE pooled over held-out subjects [95 % bootstrap interval over subjects]",
     )
+    outside = strict.get("trials_outside_range") or []
+    if outside:
+        speeds = [t["speed_mps"] for t in outside]
+        people = sorted({t["subject"] for t in outside})
+        sec.text(
+            f"Rows marked {OPERATING_RANGE_TEXT} leave out the {len(outside)} trials outside "
+            f"the specified speed range ({min(speeds):.2f}-{max(speeds):.2f} m/s; subjects "
+            f"{', '.join(people)})."
+        )
+    if any(name.startswith("floor:") for name in strict):
+        sec.text(
+            "The floor rows bracket the stride-to-stride scatter "
+            "of the ankle around the wearer's own mean curve (true phase; trial sides with at "
+            "least 3 scored strides, the runners): against the mean of the other strides "
+            "(an upper estimate) and of all strides with the scored one (a lower estimate). An "
+            "estimator that knows the true phase and the wearer's mean curve but nothing of "
+            "the current stride cannot go below it."
+        )
     for name in ("population (smoothed)", "personalised fine-tune (smoothed), last 60 %"):
         if name in strict:
             sec.table(
@@ -147,17 +165,22 @@ def _cell(v: float | None) -> Any:
 
 def _targets_table(sec: Section, summary: Mapping[str, Any]) -> None:
     rows = []
-    for kind, key in (("population", "population_last60"), ("personalized", "personalized_last60")):
-        got = summary.get(key) or {}
-        for out in OUTPUTS:
-            value, target = got.get(out), TARGETS[kind][out]
-            ok = value is not None and value <= target
-            rows.append([kind, out, UNITS[out], _cell(value), target, "yes" if ok else "no"])
+    scopes = [("all trials", "")]
+    if summary.get("personalized_last60_range"):
+        scopes.append((f"trials at {OPERATING_RANGE_TEXT}", "_range"))
+    for kind in ("population", "personalized"):
+        for scope, suffix in scopes:
+            got = summary.get(f"{kind}_last60{suffix}") or {}
+            for out in OUTPUTS:
+                value, target = got.get(out), TARGETS[kind][out]
+                ok = value is not None and value <= target
+                row = [kind, scope, out, UNITS[out], _cell(value), target, "yes" if ok else "no"]
+                rows.append(row)
     protocol = summary.get(
         "targets_protocol", "shipped template (LEAKY: it has seen the test subjects)"
     )
     sec.table(
-        ["model", "output", "unit", "RMSE (last 60 % of each trial)", "target", "met"],
+        ["model", "scored", "output", "unit", "RMSE (last 60 % of each trial)", "target", "met"],
         rows,
         "personalisation: first 40 % of each held-out trial calibrates, last 60 % tests; "
         f"protocol: {protocol}",

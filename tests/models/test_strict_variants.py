@@ -1,0 +1,67 @@
+"""Strict-protocol summary rows: the specified speed range and the stride-to-stride floor."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from anklegait.models.strict_variants import (
+    FLOOR_PERSONAL_ROW,
+    FLOOR_ROWS,
+    PERSONAL_RANGE_ROW,
+    in_operating_range,
+    summarize_variants,
+)
+
+N = 100  # samples per stride
+
+
+def _trial(subject: str, trial: str, speed: float, strides: int) -> pd.DataFrame:
+    phase = np.tile((np.arange(N) + 0.5) * 100 / N, strides)
+    k = np.repeat(np.arange(strides), N)
+    return pd.DataFrame(
+        {
+            "subject": subject,
+            "trial": trial,
+            "side": "right",
+            "time_s": np.arange(N * strides) / 100.0,
+            "phase_pct": phase,
+            "speed_mps": speed,
+            "ankle_angle_deg": 10 * np.sin(2 * np.pi * phase / 100) + (k % 2) * 2.0 - 1.0,
+            "ankle_velocity_dps": 0.0,
+            "stride_index": k,
+            "stride_valid": True,
+        }
+    )
+
+
+def test_in_operating_range_is_decided_per_trial() -> None:
+    frame = pd.concat([_trial("a", "slow", 0.3, 2), _trial("a", "walk", 1.2, 2)])
+    frame.loc[frame.index[:5], "speed_mps"] = 0.6  # one trial's mean decides, not a sample
+    inside = in_operating_range(frame.reset_index(drop=True))
+    assert not inside[: 2 * N].any() and inside[2 * N :].all()
+
+
+def test_summary_rows_leave_out_slow_trials_and_add_the_floor() -> None:
+    frame = pd.concat(
+        [_trial("a", "slow", 0.3, 8), _trial("a", "run", 3.0, 8), _trial("b", "run", 2.0, 8)],
+        ignore_index=True,
+    )
+    last60 = (frame["stride_index"] >= 3).to_numpy()
+    personal = frame[["phase_pct", "speed_mps", "ankle_angle_deg", "ankle_velocity_dps"]].copy()
+    personal.loc[frame["trial"] == "slow", "phase_pct"] += 20.0  # only the slow trial is off
+    fold = {"frame": frame, "last60": last60, "personal": personal}
+    out = summarize_variants([fold])
+    everything = out["personalised fine-tune (smoothed), last 60 %"]["pooled"]
+    inside = out[PERSONAL_RANGE_ROW]["pooled"]
+    assert everything["phase_pct"] > 10 and inside["phase_pct"] == 0.0
+    (slow,) = out["trials_outside_range"]
+    assert slow["subject"] == "a" and slow["trial"] == "slow"
+    assert np.isclose(slow["speed_mps"], 0.3)
+    # strides alternate +-1 deg about the curve; the 5 scored ones: +1 -1 +1 -1 +1, so
+    # in-sample RMSE = std = sqrt(0.96), leave-one-out = 5/4 of it
+    loo = out[FLOOR_ROWS["floor_loo"]]["pooled"]["ankle_angle_deg"]
+    ins = out[FLOOR_ROWS["floor_in"]]["pooled"]["ankle_angle_deg"]
+    assert np.isclose(ins, np.sqrt(0.96), rtol=1e-3) and np.isclose(loo, 1.25 * ins, rtol=1e-3)
+    assert out[FLOOR_PERSONAL_ROW]["pooled"]["ankle_angle_deg"] == 0.0
+    assert out[FLOOR_ROWS["floor_loo"]]["n_subjects"] == 2  # the slow trial is not in it
