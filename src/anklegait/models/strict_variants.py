@@ -165,7 +165,9 @@ def summarize_variants(folds: list[dict[str, Any]], seed: int = 0) -> dict[str, 
 def _outside_range(frame: pd.DataFrame, inside: NDArray[np.bool_]) -> list[dict[str, Any]]:
     """The trials left out of the in-range rows: subject, trial and mean speed (m/s)."""
     out = frame.loc[~inside].groupby(["subject", "trial"], observed=True)["speed_mps"].mean()
-    return [{"subject": str(s), "trial": str(t), "speed_mps": float(v)} for (s, t), v in out.items()]
+    return [
+        {"subject": str(s), "trial": str(t), "speed_mps": float(v)} for (s, t), v in out.items()
+    ]
 
 
 def population_predictions(folds: list[dict[str, Any]]) -> pd.DataFrame:

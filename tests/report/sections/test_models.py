@@ -123,5 +123,5 @@ def test_strict_tables_name_the_trials_outside_the_range() -> None:
     sec = Section("t")
     _strict_tables(sec, strict)
     text = " ".join(sec.blocks)
-    assert "2 trials outside the specified speed range (0.27-0.40 m/s; subjects w1)" in text
+    assert "2 trials outside the specified speed range (0.27-0.40 m/s; subject w1)" in text
     assert "floor rows bracket the stride-to-stride scatter" in text

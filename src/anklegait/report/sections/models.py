@@ -138,8 +138,8 @@ def _strict_tables(sec: Section, strict: Mapping[str, Any]) -> None:
         people = sorted({t["subject"] for t in outside})
         sec.text(
             f"Rows marked {OPERATING_RANGE_TEXT} leave out the {len(outside)} trials outside "
-            f"the specified speed range ({min(speeds):.2f}-{max(speeds):.2f} m/s; subjects "
-            f"{', '.join(people)})."
+            f"the specified speed range ({min(speeds):.2f}-{max(speeds):.2f} m/s; "
+            f"{'subject' if len(people) == 1 else 'subjects'} {', '.join(people)})."
         )
     if any(name.startswith("floor:") for name in strict):
         sec.text(
@@ -148,7 +148,7 @@ def _strict_tables(sec: Section, strict: Mapping[str, Any]) -> None:
             "least 3 scored strides, the runners): against the mean of the other strides "
             "(an upper estimate) and of all strides with the scored one (a lower estimate). An "
             "estimator that knows the true phase and the wearer's mean curve but nothing of "
-            "the current stride cannot go below it."
+            "the current stride does not beat the scatter, which lies between the two."
         )
     for name in ("population (smoothed)", "personalised fine-tune (smoothed), last 60 %"):
         if name in strict:
