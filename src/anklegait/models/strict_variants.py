@@ -166,7 +166,8 @@ def _outside_range(frame: pd.DataFrame, inside: NDArray[np.bool_]) -> list[dict[
     """The trials left out of the in-range rows: subject, trial and mean speed (m/s)."""
     out = frame.loc[~inside].groupby(["subject", "trial"], observed=True)["speed_mps"].mean()
     return [
-        {"subject": str(s), "trial": str(t), "speed_mps": float(v)} for (s, t), v in out.items()
+        {"subject": str(key[0]), "trial": str(key[1]), "speed_mps": float(v)}
+        for key, v in zip(out.index, out.to_numpy(float), strict=True)
     ]
 
 
