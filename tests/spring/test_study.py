@@ -190,6 +190,29 @@ def test_a_failed_3d_solve_is_reported(monkeypatch: pytest.MonkeyPatch) -> None:
     assert solid == {"failed": "singular"} and kept == _CHOSEN
 
 
+def test_a_failed_3d_solve_of_the_thicker_plate_keeps_that_plate_and_the_first_choice(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    first_check = _fake_3d(5.7)
+
+    def second_fails(chosen: dict[str, Any], s: Any) -> dict[str, Any]:
+        if chosen["params"]["thickness_mm"] > 5.6:
+            raise RuntimeError("singular")
+        return first_check(chosen, s)
+
+    monkeypatch.setattr(study, "solid_check", second_fails)
+    monkeypatch.setattr(study, "confirm_design", _confirm)
+    kept, solid = study.check_in_3d(dict(_CHOSEN), study.StudySettings())
+    assert solid == {"failed": "singular"}
+    assert kept["params"]["thickness_mm"] == 5.7 and kept["meets_all_3d"] is None
+    assert kept["plane_stress_choice"]["mass_g"] == 55.5
+    assert "failed" in kept["criteria_basis"]
+    from anklegait.report.sections.spring import basis_sentence
+
+    (sentence,) = basis_sentence(kept)
+    assert "5.55 mm" in sentence and "5.70 mm" in sentence and "that check failed" in sentence
+
+
 def test_torque_per_stack_designs_each_spring_for_its_share() -> None:
     s = study.StudySettings(torque_per="stack", stack_springs=3)
     assert s.spring_torque_nm == pytest.approx(20.0 / 3)

@@ -382,14 +382,20 @@ def check_in_3d(
     plane stress and checked in 3-D again (at most :data:`MAX_3D_ROUNDS` times). The kept
     ``chosen`` records ``meets_all_3d``, ``criteria_basis`` ("3-D corrected" when it meets
     every criterion after the 3-D correction) and, when the plate was thickened,
-    ``plane_stress_choice`` (what plane stress alone had chosen)."""
+    ``plane_stress_choice`` (what plane stress alone had chosen). A 3-D solve that fails is
+    reported as ``{"failed": reason}``; if it fails on a thickened plate, that plate is kept
+    (plane stress confirmed it) with ``meets_all_3d = None``."""
     first = chosen
     for round_ in range(MAX_3D_ROUNDS + 1):
         say(f"3-D check of the chosen design ({chosen['params']['thickness_mm']:.2f} mm plate)")
         try:
             solid = solid_check(chosen, s)
         except RuntimeError as exc:  # e.g. a singular 3-D system: reported, not fatal
-            return chosen, {"failed": str(exc)}
+            if chosen is first:
+                return chosen, {"failed": str(exc)}
+            basis = "plane stress (3-D check of the thicker plate failed)"
+            kept = {**chosen, "criteria_basis": basis, "meets_all_3d": None}
+            return {**kept, "plane_stress_choice": _summary_of(first)}, {"failed": str(exc)}
         c3 = solid["chosen_3d"]
         plate = c3["plate_meeting_stress_mm"]
         if (
@@ -410,10 +416,13 @@ def check_in_3d(
     basis = "3-D corrected" if c3["meets_all"] else "plane stress (misses in 3-D)"
     kept = {**chosen, "criteria_basis": basis, "meets_all_3d": bool(c3["meets_all"])}
     if chosen is not first:
-        kept["plane_stress_choice"] = {
-            k: first[k] for k in ("params", "mass_g", "stiffness_nm_per_deg", "max_von_mises_mpa")
-        }
+        kept["plane_stress_choice"] = _summary_of(first)
     return kept, solid
+
+
+def _summary_of(chosen: dict[str, Any]) -> dict[str, Any]:
+    """What a plane-stress choice is remembered by once the plate was thickened."""
+    return {k: chosen[k] for k in ("params", "mass_g", "stiffness_nm_per_deg", "max_von_mises_mpa")}
 
 
 def _plate_for_3d(

@@ -411,7 +411,10 @@ def basis_sentence(ch: dict[str, Any]) -> list[str]:
             f"plate ({first['mass_g']:.1f} g); with the 3-D check's correction it missed a "
             f"criterion, so the study thickened the plate to {ch['params']['thickness_mm']:.2f} "
             "mm, checked again in 3-D: "
-            + ("it meets every criterion." if ch.get("meets_all_3d") else "it still misses one.")
+            + {
+                True: "it meets every criterion.",
+                None: "that check failed (see the 3-D check).",
+            }.get(ch.get("meets_all_3d"), "it still misses one.")
         ]
     if "meets_all_3d" not in ch:
         return []
