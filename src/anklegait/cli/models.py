@@ -183,7 +183,9 @@ def cv(
         "--refit-template",
         help="Strict unseen-subject protocol: drop the synthetic rows, and in every fold "
         "re-fit the synthetic template on the training real subjects and synthesise the "
-        "default cohort from it (folds over real subjects).",
+        "default cohort from it (folds over real subjects). Its summary rows score all "
+        "trials and, apart, those inside the specified 0.5-5 m/s; with --personalize also "
+        "the stride-to-stride floor of the ankle (docs/models.md).",
     ),
     seed: int = typer.Option(0, "--seed", help="Seed of folds and training."),
     use_filter: bool = typer.Option(
