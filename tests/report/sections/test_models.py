@@ -125,3 +125,4 @@ def test_strict_tables_name_the_trials_outside_the_range() -> None:
     text = " ".join(sec.blocks)
     assert "2 trials outside the specified speed range (0.27-0.40 m/s; subject w1)" in text
     assert "floor rows bracket the stride-to-stride scatter" in text
+    assert "at least 3 scored strides, 2 subjects" in text

@@ -24,6 +24,7 @@ from anklegait.models.evaluation import (
     evaluate_gait_recognition,
 )
 from anklegait.models.metrics import OPERATING_RANGE_TEXT, OUTPUTS, UNITS
+from anklegait.models.stride_floor import MIN_STRIDES
 from anklegait.report.html import Report, Section
 from anklegait.report.sections.models_plots import plot_error_histograms, plot_fig5
 from anklegait.report.sections.models_tables import (
@@ -141,12 +142,14 @@ def _strict_tables(sec: Section, strict: Mapping[str, Any]) -> None:
             f"the specified speed range ({min(speeds):.2f}-{max(speeds):.2f} m/s; "
             f"{'subject' if len(people) == 1 else 'subjects'} {', '.join(people)})."
         )
-    if any(name.startswith("floor:") for name in strict):
+    floors = [v for name, v in strict.items() if name.startswith("floor:")]
+    if floors:
         sec.text(
-            "The floor rows bracket the stride-to-stride scatter "
-            "of the ankle around the wearer's own mean curve (true phase; trial sides with at "
-            "least 3 scored strides, the runners): against the mean of the other strides "
-            "(an upper estimate) and of all strides with the scored one (a lower estimate). An "
+            "The floor rows bracket the stride-to-stride scatter of the ankle around the "
+            f"wearer's own mean curve (true phase; trial sides with at least {MIN_STRIDES} "
+            f"scored strides, {floors[0]['n_subjects']} subjects): against the mean of the "
+            "other strides (an upper estimate) and of all strides with the scored one (a lower "
+            "estimate). An "
             "estimator that knows the true phase and the wearer's mean curve but nothing of "
             "the current stride does not beat the scatter, which lies between the two."
         )
