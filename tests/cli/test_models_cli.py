@@ -188,3 +188,26 @@ def test_signal_and_shank_mean_flags_reach_the_config(
     assert config["signals"] == "all" and config["shank_mean_tau_s"] == 1.5
     bad = runner.invoke(app, ["train", "--data", str(train), "--out", str(model), "--signals", "x"])
     assert bad.exit_code != 0 and "signals" in bad.output
+
+
+def test_cv_passes_the_ankle_shank_coupling_to_each_folds_cohort(tmp_path, monkeypatch):
+    from anklegait.data import write_dataset
+    from anklegait.data.synth import synthesize_cohort
+    from anklegait.models import template_cv
+
+    seen: dict[str, object] = {}
+
+    def fake(*args: object, **kwargs: object) -> None:
+        seen.update(kwargs)
+        raise RuntimeError("stop here")
+
+    monkeypatch.setattr(template_cv, "refit_template_cv", fake)
+    ds = synthesize_cohort(n_subjects=2, speeds_mps=(1.0,), ramps=False, seed=0)
+    folder = write_dataset(ds, tmp_path / "ds")
+    args = ["cv", "--data", str(folder), "--refit-template", "--ankle-shank-coupling", "-1.1"]
+    res = runner.invoke(app, args)
+    assert isinstance(res.exception, RuntimeError)
+    assert seen["synth_kwargs"] == {"ankle_shank_coupling": -1.1}
+    seen.clear()
+    runner.invoke(app, args[:-2])
+    assert seen["synth_kwargs"] is None

@@ -50,6 +50,13 @@ def synth(
     template: Path | None = typer.Option(
         None, "--template", help="Template JSON (default: the calibrated one shipped)."
     ),
+    coupling: float = typer.Option(
+        0.0,
+        "--ankle-shank-coupling",
+        help="Add K x each subject's shank offset (its mean sagittal shank angle minus the "
+        "cohort's, deg) to its walking ankle angle (deg per deg; 0: off, the default; the "
+        "real walkers show about -1.1).",
+    ),
 ) -> None:
     """Synthesise a labelled cohort from the gait template and write it as a dataset."""
     from anklegait.data.dataset import write_dataset
@@ -69,6 +76,7 @@ def synth(
             n_subjects=subjects, speeds_mps=_parse_speeds(speeds), ramps=ramps, rate_hz=rate_hz,
             seed=seed, template=tpl, imu=imu, duration_s=duration_s,
             progress=lambda done, total: bar.update(task, completed=done / max(total, 1)),
+            ankle_shank_coupling=coupling,
         )  # fmt: skip
         bar.update(task, description="writing")
         if template is not None:
@@ -76,7 +84,9 @@ def synth(
         ds.provenance["command"] = (
             f"anklegait data synth --subjects {subjects} --speeds {speeds} "
             f"{'--ramps' if ramps else '--no-ramps'} --rate-hz {rate_hz} --noise {noise} "
-            f"--seed {seed}" + (f" --duration-s {duration_s}" if duration_s else "")
+            f"--seed {seed}"
+            + (f" --duration-s {duration_s}" if duration_s else "")
+            + (f" --ankle-shank-coupling {coupling}" if coupling else "")
         )
         write_dataset(ds, out)
     frame = ds.frame

@@ -194,6 +194,13 @@ def cv(
         help="With --refit-template: score after the causal speed/phase smoother (as the "
         "device runs); --no-filter scores the raw network output.",
     ),
+    coupling: float = typer.Option(
+        0.0,
+        "--ankle-shank-coupling",
+        help="With --refit-template: each fold's synthetic walkers get K x their shank "
+        "offset added to their ankle angle (deg per deg; 0: off, the default; see "
+        "'anklegait data synth --help').",
+    ),
 ) -> None:
     """k-fold cross-validation; pooled and per-fold metrics."""
     from rich.console import Console
@@ -211,7 +218,10 @@ def cv(
     console = Console()
     if refit_template:
         opts = _strict_options(use_filter, personalize)
-        _refit_template_cv(ds, est, folds, split, seed, backend, workers, json_out, console, opts)
+        synth = {"ankle_shank_coupling": coupling} if coupling else None
+        _refit_template_cv(
+            ds, est, folds, split, seed, backend, workers, json_out, console, opts, synth
+        )
         return
     with console.status(f"{folds}-fold CV ({split}) of {arch} on backend {backend}"):
         res = cross_validate(
@@ -252,6 +262,7 @@ def _refit_template_cv(
     json_out: Path | None,
     console: Any,
     options: Any = None,
+    synth_kwargs: dict[str, Any] | None = None,
 ) -> None:
     from anklegait.models.template_cv import refit_template_cv
     from anklegait.report.sections.models_tables import FOLD_SUMMARY_HEADER, fold_summary_rows
@@ -259,7 +270,9 @@ def _refit_template_cv(
     if split != "subjects":
         raise typer.BadParameter("--refit-template folds over real subjects: use --split subjects")
     with console.status(f"{folds}-fold CV over real subjects, template re-fitted per fold"):
-        res = refit_template_cv(est, ds, folds, seed, backend, workers, options=options)
+        res = refit_template_cv(
+            est, ds, folds, seed, backend, workers, synth_kwargs=synth_kwargs, options=options
+        )
     print_metrics(res["pooled"], title="CV, template re-fitted per fold: pooled", console=console)
     print_table(FOLD_SUMMARY_HEADER, fold_summary_rows(res), "per-fold", console)
     if "strict" in res:

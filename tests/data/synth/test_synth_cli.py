@@ -102,3 +102,18 @@ def test_fit_template_round_trip(tmp_path: Path):
 def test_fit_template_names_a_bad_folder(tmp_path: Path):
     res = runner.invoke(app, ["data", "fit-template", str(tmp_path / "nope"), "--out", "x.json"])
     assert res.exit_code == 2 and "nope" in res.output
+
+
+def test_synth_couples_the_walking_ankle_on_request(tmp_path: Path):
+    common = ["data", "synth", "--subjects", "3", "--speeds", "1.2", "--no-ramps", "--seed", "1"]
+    assert runner.invoke(app, [*common, "--out", str(tmp_path / "a")]).exit_code == 0
+    res = runner.invoke(
+        app, [*common, "--out", str(tmp_path / "b"), "--ankle-shank-coupling", "-1.1"]
+    )
+    assert res.exit_code == 0, res.output
+    a, b = read_dataset(tmp_path / "a"), read_dataset(tmp_path / "b")
+    assert "--ankle-shank-coupling -1.1" in b.provenance["command"]
+    assert b.provenance["ankle_shank_coupling"] == -1.1
+    shift = (b.frame["ankle_angle_deg"] - a.frame["ankle_angle_deg"]).abs()
+    assert shift.max() > 0.01
+    assert (b.frame["shank_angle_sagittal_deg"] == a.frame["shank_angle_sagittal_deg"]).all()

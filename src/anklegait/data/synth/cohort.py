@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.data.synth.coupling import couple_ankle_to_shank
 from anklegait.data.synth.kinematics import CHAIN_COLUMNS, offset_matrix, tibia_orientation
 from anklegait.data.synth.profiles import DEFAULT_RAMPS, DEFAULT_SPEEDS, SpeedProfile, constant
 from anklegait.data.synth.template import JOINTS, GaitTemplate, basis_rows, load_template
@@ -287,6 +288,7 @@ def synthesize_cohort(
     imu: VirtualImu | None = None,
     duration_s: float | None = None,
     progress: ProgressFn | None = None,
+    ankle_shank_coupling: float = 0.0,
 ) -> Dataset:
     """A labelled synthetic cohort (one right-leg trial per subject and speed or profile).
 
@@ -294,7 +296,9 @@ def synthesize_cohort(
     :data:`DEFAULT_STRIDES_PER_TRIAL` strides at the template's cadence (at least
     :data:`MIN_TRIAL_S`); speed-change trials keep their profile's length. ``ramps=True``
     adds :data:`DEFAULT_RAMPS`; a tuple of profiles adds those instead. ``progress(done,
-    total)`` is called per chunk of samples.
+    total)`` is called per chunk of samples. ``ankle_shank_coupling`` (deg per deg, 0: off)
+    shifts each subject's walking ankle by that multiple of its shank offset
+    (:func:`~anklegait.data.synth.coupling.couple_ankle_to_shank`).
     """
     if n_subjects < 1:
         raise ValueError("n_subjects must be >= 1")
@@ -333,6 +337,8 @@ def synthesize_cohort(
     if progress is not None:
         progress(n, n)
     frame = _frame(plan, v, w_stride, phi, gk, joints, ankle_v, imu_cols, rate_hz)
+    if ankle_shank_coupling:
+        frame = couple_ankle_to_shank(frame, ankle_shank_coupling, tpl)
     provenance = {
         "source": "synthetic",
         "generator": "anklegait.data.synth.synthesize_cohort",
@@ -345,6 +351,7 @@ def synthesize_cohort(
         "imu_mount_zxy_deg": list(imu.mount_zxy_deg),
         "imu_noise": dict(imu.noise.__dict__),
         "template_source": tpl.source,
+        **({"ankle_shank_coupling": ankle_shank_coupling} if ankle_shank_coupling else {}),
     }
     return Dataset(frame, provenance)
 
