@@ -55,7 +55,8 @@ def synth(
         "--ankle-shank-coupling",
         help="Add K x each subject's shank offset (its mean sagittal shank angle minus the "
         "cohort's, deg) to its walking ankle angle (deg per deg; 0: off, the default; the "
-        "real walkers show about -1.1).",
+        "real walkers show about -1.1; it did not improve unseen-subject accuracy on two "
+        "strict fold splits, docs/models.md).",
     ),
 ) -> None:
     """Synthesise a labelled cohort from the gait template and write it as a dataset."""

@@ -10,6 +10,10 @@ per deg; over the runners r = 0.32, no such relation; ``scripts/subject_offsets.
 ankle angle while walking (weighted by ``1 - run weight``), so the cohort carries the
 relation. The IMU columns are untouched (the shank does not depend on the ankle), and a
 constant shift leaves the ankle velocity as it is.
+
+Measured on the strict 5-fold protocol (``docs/models.md``): K = -2 took the held-out
+walkers' population ankle from 7.52 to 6.55 deg on one fold split and from 7.41 to 8.26 deg
+on another, so it stays off by default.
 """
 
 from __future__ import annotations
