@@ -135,19 +135,16 @@ def summarize_variants(folds: list[dict[str, Any]], seed: int = 0) -> dict[str, 
     """Per variant: pooled RMSE, per-subject RMSE and 95 % bootstrap intervals over subjects."""
     frame = pd.concat([f["frame"] for f in folds], ignore_index=True)
     last60 = np.concatenate([f["last60"] for f in folds])
-    masks = {"all": np.ones(len(frame), bool), "last60": last60}
-    masks["last60_range"] = last60 & in_operating_range(frame)
-    floors = {
-        "floor_loo": stride_floor(frame, masks["last60_range"], "leave_one_out"),
-        "floor_in": stride_floor(frame, masks["last60_range"], "in_sample"),
-    }
-    masks["floor"] = floors["floor_loo"][1]
-    if not all("personal" in f for f in folds):
-        masks["floor"][:] = False  # the floor is the personalised rows' yardstick
+    in_range = in_operating_range(frame)
+    masks = {"all": np.ones(len(frame), bool), "last60": last60, "last60_range": last60 & in_range}
+    floors: dict[str, pd.DataFrame] = {}
+    if all("personal" in f for f in folds):  # the floor is the personalised rows' yardstick
+        for key, mode in (("floor_loo", "leave_one_out"), ("floor_in", "in_sample")):
+            floors[key], masks["floor"] = stride_floor(frame, masks["last60_range"], mode)
     summary: dict[str, Any] = {}
     for name, (key, rows) in VARIANT_ROWS.items():
         if key in floors:
-            pred = floors[key][0]
+            pred = floors[key]
         elif all(key in f for f in folds):
             pred = pd.concat([f[key] for f in folds], ignore_index=True)
         else:
@@ -155,7 +152,7 @@ def summarize_variants(folds: list[dict[str, Any]], seed: int = 0) -> dict[str, 
         if not masks[rows].any():
             continue
         summary[name] = subject_summary(frame, pred, masks[rows], seed=seed)
-    summary["trials_outside_range"] = _outside_range(frame, masks["last60_range"] | ~last60)
+    summary["trials_outside_range"] = _outside_range(frame, in_range)
     walls = {s: w for f in folds for s, w in f.get("wall_s", {}).items()}
     if walls:
         summary["personalize_wall_s_per_subject"] = walls

@@ -391,11 +391,8 @@ def check_in_3d(
         try:
             solid = solid_check(chosen, s)
         except RuntimeError as exc:  # e.g. a singular 3-D system: reported, not fatal
-            if chosen is first:
-                return chosen, {"failed": str(exc)}
-            basis = "plane stress (3-D check of the thicker plate failed)"
-            kept = {**chosen, "criteria_basis": basis, "meets_all_3d": None}
-            return {**kept, "plane_stress_choice": _summary_of(first)}, {"failed": str(exc)}
+            solid = {"failed": str(exc)}
+            break
         c3 = solid["chosen_3d"]
         plate = c3["plate_meeting_stress_mm"]
         if (
@@ -413,16 +410,18 @@ def check_in_3d(
             "built_max_von_mises_mpa": c3["max_von_mises_at_that_plate_mpa"],
         }
         chosen = confirm_design(row, s.searches[0], s.spring_torque_nm)
-    basis = "3-D corrected" if c3["meets_all"] else "plane stress (misses in 3-D)"
-    kept = {**chosen, "criteria_basis": basis, "meets_all_3d": bool(c3["meets_all"])}
+    if "failed" in solid:
+        if chosen is first:  # nothing was changed on the strength of a 3-D result
+            return chosen, solid
+        basis, meets = "plane stress (3-D check of the thicker plate failed)", None
+    else:
+        meets = bool(c3["meets_all"])
+        basis = "3-D corrected" if meets else "plane stress (misses in 3-D)"
+    kept = {**chosen, "criteria_basis": basis, "meets_all_3d": meets}
     if chosen is not first:
-        kept["plane_stress_choice"] = _summary_of(first)
+        keys = ("params", "mass_g", "stiffness_nm_per_deg", "max_von_mises_mpa")
+        kept["plane_stress_choice"] = {k: first[k] for k in keys}
     return kept, solid
-
-
-def _summary_of(chosen: dict[str, Any]) -> dict[str, Any]:
-    """What a plane-stress choice is remembered by once the plate was thickened."""
-    return {k: chosen[k] for k in ("params", "mass_g", "stiffness_nm_per_deg", "max_von_mises_mpa")}
 
 
 def _plate_for_3d(

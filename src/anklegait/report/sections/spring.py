@@ -14,6 +14,7 @@ from typing import Any
 
 from anklegait.report import Report, Section
 from anklegait.spring.feasibility import KNOWN_SPIRAL_START
+from anklegait.spring.study import SOLID_LAYERS, SOLID_MESH_MM
 
 Table = tuple[str, list[str], list[list[Any]]]
 
@@ -32,7 +33,7 @@ DEMO_WIDTH_DIVISIONS = 1.5
 #: (``study.SOLID_MESH_MM``, ``study.SOLID_LAYERS``). One layer read the plane-stress error
 #: high (+6.2 % peak stress against +3.85 % with two) and made the demo's choice disagree with
 #: the full study's; since the symmetry sector the demo can afford two (docs/spring.md).
-DEMO_SOLID: tuple[float, int] = (1.0, 2)
+DEMO_SOLID: tuple[float, int] = (SOLID_MESH_MM, SOLID_LAYERS)
 #: The demo's reduced search starts from the best spiral design known (it evaluates and
 #: verifies everything afresh; docs/spring.md).
 DEMO_START: tuple[float, ...] = KNOWN_SPIRAL_START
