@@ -211,3 +211,36 @@ def test_cv_passes_the_ankle_shank_coupling_to_each_folds_cohort(tmp_path, monke
     seen.clear()
     runner.invoke(app, args[:-2])
     assert seen["synth_kwargs"] is None
+
+
+def test_cv_repeats_runs_one_strict_split_per_seed_and_prints_the_summary(tmp_path, monkeypatch):
+    from anklegait.data import write_dataset
+    from anklegait.data.synth import synthesize_cohort
+    from anklegait.models import repeated_splits
+
+    seen: dict[str, object] = {}
+    pop = "population (smoothed), last 60 %"
+    row = {"pooled": {"phase_pct": 2.0, "ankle_angle_deg": 7.0}, "per_subject": {}}
+
+    def fake(est: object, ds: object, folds: object, seeds: list[int], *args: object) -> dict:
+        seen["seeds"], seen["est_seed"] = seeds, est.get_params()["seed"]  # type: ignore[attr-defined]
+        stricts = [{pop: row} for _ in seeds]
+        over = repeated_splits.summarize_over_splits(stricts, seeds)
+        splits = [{"pooled": {"n_samples": 1, "rmse": {}}} for _ in seeds]
+        return {"seeds": seeds, "splits": splits, "over_splits": over, "wall_s": 1.0}
+
+    monkeypatch.setattr(repeated_splits, "repeated_refit_template_cv", fake)
+    ds = synthesize_cohort(n_subjects=2, speeds_mps=(1.0,), ramps=False, seed=0)
+    folder = write_dataset(ds, tmp_path / "ds")
+    out = tmp_path / "rep.json"
+    args = ["cv", "--data", str(folder), "--refit-template", "--repeats", "3", "--seed", "4"]
+    res = runner.invoke(app, [*args, "--json", str(out)])
+    assert res.exit_code == 0, res.output
+    assert seen["seeds"] == [4, 5, 6]
+    assert "over the splits" in res.output and "per split" in res.output
+    assert json.loads(out.read_text())["over_splits"]["rows"][pop]["targets"]["phase_pct"] == {
+        "target": 1.5,
+        "met_in": 0,
+    }
+    bad = runner.invoke(app, ["cv", "--data", str(folder), "--repeats", "2"])
+    assert bad.exit_code != 0 and "--refit-template" in " ".join(bad.output.split())

@@ -61,3 +61,13 @@ def toy_cohort(
         for j, v in enumerate(speeds):
             parts.append(toy_trial(f"p{i}", v, gain, offset, seed=seed + 10 * i + j))
     return Dataset(pd.concat(parts, ignore_index=True), {"generator": "toy", "seed": seed})
+
+
+def stand_in_real(n: int = 4) -> Dataset:
+    """Synthetic subjects relabelled as a lab's recordings (walking and running): the strict
+    protocol's tests need real (non-synthetic) rows."""
+    from anklegait.data.synth import synthesize_cohort
+
+    ds = synthesize_cohort(n_subjects=n, speeds_mps=(1.2, 3.0), ramps=False, seed=5)
+    frame = ds.frame.assign(source="lab", subject=lambda f: "r" + f["subject"].astype(str))
+    return Dataset(frame)

@@ -8,11 +8,11 @@ from pathlib import Path
 from anklegait.data.synth import synthesize_cohort
 from anklegait.demo import TINY_OURS, TINY_PAPER
 from anklegait.models.evaluation import STRICT, evaluate_gait_recognition
-from tests.models.test_template_cv import _stand_in_real
+from tests.models.models_toydata import stand_in_real
 
 
 def test_quick_mode_with_real_data_is_strict_only(tmp_path: Path) -> None:
-    real = _stand_in_real(2)
+    real = stand_in_real(2)
     synth = synthesize_cohort(n_subjects=2, speeds_mps=(1.2, 3.0), ramps=False, seed=1)
     ev = evaluate_gait_recognition(
         [synth, real],

@@ -9,17 +9,11 @@ from anklegait.data.synth import synthesize_cohort
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.networks import default_config
 from anklegait.models.template_cv import real_rows, refit_template_cv
-
-
-def _stand_in_real(n: int = 4) -> Dataset:
-    """Synthetic subjects relabelled as a lab's recordings (walking and running)."""
-    ds = synthesize_cohort(n_subjects=n, speeds_mps=(1.2, 3.0), ramps=False, seed=5)
-    frame = ds.frame.assign(source="lab", subject=lambda f: "r" + f["subject"].astype(str))
-    return Dataset(frame)
+from tests.models.models_toydata import stand_in_real
 
 
 def test_synthetic_rows_are_dropped_and_real_required():
-    real = _stand_in_real(3)
+    real = stand_in_real(3)
     cohort = synthesize_cohort(n_subjects=2, speeds_mps=(1.0,), ramps=False, seed=1)
     pooled = Dataset.concat([cohort, real])
     assert len(real_rows(pooled).frame) == len(real.frame)
@@ -30,7 +24,7 @@ def test_synthetic_rows_are_dropped_and_real_required():
 def test_each_fold_fits_on_training_subjects_only(monkeypatch):
     import anklegait.data.synth.fit as fit
 
-    real = _stand_in_real(4)
+    real = stand_in_real(4)
     fitted_on: list[set[str]] = []
     original = fit.fit_template_to
 
@@ -62,7 +56,7 @@ def test_strict_options_add_personal_clinic_oracle_rows_with_intervals():
     from anklegait.models.strict_variants import VARIANT_ROWS
     from anklegait.models.template_cv import StrictOptions
 
-    real = _stand_in_real(4)
+    real = stand_in_real(4)
     net = NetworkEstimator(config=default_config("ours", epochs=1, width=16, epoch_samples=2000))
     opts = StrictOptions(SmootherConfig(), True, PersonalizeConfig(epochs=1), keep_predictions=True)
     out = refit_template_cv(

@@ -188,6 +188,15 @@ def cv(
         "the stride-to-stride floor of the ankle (docs/models.md).",
     ),
     seed: int = typer.Option(0, "--seed", help="Seed of folds and training."),
+    repeats: int = typer.Option(
+        1,
+        "--repeats",
+        min=1,
+        help="With --refit-template: run the strict protocol on this many fold splits "
+        "(seeds --seed, --seed+1, ...; each as its own --seed run) and summarise every "
+        "row over them: mean [min, max], splits meeting each target, population vs "
+        "oracle per split.",
+    ),
     use_filter: bool = typer.Option(
         True,
         "--filter/--no-filter",
@@ -219,10 +228,19 @@ def cv(
     if refit_template:
         opts = _strict_options(use_filter, personalize)
         synth = {"ankle_shank_coupling": coupling} if coupling else None
+        if repeats > 1:
+            _repeated_cv(
+                ds, est, folds, split, seed, repeats, backend, workers, json_out, opts, synth
+            )
+            return
         _refit_template_cv(
             ds, est, folds, split, seed, backend, workers, json_out, console, opts, synth
         )
         return
+    if repeats > 1:
+        raise typer.BadParameter(
+            "needs --refit-template (the strict protocol)", param_hint="--repeats"
+        )
     with console.status(f"{folds}-fold CV ({split}) of {arch} on backend {backend}"):
         res = cross_validate(
             est,
@@ -279,6 +297,43 @@ def _refit_template_cv(
         from anklegait.report.sections.models_tables import STRICT_HEADER, strict_rows
 
         print_table(STRICT_HEADER, strict_rows(res["strict"]), "strict rows, 95 % CI", console)
+    console.print(f"wall time {res['wall_s']:.1f} s")
+    if json_out:
+        write_json(json_out, res)
+
+
+def _repeated_cv(
+    ds: Dataset,
+    est: Any,
+    folds: int,
+    split: str,
+    seed: int,
+    repeats: int,
+    backend: str,
+    workers: int | None,
+    json_out: Path | None,
+    options: Any,
+    synth_kwargs: dict[str, Any] | None,
+) -> None:
+    from rich.console import Console
+
+    from anklegait.models.repeated_splits import repeated_refit_template_cv, split_seeds
+    from anklegait.report.sections import models_tables as mt
+
+    if split != "subjects":
+        raise typer.BadParameter("--refit-template folds over real subjects: use --split subjects")
+    console, seeds = Console(), split_seeds(seed, repeats)
+    with console.status(f"strict {folds}-fold CV on {repeats} fold splits (seeds {seeds})"):
+        res = repeated_refit_template_cv(
+            est, ds, folds, seeds, backend, workers, synth_kwargs, options
+        )
+    over = res.get("over_splits")
+    if over:
+        print_table(mt.OVER_SPLITS_HEADER, mt.over_splits_rows(over), "over the splits", console)
+        if over["oracle"]:
+            rows = mt.oracle_split_rows(over)
+            print_table(mt.ORACLE_SPLITS_HEADER, rows, "population vs oracle", console)
+    print_table(mt.SPLIT_HEADER, mt.split_rows(seeds, res["splits"]), "per split", console)
     console.print(f"wall time {res['wall_s']:.1f} s")
     if json_out:
         write_json(json_out, res)

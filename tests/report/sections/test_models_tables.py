@@ -61,3 +61,39 @@ def test_strict_rows_show_intervals_and_per_subject_rows() -> None:
     assert rows[1][1] == "n/a" and rows[1][-1] == 3
     per = strict_subject_rows(summary)
     assert [r[0] for r in per] == ["p0", "p1", "p2"]
+
+
+def test_over_splits_rows_show_mean_range_and_targets_met() -> None:
+    from anklegait.models.repeated_splits import summarize_over_splits
+    from anklegait.report.sections.models_tables import (
+        OVER_SPLITS_HEADER,
+        oracle_split_rows,
+        over_splits_rows,
+        split_rows,
+    )
+
+    pop, ora = "population (smoothed), last 60 %", "oracle (true phase+speed), last 60 %"
+
+    def strict(ankle: float, phase: float) -> dict:
+        per = {"s1": {"ankle_angle_deg": ankle}}
+        return {
+            pop: {"pooled": {"phase_pct": phase, "ankle_angle_deg": ankle}, "per_subject": per},
+            ora: {
+                "pooled": {"ankle_angle_deg": 7.0},
+                "per_subject": {"s1": {"ankle_angle_deg": 7}},
+            },
+        }
+
+    over = summarize_over_splits([strict(8.0, 1.2), strict(6.0, 1.8)], [0, 1])
+    rows = {r[0]: r for r in over_splits_rows(over)}
+    assert len(rows[pop]) == len(OVER_SPLITS_HEADER)
+    assert rows[pop][1] == "1.50 [1.20, 1.80]"  # phase: mean [min, max]
+    assert rows[pop][2] == "n/a"  # no speed in these rows
+    assert rows[pop][-1] == "phase_pct 1/2, ankle_angle_deg 0/2"
+    assert rows[ora][-1] == ""
+    assert oracle_split_rows(over) == [
+        [0, "last 60 %, all trials", 8.0, 7.0, "0 of 1"],
+        [1, "last 60 %, all trials", 6.0, 7.0, "1 of 1"],
+    ]
+    splits = [{"pooled": {"rmse": {"phase_pct": 1.23456}}, "wall_s": 12.4}]
+    assert split_rows([3], splits) == [[3, 1.235, "n/a", "n/a", "n/a", 12]]

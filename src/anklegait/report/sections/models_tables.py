@@ -230,3 +230,75 @@ def strict_subject_rows(summary: Mapping[str, Any]) -> list[list[Any]]:
     for subject, r in summary["per_subject"].items():
         rows.append([subject, r["n"], *(_num(r.get(o), 3) for o in OUTPUTS)])
     return rows
+
+
+OVER_SPLITS_HEADER: tuple[str, ...] = (
+    "strict protocol row",
+    *(f"{o} RMSE: mean [min, max]" for o in OUTPUTS),
+    "splits meeting the targets",
+)
+
+
+def _spread_cell(row: Mapping[str, Any], out: str) -> str:
+    if out not in row["mean"]:
+        return "n/a"
+    digits = 3 if out == "speed_mps" else 2
+    lo, mean, hi = row["min"][out], row["mean"][out], row["max"][out]
+    return f"{mean:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def _targets_cell(row: Mapping[str, Any], n_splits: int) -> str:
+    targets = row.get("targets")
+    if not targets:
+        return ""
+    return ", ".join(f"{o} {t['met_in']}/{n_splits}" for o, t in targets.items())
+
+
+def over_splits_rows(over: Mapping[str, Any]) -> list[list[Any]]:
+    """One row per strict row over several fold splits (``repeated_splits``): the mean and
+    range of its pooled RMSE, and per target how many splits meet it."""
+    n = over["n_splits"]
+    return [
+        [name, *(_spread_cell(row, o) for o in OUTPUTS), _targets_cell(row, n)]
+        for name, row in over["rows"].items()
+    ]
+
+
+ORACLE_SPLITS_HEADER: tuple[str, ...] = (
+    "split seed",
+    "scored",
+    "population ankle RMSE (deg)",
+    "oracle ankle RMSE (deg)",
+    "subjects where population beats oracle",
+)
+
+
+def oracle_split_rows(over: Mapping[str, Any]) -> list[list[Any]]:
+    """Per split and scope: population against oracle ankle RMSE and the subject count."""
+    scopes = {"last60": "last 60 %, all trials", "last60_range": "last 60 %, 0.5-5 m/s"}
+    return [
+        [
+            r["seed"],
+            scopes.get(r["scope"], r["scope"]),
+            round(r["population_ankle_deg"], 2),
+            round(r["oracle_ankle_deg"], 2),
+            f"{r['subjects_beating_oracle']} of {r['n_subjects']}",
+        ]
+        for r in over["oracle"]
+    ]
+
+
+SPLIT_HEADER: tuple[str, ...] = ("split seed", *(f"{o} RMSE" for o in OUTPUTS), "wall (s)")
+
+
+def split_rows(seeds: Sequence[int], splits: Sequence[Mapping[str, Any]]) -> list[list[Any]]:
+    """Per fold split: the pooled RMSE of its main row (``refit_template_cv``'s ``pooled``)
+    and its wall time."""
+    rows = []
+    for seed, res in zip(seeds, splits, strict=True):
+        rmse = res["pooled"].get("rmse", {})
+        wall = res.get("wall_s")
+        rows.append(
+            [seed, *(_num(rmse.get(o), 3) for o in OUTPUTS), None if wall is None else round(wall)]
+        )
+    return rows
