@@ -5,13 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from anklegait.models.strict_variants import (
-    FLOOR_PERSONAL_ROW,
-    FLOOR_ROWS,
-    PERSONAL_RANGE_ROW,
-    in_operating_range,
-    summarize_variants,
-)
+from anklegait.models.strict_rows import FLOOR_PERSONAL_ROW, FLOOR_ROWS, PERSONAL_RANGE_ROW
+from anklegait.models.strict_variants import in_operating_range, summarize_variants
 
 N = 100  # samples per stride
 
@@ -65,3 +60,32 @@ def test_summary_rows_leave_out_slow_trials_and_add_the_floor() -> None:
     assert np.isclose(ins, np.sqrt(0.96), rtol=1e-3) and np.isclose(loo, 1.25 * ins, rtol=1e-3)
     assert out[FLOOR_PERSONAL_ROW]["pooled"]["ankle_angle_deg"] == 0.0
     assert out[FLOOR_ROWS["floor_loo"]]["n_subjects"] == 2  # the slow trial is not in it
+
+
+def test_event_timing_rows_score_the_timer_where_it_estimates() -> None:
+    from anklegait.models.strict_rows import TIMED_ROWS
+
+    frame = pd.concat([_trial("a", "run", 3.0, 8), _trial("b", "run", 2.0, 8)], ignore_index=True)
+    last60 = (frame["stride_index"] >= 3).to_numpy()
+    labels = frame[["phase_pct", "speed_mps", "ankle_angle_deg", "ankle_velocity_dps"]]
+    population = labels.copy()
+    population["phase_pct"] = (population["phase_pct"] + 4.0) % 100  # a steady bias
+    timed = pd.DataFrame({"phase_pct": frame["phase_pct"].to_numpy(float)})
+    timed.loc[frame["stride_index"] < 5, "phase_pct"] = np.nan  # no estimate yet
+    fused = population.copy()
+    fused["phase_pct"] = (labels["phase_pct"] + 1.0) % 100
+    fold = {
+        "frame": frame,
+        "last60": last60,
+        "population": population,
+        "time_based": timed,
+        "population_fused": fused,
+    }
+    out = summarize_variants([fold])
+    names = list(TIMED_ROWS)
+    assert out[names[0]]["pooled"] == {"phase_pct": 0.0}  # the timer alone: phase only
+    assert out[names[0]]["per_subject"]["a"]["n"] == 3 * N  # strides 5-7, not 3-4
+    assert np.isclose(out[names[1]]["pooled"]["phase_pct"], 4.0)  # network, same rows
+    assert np.isclose(out[names[2]]["pooled"]["phase_pct"], 1.0)
+    assert out[names[3]]["per_subject"]["a"]["n"] == 5 * N  # fused on all scored rows
+    assert names[4] not in out  # no personalised rows in this fold

@@ -53,7 +53,7 @@ def test_each_fold_fits_on_training_subjects_only(monkeypatch):
 def test_strict_options_add_personal_clinic_oracle_rows_with_intervals():
     from anklegait.models.personalize import PersonalizeConfig
     from anklegait.models.smoothing import SmootherConfig
-    from anklegait.models.strict_variants import VARIANT_ROWS
+    from anklegait.models.strict_rows import VARIANT_ROWS
     from anklegait.models.template_cv import StrictOptions
 
     real = stand_in_real(4)

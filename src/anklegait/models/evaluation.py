@@ -236,7 +236,7 @@ def _rmse(m: dict[str, Any]) -> dict[str, float | None]:
 def _strict_summary(summary: dict[str, Any], strict: dict[str, Any]) -> None:
     """The targets table's rows from the strict folds (no leakage), with the intervals: on
     all trials, and on the trials inside the specified speed range."""
-    from anklegait.models.strict_variants import PERSONAL_RANGE_ROW, POP_RANGE_ROW
+    from anklegait.models.strict_rows import PERSONAL_RANGE_ROW, POP_RANGE_ROW
 
     pop = strict["population (smoothed), last 60 %"]
     per = strict["personalised fine-tune (smoothed), last 60 %"]

@@ -22,11 +22,16 @@ import numpy as np
 from anklegait.data.dataset import Dataset
 from anklegait.models.base import BaseEstimator
 from anklegait.models.evaluation import TARGETS
-from anklegait.models.strict_variants import VARIANT_ROWS
+from anklegait.models.strict_rows import VARIANT_ROWS
 from anklegait.models.template_cv import StrictOptions, refit_template_cv
 
 #: Strict variant (``VARIANT_ROWS``' first field) -> the issue 11 target set it answers to.
-TARGET_KIND: dict[str, str] = {"population": "population", "personal": "personalized"}
+TARGET_KIND: dict[str, str] = {
+    "population": "population",
+    "population_fused": "population",
+    "personal": "personalized",
+    "personal_fused": "personalized",
+}
 
 #: Scopes (``VARIANT_ROWS``' second field) the targets are defined on: the last 60 % of each
 #: trial (``last60_range``: of the trials at 0.5-5 m/s).

@@ -3,9 +3,11 @@
 Per fold (:func:`fold_variants`): the population network's raw and smoothed outputs, the
 40/60 personalisation (fine-tune on the first 40 % of each trial, score the last 60 %), the
 clinic calibration fitted on the same first 40 % from belt speeds and the shank only, and
-the oracle (true phase and speed -> the training real subjects' mean curves). Over folds
+the oracle (true phase and speed -> the training real subjects' mean curves), the
+time-based baseline fitted on the training real subjects and the population phase fused
+with its shank-event timing (:mod:`.phase_fusion`; not yet in the streaming runtime). Over folds
 (:func:`summarize_variants`): pooled and per-subject RMSE with bootstrap intervals over
-subjects, for every row of :data:`VARIANT_ROWS`.
+subjects, for every row of :data:`~anklegait.models.strict_rows.VARIANT_ROWS`.
 """
 
 from __future__ import annotations
@@ -21,50 +23,17 @@ from anklegait.data.dataset import Dataset
 from anklegait.data.schema import LABEL_COLUMNS
 from anklegait.models.base import OutOfRangeWarning
 from anklegait.models.calibration import fit_clinic_calibration
-from anklegait.models.metrics import OPERATING_RANGE_TEXT, OPERATING_SPEED_MPS
+from anklegait.models.metrics import OPERATING_SPEED_MPS
 from anklegait.models.personalize import PersonalizeConfig, personalize_subjects, time_fraction
+from anklegait.models.phase_fusion import PhaseFusionConfig, fuse_event_phase
 from anklegait.models.smoothing import SmootherConfig, smooth_predictions
+from anklegait.models.strict_rows import VARIANT_ROWS
 from anklegait.models.stride_floor import stride_floor
 from anklegait.models.subject_stats import subject_summary
 
 if TYPE_CHECKING:
     from anklegait.models.base import BaseEstimator
 
-_RANGE = OPERATING_RANGE_TEXT
-#: The population and personalised rows on the trials inside the range (the targets table).
-POP_RANGE_ROW = f"population (smoothed), last 60 %, {_RANGE}"
-PERSONAL_RANGE_ROW = f"personalised fine-tune (smoothed), last 60 %, {_RANGE}"
-#: Rows of the stride-to-stride floor (both estimates) and of the personalised model on the
-#: rows the floor covers (trial sides with >= 3 strides in the last 60 %: the runners).
-FLOOR_ROWS: dict[str, str] = {
-    "floor_loo": f"floor: own other strides' mean curve, true phase, last 60 %, {_RANGE}",
-    "floor_in": f"floor: own mean curve incl. the stride, true phase, last 60 %, {_RANGE}",
-}
-FLOOR_PERSONAL_ROW = f"personalised fine-tune (smoothed), last 60 %, {_RANGE}, floor's rows"
-
-#: Summary rows: name -> (prediction key, scored rows: "all" samples, the "last60" %, the
-#: last 60 % of the trials inside :data:`OPERATING_SPEED_MPS` ("last60_range"), or those of
-#: them that the stride-to-stride floor covers ("floor")).
-VARIANT_ROWS: dict[str, tuple[str, str]] = {
-    "population, raw network output": ("population_raw", "all"),
-    "population (smoothed)": ("population", "all"),
-    "population (smoothed), last 60 %": ("population", "last60"),
-    "oracle (true phase+speed), last 60 %": ("oracle", "last60"),
-    "clinic calibration (belt speeds), last 60 %": ("clinic", "last60"),
-    "personalised fine-tune (smoothed), last 60 %": ("personal", "last60"),
-    "personalised fine-tune, raw, last 60 %": ("personal_raw", "last60"),
-    "personalised, previous default (tail early stop, raw), last 60 %": (
-        "personal_before",
-        "last60",
-    ),
-    POP_RANGE_ROW: ("population", "last60_range"),
-    f"oracle (true phase+speed), last 60 %, {_RANGE}": ("oracle", "last60_range"),
-    f"clinic calibration (belt speeds), last 60 %, {_RANGE}": ("clinic", "last60_range"),
-    PERSONAL_RANGE_ROW: ("personal", "last60_range"),
-    FLOOR_ROWS["floor_loo"]: ("floor_loo", "floor"),
-    FLOOR_ROWS["floor_in"]: ("floor_in", "floor"),
-    FLOOR_PERSONAL_ROW: ("personal", "floor"),
-}
 #: The fine-tune before issue 11: best epoch on the calibration's last 20 %.
 PREVIOUS_PERSONALIZE = PersonalizeConfig(val_tail=0.2, keep_initial=True, pseudo_unlabelled="off")
 KEEP = ("subject", "trial", "side", "task", "source", "time_s", "stride_valid", "stride_index")
@@ -103,9 +72,26 @@ def fold_variants(
         out["clinic"] = _clinic(frame, out["population"], cfg.calib_fraction)
         oracle = OracleEstimator().fit(train_real).predict(Dataset(frame))
         out["oracle"] = oracle.reset_index(drop=True)
+    if options.fusion is not None:
+        _add_event_timing(out, train_real, frame, options.fusion)
     out["frame"] = frame[[c for c in (*KEEP, *LABEL_COLUMNS) if c in frame]].copy()
     out["last60"] = time_fraction(frame) >= cfg.calib_fraction
     return out
+
+
+def _add_event_timing(
+    out: dict[str, Any], train_real: Dataset, frame: pd.DataFrame, fusion: PhaseFusionConfig
+) -> None:
+    """The time-based baseline fitted on the training real subjects (``time_based``) and
+    the population and personalised outputs with its phase fused in (``*_fused``)."""
+    from anklegait.models.baselines.time_based import TimeBasedEstimator
+
+    timed = TimeBasedEstimator().fit(train_real).predict(Dataset(frame)).reset_index(drop=True)
+    out["time_based"] = timed
+    phase = timed["phase_pct"].to_numpy(float)
+    for key in ("population", "personal"):
+        if key in out:
+            out[f"{key}_fused"] = fuse_event_phase(out[key], phase, fusion)
 
 
 def _clinic(frame: pd.DataFrame, pred: pd.DataFrame, calib_fraction: float) -> pd.DataFrame:
@@ -141,6 +127,10 @@ def summarize_variants(folds: list[dict[str, Any]], seed: int = 0) -> dict[str, 
     if all("personal" in f for f in folds):  # the floor is the personalised rows' yardstick
         for key, mode in (("floor_loo", "leave_one_out"), ("floor_in", "in_sample")):
             floors[key], masks["floor"] = stride_floor(frame, masks["last60_range"], mode)
+    if all("time_based" in f for f in folds):
+        timed = np.concatenate([f["time_based"]["phase_pct"].to_numpy(float) for f in folds])
+        valid = frame["stride_valid"].to_numpy(bool)  # as compute_metrics scores rows
+        masks["timed"] = masks["last60_range"] & np.isfinite(timed) & valid
     summary: dict[str, Any] = {}
     for name, (key, rows) in VARIANT_ROWS.items():
         if key in floors:
@@ -149,7 +139,7 @@ def summarize_variants(folds: list[dict[str, Any]], seed: int = 0) -> dict[str, 
             pred = pd.concat([f[key] for f in folds], ignore_index=True)
         else:
             continue
-        if not masks[rows].any():
+        if rows not in masks or not masks[rows].any():
             continue
         summary[name] = subject_summary(frame, pred, masks[rows], seed=seed)
     summary["trials_outside_range"] = _outside_range(frame, in_range)

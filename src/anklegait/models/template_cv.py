@@ -10,7 +10,7 @@ subjects and scores the held-out real subjects: the strictly unseen-subject prot
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -22,9 +22,10 @@ from anklegait.models.base import BaseEstimator
 from anklegait.models.cv import fold_estimator, make_folds
 from anklegait.models.metrics import compute_metrics, merge_fold_metrics
 from anklegait.models.personalize import PersonalizeConfig
+from anklegait.models.phase_fusion import PhaseFusionConfig
 from anklegait.models.smoothing import SmootherConfig
+from anklegait.models.strict_rows import VARIANT_ROWS
 from anklegait.models.strict_variants import (
-    VARIANT_ROWS,
     fold_variants,
     population_predictions,
     summarize_variants,
@@ -51,6 +52,9 @@ class StrictOptions:
     keep_predictions: with the smoother or ``personalize``, also return the held-out rows
         with their population predictions under ``_predictions`` (a DataFrame, not JSON:
         the caller takes it out), e.g. for figures.
+    fusion: with the smoother or ``personalize``, also the time-based baseline (fitted on
+        the fold's training real subjects) and the population phase fused with its
+        shank-event timing (:mod:`.phase_fusion`); ``None``: neither.
     """
 
     smoother: SmootherConfig | None = None
@@ -58,6 +62,7 @@ class StrictOptions:
     personalize_config: PersonalizeConfig | None = None
     compare_previous: bool = True
     keep_predictions: bool = False
+    fusion: PhaseFusionConfig | None = field(default_factory=PhaseFusionConfig)
 
 
 def real_rows(dataset: Dataset) -> Dataset:

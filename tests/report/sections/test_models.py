@@ -126,3 +126,39 @@ def test_strict_tables_name_the_trials_outside_the_range() -> None:
     assert "2 trials outside the specified speed range (0.27-0.40 m/s; subject w1)" in text
     assert "floor rows bracket the stride-to-stride scatter" in text
     assert "at least 3 scored strides, 2 subjects" in text
+
+
+def test_strict_tables_say_what_the_event_timing_rows_show() -> None:
+    from anklegait.models import strict_rows as sr
+    from anklegait.report.html import Section
+    from anklegait.report.sections.models import _strict_tables
+
+    def row(phase: float, n: int) -> dict:
+        pooled = {"phase_pct": phase}
+        return {
+            "pooled": pooled,
+            "ci": {"phase_pct": [0, 9]},
+            "n_subjects": 1,
+            "per_subject": {"a": {"n": n}},
+        }
+
+    strict = {
+        sr.POP_RANGE_ROW: row(2.24, 400),
+        sr.TIMER_ROW: row(1.75, 300),
+        sr.TIMER_POP_ROW: row(2.28, 300),
+        sr.TIMER_FUSED_ROW: row(1.68, 300),
+        sr.FUSED_RANGE_ROW: row(1.76, 400),
+    }
+    sec = Section("t")
+    _strict_tables(sec, strict)
+    text = " ".join(" ".join(sec.blocks).split())
+    assert "has an estimate on 75 % of the scored samples" in text
+    assert "There it scores 1.75 %, the network 2.28 %" in text
+    assert (
+        "blended with it 1.68 %" in text
+        and "scores 1.76 % against the network&#x27;s 2.24 %" in text
+    )
+    sec = Section("t")
+    del strict[sr.TIMER_ROW]
+    _strict_tables(sec, strict)
+    assert "has an estimate on" not in " ".join(sec.blocks)

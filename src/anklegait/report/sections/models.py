@@ -24,6 +24,14 @@ from anklegait.models.evaluation import (
     evaluate_gait_recognition,
 )
 from anklegait.models.metrics import OPERATING_RANGE_TEXT, OUTPUTS, UNITS
+from anklegait.models.strict_rows import (
+    FLOOR_ROWS,
+    FUSED_RANGE_ROW,
+    POP_RANGE_ROW,
+    TIMER_FUSED_ROW,
+    TIMER_POP_ROW,
+    TIMER_ROW,
+)
 from anklegait.models.stride_floor import MIN_STRIDES
 from anklegait.report.html import Report, Section
 from anklegait.report.sections.models_plots import plot_error_histograms, plot_fig5
@@ -142,7 +150,7 @@ def _strict_tables(sec: Section, strict: Mapping[str, Any]) -> None:
             f"the specified speed range ({min(speeds):.2f}-{max(speeds):.2f} m/s; "
             f"{'subject' if len(people) == 1 else 'subjects'} {', '.join(people)})."
         )
-    floors = [v for name, v in strict.items() if name.startswith("floor:")]
+    floors = [strict[name] for name in FLOOR_ROWS.values() if name in strict]
     if floors:
         sec.text(
             "The floor rows bracket the stride-to-stride scatter of the ankle around the "
@@ -153,6 +161,8 @@ def _strict_tables(sec: Section, strict: Mapping[str, Any]) -> None:
             "estimator that knows the true phase and the wearer's mean curve but nothing of "
             "the current stride does not beat the scatter, which lies between the two."
         )
+    if TIMER_ROW in strict:
+        sec.text(_event_timing_text(strict))
     for name in ("population (smoothed)", "personalised fine-tune (smoothed), last 60 %"):
         if name in strict:
             sec.table(
@@ -160,6 +170,28 @@ def _strict_tables(sec: Section, strict: Mapping[str, Any]) -> None:
                 strict_subject_rows(strict[name]),
                 f"per held-out subject, strict: {name}",
             )
+
+
+def _event_timing_text(strict: Mapping[str, Any]) -> str:
+    """What the time-based baseline and the fused phase rows say, in one paragraph."""
+
+    def n_scored(name: str) -> int:
+        return sum(r["n"] for r in strict[name]["per_subject"].values())
+
+    def phase(name: str) -> str:
+        return f"{strict[name]['pooled']['phase_pct']:.2f} %" if name in strict else "n/a"
+
+    share = n_scored(TIMER_ROW) / max(n_scored(POP_RANGE_ROW), 1) if POP_RANGE_ROW in strict else 0
+    return (
+        "The time-based baseline (phase from the time since the shank's last forward peak, "
+        "fitted on each fold's training real subjects) has an estimate on "
+        f"{100 * share:.0f} % of the scored samples at {OPERATING_RANGE_TEXT} (overground "
+        f"trials rarely hold a timed stride). There it scores {phase(TIMER_ROW)}, the "
+        f"network {phase(TIMER_POP_ROW)} and the network's phase blended with it "
+        f"{phase(TIMER_FUSED_ROW)}; over all those samples the blend scores "
+        f"{phase(FUSED_RANGE_ROW)} against the network's {phase(POP_RANGE_ROW)}. The blend "
+        "(models/phase_fusion.py) is causal but the streaming runtime does not run it yet."
+    )
 
 
 def _cell(v: float | None) -> Any:
