@@ -9,6 +9,8 @@ stride and it lags when the stride time changes (overground walks hold one or tw
 per side). :func:`fuse_event_phase` takes, where the timer has an estimate, the circular
 weighted mean of the two phases and the network's phase elsewhere; both inputs are causal,
 so the blend is too. Speed, ankle angle and velocity are left as the network gives them.
+:class:`StreamingPhaseFusion` does the same one sample at a time (a device loop in Python;
+the generated C stream does not have it yet).
 """
 
 from __future__ import annotations
@@ -20,6 +22,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
+
+from anklegait.models.baselines.time_based import TimeBasedEstimator
+from anklegait.models.baselines.time_based_stream import StreamingEventTimer
 
 
 @dataclass(frozen=True)
@@ -65,3 +70,35 @@ def fuse_event_phase(
     fused[has] = circular_blend_pct(timed[has], net[has], cfg.weight)
     out["phase_pct"] = fused
     return out
+
+
+class StreamingPhaseFusion:
+    """:func:`fuse_event_phase` one sample at a time, with its own event timer.
+
+    ``timer``: a :class:`~anklegait.models.baselines.time_based.TimeBasedEstimator` fitted on
+    labelled recordings (the wearer's or other people's); ``rate_hz``: the IMU rate. Feed
+    :meth:`step` the sagittal shank angle (deg) and rate (deg/s) and the network's phase (%)
+    of each sample, in time order; :meth:`reset` at the start of a trial.
+    """
+
+    def __init__(
+        self,
+        timer: TimeBasedEstimator,
+        config: PhaseFusionConfig | None = None,
+        rate_hz: float = 100.0,
+    ) -> None:
+        self.config = config or PhaseFusionConfig()
+        self.events = StreamingEventTimer(timer, rate_hz)
+
+    def reset(self) -> None:
+        """Forget the trial."""
+        self.events.reset()
+
+    def step(
+        self, time_s: float, angle_deg: float, rate_dps: float, network_phase_pct: float
+    ) -> float:
+        """The fused phase (%) at this sample: the network's until a stride is timed."""
+        timed = self.events.step(time_s, angle_deg, rate_dps)
+        if not (math.isfinite(timed) and math.isfinite(network_phase_pct)):
+            return network_phase_pct
+        return float(circular_blend_pct(timed, network_phase_pct, self.config.weight))
