@@ -13,6 +13,7 @@ from typing import Any, NoReturn
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from anklegait import _json
@@ -67,12 +68,13 @@ def print_table(
     title: str = "",
     console: Console | None = None,
 ) -> None:
-    """Print a rich table: first column left-aligned, the others right-aligned."""
-    table = Table(title=title or None)
+    """Print a rich table: first column left-aligned, the others right-aligned; text in
+    square brackets ("[95 % CI]") is printed, not read as rich markup."""
+    table = Table(title=escape(title) if title else None)
     for i, h in enumerate(header):
-        table.add_column(h, justify="left" if i == 0 else "right")
+        table.add_column(escape(h), justify="left" if i == 0 else "right")
     for row in rows:
-        table.add_row(*[cell_text(v) for v in row])
+        table.add_row(*[escape(cell_text(v)) for v in row])
     (console or Console()).print(table)
 
 

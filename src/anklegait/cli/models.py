@@ -194,7 +194,7 @@ def cv(
         min=1,
         help="With --refit-template: run the strict protocol on this many fold splits "
         "(seeds --seed, --seed+1, ...; each as its own --seed run) and summarise every "
-        "row over them: mean [min, max], splits meeting each target, population vs "
+        "row over them: mean, minimum and maximum, splits meeting each target, population vs "
         "oracle per split.",
     ),
     use_filter: bool = typer.Option(
