@@ -89,3 +89,19 @@ def test_event_timing_rows_score_the_timer_where_it_estimates() -> None:
     assert np.isclose(out[names[2]]["pooled"]["phase_pct"], 1.0)
     assert out[names[3]]["per_subject"]["a"]["n"] == 5 * N  # fused on all scored rows
     assert names[4] not in out  # no personalised rows in this fold
+
+
+def test_no_gait_events_in_training_leaves_out_the_event_timing_rows() -> None:
+    import pytest
+
+    from anklegait.data.dataset import Dataset
+    from anklegait.models.phase_fusion import PhaseFusionConfig
+    from anklegait.models.strict_variants import _add_event_timing
+
+    frame = _trial("a", "run", 3.0, 4).assign(
+        shank_angle_sagittal_deg=0.0, shank_rate_sagittal_dps=0.0
+    )
+    out: dict = {"population": frame[["phase_pct"]].copy()}
+    with pytest.warns(UserWarning, match="no event-timed phase rows"):
+        _add_event_timing(out, Dataset(frame), frame, PhaseFusionConfig())
+    assert set(out) == {"population"}

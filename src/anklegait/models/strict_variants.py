@@ -4,8 +4,9 @@ Per fold (:func:`fold_variants`): the population network's raw and smoothed outp
 40/60 personalisation (fine-tune on the first 40 % of each trial, score the last 60 %), the
 clinic calibration fitted on the same first 40 % from belt speeds and the shank only, and
 the oracle (true phase and speed -> the training real subjects' mean curves), the
-time-based baseline fitted on the training real subjects and the population phase fused
-with its shank-event timing (:mod:`.phase_fusion`; not yet in the streaming runtime). Over folds
+time-based baseline fitted on the training real subjects, and the population and
+personalised phase fused with its shank-event timing (:mod:`.phase_fusion`; not yet in the
+streaming runtime). Over folds
 (:func:`summarize_variants`): pooled and per-subject RMSE with bootstrap intervals over
 subjects, for every row of :data:`~anklegait.models.strict_rows.VARIANT_ROWS`.
 """
@@ -83,10 +84,16 @@ def _add_event_timing(
     out: dict[str, Any], train_real: Dataset, frame: pd.DataFrame, fusion: PhaseFusionConfig
 ) -> None:
     """The time-based baseline fitted on the training real subjects (``time_based``) and
-    the population and personalised outputs with its phase fused in (``*_fused``)."""
+    the population and personalised outputs with its phase fused in (``*_fused``); none of
+    them when the training subjects show no gait event to fit it on (a warning says so)."""
     from anklegait.models.baselines.time_based import TimeBasedEstimator
 
-    timed = TimeBasedEstimator().fit(train_real).predict(Dataset(frame)).reset_index(drop=True)
+    try:
+        timer = TimeBasedEstimator().fit(train_real)
+    except ValueError as err:
+        warnings.warn(f"strict fold: no event-timed phase rows: {err}", stacklevel=2)
+        return
+    timed = timer.predict(Dataset(frame)).reset_index(drop=True)
     out["time_based"] = timed
     phase = timed["phase_pct"].to_numpy(float)
     for key in ("population", "personal"):

@@ -53,8 +53,8 @@ class StrictOptions:
         with their population predictions under ``_predictions`` (a DataFrame, not JSON:
         the caller takes it out), e.g. for figures.
     fusion: with the smoother or ``personalize``, also the time-based baseline (fitted on
-        the fold's training real subjects) and the population phase fused with its
-        shank-event timing (:mod:`.phase_fusion`); ``None``: neither.
+        the fold's training real subjects) and the population and personalised phase
+        fused with its shank-event timing (:mod:`.phase_fusion`); ``None``: none of them.
     """
 
     smoother: SmootherConfig | None = None

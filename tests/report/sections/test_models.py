@@ -156,7 +156,7 @@ def test_strict_tables_say_what_the_event_timing_rows_show() -> None:
     assert "There it scores 1.75 %, the network 2.28 %" in text
     assert (
         "blended with it 1.68 %" in text
-        and "scores 1.76 % against the network&#x27;s 2.24 %" in text
+        and "0.5-5 m/s the blend scores 1.76 % against the network&#x27;s 2.24 %" in text
     )
     sec = Section("t")
     del strict[sr.TIMER_ROW]

@@ -188,7 +188,8 @@ def _event_timing_text(strict: Mapping[str, Any]) -> str:
         f"{100 * share:.0f} % of the scored samples at {OPERATING_RANGE_TEXT} (overground "
         f"trials rarely hold a timed stride). There it scores {phase(TIMER_ROW)}, the "
         f"network {phase(TIMER_POP_ROW)} and the network's phase blended with it "
-        f"{phase(TIMER_FUSED_ROW)}; over all those samples the blend scores "
+        f"{phase(TIMER_FUSED_ROW)}; over every scored sample at {OPERATING_RANGE_TEXT} "
+        "the blend scores "
         f"{phase(FUSED_RANGE_ROW)} against the network's {phase(POP_RANGE_ROW)}. The blend "
         "(models/phase_fusion.py) is causal but the streaming runtime does not run it yet."
     )
