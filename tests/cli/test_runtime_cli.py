@@ -47,3 +47,32 @@ def test_stream_command(tmp_path: Path) -> None:
     assert res.exit_code == 0, res.output  # the .npz carries the fitted filter
     res = runner.invoke(app, [*args, "--no-filter", "--inject", "bogus"])
     assert res.exit_code == 1 and "error: --inject: unknown kind(s) ['bogus']" in res.output
+
+
+def test_stream_with_the_event_timed_phase(tmp_path: Path) -> None:
+    from anklegait.models.io import save_model
+    from anklegait.runtime.spec import RuntimeModel
+
+    train = toy_cohort(n_subjects=3, seed=0)
+    test = toy_cohort(n_subjects=1, seed=7)
+    model = save_model(fit_small("ours", train), tmp_path / "m")
+    train_dir = write_dataset(train, tmp_path / "train")
+    test_dir = write_dataset(test, tmp_path / "test")
+    out, npz = tmp_path / "stream.json", tmp_path / "runtime.npz"
+    base = ["stream", "--model", str(model), "--data", str(test_dir), "--no-filter"]
+    event = ["--event-phase-from", str(train_dir), "--event-phase-weight", "0.5"]
+    res = runner.invoke(app, [*base, *event, "--json", str(out), "--save-runtime", str(npz)])
+    assert res.exit_code == 0, res.output
+    metrics = json.loads(out.read_text())
+    assert metrics["event_phase"]["weight"] == 0.5
+    assert RuntimeModel.load(npz).event_phase == metrics["event_phase"]
+    plain = tmp_path / "plain.json"
+    assert runner.invoke(app, [*base, "--json", str(plain)]).exit_code == 0
+    assert json.loads(plain.read_text())["event_phase"] is None
+    assert metrics["rmse"]["phase_pct"] != json.loads(plain.read_text())["rmse"]["phase_pct"]
+    bad = runner.invoke(app, [*base, *event[:2], "--event-phase-weight", "1.5"])
+    assert bad.exit_code == 1 and "weight must be in [0, 1]" in bad.output
+    res = runner.invoke(app, ["export", "--model", str(npz), "--out", str(tmp_path / "c")])
+    assert res.exit_code == 1 and "does not run the event-timed phase" in " ".join(
+        res.output.split()
+    )

@@ -36,6 +36,16 @@ def stream(
     save_runtime: Path | None = typer.Option(
         None, "--save-runtime", help="Write the runtime model (.npz, with the filter) here."
     ),
+    event_phase_from: list[Path] | None = typer.Option(
+        None,
+        "--event-phase-from",
+        help="Labelled dataset folder(s) to fit the shank-event timer on; the streamed phase "
+        "is then blended with the time since the last shank event (docs/models.md; never "
+        "the data being replayed; the C export does not run it yet).",
+    ),
+    event_phase_weight: float = typer.Option(
+        0.7, "--event-phase-weight", help="Share of the event-timed phase in the blend (0-1)."
+    ),
 ) -> None:
     """Replay datasets sample by sample through the streaming estimator; print the metrics,
     the rejected sample count and the worst-case step time."""
@@ -43,10 +53,20 @@ def stream(
     from anklegait.errors import AnkleGaitError
 
     try:
+        event = (event_phase_from, event_phase_weight) if event_phase_from else None
         _stream(
-            model, data, use_filter, fit_filter, inject, seed, stale_after_s, json_out, save_runtime
+            model,
+            data,
+            use_filter,
+            fit_filter,
+            inject,
+            seed,
+            stale_after_s,
+            json_out,
+            save_runtime,
+            event,
         )
-    except (AnkleGaitError, DataFormatError) as exc:
+    except (AnkleGaitError, DataFormatError, ValueError) as exc:
         fail(exc, 1)
 
 
@@ -60,6 +80,7 @@ def _stream(
     stale_after_s: float,
     json_out: Path | None,
     save_runtime: Path | None,
+    event_phase: tuple[list[Path], float] | None = None,
 ) -> None:
     from anklegait.cli.models import load_datasets, print_metrics
     from anklegait.models.metrics import compute_metrics
@@ -77,6 +98,8 @@ def _stream(
             f"{model}: the model stores no post-filter bounds; pass --fit-filter TRAINING_DATA "
             "or --no-filter"
         )
+    if event_phase:
+        rm = rm.with_event_phase(_event_phase(load_datasets(event_phase[0]), event_phase[1]))
     if save_runtime:
         rm.save(save_runtime)
     params: FilterParams | bool = (
@@ -89,7 +112,13 @@ def _stream(
     metrics: dict[str, Any] = compute_metrics(ds.frame, res.pred)
     metrics.update(res.summary())
     metrics.update(
-        {"model": str(model), "filter": bool(params), "inject": list(injection.kinds), "seed": seed}
+        {
+            "model": str(model),
+            "filter": bool(params),
+            "event_phase": rm.event_phase,
+            "inject": list(injection.kinds),
+            "seed": seed,
+        }
     )
     # evaluate's table printer (in cli.models after the presentation refactor)
     print_metrics(metrics, title=f"stream {model} on {', '.join(map(str, data))}")
@@ -100,6 +129,15 @@ def _stream(
     )
     if json_out:
         write_json(json_out, metrics)
+
+
+def _event_phase(train: Any, weight: float) -> dict[str, Any]:
+    """The event timer fitted on ``train`` and the blend weight, in the runtime's JSON form."""
+    from anklegait.models.baselines.time_based import TimeBasedEstimator
+    from anklegait.models.phase_fusion import PhaseFusionConfig, event_phase_params
+
+    config = PhaseFusionConfig(weight)
+    return event_phase_params(TimeBasedEstimator().fit(train), config)
 
 
 def register(app: typer.Typer) -> None:

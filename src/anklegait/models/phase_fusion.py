@@ -98,7 +98,67 @@ class StreamingPhaseFusion:
         self, time_s: float, angle_deg: float, rate_dps: float, network_phase_pct: float
     ) -> float:
         """The fused phase (%) at this sample: the network's until a stride is timed."""
-        timed = self.events.step(time_s, angle_deg, rate_dps)
-        if not (math.isfinite(timed) and math.isfinite(network_phase_pct)):
+        return self.blend(self.events.step(time_s, angle_deg, rate_dps), network_phase_pct)
+
+    def blend(self, timed_pct: float, network_phase_pct: float) -> float:
+        """The blend of a timed phase and the network's (%; the network's where either is
+        not finite)."""
+        if not (math.isfinite(timed_pct) and math.isfinite(network_phase_pct)):
             return network_phase_pct
-        return float(circular_blend_pct(timed, network_phase_pct, self.config.weight))
+        return float(circular_blend_pct(timed_pct, network_phase_pct, self.config.weight))
+
+
+#: Fields of :func:`event_phase_params`' JSON form (the model folder's ``event_phase.json``).
+EVENT_PHASE_FIELDS: tuple[str, ...] = (
+    "weight",
+    "event_kind",
+    "event_phase_pct",
+    "prior_stride_s",
+    "n_strides",
+    "min_stride_s",
+    "hysteresis",
+    "depth",
+    "use_prior",
+)
+
+
+def event_phase_params(
+    timer: TimeBasedEstimator, config: PhaseFusionConfig | None = None
+) -> dict[str, Any]:
+    """JSON form of a fitted timer and the blend weight: what a runtime needs to fuse."""
+    if not hasattr(timer, "event_kind_"):
+        raise ValueError("event_phase_params needs a fitted TimeBasedEstimator")
+    cfg = config or PhaseFusionConfig()
+    return {
+        "weight": cfg.weight,
+        "event_kind": timer.event_kind_,
+        "event_phase_pct": float(timer.event_phase_pct_),
+        "prior_stride_s": float(timer.prior_stride_s_),
+        "n_strides": int(timer.n_strides),
+        "min_stride_s": float(timer.min_stride_s),
+        "hysteresis": float(timer.hysteresis),
+        "depth": float(timer.depth),
+        "use_prior": bool(timer.use_prior),
+    }
+
+
+def streaming_fusion(params: dict[str, Any], rate_hz: float = 100.0) -> StreamingPhaseFusion:
+    """The :class:`StreamingPhaseFusion` of :func:`event_phase_params`' JSON form; a missing
+    or invalid field raises ``ValueError`` naming it."""
+    missing = [f for f in EVENT_PHASE_FIELDS if f not in params]
+    if missing:
+        raise ValueError(f"event phase parameters: missing field(s) {', '.join(missing)}")
+    if params["event_kind"] not in ("max", "min"):
+        raise ValueError(f"event phase field 'event_kind' is {params['event_kind']!r}")
+    timer = TimeBasedEstimator(
+        event=params["event_kind"],
+        n_strides=int(params["n_strides"]),
+        min_stride_s=float(params["min_stride_s"]),
+        hysteresis=float(params["hysteresis"]),
+        depth=float(params["depth"]),
+        use_prior=bool(params["use_prior"]),
+    )
+    timer.event_kind_ = params["event_kind"]
+    timer.event_phase_pct_ = float(params["event_phase_pct"])
+    timer.prior_stride_s_ = float(params["prior_stride_s"])
+    return StreamingPhaseFusion(timer, PhaseFusionConfig(float(params["weight"])), rate_hz)

@@ -5,8 +5,8 @@ Per fold (:func:`fold_variants`): the population network's raw and smoothed outp
 clinic calibration fitted on the same first 40 % from belt speeds and the shank only, and
 the oracle (true phase and speed -> the training real subjects' mean curves), the
 time-based baseline fitted on the training real subjects, and the population and
-personalised phase fused with its shank-event timing (:mod:`.phase_fusion`; not yet in the
-streaming runtime). Over folds
+personalised phase fused with its shank-event timing (:mod:`.phase_fusion`; opt-in in the
+streaming runtime, not in the generated C). Over folds
 (:func:`summarize_variants`): pooled and per-subject RMSE with bootstrap intervals over
 subjects, for every row of :data:`~anklegait.models.strict_rows.VARIANT_ROWS`.
 """

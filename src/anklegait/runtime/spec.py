@@ -66,6 +66,9 @@ RUNTIME_FORMAT = "anklegait-runtime-model"
 RUNTIME_FORMAT_VERSION = 1
 #: Optional file in a model folder with the fitted post-filter (``FilterParams.to_dict``).
 POST_FILTER_FILE = "post_filter.json"
+#: Optional file in a model folder with the event-timed phase blend
+#: (``anklegait.models.phase_fusion.event_phase_params``).
+EVENT_PHASE_FILE = "event_phase.json"
 
 VELOCITY_MODES: tuple[str, ...] = ("direct", "chain", "mean")
 
@@ -116,6 +119,7 @@ class RuntimeModel:
     speed_range_mps: tuple[float, float] = (0.0, float("inf"))
     post_filter: dict[str, Any] | None = None
     meta: dict[str, Any] = field(default_factory=dict)
+    event_phase: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         check_model(self)
@@ -266,11 +270,18 @@ class RuntimeModel:
             meta["config"], state, norm["input"], norm["target"], speed, info, where=str(path)
         )
         extra = path / POST_FILTER_FILE
-        return model.with_post_filter(_read_json(extra)) if extra.is_file() else model
+        model = model.with_post_filter(_read_json(extra)) if extra.is_file() else model
+        event = path / EVENT_PHASE_FILE
+        return model.with_event_phase(_read_json(event)) if event.is_file() else model
 
     def with_post_filter(self, params: dict[str, Any] | None) -> RuntimeModel:
         """A copy carrying the post-filter parameters (``runtime.filter``'s JSON form)."""
         return replace(self, post_filter=params)
+
+    def with_event_phase(self, params: dict[str, Any] | None) -> RuntimeModel:
+        """A copy whose streaming phase is blended with the time since the last shank event
+        (``models.phase_fusion.event_phase_params``' JSON form; ``None``: the network's)."""
+        return replace(self, event_phase=params)
 
     # ------------------------------------------------------------------ single-file form
     def save(self, file: str | Path) -> Path:
@@ -301,6 +312,7 @@ class RuntimeModel:
             "velocity_mode": self.velocity_mode,
             "speed_range_mps": list(self.speed_range_mps),
             "post_filter": self.post_filter,
+            "event_phase": self.event_phase,
             "meta": self.meta,
         }
         with out.open("wb") as fh:
@@ -351,6 +363,7 @@ class RuntimeModel:
                 ),
                 post_filter=meta.get("post_filter"),
                 meta=meta.get("meta", {}),
+                event_phase=meta.get("event_phase"),
             )
         except KeyError as exc:
             raise RuntimeModelError(f"{path}: missing field or array {exc}") from exc
@@ -474,6 +487,13 @@ def check_model(m: RuntimeModel) -> None:
     _check_chain(m.stage1, m.n_inputs, N_MID[m.arch], "stage1")
     n2 = m.n_inputs + N_MID[m.arch] if m.stage2_takes_input else N_MID[m.arch]
     _check_chain(m.stage2, n2, n_targets - N_MID[m.arch], "stage2")
+    if m.event_phase is not None:
+        from anklegait.models.phase_fusion import streaming_fusion
+
+        try:
+            streaming_fusion(m.event_phase)
+        except (TypeError, ValueError) as exc:
+            raise RuntimeModelError(f"runtime model: field 'event_phase': {exc}") from exc
 
 
 def _check_chain(layers: tuple[Dense, ...], n_in: int, n_out: int, stage: str) -> None:

@@ -13,6 +13,11 @@ few scalar operations. Bad input never raises inside :meth:`StreamingEstimator.s
 - a timestamp that is not after the previous one (or not finite): the sample is dropped;
 - the network's estimate failing the post-filter's test: the output coasts.
 
+With :attr:`RuntimeModel.event_phase` the output phase is blended with the time since the
+shank's last forward peak (``models.phase_fusion``; the timer sees the raw sagittal angle
+and rate, and only advances in time on a bad sample); the post-filter's own state stays the
+network's. The generated C stream does not do this yet (its export refuses such a model).
+
 Outputs are clamped to :class:`MotionLimits`. :class:`Health` says whether a controller can
 use the estimate (``ok``), should be careful (``degraded``: the estimate is held/extrapolated
 or the history holds filled-in samples), or must not use it (``stale``: nothing accepted for
@@ -29,6 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.models.phase_fusion import streaming_fusion
 from anklegait.runtime.filter import FilterParams, PostFilter
 from anklegait.runtime.health import Health, MotionLimits, SampleFlag, SensorLimits
 from anklegait.runtime.spec import RuntimeModel
@@ -168,6 +174,10 @@ class StreamingEstimator:
         self.sensor = sensor or SensorLimits()
         self.stale_after_s = float(stale_after_s)
         self.filter = self._make_filter(post_filter)
+        self._fusion = (
+            streaming_fusion(model.event_phase, self.rate_hz) if model.event_phase else None
+        )
+        self._event_bounds = (self.sensor.bound(IMU_COLUMNS[0]), self.sensor.bound(IMU_COLUMNS[3]))
         self._forward = _Forward(model)
         self._tm, self._ts = model.target_mean.tolist(), model.target_scale.tolist()
         self._tm32 = model.target_mean.astype(np.float32)
@@ -219,6 +229,9 @@ class StreamingEstimator:
         self.n_rejected = 0
         if self.filter is not None:
             self.filter.reset()
+        if self._fusion is not None:
+            self._fusion.reset()
+        self._timed = math.nan
         e = self.estimate
         e.time_s, e.phase_rate_pct_s, e.health, e.flags = math.nan, 0.0, Health.STALE, SampleFlag(0)
         e.values[:] = 0.0
@@ -242,6 +255,8 @@ class StreamingEstimator:
         if not math.isfinite(t) or (not math.isnan(self._last_t) and t <= self._last_t):
             flags |= _TIME_BACKWARDS
             return self._finish(self._last_t, flags, ran=False)
+        if self._fusion is not None:
+            self._timed = self._time_events(t, imu)
         # only the signals the model uses are checked (Python scalars: cheaper than ufuncs)
         try:
             used = [float(imu[i]) for i in self._sig_list] if len(imu) == self._n_imu else None
@@ -279,6 +294,19 @@ class StreamingEstimator:
         self._forward(self._x)
         self._decode()
         return self._finish(t, flags, ran=True)
+
+    def _time_events(self, t: float, imu: Sequence[float] | NDArray[np.floating]) -> float:
+        """The event-timed phase (%) at ``t``: the timer sees the sagittal shank angle and
+        rate when both are finite and in range, else it only advances in time."""
+        events = self._fusion.events  # type: ignore[union-attr]
+        try:
+            angle, rate = float(imu[0]), float(imu[3])
+        except (TypeError, ValueError, IndexError):
+            return events.phase_at(t)
+        a_max, r_max = self._event_bounds
+        if abs(angle) <= a_max and abs(rate) <= r_max:  # NaN compares false
+            return events.step(t, angle, rate)
+        return events.phase_at(t)
 
     def _decode(self) -> None:
         """Network outputs -> the four outputs (as ``RuntimeModel.decode``), clamped."""
@@ -342,6 +370,8 @@ class StreamingEstimator:
             if self.filter is not None and self.filter.started and math.isfinite(t):
                 self._held[:] = self.filter.coast(t)
         e.values[:] = self._held
+        if self._fusion is not None and not math.isnan(self._last_good_t):
+            e.values[0] = self._fusion.blend(self._timed, e.values[0])
         if self._clamp(e.values):
             flags |= _CLAMPED
         e.time_s = t

@@ -90,7 +90,7 @@ class StreamingEventTimer:
         else:
             self._armed = self._armed or above
         self._prev = signed
-        return self._phase(time_s)
+        return self.phase_at(time_s)
 
     def _event(self, time_s: float) -> None:
         if self._n_events:
@@ -102,7 +102,9 @@ class StreamingEventTimer:
         self._last_event_s = time_s
         self._n_events += 1
 
-    def _phase(self, time_s: float) -> float:
+    def phase_at(self, time_s: float) -> float:
+        """The phase (%) at ``time_s`` from the events seen so far, without a new sample
+        (e.g. when the sensor sample is bad): NaN until a stride has been timed."""
         if not self._n_events or not math.isfinite(self._stride_s):
             return math.nan
         frac = min((time_s - self._last_event_s) / self._stride_s, 0.999)

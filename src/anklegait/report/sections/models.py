@@ -191,7 +191,10 @@ def _event_timing_text(strict: Mapping[str, Any]) -> str:
         f"{phase(TIMER_FUSED_ROW)}; over every scored sample at {OPERATING_RANGE_TEXT} "
         "the blend scores "
         f"{phase(FUSED_RANGE_ROW)} against the network's {phase(POP_RANGE_ROW)}. The blend "
-        "(models/phase_fusion.py) is causal but the streaming runtime does not run it yet."
+        "(models/phase_fusion.py) is causal; the streaming runtime runs it when asked "
+        "('anklegait stream --event-phase-from TRAIN', or event_phase.json in the model "
+        "folder), the generated C does not yet, and the targets table keeps the network's "
+        "own phase."
     )
 
 

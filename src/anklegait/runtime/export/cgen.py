@@ -30,7 +30,7 @@ from anklegait.data.schema import IMU_COLUMNS
 from anklegait.runtime.export.cstream import state_fields, step_source
 from anklegait.runtime.export.kernels import COL_PAD, DENSE_C, PHASE_C, ROW_PAD, SELECT_C
 from anklegait.runtime.health import MotionLimits, SensorLimits
-from anklegait.runtime.spec import RuntimeModel
+from anklegait.runtime.spec import RuntimeModel, RuntimeModelError
 
 #: The values ``ag_step`` writes, in order.
 OUTPUTS: tuple[str, ...] = (
@@ -126,6 +126,12 @@ class StepOptions:
 
 def generate_c(model: RuntimeModel, options: StepOptions | None = None) -> CSource:
     """Header and source of ``model`` streaming at ``options.rate_hz``."""
+    if model.event_phase is not None:
+        raise RuntimeModelError(
+            "the generated C stream does not run the event-timed phase yet "
+            "(RuntimeModel.event_phase): export the model without it "
+            "(model.with_event_phase(None), or without event_phase.json)"
+        )
     options = options or StepOptions()
     rate_hz = options.rate_hz
     s1, s2 = padded_layers(model)
