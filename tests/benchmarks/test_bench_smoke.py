@@ -45,3 +45,13 @@ def test_runtime_benchmark_builds_the_network_it_times() -> None:
     bench = _load(ROOT / "benchmarks" / "bench_runtime.py")
     est = bench.make_estimator(24)
     assert est.get_params()["config"].width == 24 and est.config_ is not None
+
+
+def test_event_phase_benchmark_times_both_runtimes() -> None:
+    bench = _load(ROOT / "benchmarks" / "bench_event_phase.py")
+    from tests.runtime.export.export_models import jittered_times, sine_imu
+
+    plain, fused = bench._models()
+    assert plain.event_phase is None and fused.event_phase is not None
+    t, imu = jittered_times(300), sine_imu(300)
+    assert bench._per_step_us(plain, t, imu) > 0 and bench._per_step_us(fused, t, imu) > 0

@@ -26,6 +26,8 @@ from numpy.typing import ArrayLike, NDArray
 from anklegait.models.baselines.time_based import TimeBasedEstimator
 from anklegait.models.baselines.time_based_stream import StreamingEventTimer
 
+_PCT_TO_RAD = 2.0 * math.pi / 100.0
+
 
 @dataclass(frozen=True)
 class PhaseFusionConfig:
@@ -105,7 +107,11 @@ class StreamingPhaseFusion:
         not finite)."""
         if not (math.isfinite(timed_pct) and math.isfinite(network_phase_pct)):
             return network_phase_pct
-        return float(circular_blend_pct(timed_pct, network_phase_pct, self.config.weight))
+        w = self.config.weight  # circular_blend_pct in scalar math (numpy scalars are slow)
+        a, b = timed_pct * _PCT_TO_RAD, network_phase_pct * _PCT_TO_RAD
+        x = w * math.cos(a) + (1.0 - w) * math.cos(b)
+        y = w * math.sin(a) + (1.0 - w) * math.sin(b)
+        return (math.atan2(y, x) / _PCT_TO_RAD) % 100.0
 
 
 #: Fields of :func:`event_phase_params`' JSON form (the model folder's ``event_phase.json``).
