@@ -16,14 +16,18 @@ from tests.runtime.conftest import fit_small
 runner = CliRunner()
 
 
-def test_stream_command(tmp_path: Path) -> None:
+def _model_and_data(tmp_path: Path) -> tuple[Path, Path, Path]:
+    """A small saved model, its training data folder and a held-out data folder."""
     from anklegait.models.io import save_model
 
     train = toy_cohort(n_subjects=3, seed=0)
-    test = toy_cohort(n_subjects=1, seed=7)
     model = save_model(fit_small("ours", train), tmp_path / "m")
     train_dir = write_dataset(train, tmp_path / "train")
-    test_dir = write_dataset(test, tmp_path / "test")
+    return model, train_dir, write_dataset(toy_cohort(n_subjects=1, seed=7), tmp_path / "test")
+
+
+def test_stream_command(tmp_path: Path) -> None:
+    model, train_dir, test_dir = _model_and_data(tmp_path)
 
     res = runner.invoke(app, ["stream", "--model", str(model), "--data", str(test_dir)])
     assert res.exit_code != 0 and "--fit-filter" in res.output  # no stored bounds
@@ -50,14 +54,9 @@ def test_stream_command(tmp_path: Path) -> None:
 
 
 def test_stream_with_the_event_timed_phase(tmp_path: Path) -> None:
-    from anklegait.models.io import save_model
     from anklegait.runtime.spec import RuntimeModel
 
-    train = toy_cohort(n_subjects=3, seed=0)
-    test = toy_cohort(n_subjects=1, seed=7)
-    model = save_model(fit_small("ours", train), tmp_path / "m")
-    train_dir = write_dataset(train, tmp_path / "train")
-    test_dir = write_dataset(test, tmp_path / "test")
+    model, train_dir, test_dir = _model_and_data(tmp_path)
     out, npz = tmp_path / "stream.json", tmp_path / "runtime.npz"
     base = ["stream", "--model", str(model), "--data", str(test_dir), "--no-filter"]
     event = ["--event-phase-from", str(train_dir), "--event-phase-weight", "0.5"]

@@ -89,3 +89,18 @@ def test_the_c_export_refuses_a_model_with_event_phase(timer) -> None:
     with pytest.raises(RuntimeModelError, match="C stream does not run the event-timed phase"):
         generate_c(model)
     assert generate_c(model.with_event_phase(None)).source
+
+
+def test_peek_between_samples_blends_like_a_step(timer, trial) -> None:
+    model = random_model(post_filter=False).with_event_phase(event_phase_params(timer))
+    est = StreamingEstimator(model, post_filter=False)
+    t = trial["time_s"].to_numpy(float)
+    imu = trial[list(IMU_COLUMNS)].to_numpy(float)
+    for i in range(600):
+        est.step(t[i], imu[i])
+    values, _ = est.peek(t[599])
+    assert values[0] == pytest.approx(est.estimate.values[0])  # same instant, same phase
+    later, _ = est.peek(t[599] + 0.05)
+    timed = est._fusion.events.phase_at(t[599] + 0.05)  # type: ignore[union-attr]
+    assert math.isfinite(timed)
+    assert later[0] == pytest.approx(est._fusion.blend(timed, est._held[0]))  # type: ignore[union-attr]

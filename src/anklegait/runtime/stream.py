@@ -397,5 +397,8 @@ class StreamingEstimator:
         if self.filter is not None and self.filter.started and math.isfinite(now_s):
             out[:] = self.filter.coast(now_s)
             self.filter.value[:] = self._held
+        if self._fusion is not None and not math.isnan(self._last_good_t):
+            timed = self._fusion.events.phase_at(now_s) if math.isfinite(now_s) else math.nan
+            out[0] = self._fusion.blend(timed, out[0])
         self._clamp(out)
         return out, self.health_at(now_s, _GAP)
