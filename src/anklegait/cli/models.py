@@ -226,16 +226,18 @@ def cv(
     est = _estimator(arch, epochs, width, history_s, seed, **more)
     console = Console()
     if refit_template:
+        if split != "subjects":
+            raise typer.BadParameter(
+                "--refit-template folds over real subjects: use --split subjects"
+            )
         opts = _strict_options(use_filter, personalize)
         synth = {"ankle_shank_coupling": coupling} if coupling else None
         if repeats > 1:
             _repeated_cv(
-                ds, est, folds, split, seed, repeats, backend, workers, json_out, opts, synth
+                ds, est, folds, seed, repeats, backend, workers, json_out, console, opts, synth
             )
             return
-        _refit_template_cv(
-            ds, est, folds, split, seed, backend, workers, json_out, console, opts, synth
-        )
+        _refit_template_cv(ds, est, folds, seed, backend, workers, json_out, console, opts, synth)
         return
     if repeats > 1:
         raise typer.BadParameter(
@@ -273,7 +275,6 @@ def _refit_template_cv(
     ds: Dataset,
     est: Any,
     folds: int,
-    split: str,
     seed: int,
     backend: str,
     workers: int | None,
@@ -285,8 +286,6 @@ def _refit_template_cv(
     from anklegait.models.template_cv import refit_template_cv
     from anklegait.report.sections.models_tables import FOLD_SUMMARY_HEADER, fold_summary_rows
 
-    if split != "subjects":
-        raise typer.BadParameter("--refit-template folds over real subjects: use --split subjects")
     with console.status(f"{folds}-fold CV over real subjects, template re-fitted per fold"):
         res = refit_template_cv(
             est, ds, folds, seed, backend, workers, synth_kwargs=synth_kwargs, options=options
@@ -306,23 +305,19 @@ def _repeated_cv(
     ds: Dataset,
     est: Any,
     folds: int,
-    split: str,
     seed: int,
     repeats: int,
     backend: str,
     workers: int | None,
     json_out: Path | None,
+    console: Any,
     options: Any,
     synth_kwargs: dict[str, Any] | None,
 ) -> None:
-    from rich.console import Console
-
     from anklegait.models.repeated_splits import repeated_refit_template_cv, split_seeds
     from anklegait.report.sections import models_tables as mt
 
-    if split != "subjects":
-        raise typer.BadParameter("--refit-template folds over real subjects: use --split subjects")
-    console, seeds = Console(), split_seeds(seed, repeats)
+    seeds = split_seeds(seed, repeats)
     with console.status(f"strict {folds}-fold CV on {repeats} fold splits (seeds {seeds})"):
         res = repeated_refit_template_cv(
             est, ds, folds, seeds, backend, workers, synth_kwargs, options

@@ -49,11 +49,10 @@ class PhaseFusionConfig:
 def circular_blend_pct(a_pct: ArrayLike, b_pct: ArrayLike, weight: float) -> NDArray[np.float64]:
     """``weight * a + (1 - weight) * b`` on the phase circle (%), in ``[0, 100)``: the blend
     of 99 % and 1 % at 0.5 is 0 %, not 50 %."""
-    to_rad = 2.0 * np.pi / 100.0
-    a = np.asarray(a_pct, float) * to_rad
-    b = np.asarray(b_pct, float) * to_rad
+    a = np.asarray(a_pct, float) * _PCT_TO_RAD
+    b = np.asarray(b_pct, float) * _PCT_TO_RAD
     z = weight * np.exp(1j * a) + (1.0 - weight) * np.exp(1j * b)
-    return np.asarray(np.mod(np.angle(z) / to_rad, 100.0), float)
+    return np.asarray(np.mod(np.angle(z) / _PCT_TO_RAD, 100.0), float)
 
 
 def fuse_event_phase(

@@ -203,12 +203,17 @@ STRICT_HEADER: tuple[str, ...] = (
 )
 
 
+def _digits(out: str) -> int:
+    """Decimals of an RMSE cell: 3 for speed (m/s), 2 for the others."""
+    return 3 if out == "speed_mps" else 2
+
+
 def _ci_cell(summary: Mapping[str, Any], out: str) -> str:
     value = summary["pooled"].get(out)
     if value is None:
         return "n/a"
     lo, hi = summary["ci"][out]
-    digits = 3 if out == "speed_mps" else 2
+    digits = _digits(out)
     return f"{value:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
 
@@ -242,7 +247,7 @@ OVER_SPLITS_HEADER: tuple[str, ...] = (
 def _spread_cell(row: Mapping[str, Any], out: str) -> str:
     if out not in row["mean"]:
         return "n/a"
-    digits = 3 if out == "speed_mps" else 2
+    digits = _digits(out)
     lo, mean, hi = row["min"][out], row["mean"][out], row["max"][out]
     return f"{mean:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
