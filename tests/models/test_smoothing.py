@@ -6,7 +6,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from anklegait.models.smoothing import CausalSmoother, SmootherConfig, smooth_predictions
+from anklegait.models.smoothing import (
+    CausalSmoother,
+    SmootherConfig,
+    SpeedAverage,
+    smooth_predictions,
+)
 from tests.models.models_toydata import toy_trial
 
 
@@ -65,3 +70,30 @@ def test_bad_config_is_rejected() -> None:
         SmootherConfig(speed_tau_s=-1.0)
     with pytest.raises(ValueError, match="phase_gain"):
         SmootherConfig(phase_gain=0.0)
+
+
+def test_speed_average_warms_up_then_averages_then_decays() -> None:
+    avg = SpeedAverage(speed_tau_s=1.0, warmup_s=0.4)
+    t = np.arange(1, 301) / 100.0  # a 100 Hz clock from 0.01 s: t[40] - t[0] < 0.4 in floats
+    assert t[40] - t[0] < 0.4
+    z = np.where(t < 2.0, 2.0, 3.0) + np.where(np.arange(300) % 2 == 0, 0.1, -0.1)
+    out = np.array([avg.step(float(ti), float(zi)) for ti, zi in zip(t, z, strict=True)])
+    np.testing.assert_array_equal(out[:40], z[:40])  # the warm-up passes (0.01 .. 0.40 s)
+    # 0.41 s is past the warm-up all the same: it starts the running mean
+    np.testing.assert_allclose(out[41], z[40:42].mean())
+    assert abs(out[199] - 2.0) < 0.01  # the alternating +-0.1 averages out
+    # after the step to 3 m/s at 2 s: an exponential average with tau 1 s (about 63 % at +1 s)
+    assert 2.55 < out[299] < 2.7
+    held = avg.step(3.01, float("nan"))
+    assert held == out[299] and avg.value == out[299]  # a NaN holds
+
+
+def test_speed_average_is_the_smoothers_speed() -> None:
+    frame = toy_trial("a", 1.5, duration_s=3.0)
+    raw = _noisy(frame, seed=2)
+    out = smooth_predictions(frame, raw)
+    avg = SpeedAverage()
+    mine = [
+        avg.step(float(t), float(v)) for t, v in zip(frame["time_s"], raw["speed_mps"], strict=True)
+    ]
+    np.testing.assert_array_equal(out["speed_mps"].to_numpy(), mine)

@@ -5,19 +5,23 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import pytest
 
 from anklegait.data.dataset import Dataset
 from anklegait.models.metrics import compute_metrics
+from anklegait.models.smoothing import smooth_predictions
 from anklegait.runtime import RuntimeModel
 from anklegait.runtime.effect import filter_effect, step_delays_ms
 from anklegait.runtime.inject import Injection
 from anklegait.runtime.replay import fit_filter_params, replay
 
 
-def test_clean_replay_without_filter_equals_the_batch_model(ours_est: Any, toy: Dataset) -> None:
+def test_clean_replay_without_filter_equals_the_smoothed_batch_model(
+    ours_est: Any, toy: Dataset
+) -> None:
     rm = RuntimeModel.from_estimator(ours_est)
     res = replay(rm, toy, post_filter=False)
-    pred = ours_est.predict(toy)
+    pred = smooth_predictions(toy.frame, ours_est.predict(toy))  # what evaluate scores
     d = np.abs(res.pred.to_numpy() - pred.to_numpy())
     d[:, 0] = np.abs(np.mod(res.pred["phase_pct"] - pred["phase_pct"] + 50.0, 100.0) - 50.0)
     clamped = (pred["ankle_velocity_dps"].abs() > 323.0).to_numpy()
@@ -50,7 +54,9 @@ def test_the_filter_lowers_the_error_of_spikes(ours_est: Any, toy: Dataset) -> N
     assert compute_metrics(toy.frame, replay(rm, toy, post_filter=False).pred)["n_samples"] > 0
     delays = step_delays_ms(params)
     assert abs(delays["phase_pct"]) < 1.0  # alpha-beta: no lag on a constant-rate ramp
-    assert 0.0 <= delays["speed_mps"] <= 500.0
+    # the speed average (tau 1.5 s): 50 % of a step after tau ln 2 = 1.04 s
+    assert delays["speed_mps"] == pytest.approx(1000.0 * 1.5 * np.log(2.0), abs=15.0)
+    assert 0.0 <= step_delays_ms(params, speed_tau_s=0.0)["speed_mps"] <= 500.0  # the tracker
 
 
 def test_held_raw_equals_a_replay_without_the_filter(ours_est: Any, toy: Dataset) -> None:
@@ -58,5 +64,5 @@ def test_held_raw_equals_a_replay_without_the_filter(ours_est: Any, toy: Dataset
     params = fit_filter_params(rm, toy)
     inj = Injection.parse("noise,spikes,drops,nans")
     filt = replay(rm, toy, post_filter=params, inject=inj, seed=5)
-    plain = replay(rm, toy, post_filter=False, inject=inj, seed=5)
+    plain = replay(rm, toy, post_filter=False, inject=inj, seed=5, speed_tau_s=0.0)
     assert np.array_equal(filt.held_raw(toy).to_numpy(), plain.pred.to_numpy())

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.models.smoothing import smooth_predictions
 from anklegait.runtime import RuntimeModel
 from anklegait.runtime.health import Health, MotionLimits, SampleFlag
 from anklegait.runtime.stream import StreamingEstimator
@@ -23,11 +24,13 @@ WIDE = MotionLimits((-1e6, 1e6), (-1e6, 1e6), (-1e6, 1e6))
 
 
 @pytest.mark.parametrize("arch", ["ours", "paper"])
-def test_stream_equals_torch_over_10000_samples(arch: str, request: pytest.FixtureRequest) -> None:
+def test_stream_equals_smoothed_torch_over_10000_samples(
+    arch: str, request: pytest.FixtureRequest
+) -> None:
     est = request.getfixturevalue(f"{arch}_est")
     ds = toy_cohort(n_subjects=6, speeds=(1.0, 2.0, 3.0), seed=3)
     assert len(ds.frame) >= 10_000
-    pred = est.predict(ds)
+    pred = smooth_predictions(ds.frame, est.predict(ds))  # what evaluate scores
     se = StreamingEstimator(RuntimeModel.from_estimator(est), post_filter=False, limits=WIDE)
     worst = np.zeros(4)
     n = 0
@@ -204,3 +207,34 @@ def test_garbage_never_raises(ours_est: Any) -> None:
         assert np.all(np.isfinite(e.values)) and e.health in tuple(Health)
         assert abs(e.ankle_angle_deg) <= 50.0 and 0.0 <= e.speed_mps <= 5.5
         assert 0.0 <= e.phase_pct < 100.0
+
+
+def test_output_speed_is_the_average_of_the_accepted_speeds(ours_est: Any, toy: Any) -> None:
+    """With a post-filter: the output speed is SpeedAverage over the raw speeds the filter
+    accepted (held otherwise); speed_tau_s=0 gives the filter's own speed tracker."""
+    from anklegait.models.smoothing import SpeedAverage
+    from anklegait.runtime.filter import PostFilterFit
+
+    params = PostFilterFit().fit(toy.frame, ours_est.predict(toy)).params_
+    rm = RuntimeModel.from_estimator(ours_est)
+    _, g = next(iter(toy.trials()))
+    imu = g[list(IMU_COLUMNS)].to_numpy(copy=True)
+    imu[150:153, 3] += 400.0  # a spike the filter rejects
+    avg_est = StreamingEstimator(rm, post_filter=params, limits=WIDE)
+    plain = StreamingEstimator(rm, post_filter=params, limits=WIDE, speed_tau_s=0.0)
+    avg = SpeedAverage()
+    n_rejected = 0
+    for t, x in zip(g["time_s"], imu, strict=True):
+        e = avg_est.step(t, x)
+        accepted = not avg_est.filter.rejected[1]  # type: ignore[union-attr]
+        n_rejected += not accepted
+        expect = avg.step(float(t), float(e.raw[1]) if accepted else math.nan)
+        assert e.speed_mps == pytest.approx(expect, abs=1e-12)
+        p = plain.step(t, x)
+        assert p.speed_mps == pytest.approx(plain.filter.value[1], abs=1e-12)  # type: ignore[union-attr]
+    assert n_rejected >= 1
+
+
+def test_a_negative_speed_time_constant_is_rejected(ours_est: Any) -> None:
+    with pytest.raises(ValueError, match="speed_tau_s"):
+        StreamingEstimator(RuntimeModel.from_estimator(ours_est), speed_tau_s=-1.0)

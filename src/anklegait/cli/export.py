@@ -54,14 +54,20 @@ def export(
     m4f_samples: int = typer.Option(300, "--m4f-samples", help="Samples run on the M4F."),
     no_m4f: bool = typer.Option(False, "--no-m4f", help="Skip the Cortex-M4F build and run."),
     rate_hz: float = typer.Option(100.0, "--rate-hz", help="Sample rate of the stream (Hz)."),
+    speed_tau_s: float = typer.Option(
+        1.5,
+        "--speed-tau-s",
+        help="Time constant (s) of the output speed's average, as evaluate's (0: off).",
+    ),
     seed: int = typer.Option(0, "--seed", help="Seed of the synthetic check trial."),
 ) -> None:
     """Export a model: C (header, source, report.json with flash/RAM/cycles) or ONNX."""
     from anklegait.data.schema import DataFormatError
 
     try:
-        _export(model, fmt, out, data, samples, m4f_samples, no_m4f, rate_hz, seed)
-    except (AnkleGaitError, DataFormatError) as exc:
+        options = (rate_hz, speed_tau_s)
+        _export(model, fmt, out, data, samples, m4f_samples, no_m4f, options, seed)
+    except (AnkleGaitError, DataFormatError, ValueError) as exc:
         fail(exc, 1)
 
 
@@ -73,7 +79,7 @@ def _export(
     samples: int,
     m4f_samples: int,
     no_m4f: bool,
-    rate_hz: float,
+    options: tuple[float, float],
     seed: int,
 ) -> None:
     from anklegait.runtime.spec import load_runtime_model
@@ -96,7 +102,7 @@ def _export(
         out,
         t,
         imu,
-        options=StepOptions(rate_hz=rate_hz),
+        options=StepOptions(rate_hz=options[0], speed_tau_s=options[1]),
         m4f_samples=m4f_samples,
         m4f=not no_m4f,
         check_source=source,

@@ -46,6 +46,11 @@ def stream(
     event_phase_weight: float = typer.Option(
         0.7, "--event-phase-weight", help="Share of the event-timed phase in the blend (0-1)."
     ),
+    speed_tau_s: float = typer.Option(
+        1.5,
+        "--speed-tau-s",
+        help="Time constant (s) of the output speed's average, as evaluate's (0: off).",
+    ),
 ) -> None:
     """Replay datasets sample by sample through the streaming estimator; print the metrics,
     the rejected sample count and the worst-case step time."""
@@ -65,6 +70,7 @@ def stream(
             json_out,
             save_runtime,
             event,
+            speed_tau_s,
         )
     except (AnkleGaitError, DataFormatError, ValueError) as exc:
         fail(exc, 1)
@@ -81,6 +87,7 @@ def _stream(
     json_out: Path | None,
     save_runtime: Path | None,
     event_phase: tuple[list[Path], float] | None = None,
+    speed_tau_s: float = 1.5,
 ) -> None:
     from anklegait.cli.models import load_datasets, print_metrics
     from anklegait.models.metrics import compute_metrics
@@ -107,7 +114,13 @@ def _stream(
     )
     ds = load_datasets(data)
     res = replay(
-        rm, ds, post_filter=params, inject=injection, seed=seed, stale_after_s=stale_after_s
+        rm,
+        ds,
+        post_filter=params,
+        inject=injection,
+        seed=seed,
+        stale_after_s=stale_after_s,
+        speed_tau_s=speed_tau_s,
     )
     metrics: dict[str, Any] = compute_metrics(ds.frame, res.pred)
     metrics.update(res.summary())
@@ -115,6 +128,7 @@ def _stream(
         {
             "model": str(model),
             "filter": bool(params),
+            "speed_tau_s": speed_tau_s,
             "event_phase": rm.event_phase,
             "inject": list(injection.kinds),
             "seed": seed,

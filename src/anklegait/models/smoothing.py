@@ -7,11 +7,13 @@ that scatter at the cost of a short lag. The phase advances at a slowly changing
 alpha-beta tracker on the circle (value and rate, residual wrapped into [-50, 50)) smooths
 its jitter and keeps it continuous across 100 % -> 0 %.
 
-:class:`CausalSmoother` runs sample by sample (:meth:`CausalSmoother.step`, what a device
-does) or offline over a prediction frame (:func:`smooth_predictions`, trial by trial in time
-order, the same arithmetic), so ``anklegait evaluate`` scores the estimator as it runs. It
-lives in ``models`` (not ``runtime``) so that the evaluation of a model and the streaming
-runtime use one implementation (dependencies point data -> models -> runtime).
+:class:`CausalSmoother` runs sample by sample (:meth:`CausalSmoother.step`) or offline over
+a prediction frame (:func:`smooth_predictions`, trial by trial in time order, the same
+arithmetic), so ``anklegait evaluate`` scores the estimator as it runs. Its speed half,
+:class:`SpeedAverage`, is what the streaming runtime (``runtime.stream``) and the generated
+C stream apply to the speed they output. It lives in ``models`` (not ``runtime``) so that
+the evaluation of a model and the runtime use one implementation (dependencies point
+data -> models -> runtime).
 """
 
 from __future__ import annotations
@@ -59,6 +61,62 @@ class SmootherConfig:
         return asdict(self)
 
 
+#: A sample within this of the warm-up's end counts as after it (a 100 Hz clock that does
+#: not start at 0 puts ``t - t0`` a rounding error below 0.4 s; the C stream's integer
+#: microseconds have no such error).
+_TIE_S = 1e-9
+
+
+class SpeedAverage:
+    """The causal speed average of :class:`SmootherConfig` (``speed_tau_s``, ``warmup_s``).
+
+    :meth:`step` takes a raw speed (m/s) at ``time_s`` and returns the smoothed speed: the
+    raw value during the first ``warmup_s`` after :meth:`reset` (not stored), then a running
+    mean, then (once ``speed_tau_s`` has passed) an exponential average with that time
+    constant; a non-finite raw value returns the last average unchanged (NaN before any).
+    ``speed_tau_s`` = 0 passes the raw value.
+    """
+
+    def __init__(self, speed_tau_s: float = 1.5, warmup_s: float = 0.4) -> None:
+        SmootherConfig(speed_tau_s=speed_tau_s, warmup_s=warmup_s)  # validates
+        self.speed_tau_s = float(speed_tau_s)
+        self.warmup_s = float(warmup_s)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the state (a new trial or a restart)."""
+        self._t0 = math.nan
+        self._t = math.nan
+        self.value = math.nan
+        self._n = 0  # samples averaged since the warm-up
+
+    def warm(self, time_s: float) -> bool:
+        """Whether ``time_s`` is still in the warm-up (starts the clock on the first call)."""
+        if math.isnan(self._t0):
+            self._t0 = time_s
+        return time_s - self._t0 < self.warmup_s - _TIE_S
+
+    def step(self, time_s: float, speed_mps: float, warm: bool | None = None) -> float:
+        """The smoothed speed (m/s) after the raw ``speed_mps`` at ``time_s``. ``warm``:
+        whether this sample is in the warm-up (default: :meth:`warm`)."""
+        warm = self.warm(time_s) if warm is None else warm
+        dt = time_s - self._t if math.isfinite(self._t) else math.nan
+        self._t = time_s
+        tau, z = self.speed_tau_s, speed_mps
+        if tau == 0 or warm:
+            return z  # passes; the state starts after the warm-up
+        if not math.isfinite(z):
+            return self.value
+        self._n += 1
+        if math.isnan(self.value):
+            self.value = z
+            return z
+        a = 1.0 - math.exp(-dt / tau) if dt > 0 else 0.0
+        a = max(a, 1.0 / self._n)
+        self.value += a * (z - self.value)
+        return self.value
+
+
 class CausalSmoother:
     """One trial's smoother state; :meth:`step` takes one raw estimate, returns the smoothed.
 
@@ -71,12 +129,10 @@ class CausalSmoother:
 
     def reset(self) -> None:
         """Forget the state (a new trial or a restart)."""
-        self._t0 = math.nan
         self._t = math.nan
-        self._speed = math.nan
+        self._speed = SpeedAverage(self.config.speed_tau_s, self.config.warmup_s)
         self._phase = math.nan
         self._rate = math.nan  # %/s
-        self._n = 0  # speed samples averaged since the warm-up
 
     def step(self, time_s: float, phase_pct: float, speed_mps: float) -> tuple[float, float]:
         """Smoothed ``(phase %, speed m/s)`` after the raw estimate at ``time_s``.
@@ -84,32 +140,12 @@ class CausalSmoother:
         A non-finite raw value leaves that output's state unchanged (the phase coasts at its
         rate), so one bad sample never propagates.
         """
-        cfg = self.config
-        if math.isnan(self._t0):
-            self._t0 = time_s
         dt = time_s - self._t if math.isfinite(self._t) else math.nan
         self._t = time_s
-        warm = time_s - self._t0 < cfg.warmup_s
-        speed = self._smooth_speed(speed_mps, dt, warm)
+        warm = self._speed.warm(time_s)
+        speed = self._speed.step(time_s, speed_mps, warm)
         self._phase = self._track_phase(phase_pct, dt, warm)
         return self._phase, speed
-
-    def _smooth_speed(self, z: float, dt: float, warm: bool) -> float:
-        tau = self.config.speed_tau_s
-        if tau == 0:
-            return z
-        if warm:
-            return z  # passes; the state starts after the warm-up
-        if not math.isfinite(z):
-            return self._speed
-        self._n += 1
-        if math.isnan(self._speed):
-            self._speed = z
-            return z
-        a = 1.0 - math.exp(-dt / tau) if dt > 0 else 0.0
-        a = max(a, 1.0 / self._n)
-        self._speed += a * (z - self._speed)
-        return self._speed
 
     def _track_phase(self, z: float, dt: float, warm: bool) -> float:
         cfg = self.config

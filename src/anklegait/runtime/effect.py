@@ -1,15 +1,14 @@
 """What the post-filter buys: RMSE with and without it under injected faults, and its delay.
 
-For each condition (clean, or an :class:`Injection`) the faulty stream is replayed once with
-the filter; the unfiltered estimate of the same stream is the network's raw estimate held
-through samples it did not run on (:meth:`ReplayResult.held_raw`, what the estimator without
-the filter outputs); the RMSE of each output (``anklegait.models.metrics``) and the
+For each condition (clean, or an :class:`Injection`) the faulty stream (the same seed) is
+replayed with the filter and without it (both with the runtime's speed average, so the
+difference is the filter's); the RMSE of each output (``anklegait.models.metrics``) and the
 number of rejected samples are compared. The delay the filter adds is the lag (ms) that
 maximises the cross-correlation between the filtered and the unfiltered estimate of each
 output (phase as the unit vector ``(cos, sin)``), pooled over trials, with parabolic
 sub-sample interpolation. Cross-correlation finds the lag of the signal the two share; for an
 output whose estimate varies mostly by noise (speed on constant-speed trials) it says little,
-so :func:`step_delays_ms` also gives each smoother's 50 % step-response time.
+so :func:`step_delays_ms` also gives each output's 50 % step-response time.
 """
 
 from __future__ import annotations
@@ -20,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
+from anklegait.models.smoothing import SmootherConfig, SpeedAverage
 from anklegait.runtime.filter import FilterParams
 from anklegait.runtime.inject import Injection
 from anklegait.runtime.replay import replay, trial_rate_hz
@@ -52,7 +52,7 @@ def filter_effect(
     for name, kinds in (conditions or CONDITIONS).items():
         inj = Injection.parse(kinds)
         filt = replay(model, test, post_filter=params, inject=inj, seed=seed)
-        unfiltered = filt.held_raw(test)  # the same stream without the filter
+        unfiltered = replay(model, test, post_filter=False, inject=inj, seed=seed).pred
         m_raw = compute_metrics(test.frame, unfiltered)
         m_filt = compute_metrics(test.frame, filt.pred)
         rows.append(
@@ -75,9 +75,14 @@ def filter_effect(
     return rows
 
 
-def step_delays_ms(params: FilterParams, rate_hz: float = 100.0) -> dict[str, float]:
-    """Time (ms) each non-phase smoother takes to cover 50 % of a small step (one
-    ``jump_sd``, which the test accepts); phase: the lag behind a constant-rate ramp."""
+def step_delays_ms(
+    params: FilterParams,
+    rate_hz: float = 100.0,
+    speed_tau_s: float = SmootherConfig().speed_tau_s,
+) -> dict[str, float]:
+    """Time (ms) each non-phase output takes to cover 50 % of a small step (one ``jump_sd``,
+    which the test accepts): the post-filter's tracker, and for speed the runtime's speed
+    average (``speed_tau_s``; 0: the tracker); phase: the lag behind a constant-rate ramp."""
     from anklegait.runtime.filter import PostFilter
 
     n = int(2.0 * rate_hz)
@@ -96,6 +101,9 @@ def step_delays_ms(params: FilterParams, rate_hz: float = 100.0) -> dict[str, fl
         step = params.jump_sd[k]
         raw[n:, k] = step
         filt, _ = PostFilter(params, rate_hz).run(t, raw)
+        if col == "speed_mps" and speed_tau_s > 0:
+            avg = SpeedAverage(speed_tau_s, SmootherConfig().warmup_s)
+            filt[:, k] = [avg.step(float(ti), float(z)) for ti, z in zip(t, raw[:, k], strict=True)]
         half = np.flatnonzero(filt[n:, k] >= 0.5 * step)
         out[col] = float(1000.0 * (half[0] if len(half) else n) / rate_hz)
     return out

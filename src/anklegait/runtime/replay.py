@@ -17,6 +17,7 @@ import pandas as pd
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.models.smoothing import SmootherConfig
 from anklegait.runtime.filter import FilterParams
 from anklegait.runtime.health import Health, SampleFlag
 from anklegait.runtime.inject import Injection
@@ -46,9 +47,8 @@ class ReplayResult:
     median_step_us: float = 0.0
 
     def held_raw(self, dataset: Dataset) -> pd.DataFrame:
-        """What the estimator without the post-filter outputs on the same stream: the raw
-        estimate held through samples where the network did not run (0 before the first),
-        equal to a replay with ``post_filter=False``."""
+        """The network's raw estimate held through samples where it did not run (0 before
+        the first): what a replay with ``post_filter=False, speed_tau_s=0`` outputs."""
         held = self.raw.copy()
         for _, g in dataset.trials():
             held.loc[g.index] = self.raw.loc[g.index].ffill().fillna(0.0).to_numpy()
@@ -83,8 +83,10 @@ def replay(
     inject: Injection | None = None,
     seed: int = 0,
     stale_after_s: float = 0.05,
+    speed_tau_s: float = SmootherConfig().speed_tau_s,
 ) -> ReplayResult:
-    """Stream every trial of ``dataset`` through a :class:`StreamingEstimator`."""
+    """Stream every trial of ``dataset`` through a :class:`StreamingEstimator` (its
+    keyword arguments as there)."""
     frame = dataset.frame
     pred = np.full((len(frame), len(STREAM_OUTPUTS)), np.nan)
     raw = np.full_like(pred, np.nan)
@@ -103,7 +105,11 @@ def replay(
         rate = round(trial_rate_hz(t), 3)
         if rate not in estimators:
             estimators[rate] = StreamingEstimator(
-                model, rate_hz=rate, post_filter=post_filter, stale_after_s=stale_after_s
+                model,
+                rate_hz=rate,
+                post_filter=post_filter,
+                stale_after_s=stale_after_s,
+                speed_tau_s=speed_tau_s,
             )
         est = estimators[rate]
         est.reset()

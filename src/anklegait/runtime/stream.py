@@ -13,6 +13,12 @@ few scalar operations. Bad input never raises inside :meth:`StreamingEstimator.s
 - a timestamp that is not after the previous one (or not finite): the sample is dropped;
 - the network's estimate failing the post-filter's test: the output coasts.
 
+The output speed is the network's speed (where the post-filter accepts it) through
+:class:`~anklegait.models.smoothing.SpeedAverage` (``speed_tau_s``, default 1.5 s: the
+warm-up passes, then a running mean, then an exponential average), the same average
+``anklegait evaluate`` scores; ``speed_tau_s=0`` outputs the post-filter's speed tracker
+(or the raw speed without a filter) instead.
+
 With :attr:`RuntimeModel.event_phase` the output phase is blended with the time since the
 shank's last forward peak (``models.phase_fusion``; the timer sees the raw sagittal angle
 and rate, and only advances in time on a bad sample); the post-filter's own state stays the
@@ -35,6 +41,7 @@ from numpy.typing import NDArray
 
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.models.phase_fusion import streaming_fusion
+from anklegait.models.smoothing import SmootherConfig, SpeedAverage
 from anklegait.runtime.filter import FilterParams, PostFilter
 from anklegait.runtime.health import Health, MotionLimits, SampleFlag, SensorLimits
 from anklegait.runtime.spec import RuntimeModel
@@ -151,7 +158,8 @@ class StreamingEstimator:
 
     ``post_filter``: fitted :class:`FilterParams` (default: the model's own, if stored), or
     ``False`` for none. ``stale_after_s``: health turns ``stale`` when no estimate has been
-    accepted for this long (default 0.05 s, five samples at 100 Hz).
+    accepted for this long (default 0.05 s, five samples at 100 Hz). ``speed_tau_s``: time
+    constant (s) of the output speed's average (:class:`SpeedAverage`; 0: off).
     """
 
     def __init__(
@@ -163,6 +171,7 @@ class StreamingEstimator:
         limits: MotionLimits | None = None,
         sensor: SensorLimits | None = None,
         stale_after_s: float = 0.05,
+        speed_tau_s: float = SmootherConfig().speed_tau_s,
     ) -> None:
         if not (math.isfinite(rate_hz) and rate_hz > 0):
             raise ValueError(f"rate_hz: need > 0, got {rate_hz}")
@@ -174,6 +183,8 @@ class StreamingEstimator:
         self.sensor = sensor or SensorLimits()
         self.stale_after_s = float(stale_after_s)
         self.filter = self._make_filter(post_filter)
+        self.speed_tau_s = float(speed_tau_s)
+        self._speed = SpeedAverage(self.speed_tau_s, SmootherConfig().warmup_s)
         self._fusion = (
             streaming_fusion(model.event_phase, self.rate_hz) if model.event_phase else None
         )
@@ -232,6 +243,8 @@ class StreamingEstimator:
         if self._fusion is not None:
             self._fusion.reset()
         self._timed = math.nan
+        self._speed.reset()
+        self._speed_out = 0.0
         e = self.estimate
         e.time_s, e.phase_rate_pct_s, e.health, e.flags = math.nan, 0.0, Health.STALE, SampleFlag(0)
         e.values[:] = 0.0
@@ -369,6 +382,8 @@ class StreamingEstimator:
             e.raw[:] = math.nan
             if self.filter is not None and self.filter.started and math.isfinite(t):
                 self._held[:] = self.filter.coast(t)
+        if self.speed_tau_s > 0 and not flags & _TIME_BACKWARDS:
+            self._held[1] = self._average_speed(t, ran)
         e.values[:] = self._held
         if self._fusion is not None and not math.isnan(self._last_good_t):
             e.values[0] = self._fusion.blend(self._timed, e.values[0])
@@ -379,6 +394,15 @@ class StreamingEstimator:
         e.phase_rate_pct_s = self.filter.phase_rate_pct_s() if self.filter else self._rate
         e.health = self.health_at(t, flags)
         return e
+
+    def _average_speed(self, t: float, ran: bool) -> float:
+        """The output speed (m/s) after this sample: the average of the speeds the
+        post-filter accepted (held on a sample without one; 0 before the first)."""
+        accepted = ran and (self.filter is None or not self.filter.rejected[1])
+        v = self._speed.step(t, self.estimate.raw[1] if accepted else math.nan)
+        if math.isfinite(v):
+            self._speed_out = v
+        return self._speed_out
 
     def health_at(self, now_s: float, flags: int = 0) -> Health:
         """Health of the latest estimate at time ``now_s`` (a controller may ask between
@@ -397,6 +421,8 @@ class StreamingEstimator:
         if self.filter is not None and self.filter.started and math.isfinite(now_s):
             out[:] = self.filter.coast(now_s)
             self.filter.value[:] = self._held
+            if self.speed_tau_s > 0:
+                out[1] = self._held[1]  # the speed average holds between samples
         if self._fusion is not None and not math.isnan(self._last_good_t):
             timed = self._fusion.events.phase_at(now_s) if math.isfinite(now_s) else math.nan
             out[0] = self._fusion.blend(timed, out[0])

@@ -28,12 +28,19 @@ def trained(ours_est: Any, toy: Any) -> RuntimeModel:
     return RuntimeModel.from_estimator(ours_est).with_post_filter(fit.params_.to_dict())
 
 
-def _compare(model: RuntimeModel, t: np.ndarray, imu: np.ndarray, tmp: Path) -> dict[str, Any]:
-    write_sources(generate_c(model), tmp)
+def _compare(
+    model: RuntimeModel,
+    t: np.ndarray,
+    imu: np.ndarray,
+    tmp: Path,
+    options: StepOptions | None = None,
+) -> dict[str, Any]:
+    options = options or StepOptions()
+    write_sources(generate_c(model, options), tmp)
     out, health = HostModel(build_host(tmp)).run(t, imu)
     t_us = np.rint(t * 1e6) * 1e-6  # what the C sees
     x = imu.astype(np.float32).astype(float)
-    ref, ref_health = python_reference(model, t_us, x, StepOptions())
+    ref, ref_health = python_reference(model, t_us, x, options)
     # float32 (C) against float64 (Python), relative to 1e-4 or 1e-6 of the value
     d = np.abs(out[:, :4] - ref[:, :4])
     d[:, 0] = np.abs(np.mod(out[:, 0] - ref[:, 0] + 50.0, 100.0) - 50.0)
@@ -58,13 +65,13 @@ def test_c_step_matches_python_on_recorded_samples(
     np.testing.assert_array_equal(res["health"], res["ref_health"])
 
 
-@pytest.mark.parametrize("arch", ["ours", "paper"])
-def test_c_step_handles_faults_as_python(arch: str, tmp_path: Path) -> None:
+@pytest.mark.parametrize(("arch", "speed_tau_s"), [("ours", 1.5), ("paper", 1.5), ("ours", 0.0)])
+def test_c_step_handles_faults_as_python(arch: str, speed_tau_s: float, tmp_path: Path) -> None:
     """NaN, infinity, out-of-range, spikes, a gap and a repeated timestamp: same outputs,
-    same health, never a NaN out."""
+    same health, never a NaN out (with the speed average and without it)."""
     model = random_model(24, arch=arch, seed=3)
     t, imu = inject_faults(jittered_times(400, seed=2), sine_imu(400, seed=2))
-    res = _compare(model, t, imu, tmp_path)
+    res = _compare(model, t, imu, tmp_path, StepOptions(speed_tau_s=speed_tau_s))
     # random untrained weights amplify float32 rounding (velocity ~1.2e-4 off); the 1e-4
     # claim is the recorded-samples test with a trained network
     assert res["rel"] <= 3.0, res["err"]
@@ -81,3 +88,20 @@ def test_stale_after_a_long_dropout(tmp_path: Path) -> None:
     res = _compare(model, t[keep], sine_imu(200)[keep], tmp_path)
     np.testing.assert_array_equal(res["health"], res["ref_health"])
     assert res["health"][100] == 1  # the sample after the gap: degraded (filled history)
+
+
+@pytest.mark.parametrize("gap_s", [0.3, 1.0, 6.0])
+def test_c_speed_average_across_long_gaps(
+    trained: RuntimeModel, gap_s: float, tmp_path: Path
+) -> None:
+    """Gaps long enough for the C's 1 - e^-x to take its halving branch (x = gap / 1.5 s
+    above 0.25) and its saturation: the speed still matches Python's exp."""
+    n_gap = round(gap_s * 100)
+    n = 500 + n_gap  # 200 samples, the gap, 300 samples
+    t = jittered_times(n)
+    keep = np.ones(n, bool)
+    keep[200 : 200 + n_gap] = False
+    imu = sine_imu(n, seed=4)
+    res = _compare(trained, t[keep], imu[keep], tmp_path)
+    assert res["err"]["speed_mps"] <= 1e-4, res["err"]
+    np.testing.assert_array_equal(res["health"], res["ref_health"])

@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.models.smoothing import SmootherConfig
 from anklegait.runtime.export.cstream import state_fields, step_source
 from anklegait.runtime.export.kernels import COL_PAD, DENSE_C, PHASE_C, ROW_PAD, SELECT_C
 from anklegait.runtime.health import MotionLimits, SensorLimits
@@ -122,6 +123,8 @@ class StepOptions:
     stale_after_s: float = 0.05
     limits: MotionLimits = field(default_factory=MotionLimits)
     sensor: SensorLimits = field(default_factory=SensorLimits)
+    #: time constant (s) of the output speed's average (0: off), as in ``StreamingEstimator``
+    speed_tau_s: float = SmootherConfig().speed_tau_s
 
 
 def generate_c(model: RuntimeModel, options: StepOptions | None = None) -> CSource:
@@ -343,6 +346,11 @@ void ag_forward_window(const float x[AG_N_INPUTS], float out[AG_N_OUT])
 }}
 """
     stream = step_source(
-        model, options.rate_hz, options.stale_after_s, options.limits, options.sensor
+        model,
+        options.rate_hz,
+        options.stale_after_s,
+        options.limits,
+        options.sensor,
+        options.speed_tau_s,
     )
     return run + stream

@@ -9,8 +9,10 @@ the ring-buffer window, the network, decoding, clamping to
 :class:`~anklegait.runtime.health.MotionLimits`, the post-filter of ``runtime.filter``
 (Lipschitz z-test against the last accepted value, re-acquisition, alpha-beta trackers with
 speed level-only, warm-up passes while the history fills, the phase on the circle advancing
-at its rate while coasting) and the health status (0 ok, 1 degraded, 2 stale). The flags
-use ``SampleFlag``'s bit values.
+at its rate while coasting), the output speed's average (``models.smoothing.SpeedAverage``:
+warm-up, running mean, exponential average; ``1 - exp(-x)`` by a series with halving, since
+the image has no libm) and the health status (0 ok, 1 degraded, 2 stale). The flags use
+``SampleFlag``'s bit values.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from __future__ import annotations
 import math
 
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.models.smoothing import SmootherConfig
 from anklegait.runtime.filter import FilterParams
 from anklegait.runtime.health import MotionLimits, SampleFlag, SensorLimits
 from anklegait.runtime.spec import RuntimeModel
@@ -48,7 +51,11 @@ def state_fields() -> str:
     /* post-filter (runtime.filter.PostFilter) */
     int32_t fx_ok[4], fref_ok[4], rejected[4];
     float fx[4], fv[4], fref[4], fvalue[4];
-    uint32_t ft_us[4], fref_t_us[4];"""
+    uint32_t ft_us[4], fref_t_us[4];
+    /* speed average (models.smoothing.SpeedAverage) */
+    int32_t sp_have_t0, sp_have_t, sp_have, sp_n;
+    uint32_t sp_t0_us, sp_t_us;
+    float sp_value, sp_out;"""
 
 
 def step_source(
@@ -57,8 +64,9 @@ def step_source(
     stale_after_s: float,
     limits: MotionLimits,
     sensor: SensorLimits,
+    speed_tau_s: float = SmootherConfig().speed_tau_s,
 ) -> str:
-    """``ag_init`` and ``ag_step`` (and the filter) for ``model``."""
+    """``ag_init`` and ``ag_step`` (and the filter and speed average) for ``model``."""
     params = FilterParams.from_dict(model.post_filter) if model.post_filter else None
     bounds = [float(sensor.bound(c)) for c in IMU_COLUMNS]
     lo = [-math.inf, limits.speed_mps[0], limits.ankle_angle_deg[0], limits.ankle_velocity_dps[0]]
@@ -86,7 +94,20 @@ static const float ag_f_horizon_s = {_f(params.horizon_s)};
     )
     flags = {f.name: int(f.value) for f in SampleFlag if f.name}
     defs = "\n".join(f"#define AG_FLAG_{k} {v}" for k, v in flags.items() if v)
-    return "\n".join([defs, lims, filt, STEP_C])
+    return "\n".join([defs, lims, filt, _speed_defs(speed_tau_s), STEP_C])
+
+
+def _speed_defs(speed_tau_s: float) -> str:
+    """The speed average's constants (``AG_SPEED_AVG`` 0 when ``speed_tau_s`` is 0)."""
+    if not (math.isfinite(speed_tau_s) and speed_tau_s >= 0):
+        raise ValueError(f"speed_tau_s must be finite and >= 0, got {speed_tau_s}")
+    if speed_tau_s == 0:
+        return "#define AG_SPEED_AVG 0\n"
+    warmup_us = round(SmootherConfig().warmup_s * 1e6)
+    return f"""#define AG_SPEED_AVG 1
+static const float ag_sp_inv_tau = {_f(1.0 / speed_tau_s)};
+static const int32_t ag_sp_warmup_us = {warmup_us};
+"""
 
 
 STEP_C = r"""
@@ -197,6 +218,46 @@ static int32_t ag_f_step(ag_state_t *s, uint32_t t_us, const float raw[4], float
 }
 #endif
 
+#if AG_SPEED_AVG
+/* 1 - e^-x for x >= 0: the series below 0.25, else halve x until it is, and square. */
+static float ag_one_minus_exp_neg(float x)
+{
+    float e;
+    int32_t m = 0;
+    if (!(x < 40.0f)) { return 1.0f; }
+    while (x > 0.25f) { x *= 0.5f; m += 1; }
+    e = x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f
+        - x * (1.0f / 120.0f - x * (1.0f / 720.0f))))));
+    if (m == 0) { return e; }
+    e = 1.0f - e;
+    while (m-- > 0) { e *= e; }
+    return 1.0f - e;
+}
+
+/* SpeedAverage.step: z NaN when the sample brought no accepted speed (held). */
+static void ag_speed_step(ag_state_t *s, uint32_t t_us, float z)
+{
+    float a, inv, dt = 0.0f;
+    int32_t had_t = s->sp_have_t;
+    if (!s->sp_have_t0) { s->sp_t0_us = t_us; s->sp_have_t0 = 1; }
+    if (had_t) { dt = ag_sec(t_us, s->sp_t_us); }
+    s->sp_t_us = t_us;
+    s->sp_have_t = 1;
+    if ((int32_t)(t_us - s->sp_t0_us) < ag_sp_warmup_us) { /* warm-up: passes, not stored */
+        if (ag_is_finite(z)) { s->sp_out = z; }
+        return;
+    }
+    if (!ag_is_finite(z)) { return; }
+    if (s->sp_n < 2147483647) { s->sp_n += 1; }
+    if (!s->sp_have) { s->sp_value = z; s->sp_have = 1; s->sp_out = z; return; }
+    a = dt > 0.0f ? ag_one_minus_exp_neg(dt * ag_sp_inv_tau) : 0.0f;
+    inv = 1.0f / (float)s->sp_n;
+    if (a < inv) { a = inv; }
+    s->sp_value += a * (z - s->sp_value);
+    s->sp_out = s->sp_value;
+}
+#endif
+
 void ag_init(ag_state_t *s)
 {
     int32_t i, j, k;
@@ -221,6 +282,9 @@ void ag_init(ag_state_t *s)
     s->rate = 0.0f;
     s->n_rejected = 0;
     s->flags = 0;
+    s->sp_have_t0 = s->sp_have_t = s->sp_have = s->sp_n = 0;
+    s->sp_t0_us = s->sp_t_us = 0u;
+    s->sp_value = s->sp_out = 0.0f;
 }
 
 /* Health, outputs and the post-filter after a sample (StreamingEstimator._finish). */
@@ -252,6 +316,17 @@ static int32_t ag_finish(ag_state_t *s, int32_t have_t, uint32_t t_us, int32_t f
     out[4] = s->fv[0];
 #else
     out[4] = s->rate;
+#endif
+#if AG_SPEED_AVG
+    if (!(flags & AG_FLAG_TIME_BACKWARDS)) {
+#if AG_HAS_FILTER
+        const int32_t speed_ok = ran && !s->rejected[1];
+#else
+        const int32_t speed_ok = ran;
+#endif
+        ag_speed_step(s, t_us, speed_ok ? s->raw[1] : 0.0f / 0.0f);
+        s->held[1] = s->sp_out;
+    }
 #endif
     for (k = 0; k < 4; ++k) { out[k] = s->held[k]; }
     if (ag_clamp(out)) { flags |= AG_FLAG_CLAMPED; }

@@ -63,6 +63,7 @@ def python_reference(
         stale_after_s=options.stale_after_s,
         limits=options.limits,
         sensor=options.sensor,
+        speed_tau_s=options.speed_tau_s,
     )
     codes = {"ok": 0, "degraded": 1, "stale": 2}
     out = np.empty((len(time_s), len(OUTPUTS)))
@@ -120,6 +121,7 @@ def export_c(
         "n_inputs": model.n_inputs,
         "widths": [layer.n_out for layer in model.layers],
         "rate_hz": options.rate_hz,
+        "speed_tau_s": options.speed_tau_s,
         "post_filter": model.post_filter is not None,
         "weight_bytes": src.weight_bytes,
         "macs_per_step": src.macs_per_step,
