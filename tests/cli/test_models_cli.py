@@ -244,3 +244,41 @@ def test_cv_repeats_runs_one_strict_split_per_seed_and_prints_the_summary(tmp_pa
     }
     bad = runner.invoke(app, ["cv", "--data", str(folder), "--repeats", "2"])
     assert bad.exit_code != 0 and "--refit-template" in " ".join(bad.output.split())
+
+
+def test_train_event_phase_reaches_evaluate_and_not_personalize(
+    tiny_frame: pd.DataFrame, tmp_path: Path
+) -> None:
+    """--event-phase writes event_phase.json; evaluate blends it in (as the runtime does)
+    unless --no-event-phase; personalize does not carry it over."""
+    train, wearer = _data(tiny_frame, tmp_path)
+    model = tmp_path / "m"
+    args = ["train", "--data", str(train), "--out", str(model), "--epochs", "2"]
+    res = runner.invoke(app, [*args, "--width", "16", "--event-phase"])
+    assert res.exit_code == 0, res.output
+    params = json.loads((model / "event_phase.json").read_text())
+    assert params["weight"] == 0.7 and "event timer:" in res.output
+    runs = {}
+    for flag in ("--event-phase", "--no-event-phase"):
+        out = tmp_path / f"{flag}.json"
+        cmd = ["evaluate", "--model", str(model), "--data", str(train), "--json", str(out)]
+        res = runner.invoke(app, [*cmd, flag])
+        assert res.exit_code == 0, res.output
+        runs[flag] = json.loads(out.read_text())
+    assert runs["--event-phase"]["event_phase"] == params
+    assert runs["--no-event-phase"]["event_phase"] is None
+    blended, network = (runs[f]["rmse"]["phase_pct"] for f in runs)
+    assert blended != network
+    assert (
+        runs["--event-phase"]["rmse"]["speed_mps"] == runs["--no-event-phase"]["rmse"]["speed_mps"]
+    )
+    tuned = tmp_path / "m2"
+    cmd = ["personalize", "--model", str(model), "--data", str(wearer), "--out", str(tuned)]
+    res = runner.invoke(app, [*cmd, "--epochs", "1"])
+    assert res.exit_code == 0, res.output
+    assert (
+        not (tuned / "event_phase.json").exists() and "not copied: event_phase.json" in res.output
+    )
+    (model / "event_phase.json").write_text(json.dumps({**params, "event_kind": "peak"}))
+    res = runner.invoke(app, ["evaluate", "--model", str(model), "--data", str(train)])
+    assert res.exit_code != 0 and "event_phase.json" in res.output and "event_kind" in res.output

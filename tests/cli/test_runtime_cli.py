@@ -71,7 +71,23 @@ def test_stream_with_the_event_timed_phase(tmp_path: Path) -> None:
     assert metrics["rmse"]["phase_pct"] != json.loads(plain.read_text())["rmse"]["phase_pct"]
     bad = runner.invoke(app, [*base, *event[:2], "--event-phase-weight", "1.5"])
     assert bad.exit_code == 1 and "weight must be in [0, 1]" in bad.output
-    res = runner.invoke(app, ["export", "--model", str(npz), "--out", str(tmp_path / "c")])
-    assert res.exit_code == 1 and "does not run the event-timed phase" in " ".join(
-        res.output.split()
-    )
+    c_dir = tmp_path / "c"
+    res = runner.invoke(app, ["export", "--model", str(npz), "--out", str(c_dir), "--no-m4f"])
+    assert res.exit_code == 0, res.output  # the C runs the timer too (checked against Python)
+    assert "#define AG_HAS_EVENTS 1" in (c_dir / "anklegait_model.c").read_text()
+    assert json.loads((c_dir / "report.json").read_text())["speed_tau_s"] == 1.5
+
+
+def test_stream_speed_time_constant(tmp_path: Path) -> None:
+    model, _train_dir, test_dir = _model_and_data(tmp_path)
+    base = ["stream", "--model", str(model), "--data", str(test_dir), "--no-filter"]
+    runs = {}
+    for tau in ("1.5", "0"):
+        out = tmp_path / f"s{tau}.json"
+        res = runner.invoke(app, [*base, "--speed-tau-s", tau, "--json", str(out)])
+        assert res.exit_code == 0, res.output
+        runs[tau] = json.loads(out.read_text())
+    assert runs["1.5"]["speed_tau_s"] == 1.5 and runs["0"]["speed_tau_s"] == 0.0
+    assert runs["1.5"]["rmse"]["speed_mps"] != runs["0"]["rmse"]["speed_mps"]
+    bad = runner.invoke(app, [*base, "--speed-tau-s", "-1"])
+    assert bad.exit_code == 1 and "speed_tau_s" in bad.output

@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 
 from anklegait.models.phase_fusion import PhaseFusionConfig, circular_blend_pct, fuse_event_phase
+from tests.models.baselines.gaitdata import SPEEDS, gait_cohort
 
 
 def test_blend_lies_on_the_short_arc_and_weights_its_ends() -> None:
@@ -68,3 +69,20 @@ def test_streaming_fusion_equals_the_offline_blend() -> None:
     np.testing.assert_allclose(online, offline, atol=1e-9)
     assert (online != net).mean() > 0.5  # the timer is in use on most samples
     assert np.isnan(fusion.step(99.0, 0.0, 0.0, float("nan")))  # no network phase: none out
+
+
+def test_fit_event_phase_uses_the_recordings_only() -> None:
+    """With synthetic rows beside recordings, the timer is fitted on the recordings (as the
+    strict protocol fits it); with no recordings, on everything."""
+    from anklegait.data.dataset import Dataset
+    from anklegait.models.phase_fusion import fit_event_phase
+
+    real = gait_cohort(["a", "b"], SPEEDS, seed=1)
+    fake = gait_cohort(["c"], SPEEDS[:2], seed=5)
+    real_f, fake_f = real.frame.copy(), fake.frame.copy()
+    real_f["source"], fake_f["source"] = "opensim", "synthetic"
+    fake_f["phase_pct"] = (fake_f["phase_pct"] + 30.0) % 100.0  # a different event phase
+    mixed = Dataset(pd.concat([real_f, fake_f], ignore_index=True))
+    alone = fit_event_phase(Dataset(real_f))
+    assert fit_event_phase(mixed) == alone
+    assert fit_event_phase(Dataset(fake_f))["event_phase_pct"] != alone["event_phase_pct"]

@@ -82,13 +82,23 @@ def test_a_model_folder_reads_event_phase_json(timer, ours_dir: Path, tmp_path: 
     assert RuntimeModel.from_model_dir(folder).event_phase == event_phase_params(timer)
 
 
-def test_the_c_export_refuses_a_model_with_event_phase(timer) -> None:
-    from anklegait.runtime.export.cgen import generate_c
+def test_evaluate_blend_is_the_streams(timer, trial, tmp_path: Path) -> None:
+    """``apply_event_phase`` (what ``anklegait evaluate`` scores for a folder with
+    event_phase.json) gives the stream's phase on every sample; the file round-trips."""
+    from anklegait.data.dataset import Dataset
+    from anklegait.models.phase_fusion import apply_event_phase, load_event_phase, save_event_phase
 
-    model = random_model(post_filter=False).with_event_phase(event_phase_params(timer))
-    with pytest.raises(RuntimeModelError, match="C stream does not run the event-timed phase"):
-        generate_c(model)
-    assert generate_c(model.with_event_phase(None)).source
+    params = event_phase_params(timer, PhaseFusionConfig(weight=0.6))
+    save_event_phase(tmp_path, params)
+    assert load_event_phase(tmp_path) == params
+    net_model = random_model(post_filter=False)
+    net = pd.DataFrame({"phase_pct": _phases(net_model, trial)}, index=trial.index)
+    offline = apply_event_phase(Dataset(trial), net, params)
+    online = _phases(net_model.with_event_phase(params), trial)
+    np.testing.assert_allclose(offline["phase_pct"].to_numpy(), online, atol=1e-9)
+    (tmp_path / "event_phase.json").write_text("{}")
+    with pytest.raises(ValueError, match=r"event_phase.json: .*missing field"):
+        load_event_phase(tmp_path)
 
 
 def test_peek_between_samples_blends_like_a_step(timer, trial) -> None:

@@ -11,7 +11,7 @@ from typing import Any
 
 import typer
 
-from anklegait.cli._common import backend_option, print_table, write_json
+from anklegait.cli._common import backend_option, fail, print_table, write_json
 from anklegait.data.dataset import Dataset, read_datasets
 from anklegait.models.archs import ARCHS, DEFAULT_ARCH
 
@@ -92,11 +92,23 @@ def train(
     shank_mean_tau_s: float | None = _shank_mean_option(),
     seed: int = typer.Option(0, "--seed", help="Seed of weights, hold-out and batches."),
     threads: int = typer.Option(1, "--threads", help="torch threads."),
+    event_phase: bool = typer.Option(
+        False,
+        "--event-phase/--no-event-phase",
+        help="Also fit the shank-event timer on the training recordings and write "
+        "event_phase.json: evaluate, stream and export then blend its phase in "
+        "(docs/models.md; helps population models, not fine-tuned ones).",
+    ),
+    event_phase_weight: float = typer.Option(
+        0.7, "--event-phase-weight", help="Share of the event-timed phase in the blend (0-1)."
+    ),
 ) -> None:
     """Train a network on one or more datasets and save it as a model folder."""
     from anklegait.models.io import save_model
+    from anklegait.models.phase_fusion import PhaseFusionConfig, fit_event_phase, save_event_phase
 
     ds = load_datasets(data)
+    fusion = PhaseFusionConfig(event_phase_weight) if event_phase else None
     more: dict[str, Any] = {"signals": signals, "shank_mean_tau_s": shank_mean_tau_s}
     est = _estimator(arch, epochs, width, history_s, seed, threads, True, **more).fit(ds)
     save_model(est, out)
@@ -105,6 +117,14 @@ def train(
         f"trained {est.config_.arch} on {est.n_train_} samples ({est.n_val_} validation); "
         f"best validation loss {best:.4g}; saved to {out}"
     )
+    if fusion is not None:
+        params = fit_event_phase(ds, fusion)
+        path = save_event_phase(out, params)
+        typer.echo(
+            f"event timer: {params['event_kind']} of the shank rate at "
+            f"{params['event_phase_pct']:.1f} % of the stride, weight {fusion.weight}; "
+            f"wrote {path}"
+        )
 
 
 def evaluate(
@@ -123,14 +143,25 @@ def evaluate(
     calibration: Path | None = typer.Option(
         None, "--calibration", help="A wearer's clinic calibration JSON (anklegait calibrate)."
     ),
+    use_event_phase: bool = typer.Option(
+        True,
+        "--event-phase/--no-event-phase",
+        help="Blend the shank-event timer's phase in when the model folder has "
+        "event_phase.json (as the runtime does); --no-event-phase scores the network's.",
+    ),
 ) -> None:
     """Evaluate a saved model on labelled data; print a table and write the metrics JSON."""
     from anklegait.models.base import OutOfRangeWarning
     from anklegait.models.io import load_model
     from anklegait.models.metrics import compute_metrics
+    from anklegait.models.phase_fusion import apply_event_phase, load_event_phase
     from anklegait.models.smoothing import SmootherConfig, smooth_predictions
 
     est = load_model(model)
+    try:
+        event = load_event_phase(model) if use_event_phase else None
+    except ValueError as exc:
+        fail(exc, 1)
     ds = load_datasets(data)
     smoother = SmootherConfig() if speed_tau_s is None else SmootherConfig(speed_tau_s=speed_tau_s)
     with warnings.catch_warnings(record=True) as caught:
@@ -138,6 +169,8 @@ def evaluate(
         pred = est.predict(ds)
     if use_filter:
         pred = smooth_predictions(ds.frame, pred, smoother)
+    if event is not None:
+        pred = apply_event_phase(ds, pred, event)
     if calibration is not None:
         from anklegait.models.calibration import load_calibration
 
@@ -150,6 +183,7 @@ def evaluate(
     metrics["model"] = str(model)
     metrics["filter"] = smoother.to_dict() if use_filter else None
     metrics["calibration"] = str(calibration) if calibration else None
+    metrics["event_phase"] = event
     print_metrics(metrics, title=f"{model} on {', '.join(map(str, data))}")
     if json_out:
         write_json(json_out, metrics)
@@ -376,6 +410,22 @@ def personalize_cmd(
     guard = tuned.provenance_["personalized_on"].get("guard")
     kept = f"; guard kept the {guard['kept']}" if guard else ""
     typer.echo(f"personalised {model} on {len(ds.frame)} samples{kept}; saved to {out}")
+    _drop_event_phase(model, out)
+
+
+def _drop_event_phase(model: Path, out: Path) -> None:
+    """A fine-tuned model gets no ``event_phase.json``: the blend makes it worse (1.42 ->
+    1.50 % on the strict folds, docs/models.md); say so when the source model had one."""
+    from anklegait.models.phase_fusion import EVENT_PHASE_FILE
+
+    stale = out / EVENT_PHASE_FILE
+    if stale.is_file():
+        stale.unlink()
+    if (model / EVENT_PHASE_FILE).is_file():
+        typer.echo(
+            f"not copied: {EVENT_PHASE_FILE} (the event-timed phase makes fine-tuned models "
+            "worse; docs/models.md)"
+        )
 
 
 def calibrate_cmd(

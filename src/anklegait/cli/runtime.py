@@ -41,7 +41,7 @@ def stream(
         "--event-phase-from",
         help="Labelled dataset folder(s) to fit the shank-event timer on; the streamed phase "
         "is then blended with the time since the last shank event (docs/models.md; never "
-        "the data being replayed; the C export does not run it yet).",
+        "the data being replayed; --save-runtime keeps it for the C export).",
     ),
     event_phase_weight: float = typer.Option(
         0.7, "--event-phase-weight", help="Share of the event-timed phase in the blend (0-1)."

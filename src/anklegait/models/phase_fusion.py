@@ -9,20 +9,23 @@ stride and it lags when the stride time changes (overground walks hold one or tw
 per side). :func:`fuse_event_phase` takes, where the timer has an estimate, the circular
 weighted mean of the two phases and the network's phase elsewhere; both inputs are causal,
 so the blend is too. Speed, ankle angle and velocity are left as the network gives them.
-:class:`StreamingPhaseFusion` does the same one sample at a time (a device loop in Python;
-the generated C stream does not have it yet).
+:class:`StreamingPhaseFusion` does the same one sample at a time (the Python runtime's; the
+generated C stream's is ``runtime.export.cevents``).
 """
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import asdict, dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
+from anklegait.data.dataset import Dataset, source_labels
 from anklegait.models.baselines.time_based import TimeBasedEstimator
 from anklegait.models.baselines.time_based_stream import StreamingEventTimer
 
@@ -167,3 +170,46 @@ def streaming_fusion(params: dict[str, Any], rate_hz: float = 100.0) -> Streamin
     timer.event_phase_pct_ = float(params["event_phase_pct"])
     timer.prior_stride_s_ = float(params["prior_stride_s"])
     return StreamingPhaseFusion(timer, PhaseFusionConfig(float(params["weight"])), rate_hz)
+
+
+#: The model folder's file of :func:`event_phase_params` (read by ``anklegait evaluate`` and
+#: ``runtime.spec.RuntimeModel.from_model_dir``; written by ``anklegait train --event-phase``).
+EVENT_PHASE_FILE = "event_phase.json"
+
+
+def fit_event_phase(train: Dataset, config: PhaseFusionConfig | None = None) -> dict[str, Any]:
+    """:func:`event_phase_params` of a timer fitted on ``train``'s recordings (its
+    non-synthetic rows; all rows when it has none), as the strict protocol fits it."""
+    real = source_labels(train.frame) != "synthetic"
+    fit_on = train.select(real) if real.any() else train
+    return event_phase_params(TimeBasedEstimator().fit(fit_on), config)
+
+
+def save_event_phase(folder: Path, params: dict[str, Any]) -> Path:
+    """Write ``params`` as ``folder/event_phase.json`` (validated first); return the path."""
+    streaming_fusion(params)
+    path = Path(folder) / EVENT_PHASE_FILE
+    path.write_text(json.dumps(params, indent=2))
+    return path
+
+
+def load_event_phase(folder: Path) -> dict[str, Any] | None:
+    """``folder/event_phase.json`` (``None`` when the folder has none); a bad file raises
+    ``ValueError`` naming it and the field."""
+    path = Path(folder) / EVENT_PHASE_FILE
+    if not path.is_file():
+        return None
+    try:
+        params = json.loads(path.read_text())
+        streaming_fusion(params)
+    except (ValueError, TypeError, KeyError) as exc:
+        raise ValueError(f"{path}: {exc}") from exc
+    return dict(params)
+
+
+def apply_event_phase(dataset: Dataset, pred: pd.DataFrame, params: dict[str, Any]) -> pd.DataFrame:
+    """``pred`` (rows of ``dataset``) with its phase blended as the runtime blends it: the
+    timer of ``params`` run causally over each trial, then :func:`fuse_event_phase`."""
+    timer = streaming_fusion(params).events.timer
+    timed = timer.predict(dataset)["phase_pct"].reindex(pred.index).to_numpy(float)
+    return fuse_event_phase(pred, timed, PhaseFusionConfig(float(params["weight"])))

@@ -23,7 +23,7 @@ FLOOR_PERSONAL_ROW = f"personalised fine-tune (smoothed), last 60 %, {_RANGE}, f
 #: population network and the fused phase on those rows, and the fused phase on all rows in
 #: range (population and personalised; :mod:`.phase_fusion`).
 _TIMED = "the time-based baseline's rows"
-_FUSED = "+ event-timed phase (opt-in, not in the C stream), last 60 %"
+_FUSED = "+ event-timed phase (opt-in), last 60 %"
 TIMER_ROW = f"time-based baseline (shank events), last 60 %, {_RANGE}, where it estimates"
 TIMER_POP_ROW = f"population (smoothed), last 60 %, {_RANGE}, {_TIMED}"
 TIMER_FUSED_ROW = f"population {_FUSED}, {_RANGE}, {_TIMED}"

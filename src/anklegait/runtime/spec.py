@@ -57,6 +57,7 @@ from numpy.typing import NDArray
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.errors import AnkleGaitError
 from anklegait.models.archs import N_MID, SIGNAL_SETS, TARGETS
+from anklegait.models.phase_fusion import EVENT_PHASE_FILE
 
 F32 = NDArray[np.float32]
 F64 = NDArray[np.float64]
@@ -66,9 +67,6 @@ RUNTIME_FORMAT = "anklegait-runtime-model"
 RUNTIME_FORMAT_VERSION = 1
 #: Optional file in a model folder with the fitted post-filter (``FilterParams.to_dict``).
 POST_FILTER_FILE = "post_filter.json"
-#: Optional file in a model folder with the event-timed phase blend
-#: (``anklegait.models.phase_fusion.event_phase_params``).
-EVENT_PHASE_FILE = "event_phase.json"
 
 VELOCITY_MODES: tuple[str, ...] = ("direct", "chain", "mean")
 

@@ -22,7 +22,7 @@ warm-up passes, then a running mean, then an exponential average), the same aver
 With :attr:`RuntimeModel.event_phase` the output phase is blended with the time since the
 shank's last forward peak (``models.phase_fusion``; the timer sees the raw sagittal angle
 and rate, and only advances in time on a bad sample); the post-filter's own state stays the
-network's. The generated C stream does not do this yet (its export refuses such a model).
+network's. The generated C stream does the same (``runtime.export.cevents``).
 
 Outputs are clamped to :class:`MotionLimits`. :class:`Health` says whether a controller can
 use the estimate (``ok``), should be careful (``degraded``: the estimate is held/extrapolated

@@ -74,3 +74,33 @@ def test_board_budget_and_instructions_per_mac(
     assert (step_ms < BUDGET.step_ms) is fits, step_ms
     assert stats[-1].instructions / src.macs_per_step <= 2.0
     assert stats[-1].by_class["fp_mac"] >= src.macs_per_step  # one vfma per MAC (+ padding)
+
+
+def test_m4f_runs_the_event_timed_phase_as_the_host(arm_gcc: Path, tmp_path: Path) -> None:
+    """The event timer and the blend on the Cortex-M4F equal the host build; the timer's
+    two 250-float rings are in the state."""
+    from anklegait.models.baselines.time_based import TimeBasedEstimator
+    from anklegait.models.phase_fusion import event_phase_params
+    from tests.models.baselines.gaitdata import SPEEDS, gait_cohort
+    from tests.runtime.export.test_cevents import _gait
+
+    timer = TimeBasedEstimator().fit(gait_cohort(["a", "b"], SPEEDS, seed=1))
+    model = random_model(32, post_filter=False).with_event_phase(event_phase_params(timer))
+    _src, emu, host = _build(model, tmp_path)
+    t, imu = _gait(n=260)
+    m_out, m_health, _stats = emu.run(t, imu)
+    h_out, h_health = host.run(t, imu)
+    # the phase is the timer's business; the rest differ by kernel rounding of random weights
+    assert max_abs_error(m_out, h_out)["phase_pct"] <= 1e-3
+    np.testing.assert_array_equal(m_health, h_health)
+    plain = host_run_without_events(model, t, imu, tmp_path / "plain")
+    assert np.abs(m_out[-60:, 0] - plain[-60:, 0]).max() > 0.01  # a stride has been timed
+    assert emu.build.state_bytes >= 2 * 250 * 4
+
+
+def host_run_without_events(
+    model: RuntimeModel, t: np.ndarray, imu: np.ndarray, tmp: Path
+) -> np.ndarray:
+    write_sources(generate_c(model.with_event_phase(None)), tmp)
+    out, _h = HostModel(build_host(tmp)).run(t, imu)
+    return np.asarray(out)

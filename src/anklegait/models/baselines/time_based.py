@@ -35,6 +35,11 @@ from anklegait.models.baselines._common import (
 EventKind = Literal["max", "min"]
 
 
+#: Allowance (s) in the refractory test: two events exactly ``min_stride_s`` apart on a
+#: clock of whole microseconds (the C stream's) count as apart in float seconds as well.
+TIE_S = 1e-9
+
+
 @dataclass(frozen=True)
 class EventDetector:
     """Causal detection of the shank angle's forward (``max``) or backward (``min``) peak."""
@@ -69,7 +74,7 @@ class EventDetector:
         last_t = -np.inf
         last_k = 0
         for k in cross:
-            if time_s[k] - last_t < self.min_stride_s:
+            if time_s[k] - last_t < self.min_stride_s - TIE_S:
                 continue
             if not above[last_k:k].any():
                 continue

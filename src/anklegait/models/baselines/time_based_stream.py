@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections import deque
 
-from anklegait.models.baselines.time_based import EventDetector, TimeBasedEstimator
+from anklegait.models.baselines.time_based import TIE_S, EventDetector, TimeBasedEstimator
 
 
 class _RunningRange:
@@ -84,7 +84,8 @@ class StreamingEventTimer:
         above = signed > det.hysteresis * half
         crossed = self._prev > 0 and signed <= 0  # NaN before the first sample: False
         deep = det.depth <= 0 or angle >= centre + det.depth * angle_half
-        if crossed and deep and time_s - self._last_event_s >= det.min_stride_s and self._armed:
+        clear = time_s - self._last_event_s >= det.min_stride_s - TIE_S
+        if crossed and deep and clear and self._armed:
             self._event(time_s)
             self._armed = above
         else:

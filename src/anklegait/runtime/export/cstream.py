@@ -21,6 +21,7 @@ import math
 
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.models.smoothing import SmootherConfig
+from anklegait.runtime.export.cevents import event_source, event_state_fields
 from anklegait.runtime.filter import FilterParams
 from anklegait.runtime.health import MotionLimits, SampleFlag, SensorLimits
 from anklegait.runtime.spec import RuntimeModel
@@ -35,9 +36,12 @@ def _list(values: list[float]) -> str:
     return "{" + ", ".join(_f(v) for v in values) + "}"
 
 
-def state_fields() -> str:
+def state_fields(model: RuntimeModel) -> str:
     """Members of ``ag_state_t`` beyond the ring buffer."""
-    return """    int32_t n_seen;
+    return _STATE + event_state_fields(model.event_phase)
+
+
+_STATE = """    int32_t n_seen;
     int32_t filled;          /* slots since the last filled-in sample */
     int32_t have_last_t, have_good, have_last_good;
     uint32_t last_t_us, last_good_t_us;
@@ -94,7 +98,9 @@ static const float ag_f_horizon_s = {_f(params.horizon_s)};
     )
     flags = {f.name: int(f.value) for f in SampleFlag if f.name}
     defs = "\n".join(f"#define AG_FLAG_{k} {v}" for k, v in flags.items() if v)
-    return "\n".join([defs, lims, filt, _speed_defs(speed_tau_s), STEP_C])
+    events = event_source(model.event_phase, rate_hz)
+    step = STEP_C.replace("/* @EVENTS@ */\n", events)
+    return "\n".join([defs, lims, filt, _speed_defs(speed_tau_s), step])
 
 
 def _speed_defs(speed_tau_s: float) -> str:
@@ -258,6 +264,8 @@ static void ag_speed_step(ag_state_t *s, uint32_t t_us, float z)
 }
 #endif
 
+/* @EVENTS@ */
+
 void ag_init(ag_state_t *s)
 {
     int32_t i, j, k;
@@ -285,6 +293,9 @@ void ag_init(ag_state_t *s)
     s->sp_have_t0 = s->sp_have_t = s->sp_have = s->sp_n = 0;
     s->sp_t0_us = s->sp_t_us = 0u;
     s->sp_value = s->sp_out = 0.0f;
+#if AG_HAS_EVENTS
+    ag_ev_init(s);
+#endif
 }
 
 /* Health, outputs and the post-filter after a sample (StreamingEstimator._finish). */
@@ -329,6 +340,9 @@ static int32_t ag_finish(ag_state_t *s, int32_t have_t, uint32_t t_us, int32_t f
     }
 #endif
     for (k = 0; k < 4; ++k) { out[k] = s->held[k]; }
+#if AG_HAS_EVENTS
+    if (s->have_last_good) { out[0] = ag_ev_blend(s->ev_timed, out[0]); }
+#endif
     if (ag_clamp(out)) { flags |= AG_FLAG_CLAMPED; }
     s->flags = flags;
     if (!s->have_last_good || !have_t || (int32_t)(t_us - s->last_good_t_us) > ag_stale_us) {
@@ -344,6 +358,9 @@ int32_t ag_step(ag_state_t *s, uint32_t time_us, const float imu[AG_N_IMU], floa
     if (s->have_last_t && (int32_t)(time_us - s->last_t_us) <= 0) {
         return ag_finish(s, s->have_last_t, s->last_t_us, AG_FLAG_TIME_BACKWARDS, 0, out);
     }
+#if AG_HAS_EVENTS
+    s->ev_timed = ag_ev_time(s, time_us, imu);
+#endif
     for (j = 0; j < AG_N_SIGNALS; ++j) { /* only the signals the model uses are checked */
         const float v = imu[ag_sig_index[j]];
         const float a = v < 0.0f ? -v : v;
