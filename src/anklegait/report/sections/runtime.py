@@ -16,7 +16,7 @@ OUTPUT_LABELS: dict[str, str] = {
 
 
 def _fmt(v: Any, digits: int = 3) -> Any:
-    return "n/a" if v is None else round(float(v), digits)
+    return "n/a" if v is None else round(float(v), digits) + 0.0  # + 0.0: no "-0"
 
 
 def filter_rows(study: dict[str, Any]) -> list[list[Any]]:
@@ -54,8 +54,10 @@ def runtime_section(report: Any, study: dict[str, Any]) -> None:
         "without and with the post-filter (Lipschitz bound at the "
         f"{f['quantile']:.3g} quantile of the training labels' |dy|/dt, one-sided z-test at "
         f"alpha {f['alpha']:g} per sample; measured false-rejection rate on the training data "
-        f"{100 * (f['false_rejection_rate'] or 0):.2f} %). Delay: lag of the filtered behind "
-        "the unfiltered estimate at the cross-correlation peak."
+        f"{100 * (f['false_rejection_rate'] or 0):.2f} %). Both columns include the runtime's "
+        "speed average (models.smoothing.SpeedAverage, the smoother evaluate scores), so the "
+        "change is the filter's. Delay: lag of the filtered behind the unfiltered estimate at "
+        "the cross-correlation peak."
     )
     header = [
         "condition",
@@ -69,8 +71,8 @@ def runtime_section(report: Any, study: dict[str, Any]) -> None:
     sec.table(header, filter_rows(study), "post-filter on held-out subjects")
     steps = study["step_delay_ms"]
     sec.text(
-        "Smoother step response (50 % of a small step): "
-        + ", ".join(f"{OUTPUT_LABELS[k]} {v:.0f} ms" for k, v in steps.items())
+        "Step response (50 % of a small step; speed: the speed average): "
+        + ", ".join(f"{OUTPUT_LABELS[k]} {round(v) + 0:.0f} ms" for k, v in steps.items())
         + f". Streaming step time on this machine: median {study['median_step_us']:.0f} us, "
         f"max {study['max_step_us']:.0f} us (Python, shared CPU)."
     )
