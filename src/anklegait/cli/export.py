@@ -122,6 +122,10 @@ def _export_onnx(rm: Any, out: Path) -> None:
     typer.echo(f"wrote {result['onnx']} (onnxruntime vs numpy runtime: max |error| {worst:.2e})")
 
 
+#: The C-vs-Python criterion: |error| per unit of max(1, |value|) (report.max_scaled_error).
+_SCALED = "<= 1e-4 x max(1, |value|)"
+
+
 def _print_report(r: dict[str, Any], out: Path) -> None:
     rows = [
         ("weights (flash)", f"{r['weight_bytes'] / 1024:.1f} KiB", "<= 1024 KiB"),
@@ -131,8 +135,8 @@ def _print_report(r: dict[str, Any], out: Path) -> None:
         ("M4F instructions/MAC", _num(r.get("m4f_instructions_per_mac"), ".2f"), "<= 2"),
         ("M4F cycles/step", _num(r.get("m4f_cycles_per_step"), ".0f"), ""),
         ("M4F step @180 MHz", _num(r.get("m4f_step_ms"), ".3f", " ms"), "< 2 ms"),
-        ("host C vs Python", _num(r["host_max_abs_error"], ".2e"), "<= 1e-4"),
-        ("M4F vs Python", _num(r.get("m4f_max_abs_error"), ".2e"), "<= 1e-4"),
+        ("host C vs Python", _num(r["host_max_scaled_error"], ".2e"), _SCALED),
+        ("M4F vs Python", _num(r.get("m4f_max_scaled_error"), ".2e"), _SCALED),
     ]
     for name, value, target in rows:
         typer.echo(f"{name:<24} {value:>14}  {target}")

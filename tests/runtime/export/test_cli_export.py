@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 from anklegait.cli import app
@@ -19,6 +20,8 @@ KEYS = (
     "m4f_step_ms",
     "host_max_abs_error",
     "m4f_max_abs_error",
+    "host_max_scaled_error",
+    "m4f_max_scaled_error",
 )
 
 
@@ -61,3 +64,20 @@ def test_export_onnx_writes_the_file_and_its_check(tmp_path: Path) -> None:
     assert (out / "anklegait_model.onnx").is_file()
     report = json.loads((out / "report.json").read_text())
     assert max(report["max_abs_error"].values()) < 1e-3
+
+
+def test_scaled_error_is_absolute_below_one_and_relative_above() -> None:
+    import numpy as np
+
+    from anklegait.runtime.export.report import max_scaled_error
+
+    ref = np.array([[99.99, 0.5, 2.0, 500.0, 0.0], [0.01, 1.0, -3.0, -400.0, 0.0]])
+    out = ref.copy()
+    out[0, 0] = 0.01  # 0.02 % across the wrap: absolute
+    assert max_scaled_error(out, ref) == pytest.approx(0.02, abs=1e-9)
+    out = ref.copy()
+    out[0, 3] += 0.05  # 0.05 deg/s of 500: 1e-4 relative
+    out[1, 1] += 5e-5  # 5e-5 m/s of 1 m/s: absolute
+    assert max_scaled_error(out, ref) == pytest.approx(1e-4)
+    out[1, 4] = 1e3  # the phase rate (5th column) is not a checked value
+    assert max_scaled_error(out, ref) == pytest.approx(1e-4)

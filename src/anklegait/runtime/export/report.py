@@ -86,6 +86,20 @@ def max_abs_error(a: NDArray[np.floating], b: NDArray[np.floating]) -> dict[str,
     return {name: float(d[:, k].max(initial=0.0)) for k, name in enumerate(OUTPUTS)}
 
 
+def max_scaled_error(a: NDArray[np.floating], b: NDArray[np.floating]) -> float:
+    """The largest ``|a - b| / max(1, |b|)`` over the four values (phase on the circle):
+    absolute below 1, relative above, so that float32 rounding of a 500 deg/s velocity
+    (ulp 3e-5) counts as what it is. ``b`` is the reference."""
+    d = np.asarray(a, float)[:, :N_VALUES] - np.asarray(b, float)[:, :N_VALUES]
+    d[:, 0] = np.mod(d[:, 0] + 50.0, 100.0) - 50.0
+    both_nan = np.isnan(a[:, :N_VALUES]) & np.isnan(b[:, :N_VALUES])
+    d = np.where(both_nan, 0.0, d)
+    d = np.where(np.isnan(d), np.inf, np.abs(d))
+    scale = np.maximum(1.0, np.abs(np.nan_to_num(np.asarray(b, float)[:, :N_VALUES])))
+    scale[:, 0] = 1.0  # the phase: absolute (%)
+    return float((d / scale).max(initial=0.0))
+
+
 def _samples_ready(time_s: F64, imu: F64) -> tuple[F64, F64]:
     """The check's inputs as the C sees them: float32 IMU values, microsecond times."""
     t = np.rint(np.asarray(time_s, float) * 1e6) * 1e-6
@@ -130,6 +144,7 @@ def export_c(
         "check_samples": len(t),
         "host_max_abs_error": max(host_err[k] for k in OUTPUTS[:N_VALUES]),
         "host_max_abs_error_by_output": host_err,
+        "host_max_scaled_error": max_scaled_error(host_out, ref),
         "host_health_equal": bool(np.array_equal(host_health, ref_health)),
     }
     if m4f:
@@ -156,6 +171,7 @@ _M4F_KEYS = (
     "m4f_cycles_per_step",
     "m4f_step_ms",
     "m4f_max_abs_error",
+    "m4f_max_scaled_error",
 )
 
 
@@ -192,6 +208,7 @@ def _m4f_part(
         "m4f_best_case_ms": float(macs / cost.clock_hz * 1e3),
         "m4f_max_abs_error": max(err[k] for k in OUTPUTS[:N_VALUES]),
         "m4f_max_abs_error_by_output": err,
+        "m4f_max_scaled_error": max_scaled_error(m_out, ref[:n]),
         "m4f_vs_host_max_abs_error": max(
             max_abs_error(m_out, host_out[:n])[k] for k in OUTPUTS[:N_VALUES]
         ),
