@@ -264,6 +264,7 @@ def test_train_event_phase_reaches_evaluate_and_not_personalize(
         cmd = ["evaluate", "--model", str(model), "--data", str(train), "--json", str(out)]
         res = runner.invoke(app, [*cmd, flag])
         assert res.exit_code == 0, res.output
+        assert ("blended with the shank-event timer" in res.output) == (flag == "--event-phase")
         runs[flag] = json.loads(out.read_text())
     assert runs["--event-phase"]["event_phase"] == params
     assert runs["--no-event-phase"]["event_phase"] is None

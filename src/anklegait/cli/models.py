@@ -185,6 +185,11 @@ def evaluate(
     metrics["calibration"] = str(calibration) if calibration else None
     metrics["event_phase"] = event
     print_metrics(metrics, title=f"{model} on {', '.join(map(str, data))}")
+    if event is not None:
+        typer.echo(
+            f"phase: the network's blended with the shank-event timer ({model}/event_phase.json, "
+            f"weight {event['weight']}); --no-event-phase scores the network's alone"
+        )
     if json_out:
         write_json(json_out, metrics)
 
