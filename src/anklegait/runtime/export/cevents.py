@@ -22,22 +22,16 @@ from __future__ import annotations
 
 from typing import Any
 
-from anklegait.models.phase_fusion import streaming_fusion
+from anklegait.models.phase_fusion import StreamingPhaseFusion, streaming_fusion
+from anklegait.runtime.export.kernels import c_float
 from anklegait.runtime.spec import RuntimeModelError
 
 #: Most strides the C keeps for the stride-time mean (``n_strides`` above it is refused).
 MAX_STRIDES = 64
 
 
-def _f(v: float) -> str:
-    text = f"{float(v):.9g}"
-    return text + ("f" if any(c in text for c in ".e") else ".0f")
-
-
-def event_sizes(event_phase: dict[str, Any] | None, rate_hz: float) -> tuple[int, int]:
-    """``(window samples, strides kept)`` of the C timer; ``(0, 0)`` without one."""
-    if event_phase is None:
-        return 0, 0
+def _c_fusion(event_phase: dict[str, Any], rate_hz: float) -> StreamingPhaseFusion:
+    """The Python fusion the C mirrors; ``RuntimeModelError`` if the C cannot hold it."""
     try:
         fusion = streaming_fusion(event_phase, rate_hz)
     except ValueError as exc:
@@ -47,7 +41,15 @@ def event_sizes(event_phase: dict[str, Any] | None, rate_hz: float) -> tuple[int
         raise RuntimeModelError(
             f"RuntimeModel.event_phase: n_strides {n} is outside 1..{MAX_STRIDES} for the C"
         )
-    return int(fusion.events.window), n
+    return fusion
+
+
+def event_sizes(event_phase: dict[str, Any] | None, rate_hz: float) -> tuple[int, int]:
+    """``(window samples, strides kept)`` of the C timer; ``(0, 0)`` without one."""
+    if event_phase is None:
+        return 0, 0
+    fusion = _c_fusion(event_phase, rate_hz)
+    return int(fusion.events.window), int(fusion.events.timer.n_strides)
 
 
 def event_state_fields(event_phase: dict[str, Any] | None) -> str:
@@ -78,18 +80,17 @@ def event_source(event_phase: dict[str, Any] | None, rate_hz: float) -> str:
     """Constants and functions of the timer and the blend (``AG_HAS_EVENTS`` 0 without)."""
     if event_phase is None:
         return "#define AG_HAS_EVENTS 0\n"
-    event_sizes(event_phase, rate_hz)  # validates
-    fusion = streaming_fusion(event_phase, rate_hz)
+    fusion = _c_fusion(event_phase, rate_hz)
     timer, det = fusion.events.timer, fusion.events.detector
     consts = f"""#define AG_HAS_EVENTS 1
-static const float ag_ev_sign = {_f(1.0 if det.kind == "max" else -1.0)};
-static const float ag_ev_hyst = {_f(det.hysteresis)};
-static const float ag_ev_depth = {_f(det.depth)};
+static const float ag_ev_sign = {c_float(1.0 if det.kind == "max" else -1.0)};
+static const float ag_ev_hyst = {c_float(det.hysteresis)};
+static const float ag_ev_depth = {c_float(det.depth)};
 static const uint32_t ag_ev_min_stride_us = {round(det.min_stride_s * 1e6)}u;
-static const float ag_ev_phase_pct = {_f(timer.event_phase_pct_)};
-static const float ag_ev_prior_s = {_f(timer.prior_stride_s_)};
+static const float ag_ev_phase_pct = {c_float(timer.event_phase_pct_)};
+static const float ag_ev_prior_s = {c_float(timer.prior_stride_s_)};
 static const int32_t ag_ev_use_prior = {int(bool(timer.use_prior))};
-static const float ag_ev_weight = {_f(fusion.config.weight)};
+static const float ag_ev_weight = {c_float(fusion.config.weight)};
 """
     return consts + EVENTS_C
 

@@ -30,7 +30,14 @@ from anklegait.data.schema import IMU_COLUMNS
 from anklegait.models.smoothing import SmootherConfig
 from anklegait.runtime.export.cevents import event_header_defines
 from anklegait.runtime.export.cstream import state_fields, step_source
-from anklegait.runtime.export.kernels import COL_PAD, DENSE_C, PHASE_C, ROW_PAD, SELECT_C
+from anklegait.runtime.export.kernels import (
+    COL_PAD,
+    DENSE_C,
+    PHASE_C,
+    ROW_PAD,
+    SELECT_C,
+    c_float,
+)
 from anklegait.runtime.health import MotionLimits, SensorLimits
 from anklegait.runtime.spec import RuntimeModel
 
@@ -89,14 +96,9 @@ def padded_layers(model: RuntimeModel) -> tuple[list[PaddedLayer], list[PaddedLa
 def _floats(values: NDArray[np.floating], per_line: int = 6) -> str:
     """C initialiser text; 9 significant digits round-trip a float32 exactly."""
     flat = np.asarray(values, dtype=np.float32).ravel()
-    items = [_c_float(float(v)) for v in flat]
+    items = [c_float(float(v)) for v in flat]
     lines = [", ".join(items[i : i + per_line]) for i in range(0, len(items), per_line)]
     return "    " + ",\n    ".join(lines)
-
-
-def _c_float(v: float) -> str:
-    text = f"{v:.9g}"
-    return text + ("f" if any(c in text for c in ".e") else ".0f")
 
 
 def _array(name: str, values: NDArray[np.floating]) -> str:

@@ -22,18 +22,14 @@ import math
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.models.smoothing import SmootherConfig
 from anklegait.runtime.export.cevents import event_source, event_state_fields
+from anklegait.runtime.export.kernels import c_float
 from anklegait.runtime.filter import FilterParams
 from anklegait.runtime.health import MotionLimits, SampleFlag, SensorLimits
 from anklegait.runtime.spec import RuntimeModel
 
 
-def _f(v: float) -> str:
-    text = f"{float(v):.9g}"
-    return text + ("f" if any(c in text for c in ".e") else ".0f")
-
-
 def _list(values: list[float]) -> str:
-    return "{" + ", ".join(_f(v) for v in values) + "}"
+    return "{" + ", ".join(c_float(v) for v in values) + "}"
 
 
 def state_fields(model: RuntimeModel) -> str:
@@ -83,16 +79,16 @@ static const float ag_f_thr[4] = {_list([params.z_crit * s for s in params.jump_
 static const float ag_f_g[4] = {_list([g for g, _ in gains])};
 static const float ag_f_h[4] = {_list([h for _, h in gains])};
 static const int32_t ag_f_reacquire_us = {round(params.reacquire_s * 1e6)};
-static const float ag_f_horizon_s = {_f(params.horizon_s)};
+static const float ag_f_horizon_s = {c_float(params.horizon_s)};
 """
     else:
         filt = "#define AG_HAS_FILTER 0\n"
     lims = "\n".join(
         [
-            f"static const float ag_lo[4] = {{0.0f, {_f(lo[1])}, {_f(lo[2])}, {_f(lo[3])}}};",
-            f"static const float ag_hi[4] = {{0.0f, {_f(hi[1])}, {_f(hi[2])}, {_f(hi[3])}}};",
+            f"static const float ag_lo[4] = {_list([0.0, *lo[1:]])};",  # phase: not clamped
+            f"static const float ag_hi[4] = {_list([0.0, *hi[1:]])};",
             f"static const float ag_bound[AG_N_IMU] = {_list(bounds)};",
-            f"static const float ag_rate_hz = {_f(rate_hz)};",
+            f"static const float ag_rate_hz = {c_float(rate_hz)};",
             f"static const int32_t ag_stale_us = {round(stale_after_s * 1e6)};",
         ]
     )
@@ -111,7 +107,7 @@ def _speed_defs(speed_tau_s: float) -> str:
         return "#define AG_SPEED_AVG 0\n"
     warmup_us = round(SmootherConfig().warmup_s * 1e6)
     return f"""#define AG_SPEED_AVG 1
-static const float ag_sp_inv_tau = {_f(1.0 / speed_tau_s)};
+static const float ag_sp_inv_tau = {c_float(1.0 / speed_tau_s)};
 static const int32_t ag_sp_warmup_us = {warmup_us};
 """
 

@@ -20,6 +20,13 @@ a few float32 ulps (< 1e-6 rad) of the exact angle.
 
 from __future__ import annotations
 
+
+def c_float(v: float) -> str:
+    """``v`` as a C float literal; 9 significant digits round-trip a float32 exactly."""
+    text = f"{float(v):.9g}"
+    return text + ("f" if any(c in text for c in ".e") else ".0f")
+
+
 #: Inputs per row are padded to a multiple of this (the M4F kernel takes 8 per iteration).
 COL_PAD = 8
 #: Rows are padded to a multiple of this (the host kernel does 4 rows per pass).
