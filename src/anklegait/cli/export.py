@@ -5,12 +5,15 @@ from __future__ import annotations
 import importlib
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import typer
 
 from anklegait.cli._common import fail, write_json
 from anklegait.errors import AnkleGaitError
+
+if TYPE_CHECKING:
+    from anklegait.runtime.export.cgen import StepOptions
 
 FORMATS = ("c", "onnx")
 
@@ -65,7 +68,9 @@ def export(
     from anklegait.data.schema import DataFormatError
 
     try:
-        options = (rate_hz, speed_tau_s)
+        from anklegait.runtime.export.cgen import StepOptions
+
+        options = StepOptions(rate_hz=rate_hz, speed_tau_s=speed_tau_s)
         _export(model, fmt, out, data, samples, m4f_samples, no_m4f, options, seed)
     except (AnkleGaitError, DataFormatError, ValueError) as exc:
         fail(exc, 1)
@@ -79,7 +84,7 @@ def _export(
     samples: int,
     m4f_samples: int,
     no_m4f: bool,
-    options: tuple[float, float],
+    options: StepOptions,
     seed: int,
 ) -> None:
     from anklegait.runtime.spec import load_runtime_model
@@ -93,7 +98,6 @@ def _export(
     if fmt == "onnx":
         _export_onnx(rm, out)
         return
-    from anklegait.runtime.export.cgen import StepOptions
     from anklegait.runtime.export.report import export_c
 
     t, imu, source = check_samples(data, samples, seed)
@@ -102,7 +106,7 @@ def _export(
         out,
         t,
         imu,
-        options=StepOptions(rate_hz=options[0], speed_tau_s=options[1]),
+        options=options,
         m4f_samples=m4f_samples,
         m4f=not no_m4f,
         check_source=source,

@@ -76,13 +76,19 @@ def python_reference(
     return out, health
 
 
-def max_abs_error(a: NDArray[np.floating], b: NDArray[np.floating]) -> dict[str, float]:
-    """Per output, the largest |a - b| (phase on the circle; NaN where both are NaN = 0)."""
+def _abs_diff(a: NDArray[np.floating], b: NDArray[np.floating]) -> NDArray[np.float64]:
+    """|a - b| per sample and output (phase on the circle; 0 where both are NaN, infinite
+    where one is)."""
     d = np.asarray(a, float) - np.asarray(b, float)
     d[:, 0] = np.mod(d[:, 0] + 50.0, 100.0) - 50.0
     both_nan = np.isnan(a) & np.isnan(b)
     d = np.where(both_nan, 0.0, d)
-    d = np.where(np.isnan(d), np.inf, np.abs(d))
+    return np.where(np.isnan(d), np.inf, np.abs(d))
+
+
+def max_abs_error(a: NDArray[np.floating], b: NDArray[np.floating]) -> dict[str, float]:
+    """Per output, the largest |a - b| (phase on the circle; NaN where both are NaN = 0)."""
+    d = _abs_diff(a, b)
     return {name: float(d[:, k].max(initial=0.0)) for k, name in enumerate(OUTPUTS)}
 
 
@@ -90,11 +96,7 @@ def max_scaled_error(a: NDArray[np.floating], b: NDArray[np.floating]) -> float:
     """The largest ``|a - b| / max(1, |b|)`` over the four values (phase on the circle):
     absolute below 1, relative above, so that float32 rounding of a 500 deg/s velocity
     (ulp 3e-5) counts as what it is. ``b`` is the reference."""
-    d = np.asarray(a, float)[:, :N_VALUES] - np.asarray(b, float)[:, :N_VALUES]
-    d[:, 0] = np.mod(d[:, 0] + 50.0, 100.0) - 50.0
-    both_nan = np.isnan(a[:, :N_VALUES]) & np.isnan(b[:, :N_VALUES])
-    d = np.where(both_nan, 0.0, d)
-    d = np.where(np.isnan(d), np.inf, np.abs(d))
+    d = _abs_diff(a, b)[:, :N_VALUES]
     scale = np.maximum(1.0, np.abs(np.nan_to_num(np.asarray(b, float)[:, :N_VALUES])))
     scale[:, 0] = 1.0  # the phase: absolute (%)
     return float((d / scale).max(initial=0.0))
