@@ -54,6 +54,8 @@ def test_stream_command(tmp_path: Path) -> None:
 
 
 def test_stream_with_the_event_timed_phase(tmp_path: Path) -> None:
+    from anklegait.data.dataset import read_datasets
+    from anklegait.models.phase_fusion import PhaseFusionConfig, fit_event_phase
     from anklegait.runtime.spec import RuntimeModel
 
     model, train_dir, test_dir = _model_and_data(tmp_path)
@@ -64,6 +66,8 @@ def test_stream_with_the_event_timed_phase(tmp_path: Path) -> None:
     assert res.exit_code == 0, res.output
     metrics = json.loads(out.read_text())
     assert metrics["event_phase"]["weight"] == 0.5
+    fitted = fit_event_phase(read_datasets([train_dir]), PhaseFusionConfig(0.5))
+    assert metrics["event_phase"] == fitted  # as `train --event-phase` fits it
     assert RuntimeModel.load(npz).event_phase == metrics["event_phase"]
     plain = tmp_path / "plain.json"
     assert runner.invoke(app, [*base, "--json", str(plain)]).exit_code == 0

@@ -39,9 +39,11 @@ def stream(
     event_phase_from: list[Path] | None = typer.Option(
         None,
         "--event-phase-from",
-        help="Labelled dataset folder(s) to fit the shank-event timer on; the streamed phase "
-        "is then blended with the time since the last shank event (docs/models.md; never "
-        "the data being replayed; --save-runtime keeps it for the C export).",
+        help="Labelled dataset folder(s) to fit the shank-event timer on (their recordings; "
+        "all rows when there are only synthetic ones, as train --event-phase does); the "
+        "streamed phase is then blended with the time since the last shank event "
+        "(docs/models.md; never the data being replayed; --save-runtime keeps it for the C "
+        "export).",
     ),
     event_phase_weight: float = typer.Option(
         0.7, "--event-phase-weight", help="Share of the event-timed phase in the blend (0-1)."
@@ -146,12 +148,12 @@ def _stream(
 
 
 def _event_phase(train: Any, weight: float) -> dict[str, Any]:
-    """The event timer fitted on ``train`` and the blend weight, in the runtime's JSON form."""
-    from anklegait.models.baselines.time_based import TimeBasedEstimator
-    from anklegait.models.phase_fusion import PhaseFusionConfig, event_phase_params
+    """The event timer fitted as ``anklegait train --event-phase`` fits it (on the
+    recordings of ``train``; all rows when it holds only synthetic ones) and the blend
+    weight, in the runtime's JSON form."""
+    from anklegait.models.phase_fusion import PhaseFusionConfig, fit_event_phase
 
-    config = PhaseFusionConfig(weight)
-    return event_phase_params(TimeBasedEstimator().fit(train), config)
+    return fit_event_phase(train, PhaseFusionConfig(weight))
 
 
 def register(app: typer.Typer) -> None:
