@@ -29,6 +29,7 @@ from anklegait.data.dataset import Dataset, read_datasets
 from anklegait.models.features import window_inputs
 from anklegait.models.io import load_model
 from anklegait.models.networks import decode
+from anklegait.models.offset_bound import offset_removed
 from anklegait.models.personalize import time_fraction
 from anklegait.models.phase_fusion import apply_event_phase, fit_event_phase
 from anklegait.models.smoothing import smooth_predictions
@@ -99,12 +100,10 @@ def main(argv: list[str]) -> None:
 
 
 def _offset_oracle(frame: pd.DataFrame, pred: pd.DataFrame, scored: np.ndarray) -> None:
-    """The deployed estimate less each subject's mean error on the scored rows."""
-    pred = pred.reset_index(drop=True).copy()
-    for col in ("ankle_angle_deg", "ankle_velocity_dps"):
-        err = (pred[col] - frame[col]).where(scored)
-        pred[col] -= err.groupby(frame["subject"]).transform("mean").fillna(0.0)
-    p = subject_summary(frame, pred, scored)["pooled"]
+    """The deployed estimate less each subject's mean error on the scored rows (the strict
+    summary's offset bound row, :mod:`anklegait.models.offset_bound`)."""
+    bound = offset_removed(frame, pred.reset_index(drop=True), scored)
+    p = subject_summary(frame, bound, scored)["pooled"]
     print(
         f"{'deployed - own offset':22s} | {p['ankle_angle_deg']:.2f} (pooled) | "
         f"{p['ankle_velocity_dps']:.2f} (pooled)",

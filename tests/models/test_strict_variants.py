@@ -62,6 +62,22 @@ def test_summary_rows_leave_out_slow_trials_and_add_the_floor() -> None:
     assert out[FLOOR_ROWS["floor_loo"]]["n_subjects"] == 2  # the slow trial is not in it
 
 
+def test_the_offset_bound_row_takes_each_subjects_mean_ankle_error_out() -> None:
+    from anklegait.models.strict_rows import OFFSET_BOUND_ROW, POP_RANGE_ROW
+
+    frame = pd.concat([_trial("a", "run", 3.0, 8), _trial("b", "walk", 1.2, 8)], ignore_index=True)
+    last60 = (frame["stride_index"] >= 3).to_numpy()
+    population = frame[["phase_pct", "speed_mps", "ankle_angle_deg", "ankle_velocity_dps"]].copy()
+    population.loc[frame["subject"] == "a", "ankle_angle_deg"] += 5.0
+    population.loc[frame["subject"] == "b", "ankle_angle_deg"] -= 2.0
+    out = summarize_variants([{"frame": frame, "last60": last60, "population": population}])
+    assert np.isclose(out[POP_RANGE_ROW]["pooled"]["ankle_angle_deg"], np.sqrt((25 + 4) / 2))
+    bound = out[OFFSET_BOUND_ROW]
+    assert set(bound["pooled"]) == {"ankle_angle_deg", "ankle_velocity_dps"}
+    assert np.allclose(list(bound["pooled"].values()), 0.0, atol=1e-9)
+    assert bound["n_subjects"] == 2
+
+
 def test_event_timing_rows_score_the_timer_where_it_estimates() -> None:
     from anklegait.models.strict_rows import TIMED_ROWS
 

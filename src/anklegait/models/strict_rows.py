@@ -19,6 +19,11 @@ FLOOR_ROWS: dict[str, str] = {
     "floor_in": f"floor: own mean curve incl. the stride, true phase, last 60 %, {_RANGE}",
 }
 FLOOR_PERSONAL_ROW = f"personalised fine-tune (smoothed), last 60 %, {_RANGE}, floor's rows"
+#: The population estimate less each subject's own mean ankle error (a bound that reads the
+#: labels, :mod:`.offset_bound`): how far a perfect reading of the wearer's offset goes.
+OFFSET_BOUND_ROW = (
+    f"bound: population less each subject's own mean ankle error, last 60 %, {_RANGE}"
+)
 #: Rows of the shank-event timing: the time-based baseline where it has an estimate, the
 #: population network and the fused phase on those rows, and the fused phase on all rows in
 #: range (population and personalised; :mod:`.phase_fusion`).
@@ -60,5 +65,6 @@ VARIANT_ROWS: dict[str, tuple[str, str]] = {
     FLOOR_ROWS["floor_loo"]: ("floor_loo", "floor"),
     FLOOR_ROWS["floor_in"]: ("floor_in", "floor"),
     FLOOR_PERSONAL_ROW: ("personal", "floor"),
+    OFFSET_BOUND_ROW: ("offset_bound", "last60_range"),
     **TIMED_ROWS,
 }

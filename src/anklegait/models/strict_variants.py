@@ -6,9 +6,11 @@ clinic calibration fitted on the same first 40 % from belt speeds and the shank 
 the oracle (true phase and speed -> the training real subjects' mean curves), the
 time-based baseline fitted on the training real subjects, and the population and
 personalised phase fused with its shank-event timing (:mod:`.phase_fusion`; opt-in in the
-streaming runtime, not in the generated C). Over folds
+streaming runtime and the generated C). Over folds
 (:func:`summarize_variants`): pooled and per-subject RMSE with bootstrap intervals over
-subjects, for every row of :data:`~anklegait.models.strict_rows.VARIANT_ROWS`.
+subjects, for every row of :data:`~anklegait.models.strict_rows.VARIANT_ROWS`, with two
+yardsticks computed from the labels: the stride-to-stride floor (:mod:`.stride_floor`) and
+the population estimate less each subject's own mean ankle error (:mod:`.offset_bound`).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from anklegait.data.schema import LABEL_COLUMNS
 from anklegait.models.base import OutOfRangeWarning
 from anklegait.models.calibration import fit_clinic_calibration
 from anklegait.models.metrics import OPERATING_SPEED_MPS
+from anklegait.models.offset_bound import offset_removed
 from anklegait.models.personalize import PersonalizeConfig, personalize_subjects, time_fraction
 from anklegait.models.phase_fusion import PhaseFusionConfig, fuse_event_phase
 from anklegait.models.smoothing import SmootherConfig, smooth_predictions
@@ -130,18 +133,21 @@ def summarize_variants(folds: list[dict[str, Any]], seed: int = 0) -> dict[str, 
     last60 = np.concatenate([f["last60"] for f in folds])
     in_range = in_operating_range(frame)
     masks = {"all": np.ones(len(frame), bool), "last60": last60, "last60_range": last60 & in_range}
-    floors: dict[str, pd.DataFrame] = {}
+    derived: dict[str, pd.DataFrame] = {}  # rows computed here from labels: yardsticks
     if all("personal" in f for f in folds):  # the floor is the personalised rows' yardstick
         for key, mode in (("floor_loo", "leave_one_out"), ("floor_in", "in_sample")):
-            floors[key], masks["floor"] = stride_floor(frame, masks["last60_range"], mode)
+            derived[key], masks["floor"] = stride_floor(frame, masks["last60_range"], mode)
+    if all("population" in f for f in folds):  # the population ankle's yardstick
+        population = pd.concat([f["population"] for f in folds], ignore_index=True)
+        derived["offset_bound"] = offset_removed(frame, population, masks["last60_range"])
     if all("time_based" in f for f in folds):
         timed = np.concatenate([f["time_based"]["phase_pct"].to_numpy(float) for f in folds])
         valid = frame["stride_valid"].to_numpy(bool)  # as compute_metrics scores rows
         masks["timed"] = masks["last60_range"] & np.isfinite(timed) & valid
     summary: dict[str, Any] = {}
     for name, (key, rows) in VARIANT_ROWS.items():
-        if key in floors:
-            pred = floors[key]
+        if key in derived:
+            pred = derived[key]
         elif all(key in f for f in folds):
             pred = pd.concat([f[key] for f in folds], ignore_index=True)
         else:

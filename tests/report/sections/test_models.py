@@ -126,6 +126,13 @@ def test_strict_tables_name_the_trials_outside_the_range() -> None:
     assert "2 trials outside the specified speed range (0.27-0.40 m/s; subject w1)" in text
     assert "floor rows bracket the stride-to-stride scatter" in text
     assert "at least 3 scored strides, 2 subjects" in text
+    assert "bound row is not an estimator" not in text
+    bound = "bound: population less each subject's own mean ankle error, last 60 %, 0.5-5 m/s"
+    strict[bound] = {**row, "pooled": {"ankle_angle_deg": 5.22, "ankle_velocity_dps": 85.8}}
+    sec = Section("t")
+    _strict_tables(sec, strict)
+    text = " ".join(" ".join(sec.blocks).split())
+    assert "It scores 5.22 deg and 85.8 deg/s against the population targets of 5 deg" in text
 
 
 def test_strict_tables_say_what_the_event_timing_rows_show() -> None:

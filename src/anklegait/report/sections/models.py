@@ -27,6 +27,7 @@ from anklegait.models.metrics import OPERATING_RANGE_TEXT, OUTPUTS, UNITS
 from anklegait.models.strict_rows import (
     FLOOR_ROWS,
     FUSED_RANGE_ROW,
+    OFFSET_BOUND_ROW,
     POP_RANGE_ROW,
     TIMER_FUSED_ROW,
     TIMER_POP_ROW,
@@ -161,6 +162,8 @@ def _strict_tables(sec: Section, strict: Mapping[str, Any]) -> None:
             "estimator that knows the true phase and the wearer's mean curve but nothing of "
             "the current stride does not beat the scatter, which lies between the two."
         )
+    if OFFSET_BOUND_ROW in strict:
+        sec.text(_offset_bound_text(strict[OFFSET_BOUND_ROW]["pooled"]))
     if TIMER_ROW in strict:
         sec.text(_event_timing_text(strict))
     for name in ("population (smoothed)", "personalised fine-tune (smoothed), last 60 %"):
@@ -170,6 +173,20 @@ def _strict_tables(sec: Section, strict: Mapping[str, Any]) -> None:
                 strict_subject_rows(strict[name]),
                 f"per held-out subject, strict: {name}",
             )
+
+
+def _offset_bound_text(pooled: Mapping[str, float]) -> str:
+    """What the offset bound row says about the population ankle targets."""
+    target = TARGETS["population"]
+    return (
+        "The bound row is not an estimator: it takes each held-out subject's own mean "
+        "ankle error over the scored samples (their labels) out of the population "
+        "estimate, which is the most that a perfect reading of the wearer's offset could "
+        f"give. It scores {pooled['ankle_angle_deg']:.2f} deg and "
+        f"{pooled['ankle_velocity_dps']:.1f} deg/s against the population targets of "
+        f"{target['ankle_angle_deg']:g} deg and {target['ankle_velocity_dps']:g} deg/s. "
+        "What remains is how each person's curve differs in shape and timing."
+    )
 
 
 def _event_timing_text(strict: Mapping[str, Any]) -> str:
@@ -193,8 +210,8 @@ def _event_timing_text(strict: Mapping[str, Any]) -> str:
         f"{phase(FUSED_RANGE_ROW)} against the network's {phase(POP_RANGE_ROW)}. The blend "
         "(models/phase_fusion.py) is causal; the streaming runtime runs it when asked "
         "('anklegait stream --event-phase-from TRAIN', or event_phase.json in the model "
-        "folder), the generated C does not yet, and the targets table keeps the network's "
-        "own phase."
+        "folder, which 'anklegait train --event-phase' writes), the generated C runs it too, "
+        "and the targets table keeps the network's own phase."
     )
 
 
