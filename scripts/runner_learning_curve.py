@@ -50,8 +50,8 @@ def job(args: tuple[str, int, int, list[str], str]) -> None:
     warnings.simplefilter("ignore")
     real = real_rows(read_datasets([Path(data)]))
     subject = real.frame["subject"].astype(str)
-    runners = set(runners_of(real))
-    held = runners_of(real)[i]
+    ordered = runners_of(real)
+    runners, held = set(ordered), ordered[i]
     keep = ~subject.isin(runners) | subject.isin(train_runners)
     train_real, test = real.select(keep.to_numpy()), real.select((subject == held).to_numpy())
     template, _ = fit_template_to(train_real, seed=i)
