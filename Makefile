@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 ARGS ?=
 
-.PHONY: help demo test lint bench clean
+.PHONY: help demo test test-float lint bench clean
 
 help:  ## list the targets
 	@grep -E '^[a-z]+:.*##' Makefile | sed 's/:.*## /\t/'
@@ -23,6 +23,9 @@ demo: $(STAMP)  ## run the whole pipeline on the built-in defaults, write report
 
 test: $(STAMP)  ## run the test suite
 	$(BIN)/python -m pytest -n 2 -q $(ARGS)
+
+test-float: $(STAMP)  ## the float comparisons again on torch's portable kernels, one thread
+	ATEN_CPU_CAPABILITY=default OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q -m float_compare tests/runtime
 
 lint: $(STAMP)  ## ruff and mypy on the whole package
 	$(BIN)/ruff check src tests benchmarks examples

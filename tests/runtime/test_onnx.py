@@ -5,16 +5,17 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 
 from anklegait.data.dataset import Dataset
 from anklegait.models.features import window_inputs
 from anklegait.runtime import RuntimeModel
+from tests._float import NETWORK_ULPS, assert_ulps
 
 pytest.importorskip("onnxruntime", reason="the 'onnx' extra is not installed")
 
 
+@pytest.mark.float_compare
 @pytest.mark.parametrize("arch", ["ours", "paper"])
 def test_onnx_matches_the_runtime(
     arch: str, toy: Dataset, tmp_path: Path, request: pytest.FixtureRequest
@@ -29,12 +30,7 @@ def test_onnx_matches_the_runtime(
     assert path.is_file() and report["n_checked"] == len(x)
     got = onnx_predict(onnx_session(path), rm, x)
     ref = rm.predict_windows(x)
-    for name, values in ref.items():
-        d = got[name] - values
-        if name == "phase_pct":
-            d = np.mod(d + 50.0, 100.0) - 50.0
-        # float32 graph: 1e-5 absolute, relative for values above 1 (one ulp of 100 is 7.6e-6)
-        assert np.all(np.abs(d) <= 1e-5 * np.maximum(1.0, np.abs(values))), name
+    assert_ulps(got, ref, NETWORK_ULPS)  # onnxruntime's float32 kernels vs numpy's
     assert max(report["max_abs_error"].values()) < 1e-4
 
 

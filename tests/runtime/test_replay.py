@@ -14,18 +14,22 @@ from anklegait.runtime import RuntimeModel
 from anklegait.runtime.effect import filter_effect, step_delays_ms
 from anklegait.runtime.inject import Injection
 from anklegait.runtime.replay import fit_filter_params, replay
+from tests._float import NETWORK_ULPS, assert_ulps
 
 
+@pytest.mark.float_compare
 def test_clean_replay_without_filter_equals_the_smoothed_batch_model(
     ours_est: Any, toy: Dataset
 ) -> None:
     rm = RuntimeModel.from_estimator(ours_est)
     res = replay(rm, toy, post_filter=False)
     pred = smooth_predictions(toy.frame, ours_est.predict(toy))  # what evaluate scores
-    d = np.abs(res.pred.to_numpy() - pred.to_numpy())
-    d[:, 0] = np.abs(np.mod(res.pred["phase_pct"] - pred["phase_pct"] + 50.0, 100.0) - 50.0)
-    clamped = (pred["ankle_velocity_dps"].abs() > 323.0).to_numpy()
-    assert d[~clamped].max() < 1e-5
+    free = (pred["ankle_velocity_dps"].abs() <= 323.0).to_numpy()  # not at the motion clamp
+    assert_ulps(
+        {c: res.pred[c].to_numpy()[free] for c in pred.columns},
+        {c: pred[c].to_numpy()[free] for c in pred.columns},
+        NETWORK_ULPS,
+    )
     assert res.rejected_samples == 0 and res.dropped_samples == 0
     assert res.n_steps == len(toy.frame) and res.max_step_us > 0
 

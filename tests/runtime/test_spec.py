@@ -16,20 +16,12 @@ from anklegait.data.dataset import Dataset
 from anklegait.models.features import window_inputs
 from anklegait.runtime import RuntimeModel, RuntimeModelError, load_runtime_model
 from anklegait.runtime.spec import SIGNAL_SETS
+from tests._float import NETWORK_ULPS, assert_ulps
 
 REPO = Path(__file__).resolve().parents[2]
 
 
-def _max_diff(out: dict[str, np.ndarray], pred: Any) -> dict[str, float]:
-    diffs = {}
-    for col in pred.columns:
-        d = out[col] - pred[col].to_numpy()
-        if col == "phase_pct":
-            d = np.mod(d + 50.0, 100.0) - 50.0
-        diffs[col] = float(np.abs(d).max())
-    return diffs
-
-
+@pytest.mark.float_compare
 @pytest.mark.parametrize("arch", ["ours", "paper"])
 def test_batch_forward_equals_torch(
     arch: str, toy: Dataset, request: pytest.FixtureRequest
@@ -37,8 +29,8 @@ def test_batch_forward_equals_torch(
     est = request.getfixturevalue(f"{arch}_est")
     rm = RuntimeModel.from_estimator(est)
     out = rm.predict_windows(window_inputs(toy.frame, est.config_.window))
-    diffs = _max_diff(out, est.predict(toy))
-    assert max(diffs.values()) < 1e-5, diffs
+    pred = est.predict(toy)
+    assert_ulps(out, {c: pred[c].to_numpy() for c in pred.columns}, NETWORK_ULPS)
     assert rm.arch == arch and rm.n_inputs == est.config_.window.n_inputs
 
 

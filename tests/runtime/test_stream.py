@@ -17,12 +17,14 @@ from anklegait.models.smoothing import smooth_predictions
 from anklegait.runtime import RuntimeModel
 from anklegait.runtime.health import Health, MotionLimits, SampleFlag
 from anklegait.runtime.stream import StreamingEstimator
+from tests._float import NETWORK_ULPS, assert_ulps, by_name
 from tests.models.models_toydata import toy_cohort
 
 REPO = Path(__file__).resolve().parents[2]
 WIDE = MotionLimits((-1e6, 1e6), (-1e6, 1e6), (-1e6, 1e6))
 
 
+@pytest.mark.float_compare
 @pytest.mark.parametrize("arch", ["ours", "paper"])
 def test_stream_equals_smoothed_torch_over_10000_samples(
     arch: str, request: pytest.FixtureRequest
@@ -32,24 +34,21 @@ def test_stream_equals_smoothed_torch_over_10000_samples(
     assert len(ds.frame) >= 10_000
     pred = smooth_predictions(ds.frame, est.predict(ds))  # what evaluate scores
     se = StreamingEstimator(RuntimeModel.from_estimator(est), post_filter=False, limits=WIDE)
-    worst = np.zeros(4)
-    n = 0
+    got, want = [], []
     for _, g in ds.trials():
         se.reset()
-        truth = pred.loc[g.index].to_numpy()
+        want.append(pred.loc[g.index].to_numpy())
         for i, (t, imu) in enumerate(
             zip(g["time_s"], g[list(IMU_COLUMNS)].to_numpy(), strict=True)
         ):
             e = se.step(t, imu)
-            d = np.abs(e.values - truth[i])
-            d[0] = abs((e.values[0] - truth[i, 0] + 50.0) % 100.0 - 50.0)
-            worst = np.maximum(worst, d)
+            got.append(np.array(e.values))  # a copy: the estimator reuses its buffer
             warm = i < se._ring_len - 1  # the history still repeats the first sample
             assert e.health is (Health.DEGRADED if warm else Health.OK)
             assert bool(e.flags & SampleFlag.FILLED_HISTORY) == warm
-            n += 1
-    assert n >= 10_000
-    assert worst.max() < 1e-5, worst
+    assert len(got) >= 10_000
+    names = tuple(pred.columns)
+    assert_ulps(by_name(got, names), by_name(np.concatenate(want), names), NETWORK_ULPS)
 
 
 def test_importing_the_runtime_never_imports_torch() -> None:

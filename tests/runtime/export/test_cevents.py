@@ -11,10 +11,11 @@ import pytest
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.models.baselines.time_based import TimeBasedEstimator
 from anklegait.models.phase_fusion import PhaseFusionConfig, event_phase_params
-from anklegait.runtime.export.cgen import StepOptions, generate_c
+from anklegait.runtime.export.cgen import OUTPUTS, StepOptions, generate_c
 from anklegait.runtime.export.host import HostModel, build_host, write_sources
-from anklegait.runtime.export.report import max_abs_error, python_reference
+from anklegait.runtime.export.report import python_reference
 from anklegait.runtime.spec import RuntimeModel, RuntimeModelError
+from tests._float import STREAM_ULPS, assert_ulps, by_name
 from tests.models.baselines.gaitdata import SPEEDS, gait_cohort
 from tests.runtime.export.export_models import inject_faults, jittered_times, random_model
 
@@ -41,6 +42,7 @@ def _run(model: RuntimeModel, t: np.ndarray, imu: np.ndarray, tmp: Path) -> dict
     return {"out": out, "ref": ref, "health": health, "ref_health": ref_health}
 
 
+@pytest.mark.float_compare
 @pytest.mark.parametrize(("kind", "faults"), [("max", False), ("max", True), ("min", True)])
 def test_c_event_phase_matches_python(
     timer: TimeBasedEstimator, kind: str, faults: bool, tmp_path: Path
@@ -54,14 +56,14 @@ def test_c_event_phase_matches_python(
     if faults:
         t, imu = inject_faults(t, imu)
     res = _run(model, t, imu, tmp_path)
-    err = max_abs_error(res["out"], res["ref"])
-    assert err["phase_pct"] <= 1e-3, err
+    assert_ulps(by_name(res["out"], OUTPUTS[:1]), by_name(res["ref"], OUTPUTS[:1]), STREAM_ULPS)
     np.testing.assert_array_equal(res["health"], res["ref_health"])
     plain = _run(model.with_event_phase(None), t, imu, tmp_path / "plain")
     moved = np.abs(np.mod(res["out"][:, 0] - plain["out"][:, 0] + 50.0, 100.0) - 50.0)
     assert np.mean(moved > 0.01) > 0.5  # the timer is in use on most samples
 
 
+@pytest.mark.float_compare
 def test_c_event_phase_with_the_post_filter(timer: TimeBasedEstimator, tmp_path: Path) -> None:
     from anklegait.runtime.filter import FilterParams
 
@@ -78,7 +80,7 @@ def test_c_event_phase_with_the_post_filter(timer: TimeBasedEstimator, tmp_path:
     )
     t, imu = inject_faults(*_gait(seed=3))
     res = _run(model, t, imu, tmp_path)
-    assert max_abs_error(res["out"], res["ref"])["phase_pct"] <= 1e-3
+    assert_ulps(by_name(res["out"], OUTPUTS[:1]), by_name(res["ref"], OUTPUTS[:1]), STREAM_ULPS)
     np.testing.assert_array_equal(res["health"], res["ref_health"])
 
 

@@ -15,9 +15,11 @@ from anklegait.runtime.export.host import HostModel, build_host, write_sources
 from anklegait.runtime.export.kernels import PHASE_C
 from anklegait.runtime.export.toolchain import HOST_FLAGS, host_gcc, run_tool
 from anklegait.runtime.spec import RuntimeModel
+from tests._float import C_ULPS, assert_ulps, by_name
 from tests.runtime.export.export_models import random_model, sine_imu
 
 
+@pytest.mark.float_compare
 @pytest.mark.parametrize("arch", ["ours", "paper"])
 def test_network_matches_the_python_runtime_on_windows(
     arch: str, tmp_path: Path, request: pytest.FixtureRequest, toy: Any
@@ -31,13 +33,8 @@ def test_network_matches_the_python_runtime_on_windows(
     x = window_inputs(toy.frame, est.config_.window)[::4]
     got = host.forward_windows(x)
     ref = model.predict_windows(x)
-    for k, name in enumerate(OUTPUTS[:4]):
-        d = got[:, k] - ref[name]
-        if name == "phase_pct":
-            d = np.mod(d + 50.0, 100.0) - 50.0
-        assert np.abs(d).max() <= 1e-4, name
-    if arch == "ours":
-        assert np.abs(got[:, 4] - ref["phase_rate_pct_s"]).max() <= 1e-4
+    names = OUTPUTS if arch == "ours" else OUTPUTS[:4]  # the paper's net has no phase rate
+    assert_ulps(by_name(got[:, : len(names)], names), {k: ref[k] for k in names}, C_ULPS)
 
 
 def test_source_uses_no_heap_and_no_libm() -> None:

@@ -8,11 +8,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-from anklegait.runtime.export.cgen import StepOptions, generate_c
+from anklegait.runtime.export.cgen import OUTPUTS, StepOptions, generate_c
 from anklegait.runtime.export.host import HostModel, build_host, write_sources
-from anklegait.runtime.export.report import max_abs_error, python_reference
+from anklegait.runtime.export.report import python_reference
 from anklegait.runtime.filter import PostFilterFit
 from anklegait.runtime.spec import RuntimeModel
+from tests._float import STREAM_ULPS, by_name, ulps_by_name
 from tests.runtime.export.export_models import (
     inject_faults,
     jittered_times,
@@ -41,30 +42,26 @@ def _compare(
     t_us = np.rint(t * 1e6) * 1e-6  # what the C sees
     x = imu.astype(np.float32).astype(float)
     ref, ref_health = python_reference(model, t_us, x, options)
-    # float32 (C) against float64 (Python), relative to 1e-4 or 1e-6 of the value
-    d = np.abs(out[:, :4] - ref[:, :4])
-    d[:, 0] = np.abs(np.mod(out[:, 0] - ref[:, 0] + 50.0, 100.0) - 50.0)
-    rel = float((d / np.maximum(1e-4, 1e-6 * np.abs(ref[:, :4]))).max())
     return {
-        "err": max_abs_error(out, ref),
-        "rel": rel,
+        "ulps": ulps_by_name(by_name(out, OUTPUTS), by_name(ref, OUTPUTS)),
         "health": health,
         "ref_health": ref_health,
         "finite": bool(np.isfinite(out).all()),
     }
 
 
+@pytest.mark.float_compare
 def test_c_step_matches_python_on_recorded_samples(
     trained: RuntimeModel, recorded: tuple[np.ndarray, np.ndarray], tmp_path: Path
 ) -> None:
     t, imu = recorded
     t = jittered_times(len(t))  # the recorded values on a 100 Hz clock with jitter
     res = _compare(trained, t, imu, tmp_path)
-    for name in ("phase_pct", "speed_mps", "ankle_angle_deg", "ankle_velocity_dps"):
-        assert res["err"][name] <= 1e-4, (name, res["err"])
+    assert max(res["ulps"].values()) <= STREAM_ULPS, res["ulps"]
     np.testing.assert_array_equal(res["health"], res["ref_health"])
 
 
+@pytest.mark.float_compare
 @pytest.mark.parametrize(("arch", "speed_tau_s"), [("ours", 1.5), ("paper", 1.5), ("ours", 0.0)])
 def test_c_step_handles_faults_as_python(arch: str, speed_tau_s: float, tmp_path: Path) -> None:
     """NaN, infinity, out-of-range, spikes, a gap and a repeated timestamp: same outputs,
@@ -72,9 +69,7 @@ def test_c_step_handles_faults_as_python(arch: str, speed_tau_s: float, tmp_path
     model = random_model(24, arch=arch, seed=3)
     t, imu = inject_faults(jittered_times(400, seed=2), sine_imu(400, seed=2))
     res = _compare(model, t, imu, tmp_path, StepOptions(speed_tau_s=speed_tau_s))
-    # random untrained weights amplify float32 rounding (velocity ~1.2e-4 off); the 1e-4
-    # claim is the recorded-samples test with a trained network
-    assert res["rel"] <= 3.0, res["err"]
+    assert max(res["ulps"].values()) <= STREAM_ULPS, res["ulps"]
     assert res["finite"]
     np.testing.assert_array_equal(res["health"], res["ref_health"])
     assert {0, 1} <= set(res["health"].tolist())  # faults degrade, clean samples are ok
@@ -90,6 +85,7 @@ def test_stale_after_a_long_dropout(tmp_path: Path) -> None:
     assert res["health"][100] == 1  # the sample after the gap: degraded (filled history)
 
 
+@pytest.mark.float_compare
 @pytest.mark.parametrize("gap_s", [0.3, 1.0, 6.0])
 def test_c_speed_average_across_long_gaps(
     trained: RuntimeModel, gap_s: float, tmp_path: Path
@@ -103,5 +99,5 @@ def test_c_speed_average_across_long_gaps(
     keep[200 : 200 + n_gap] = False
     imu = sine_imu(n, seed=4)
     res = _compare(trained, t[keep], imu[keep], tmp_path)
-    assert res["err"]["speed_mps"] <= 1e-4, res["err"]
+    assert res["ulps"]["speed_mps"] <= STREAM_ULPS, res["ulps"]
     np.testing.assert_array_equal(res["health"], res["ref_health"])

@@ -8,11 +8,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-from anklegait.runtime.export.cgen import StepOptions, generate_c
+from anklegait.runtime.export.cgen import OUTPUTS, StepOptions, generate_c
 from anklegait.runtime.export.host import HostModel, build_host, write_sources
-from anklegait.runtime.export.report import BUDGET, max_abs_error, python_reference
+from anklegait.runtime.export.report import BUDGET, python_reference
 from anklegait.runtime.filter import PostFilterFit
 from anklegait.runtime.spec import RuntimeModel
+from tests._float import C_ULPS, STREAM_ULPS, assert_ulps, by_name
 from tests.runtime.export.export_models import jittered_times, random_model, sine_imu
 
 
@@ -24,6 +25,7 @@ def _build(model: RuntimeModel, tmp: Path, host: bool = True) -> Any:
     return src, M4FEmulator(build_m4f(tmp)), HostModel(build_host(tmp)) if host else None
 
 
+@pytest.mark.float_compare
 def test_m4f_matches_host_and_python_on_recorded_samples(
     arm_gcc: Path,
     ours_est: Any,
@@ -42,10 +44,8 @@ def test_m4f_matches_host_and_python_on_recorded_samples(
     ref, ref_health = python_reference(
         model, t_us, imu.astype(np.float32).astype(float), StepOptions()
     )
-    for name, err in max_abs_error(m_out, h_out).items():
-        assert err <= 1e-4, name
-    for name, err in list(max_abs_error(m_out, ref).items())[:4]:
-        assert err <= 1e-4, name
+    assert_ulps(by_name(m_out, OUTPUTS), by_name(h_out, OUTPUTS), C_ULPS)  # same C, two FPUs
+    assert_ulps(by_name(m_out, OUTPUTS), by_name(ref, OUTPUTS), STREAM_ULPS)
     np.testing.assert_array_equal(m_health, h_health)
     np.testing.assert_array_equal(m_health, ref_health)
     assert all(s.instructions > 0 and s.cycles > s.instructions for s in stats)
@@ -76,6 +76,7 @@ def test_board_budget_and_instructions_per_mac(
     assert stats[-1].by_class["fp_mac"] >= src.macs_per_step  # one vfma per MAC (+ padding)
 
 
+@pytest.mark.float_compare
 def test_m4f_runs_the_event_timed_phase_as_the_host(arm_gcc: Path, tmp_path: Path) -> None:
     """The event timer and the blend on the Cortex-M4F equal the host build; the timer's
     two 250-float rings are in the state."""
@@ -91,7 +92,7 @@ def test_m4f_runs_the_event_timed_phase_as_the_host(arm_gcc: Path, tmp_path: Pat
     m_out, m_health, _stats = emu.run(t, imu)
     h_out, h_health = host.run(t, imu)
     # the phase is the timer's business; the rest differ by kernel rounding of random weights
-    assert max_abs_error(m_out, h_out)["phase_pct"] <= 1e-3
+    assert_ulps(by_name(m_out, OUTPUTS[:1]), by_name(h_out, OUTPUTS[:1]), C_ULPS)
     np.testing.assert_array_equal(m_health, h_health)
     plain = host_run_without_events(model, t, imu, tmp_path / "plain")
     assert np.abs(m_out[-60:, 0] - plain[-60:, 0]).max() > 0.01  # a stride has been timed
