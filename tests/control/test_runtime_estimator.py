@@ -9,7 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from anklegait.control.estimator import EstimatorError, RuntimeEstimator, estimate_all
+from anklegait.control.estimator import (
+    EstimatorError,
+    GaitEstimator,
+    estimate_all,
+    load_streaming_estimator,
+)
 from anklegait.control.fieldtest import FieldTestConfig, run_field_test
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.data.synth import synthesize_cohort
@@ -29,7 +34,8 @@ def model_path(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_runtime_estimator_streams_finite_estimates(model_path: Path) -> None:
     ds = synthesize_cohort(n_subjects=1, speeds_mps=[1.2], ramps=False, seed=9, duration_s=4.0)
     imu = ds.frame[list(IMU_COLUMNS)].to_numpy(float)
-    out = estimate_all(RuntimeEstimator(model_path), imu)
+    est: GaitEstimator = load_streaming_estimator(model_path)  # the runtime meets the contract
+    out = estimate_all(est, imu)
     assert out.shape == (imu.shape[0], 4)
     assert np.isfinite(out[10:]).all()
     assert out[10:, 0].min() >= 0.0 and out[10:, 0].max() < 100.0
@@ -37,11 +43,11 @@ def test_runtime_estimator_streams_finite_estimates(model_path: Path) -> None:
 
 def test_field_test_with_the_runtime(model_path: Path) -> None:
     r = run_field_test(FieldTestConfig(speed_mps=1.2, cycles=3, model_path=str(model_path)))
-    assert r.used["estimator"] == RuntimeEstimator.name
+    assert r.used["estimator"] == "runtime streaming estimator"
     assert np.isfinite(r.metrics["angle_rms_error_deg"])
     assert r.metrics["peak_current_a"] > 0
 
 
 def test_missing_model_is_a_clear_error(tmp_path: Path) -> None:
     with pytest.raises(EstimatorError, match="no such model"):
-        RuntimeEstimator(tmp_path / "nope")
+        load_streaming_estimator(tmp_path / "nope")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from anklegait.hardware.sim.trial import ImuTrial, synthetic_trial
+from anklegait.hardware.simulated.trial import ImuTrial, synthetic_trial
 
 
 @pytest.fixture(scope="session")

@@ -12,11 +12,11 @@ from anklegait.hardware.devices import CONTROL_MODES, ControlModeError, CubeMars
 from anklegait.hardware.devices.base import DeviceNotStartedError
 from anklegait.hardware.devices.loadcell import SerialLoadcell
 from anklegait.hardware.protocols import wit
-from anklegait.hardware.sim.imu import SimulatedImu
-from anklegait.hardware.sim.loadcell import SimulatedLoadcell
-from anklegait.hardware.sim.motor import BELT_RATIO, SimulatedMotor
-from anklegait.hardware.sim.prosthesis import plant_and_pid
-from anklegait.hardware.sim.trial import ImuTrial
+from anklegait.hardware.simulated.imu import SimulatedImu
+from anklegait.hardware.simulated.loadcell import SimulatedLoadcell
+from anklegait.hardware.simulated.motor import BELT_RATIO, SimulatedMotor
+from anklegait.hardware.simulated.prosthesis import plant_and_pid
+from anklegait.hardware.simulated.trial import ImuTrial
 from anklegait.hardware.transport import SerialTransport
 
 CLOCK = time.monotonic
@@ -57,7 +57,7 @@ def test_imu_configuration_and_register_read(trial: ImuTrial) -> None:
 
 
 def test_nan_words_become_nan(trial: ImuTrial) -> None:
-    from anklegait.hardware.sim.faults import Fault
+    from anklegait.hardware.simulated.faults import Fault
 
     with SimulatedImu(trial, CLOCK, [Fault("imu-nan", 0.0, 10.0)]) as sim:
         sim.epoch = CLOCK()

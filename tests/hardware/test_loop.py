@@ -16,8 +16,8 @@ from anklegait.hardware.log import read_log
 from anklegait.hardware.loop import LoopConfig
 from anklegait.hardware.safety import SafetyConfig
 from anklegait.hardware.session import SessionConfig, run_session
-from anklegait.hardware.sim.faults import Fault, parse_fault
-from anklegait.hardware.sim.trial import ImuTrial
+from anklegait.hardware.simulated.faults import Fault, parse_fault
+from anklegait.hardware.simulated.trial import ImuTrial
 
 SAFE_WITHIN_S = 0.1
 

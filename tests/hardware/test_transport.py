@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from anklegait.hardware.sim.pty_device import PtyDevice
+from anklegait.hardware.simulated.pty_device import PtyDevice
 from anklegait.hardware.transport import LinkLostError, SerialTransport
 
 

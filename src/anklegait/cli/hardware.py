@@ -26,7 +26,7 @@ def _load_estimator(model: Path, rate_hz: float, stale_s: float) -> Any:
 
 def _recorded(folder: Path) -> Any:
     from anklegait.data.dataset import read_dataset
-    from anklegait.hardware.sim.trial import first_trial
+    from anklegait.hardware.simulated.trial import first_trial
 
     return first_trial(read_dataset(folder))
 
@@ -99,7 +99,7 @@ def run(
     from anklegait.hardware.protocols.cubemars import Framing
     from anklegait.hardware.safety import SafetyConfig
     from anklegait.hardware.session import SessionConfig, run_session
-    from anklegait.hardware.sim.faults import parse_fault
+    from anklegait.hardware.simulated.faults import parse_fault
 
     try:
         if framing not in ("v3", "old"):

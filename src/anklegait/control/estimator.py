@@ -1,59 +1,94 @@
-"""High level: the gait estimator behind a small streaming interface.
+"""The one streaming-estimator contract of the control stack, and the label-replay stand-in.
 
-``update(imu_row) -> GaitEstimate`` once per IMU sample (100 Hz). With a trained model the
-real-time estimator of ``anklegait.runtime`` runs through :class:`RuntimeEstimator`; without
-one :class:`LabelReplayEstimator` stands in: it replays the trial's recorded labels with a
-stated delay and a smooth Gaussian error (seeded).
+Every consumer of gait estimates (the simulated field test, the hardware loop, the Open-Source
+Leg adapter) talks to a :class:`GaitEstimator`: ``step(time_s, imu6)`` once per IMU sample
+(100 Hz) returns an :class:`~anklegait.runtime.stream.Estimate` (phase %, speed m/s, ankle
+angle deg, ankle velocity deg/s, and a :class:`~anklegait.runtime.health.Health`), and
+``health_at(now_s)`` says between samples whether the latest estimate may still be used. The
+runtime's :class:`~anklegait.runtime.stream.StreamingEstimator` (a trained network) is one
+(:func:`load_streaming_estimator`); :class:`LabelReplayEstimator` replays recorded labels with
+a stated delay and a smooth, seeded error, so that a test isolates the actuator or exercises
+the loop and its safety without a trained model (it measures nothing about estimation).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NamedTuple, Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import lfilter
 
 from anklegait.errors import AnkleGaitError
+from anklegait.runtime.health import Health, SampleFlag
+from anklegait.runtime.stream import STREAM_OUTPUTS, Estimate, StreamingEstimator
 
 Array = NDArray[np.float64]
+
+__all__ = [
+    "STREAM_OUTPUTS",
+    "Estimate",
+    "EstimatorError",
+    "GaitEstimator",
+    "Health",
+    "LabelReplayEstimator",
+    "estimate_all",
+    "load_streaming_estimator",
+]
 
 
 class EstimatorError(AnkleGaitError):
     """The estimator cannot run on this input."""
 
 
-class GaitEstimate(NamedTuple):
-    """One estimate: gait phase (%), speed (m/s), ankle angle (deg) and velocity (deg/s)."""
-
-    phase_pct: float
-    speed_mps: float
-    ankle_angle_deg: float
-    ankle_velocity_dps: float
-
-
-class StreamingEstimator(Protocol):
-    """What the middle level needs from the high level."""
+class GaitEstimator(Protocol):
+    """What the middle level and the loops need from the high level."""
 
     name: str
 
     def reset(self) -> None:
-        """Forget the history."""
+        """Forget the history (a restart)."""
+        ...
 
-    def update(self, imu_row: Array) -> GaitEstimate:
-        """One IMU sample (the six shank signals) in, one estimate out."""
+    def step(self, time_s: float, imu: Sequence[float] | Array) -> Estimate:
+        """One IMU sample (six shank signals, deg and deg/s) taken at ``time_s`` (s)."""
+        ...
+
+    def health_at(self, now_s: float) -> Health:
+        """Health of the latest estimate at ``now_s`` (stale when nothing came for long)."""
+        ...
+
+
+def load_streaming_estimator(model: Any, rate_hz: float = 100.0) -> StreamingEstimator:
+    """The runtime's streaming estimator of ``model``: a ``RuntimeModel``, a model folder or
+    a ``.npz`` runtime model (with the post-filter and event timer it carries)."""
+    from anklegait.runtime.spec import RuntimeModel, load_runtime_model
+
+    if not isinstance(model, RuntimeModel):
+        path = Path(model)
+        if not path.exists():
+            raise EstimatorError(f"{path}: no such model folder or runtime model file")
+        model = RuntimeModel.from_model_dir(path) if path.is_dir() else load_runtime_model(path)
+    return StreamingEstimator(model, rate_hz=rate_hz)
 
 
 class LabelReplayEstimator:
-    """Stand-in estimator: the recorded labels, delayed by ``delay_s`` with Gaussian noise.
+    """Stand-in estimator: the recorded labels ``delay_s`` late, plus smooth Gaussian noise.
 
-    Defaults: 20 ms delay (two samples at 100 Hz: one IMU frame + one network evaluation on
-    the STM32), angle error 1° and velocity error 10 °/s (sd), low-pass filtered with a
-    ``noise_time_constant_s`` of 50 ms (a network's error wanders smoothly with its smooth
-    IMU inputs; white noise at 100 Hz would not) — ASSUMPTIONS of a good estimator, well
-    below the seed's 5° / 53 °/s RMSE, so that the field test isolates the actuator.
+    ``labels``: ``(n, 4)`` phase (%), speed (m/s), ankle angle (deg), velocity (deg/s) at
+    ``rate_hz``; sample ``k`` is the one at ``t0_s + k / rate_hz``. Past the last label the
+    replay holds it, or starts over when ``wrap`` (a looped trial). A non-finite IMU sample
+    makes the estimate ``degraded`` (the last values held); no sample for ``stale_after_s``
+    makes :meth:`health_at` ``stale``.
+
+    Noise defaults: angle 1° and velocity 10 °/s (sd), low-pass filtered with a 50 ms
+    ``noise_time_constant_s`` (a network's error wanders smoothly with its smooth IMU inputs;
+    white noise at 100 Hz would not); delay 20 ms (one IMU frame + one network evaluation on
+    the STM32). These are ASSUMPTIONS of a good estimator, well below the seed's 5° / 53 °/s,
+    so that the field test isolates the actuator.
     """
 
     name = "label replay"
@@ -67,95 +102,80 @@ class LabelReplayEstimator:
         velocity_noise_dps: float = 10.0,
         seed: int = 0,
         noise_time_constant_s: float = 0.05,
+        *,
+        t0_s: float = 0.0,
+        wrap: bool = False,
+        stale_after_s: float = 0.05,
     ) -> None:
-        self.noise_time_constant_s = noise_time_constant_s
-        self.labels = labels
+        self.labels = np.asarray(labels, dtype=np.float64)
         self.rate_hz = rate_hz
         self.delay_s = delay_s
         self.angle_noise_deg = angle_noise_deg
         self.velocity_noise_dps = velocity_noise_dps
         self.seed = seed
-        if labels.ndim != 2 or labels.shape[1] != 4 or labels.shape[0] < 2:
+        self.noise_time_constant_s = noise_time_constant_s
+        self.t0_s = t0_s
+        self.wrap = wrap
+        self.stale_after_s = stale_after_s
+        if self.labels.ndim != 2 or self.labels.shape[1] != 4 or self.labels.shape[0] < 2:
             raise EstimatorError(
                 f"labels: need an (n >= 2, 4) array of phase, speed, angle, velocity, got "
-                f"{labels.shape}"
+                f"{self.labels.shape}"
             )
         self.reset()
 
     def reset(self) -> None:
-        """Back to the first sample, same noise sequence."""
-        self._k = 0
-        rng = np.random.default_rng(self.seed)
+        """Back to the first sample, same noise sequence; stale until a sample comes."""
         n = self.labels.shape[0]
-        a = math.exp(-1.0 / (self.rate_hz * max(self.noise_time_constant_s, 1e-9)))
-        white = rng.standard_normal((n, 2)) * math.sqrt(1.0 - a * a)
-        white[0] = rng.standard_normal(2)
-        # AR(1) z[k] = a·z[k−1] + w[k]: unit variance, correlation time noise_time_constant_s
-        z = lfilter([1.0], [1.0, -a], white, axis=0)
-        self._noise = z * [self.angle_noise_deg, self.velocity_noise_dps]
+        self._noise = np.zeros((n, 4))
+        if self.angle_noise_deg or self.velocity_noise_dps:
+            rng = np.random.default_rng(self.seed)
+            a = math.exp(-1.0 / (self.rate_hz * max(self.noise_time_constant_s, 1e-9)))
+            white = rng.standard_normal((n, 2)) * math.sqrt(1.0 - a * a)
+            white[0] = rng.standard_normal(2)
+            # AR(1) z[k] = a·z[k−1] + w[k]: unit variance, correlation time noise_time_constant_s
+            z = lfilter([1.0], [1.0, -a], white, axis=0)
+            self._noise[:, 2:] = z * [self.angle_noise_deg, self.velocity_noise_dps]
+        self._last_good_s = -math.inf
+        self._last = self._estimate(math.nan, np.zeros(4), Health.STALE, SampleFlag.NONE)
 
-    def update(self, imu_row: Array) -> GaitEstimate:
-        """The label ``delay_s`` ago plus noise (the IMU row is not used)."""
-        lag = round(self.delay_s * self.rate_hz)
-        k = min(max(self._k - lag, 0), self.labels.shape[0] - 1)
-        self._k += 1
-        ph, v, a, w = self.labels[k]
-        na, nw = self._noise[k]
-        return GaitEstimate(float(ph), float(v), float(a + na), float(w + nw))
+    @staticmethod
+    def _estimate(time_s: float, values: Array, health: Health, flags: SampleFlag) -> Estimate:
+        return Estimate(time_s, values, values.copy(), math.nan, health, flags)
+
+    def _index(self, time_s: float) -> int:
+        n = self.labels.shape[0]
+        k = round((time_s - self.t0_s) * self.rate_hz) - round(self.delay_s * self.rate_hz)
+        return k % n if self.wrap else min(max(k, 0), n - 1)
+
+    def step(self, time_s: float, imu: Sequence[float] | Array) -> Estimate:
+        """The label of the sample at ``time_s`` ``delay_s`` ago plus noise (the IMU only
+        sets the health)."""
+        held = self._last.values.copy()
+        if not all(math.isfinite(x) for x in imu):
+            self._last = self._estimate(time_s, held, Health.DEGRADED, SampleFlag.NONFINITE)
+            return self._last
+        k = self._index(time_s)
+        values = self.labels[k] + self._noise[k]
+        if not np.isfinite(values).all():  # a gap in the recording: hold, no velocity
+            values = np.array([held[0], held[1], held[2], 0.0])
+        self._last_good_s = time_s
+        self._last = self._estimate(time_s, values, Health.OK, SampleFlag.NONE)
+        return self._last
+
+    def health_at(self, now_s: float) -> Health:
+        """``stale`` after ``stale_after_s`` without a good sample, else the last health."""
+        if now_s - self._last_good_s > self.stale_after_s:
+            return Health.STALE
+        return self._last.health
 
 
-def estimate_all(est: StreamingEstimator, imu: Array) -> Array:
-    """Run ``est`` over every row of ``imu``; (n, 4) array of estimates (NaN kept)."""
+def estimate_all(est: GaitEstimator, imu: Array, rate_hz: float = 100.0) -> Array:
+    """Run ``est`` from a reset over every row of ``imu`` (sample ``k`` at ``k / rate_hz``);
+    ``(n, 4)`` estimates, NaN where the estimate is stale (the middle level then holds)."""
     est.reset()
     out = np.empty((imu.shape[0], 4))
     for k in range(imu.shape[0]):
-        e = est.update(imu[k])
-        out[k] = (e.phase_pct, e.speed_mps, e.ankle_angle_deg, e.ankle_velocity_dps)
+        e = est.step(k / rate_hz, imu[k])
+        out[k] = math.nan if e.health is Health.STALE else e.values
     return out
-
-
-def finite(e: GaitEstimate) -> bool:
-    """True when every field of ``e`` is finite."""
-    return all(math.isfinite(v) for v in e)
-
-
-class RuntimeEstimator:
-    """The real-time estimator of ``anklegait.runtime`` behind the small interface.
-
-    ``model``: a ``RuntimeModel``, a model folder or a ``.npz`` runtime model. Samples are
-    time-stamped at ``rate_hz``; while the runtime's health is ``stale`` the estimate is NaN,
-    so the middle level holds its last reference instead of moving the motor.
-    """
-
-    name = "runtime streaming estimator"
-
-    def __init__(self, model: Any, rate_hz: float = 100.0) -> None:
-        from anklegait.runtime.spec import RuntimeModel, load_runtime_model
-        from anklegait.runtime.stream import StreamingEstimator as _Runtime
-
-        if not isinstance(model, RuntimeModel):
-            path = Path(model)
-            if not path.exists():
-                raise EstimatorError(f"{path}: no such model folder or runtime model file")
-            model = RuntimeModel.from_model_dir(path) if path.is_dir() else load_runtime_model(path)
-        self.model = model
-        self.rate_hz = rate_hz
-        self._rt = _Runtime(model, rate_hz=rate_hz)
-        self._k = 0
-
-    def reset(self) -> None:
-        """Restart the stream."""
-        self._rt.reset()
-        self._k = 0
-
-    def update(self, imu_row: Array) -> GaitEstimate:
-        """One sample through the runtime; NaN while its health is stale."""
-        from anklegait.runtime.health import Health
-
-        e = self._rt.step(self._k / self.rate_hz, imu_row)
-        self._k += 1
-        if e.health == Health.STALE:
-            nan = math.nan
-            return GaitEstimate(nan, nan, nan, nan)
-        v = e.values
-        return GaitEstimate(float(v[0]), float(v[1]), float(v[2]), float(v[3]))

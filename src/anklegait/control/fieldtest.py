@@ -22,10 +22,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.control.estimator import (
+    GaitEstimator,
     LabelReplayEstimator,
-    RuntimeEstimator,
-    StreamingEstimator,
     estimate_all,
+    load_streaming_estimator,
 )
 from anklegait.control.midlevel import MidLevel
 from anklegait.control.servo import ServoTrace, run_servo
@@ -175,7 +175,7 @@ def _to_1k(x100: Array, n: int, per: int, wrap: float | None = None) -> Array:
 def run_field_test(
     cfg: FieldTestConfig,
     load: AnkleLoad | None = None,
-    estimator: StreamingEstimator | None = None,
+    estimator: GaitEstimator | None = None,
 ) -> FieldTestResult:
     """Run one field test; see the module docstring."""
     p = cfg.prosthesis()
@@ -184,9 +184,9 @@ def run_field_test(
     g = tun.gains
     imu, labels, stride_s = _trial(cfg)
     if estimator is not None:
-        est: StreamingEstimator = estimator
+        est: GaitEstimator = estimator
     elif cfg.model_path is not None:
-        est = RuntimeEstimator(cfg.model_path)
+        est = load_streaming_estimator(cfg.model_path)
     else:
         est = LabelReplayEstimator(labels, delay_s=cfg.estimator_delay_s, seed=cfg.seed)
     estimates = estimate_all(est, imu)

@@ -25,10 +25,10 @@ from typing import Any
 
 import numpy as np
 
+from anklegait.control.estimator import GaitEstimator
 from anklegait.hardware.devices.base import CONTROL_MODES
 from anklegait.hardware.devices.imu import WitImu
 from anklegait.hardware.devices.motor import CubeMarsActuator
-from anklegait.hardware.estimation import HEALTH_CODES, OnlineEstimator, health_name
 from anklegait.hardware.log import TickLog
 from anklegait.hardware.safety import (
     REASONS,
@@ -38,6 +38,15 @@ from anklegait.hardware.safety import (
     SafetyConfig,
     Supervisor,
 )
+
+#: The estimate's health as the tick log stores it.
+HEALTH_CODES = {"ok": 0, "degraded": 1, "stale": 2}
+
+
+def health_name(h: Any) -> str:
+    """``"ok"``/``"degraded"``/``"stale"`` from a string or a str-valued enum."""
+    return str(getattr(h, "value", h))
+
 
 LOG_COLUMNS: tuple[str, ...] = (
     "t_s", "tick", "lag_ms", "step_ms", "imu_age_ms",
@@ -133,7 +142,7 @@ class ControlLoop:
         self,
         imu: WitImu,
         motor: CubeMarsActuator,
-        estimator: OnlineEstimator,
+        estimator: GaitEstimator,
         config: LoopConfig = LoopConfig(),
         log: TickLog | None = None,
         clock: Callable[[], float] = time.monotonic,

@@ -18,18 +18,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from anklegait.control.estimator import GaitEstimator, LabelReplayEstimator
 from anklegait.errors import AnkleGaitError
 from anklegait.hardware.devices.imu import WitImu
 from anklegait.hardware.devices.motor import CubeMarsActuator
-from anklegait.hardware.estimation import LabelReplayEstimator, OnlineEstimator
 from anklegait.hardware.log import TickLog
 from anklegait.hardware.loop import LOG_COLUMNS, ControlLoop, LoopConfig, TickView
 from anklegait.hardware.protocols.cubemars import Framing
 from anklegait.hardware.realtime import set_realtime
 from anklegait.hardware.safety import FaultEvent
-from anklegait.hardware.sim.faults import Fault
-from anklegait.hardware.sim.process import SimProcess
-from anklegait.hardware.sim.trial import ImuTrial, synthetic_trial
+from anklegait.hardware.simulated.faults import Fault
+from anklegait.hardware.simulated.process import SimProcess
+from anklegait.hardware.simulated.trial import ImuTrial, synthetic_trial
 from anklegait.hardware.transport import SerialTransport
 
 #: An injected fault is matched to the first event detected within this time of its onset.
@@ -60,7 +60,7 @@ class SessionConfig:
 def _physics(cfg: SessionConfig, trial: ImuTrial) -> tuple[Any, Any, float, Any, dict[str, Any]]:
     """Plant (``anklegait.sim``), tuned driver PID (``anklegait.control``), current limit (A),
     load array (Nm per trial sample) and what was used."""
-    from anklegait.hardware.sim.prosthesis import prosthesis_sim
+    from anklegait.hardware.simulated.prosthesis import prosthesis_sim
 
     ps = prosthesis_sim(trial, cfg.actuator, cfg.body_mass_kg, cfg.load)
     return ps.plant, ps.pid, ps.current_limit_a, ps.load_nm, ps.used
@@ -71,8 +71,8 @@ def _sim_devices(
     cfg: SessionConfig, trial: ImuTrial, clock: Callable[[], float]
 ) -> Iterator[tuple[str, str, SimProcess, dict[str, Any]]]:
     """Build the simulated IMU and motor and serve them from a child process."""
-    from anklegait.hardware.sim.imu import SimulatedImu
-    from anklegait.hardware.sim.motor import SimulatedMotor
+    from anklegait.hardware.simulated.imu import SimulatedImu
+    from anklegait.hardware.simulated.motor import SimulatedMotor
 
     directory = Path(tempfile.mkdtemp(prefix="anklegait-sim-"))
     plant, pid, limit_a, load_nm, used = _physics(cfg, trial)
@@ -160,7 +160,7 @@ def _signals(loop: ControlLoop) -> Callable[[], None]:
 
 def run_session(
     cfg: SessionConfig,
-    estimator: OnlineEstimator | None = None,
+    estimator: GaitEstimator | None = None,
     on_tick: Callable[[TickView], None] | None = None,
     on_loop: Callable[[ControlLoop], None] | None = None,
     keep_sims: dict[str, Any] | None = None,
@@ -197,7 +197,13 @@ def run_session(
         if estimator is None:
             assert trial is not None
             estimator = LabelReplayEstimator(
-                trial, t0_s=0.0, stale_after_s=cfg.loop.safety.imu_stale_s
+                trial.labels(),
+                rate_hz=trial.rate_hz,
+                delay_s=0.0,
+                angle_noise_deg=0.0,
+                velocity_noise_dps=0.0,
+                wrap=True,
+                stale_after_s=cfg.loop.safety.imu_stale_s,
             )
         meta = {
             "sim": cfg.sim,

@@ -162,6 +162,9 @@ class StreamingEstimator:
     constant (s) of the output speed's average (:class:`SpeedAverage`; 0: off).
     """
 
+    #: What the field test and the loops call this estimator (``GaitEstimator.name``).
+    name = "runtime streaming estimator"
+
     def __init__(
         self,
         model: RuntimeModel,

@@ -29,7 +29,7 @@ def hardware_section(
     from anklegait.hardware.log_plot import plot_log
     from anklegait.hardware.loop import LoopConfig
     from anklegait.hardware.session import SessionConfig, run_session
-    from anklegait.hardware.sim.faults import parse_fault
+    from anklegait.hardware.simulated.faults import parse_fault
 
     work.mkdir(parents=True, exist_ok=True)
     cfg = SessionConfig(

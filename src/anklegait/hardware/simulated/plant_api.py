@@ -1,6 +1,6 @@
 """What the simulated motor needs from a plant and a driver PID (``anklegait.sim.plant.Plant``
 and ``anklegait.control.lowlevel.PositionPid`` provide them, see
-:mod:`anklegait.hardware.sim.prosthesis`)."""
+:mod:`anklegait.hardware.simulated.prosthesis`)."""
 
 from __future__ import annotations
 

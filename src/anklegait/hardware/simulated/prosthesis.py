@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from anklegait.hardware.sim.trial import ImuTrial
+from anklegait.hardware.simulated.trial import ImuTrial
 
 
 @dataclass

@@ -6,8 +6,8 @@ import math
 from pathlib import Path
 
 from anklegait.hardware.protocols import loadcell as lc
-from anklegait.hardware.sim.pty_device import Clock, PtyDevice
-from anklegait.hardware.sim.trial import ImuTrial
+from anklegait.hardware.simulated.pty_device import Clock, PtyDevice
+from anklegait.hardware.simulated.trial import ImuTrial
 
 
 class SimulatedLoadcell(PtyDevice):

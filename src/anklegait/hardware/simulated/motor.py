@@ -19,9 +19,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 from anklegait.hardware.protocols import cubemars as cm
-from anklegait.hardware.sim.faults import Fault
-from anklegait.hardware.sim.plant_api import PidLike, PlantLike
-from anklegait.hardware.sim.pty_device import Clock, PtyDevice
+from anklegait.hardware.simulated.faults import Fault
+from anklegait.hardware.simulated.plant_api import PidLike, PlantLike
+from anklegait.hardware.simulated.pty_device import Clock, PtyDevice
 
 DRIVER_DT_S = 0.001
 #: Belt ratio between the motor's output shaft (encoder) and the ankle (83:18).

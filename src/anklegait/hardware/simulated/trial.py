@@ -44,6 +44,12 @@ class ImuTrial:
         """Number of samples."""
         return int(self.angles_deg.shape[0])
 
+    def labels(self) -> Array:
+        """``(n, 4)``: phase (%), speed (m/s), ankle angle (deg) and its forward-difference
+        velocity (deg/s, the trial repeating): what a label-replay estimator plays back."""
+        vel = (np.roll(self.ankle_angle_deg, -1) - self.ankle_angle_deg) * self.rate_hz
+        return np.column_stack([self.phase_pct, self.speed_mps, self.ankle_angle_deg, vel])
+
     def index_at(self, t_s: float) -> int:
         """Sample index at time ``t_s`` (the trial repeats)."""
         return int(t_s * self.rate_hz) % self.n

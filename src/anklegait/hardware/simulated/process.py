@@ -16,7 +16,7 @@ import os
 from dataclasses import dataclass, field
 from typing import Any
 
-from anklegait.hardware.sim.pty_device import PtyDevice
+from anklegait.hardware.simulated.pty_device import PtyDevice
 
 
 @dataclass

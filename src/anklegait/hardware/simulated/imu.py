@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from anklegait.hardware.protocols import wit
-from anklegait.hardware.sim.faults import Fault
-from anklegait.hardware.sim.pty_device import Clock, PtyDevice
-from anklegait.hardware.sim.trial import ImuTrial
+from anklegait.hardware.simulated.faults import Fault
+from anklegait.hardware.simulated.pty_device import Clock, PtyDevice
+from anklegait.hardware.simulated.trial import ImuTrial
 
 #: The word a saturated or invalid WIT channel carries.
 INVALID_WORD = -32768
