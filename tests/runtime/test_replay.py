@@ -24,10 +24,9 @@ def test_clean_replay_without_filter_equals_the_smoothed_batch_model(
     rm = RuntimeModel.from_estimator(ours_est)
     res = replay(rm, toy, post_filter=False)
     pred = smooth_predictions(toy.frame, ours_est.predict(toy))  # what evaluate scores
-    free = (pred["ankle_velocity_dps"].abs() <= 323.0).to_numpy()  # not at the motion clamp
     assert_ulps(
-        {c: res.pred[c].to_numpy()[free] for c in pred.columns},
-        {c: pred[c].to_numpy()[free] for c in pred.columns},
+        {c: res.pred[c].to_numpy() for c in pred.columns},
+        {c: pred[c].to_numpy() for c in pred.columns},
         NETWORK_ULPS,
     )
     assert res.rejected_samples == 0 and res.dropped_samples == 0
@@ -70,3 +69,34 @@ def test_held_raw_equals_a_replay_without_the_filter(ours_est: Any, toy: Dataset
     filt = replay(rm, toy, post_filter=params, inject=inj, seed=5)
     plain = replay(rm, toy, post_filter=False, inject=inj, seed=5, speed_tau_s=0.0)
     assert np.array_equal(filt.held_raw(toy).to_numpy(), plain.pred.to_numpy())
+
+
+@pytest.mark.float_compare
+@pytest.mark.parametrize(
+    ("arch", "velocity_mode"),
+    [("ours", "mean"), ("ours", "direct"), ("ours", "chain"), ("paper", "mean")],
+)
+def test_the_device_streams_what_evaluate_scores_on_train_defaults_and_real_runs(
+    arch: str, velocity_mode: str, real_dataset: Dataset
+) -> None:
+    """The model ``train`` makes (the documented defaults: width 192, its velocity mode),
+    trained briefly on the shared recordings, streamed with the runtime's default limits:
+    the device outputs what ``evaluate`` scores, to float32 rounding, also where runners'
+    ankles move faster than the actuator (the estimate is the wearer's, the middle level
+    limits what the motor is asked)."""
+    from anklegait.models.estimator import NetworkEstimator
+    from anklegait.models.networks import default_config
+
+    mode = {"velocity_mode": velocity_mode} if arch == "ours" else {}
+    config = default_config(arch, epochs=1, epoch_samples=20_000, **mode)
+    est = NetworkEstimator(config=config, seed=0).fit(real_dataset)
+    fast = real_dataset.select((real_dataset.frame["speed_mps"] >= 3.0).to_numpy())
+    res = replay(RuntimeModel.from_estimator(est), fast, post_filter=False)
+    pred = smooth_predictions(fast.frame, est.predict(fast))  # what evaluate scores
+    if arch == "ours":  # the paper's net, one epoch in physical units, is still near 0
+        assert (pred["ankle_velocity_dps"].abs() > 400.0).mean() > 0.01  # beyond the actuator
+    assert_ulps(
+        {c: res.pred[c].to_numpy() for c in pred.columns},
+        {c: pred[c].to_numpy() for c in pred.columns},
+        NETWORK_ULPS,
+    )

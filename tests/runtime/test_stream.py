@@ -33,7 +33,8 @@ def test_stream_equals_smoothed_torch_over_10000_samples(
     ds = toy_cohort(n_subjects=6, speeds=(1.0, 2.0, 3.0), seed=3)
     assert len(ds.frame) >= 10_000
     pred = smooth_predictions(ds.frame, est.predict(ds))  # what evaluate scores
-    se = StreamingEstimator(RuntimeModel.from_estimator(est), post_filter=False, limits=WIDE)
+    # the device's own limits: evaluate (smooth_predictions) clamps the same way
+    se = StreamingEstimator(RuntimeModel.from_estimator(est), post_filter=False)
     got, want = [], []
     for _, g in ds.trials():
         se.reset()
@@ -163,7 +164,7 @@ def test_outputs_are_clamped_to_the_motion_range(ours_est: Any) -> None:
         e = se.step(t[i], x[i])
     assert e.ankle_angle_deg == 50.0 and e.speed_mps == 0.0
     assert e.flags & SampleFlag.CLAMPED and e.health is Health.OK
-    assert abs(e.ankle_velocity_dps) <= math.degrees(5.65) + 1e-9
+    assert abs(e.ankle_velocity_dps) <= 1500.0 + 1e-9
 
 
 def test_limits_are_validated() -> None:

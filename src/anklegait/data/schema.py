@@ -29,6 +29,19 @@ IMU_COLUMNS: tuple[str, ...] = (
 #: ankle angle (deg, dorsiflexion positive) and ankle angular velocity (deg/s).
 LABEL_COLUMNS: tuple[str, ...] = ("phase_pct", "speed_mps", "ankle_angle_deg", "ankle_velocity_dps")
 
+#: The plausible range of each estimated label: what the device clamps an estimate to and what
+#: ``evaluate`` scores (``runtime.health.MotionLimits`` takes its defaults from here). Speed
+#: 0-5.5 m/s (the seed's data reach 5 m/s); ankle ±50° (the prosthesis's motion range, seed
+#: Table 1; the recordings span -36 to +32°); ankle velocity ±1500 deg/s, the wearer's, not
+#: the actuator's: the recordings reach 1,097 deg/s at 5 m/s (HamnerDelp2013), and the
+#: actuator's ±323.7 deg/s (Table 1) is applied where the motor is commanded (the middle
+#: level's rate limit, the loop's command limiter), not to the estimate.
+ESTIMATE_RANGES: dict[str, tuple[float, float]] = {
+    "speed_mps": (0.0, 5.5),
+    "ankle_angle_deg": (-50.0, 50.0),
+    "ankle_velocity_dps": (-1500.0, 1500.0),
+}
+
 #: All required columns, in their canonical order.
 REQUIRED_COLUMNS: tuple[str, ...] = (
     *META_COLUMNS,

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from anklegait.data.schema import ESTIMATE_RANGES
 from anklegait.models.features import trial_order
 
 
@@ -176,13 +177,25 @@ def _wrap(d: float) -> float:
     return (d + 50.0) % 100.0 - 50.0
 
 
+def clamp_estimates(pred: pd.DataFrame) -> pd.DataFrame:
+    """A copy of ``pred`` with speed, ankle angle and velocity clipped to
+    ``ESTIMATE_RANGES``, as the streaming runtime clamps them (NaN stays NaN)."""
+    out = pred.copy()
+    for col, (lo, hi) in ESTIMATE_RANGES.items():
+        if col in out.columns:
+            out[col] = out[col].clip(lo, hi)
+    return out
+
+
 def smooth_predictions(
     frame: pd.DataFrame, pred: pd.DataFrame, config: SmootherConfig | None = None
 ) -> pd.DataFrame:
-    """``pred`` with ``phase_pct`` and ``speed_mps`` run through :class:`CausalSmoother`,
-    trial by trial in time order (``frame`` gives the trials and ``time_s``; same rows)."""
+    """``pred`` clamped as the device clamps it (:func:`clamp_estimates`), then
+    ``phase_pct`` and ``speed_mps`` run through :class:`CausalSmoother`, trial by trial in
+    time order (``frame`` gives the trials and ``time_s``; same rows)."""
     cfg = config or SmootherConfig()
-    out = pred.copy()
+    out = clamp_estimates(pred)
+    pred = out
     order, start, _ = trial_order(frame)
     t = frame["time_s"].to_numpy(dtype=float)[order]
     has_phase = "phase_pct" in pred.columns

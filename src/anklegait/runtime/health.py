@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 from enum import IntFlag, StrEnum
 
+from anklegait.data.schema import ESTIMATE_RANGES
 from anklegait.errors import AnkleGaitError
 
 
@@ -47,15 +48,17 @@ def _check_range(name: str, lo: float, hi: float) -> None:
 
 @dataclass(frozen=True)
 class MotionLimits:
-    """Ranges the outputs are clamped to: the prosthesis's motion range (seed Table 1).
+    """Ranges the estimates are clamped to (defaults: ``data.schema.ESTIMATE_RANGES``).
 
-    Ankle ±50° (Table 1, motion range), ankle speed ±5.65 rad/s = ±323.7 deg/s (Table 1, peak
-    rotational speed), walking/running speed 0-5.5 m/s (the seed's data reach 5 m/s).
+    Ankle ±50° (seed Table 1, motion range), ankle velocity ±1500 deg/s (the wearer's: the
+    recordings reach 1,097 deg/s running at 5 m/s; the actuator's ±323.7 deg/s applies where
+    the motor is commanded, not here), walking/running speed 0-5.5 m/s (the seed's data reach
+    5 m/s). ``evaluate`` clamps the same way, so it scores what the device outputs.
     """
 
-    ankle_angle_deg: tuple[float, float] = (-50.0, 50.0)
-    ankle_velocity_dps: tuple[float, float] = (-math.degrees(5.65), math.degrees(5.65))
-    speed_mps: tuple[float, float] = (0.0, 5.5)
+    ankle_angle_deg: tuple[float, float] = ESTIMATE_RANGES["ankle_angle_deg"]
+    ankle_velocity_dps: tuple[float, float] = ESTIMATE_RANGES["ankle_velocity_dps"]
+    speed_mps: tuple[float, float] = ESTIMATE_RANGES["speed_mps"]
 
     def __post_init__(self) -> None:
         for name in ("ankle_angle_deg", "ankle_velocity_dps", "speed_mps"):
