@@ -139,6 +139,7 @@ def bench_python(
 ) -> dict[str, Any]:
     import torch
 
+    from anklegait.runtime.latency import step_times_ns
     from anklegait.runtime.stream import StreamingEstimator
 
     torch.set_num_threads(1)
@@ -155,6 +156,9 @@ def bench_python(
         lambda: [est_np.step(float(t[i]), imu[i]) for i in range(len(t))], len(t)
     )
     out["numpy_batch_samples_per_s"] = 1.0 / _thread_time(lambda: rm.predict_windows(x), len(x))
+    per_step_us = step_times_ns(rm, imu) / 1e3  # wall time of each step: the tail matters
+    out["numpy_stream_median_us"] = float(np.median(per_step_us))
+    out["numpy_stream_p99_us"] = float(np.percentile(per_step_us, 99))
     try:
         from anklegait.runtime.onnx import build_onnx, onnx_session
 
@@ -278,6 +282,7 @@ def _print(r: dict[str, Any]) -> None:
     keys = [
         ("torch eager, batch 1", "torch_eager_us"),
         ("numpy stream step", "numpy_stream_us"),
+        ("numpy stream step, p99 wall", "numpy_stream_p99_us"),
         ("onnxruntime, batch 1", "onnxruntime_us"),
         ("C step in C loop, -O2", "c_loop_O2_us"),
         ("C step in C loop, native", "c_loop_native_us"),

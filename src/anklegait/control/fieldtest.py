@@ -15,7 +15,7 @@ import functools
 import itertools
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -403,13 +403,3 @@ def winding_temp_after(p: Prosthesis, copper_w: float, horizon_s: float) -> floa
             m.thermal_capacitance_j_per_k
         )
     return temp
-
-
-def sweep_configs(
-    speed: float, cycles: int, seed: int, stiffnesses: tuple[float, ...]
-) -> list[FieldTestConfig]:
-    """Rigid plus SEA at each stiffness (Nm/°)."""
-    base = FieldTestConfig(speed_mps=speed, cycles=cycles, seed=seed)
-    out = [base]
-    out += [replace(base, actuator="sea", stiffness_nm_per_deg=k) for k in stiffnesses]
-    return out

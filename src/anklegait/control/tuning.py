@@ -112,12 +112,6 @@ def _loop(r: _Response, g: PidGains, w: Array | None = None) -> CArray:
     return np.exp(-s * 1.5 * dt) * (pi_part * gy + g.kd_a_s_per_rad * deriv * gm)
 
 
-def loop_gain(lp: LinearPlant, g: PidGains, w: Array) -> CArray:
-    """Loop gain L(jω) broken at the current command, with the sample delays."""
-    gy, gm = _freq_resp(lp, w)
-    return _loop(_Response(w, gy, gm), g)
-
-
 def _margins(r: _Response, g: PidGains) -> tuple[float, float, float]:
     lw = _loop(r, g)
     mag = np.abs(lw)

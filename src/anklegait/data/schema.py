@@ -83,6 +83,7 @@ def validate_frame(frame: pd.DataFrame, where: str = "data") -> None:
     if missing:
         raise DataFormatError(f"{where}: missing column(s) {', '.join(missing)}")
     numeric = ["time_s", *IMU_COLUMNS, *LABEL_COLUMNS]
+    numeric += [c for c in OPTIONAL_COLUMNS if c != "source" and c in frame.columns]
     for col in numeric:
         if not pd.api.types.is_numeric_dtype(frame[col]):
             raise DataFormatError(

@@ -85,13 +85,3 @@ def tibia_orientation(
     if not off.any():
         return _chain(np.deg2rad(q), 7)
     return _chain(np.deg2rad(q), 7, np.broadcast_to(off, (q.shape[0], 3)))
-
-
-def ankle_position(chain_deg: Array, thigh_length_m: float, shank_length_m: float) -> Array:
-    """Ankle joint centre (N, 3) in m relative to the hip centre, in the travel frame, for
-    segments of the given lengths along their -y axes (used for stride-length checks)."""
-    q = np.asarray(chain_deg, dtype=float)
-    R_thigh = thigh_orientation(q)
-    R_tibia = tibia_orientation(q)
-    down = np.array([0.0, -1.0, 0.0])
-    return np.asarray(thigh_length_m * (R_thigh @ down) + shank_length_m * (R_tibia @ down))

@@ -26,6 +26,13 @@ from anklegait.hardware.simulated.pty_device import Clock, PtyDevice
 DRIVER_DT_S = 0.001
 #: Belt ratio between the motor's output shaft (encoder) and the ankle (83:18).
 BELT_RATIO = 83.0 / 18.0
+#: The AK10-9's planetary reduction (hardware.md §3: "the 9:1 planetary").
+GEAR_RATIO = 9.0
+#: The torque constant the driver's MIT mode converts output torque to current with (Nm/A,
+#: rotor side): the paper's 0.16 (hardware.md §3; the plant's own Kt is a separate parameter).
+DRIVER_KT_NM_PER_A = 0.16
+#: The bus voltage the driver reports (V): the paper's 24 V battery (hardware.md §3).
+BUS_VOLTAGE_V = 24.0
 STREAM_PERIOD_S = 0.01
 
 
@@ -88,11 +95,11 @@ class SimulatedMotor(PtyDevice):
         elif cmd.name == "set_position":
             if self.mode != "position":
                 st = self.plant.state
-                self.pid.reset(st.motor_angle_rad / 9.0 / BELT_RATIO)
+                self.pid.reset(st.motor_angle_rad / GEAR_RATIO / BELT_RATIO)
             self.mode, self.setpoint = "position", float(cmd.value)  # type: ignore[arg-type]
 
     def _output_rad(self) -> float:
-        return self.plant.state.motor_angle_rad / 9.0
+        return self.plant.state.motor_angle_rad / GEAR_RATIO
 
     def values(self, now_s: float) -> cm.MotorValues:
         """The "get all values" reply for the present plant state and active faults."""
@@ -113,12 +120,12 @@ class SimulatedMotor(PtyDevice):
             mosfet_temperature_c=round(min(temp, 3000.0), 1),
             motor_temperature_c=round(min(temp, 3000.0), 1),
             output_current_a=round(iq, 2),
-            input_current_a=round(iq * abs(st.voltage_v) / 24.0, 2),
+            input_current_a=round(iq * abs(st.voltage_v) / BUS_VOLTAGE_V, 2),
             id_current_a=0.0,
             iq_current_a=round(iq, 2),
-            duty=round(max(-1.0, min(1.0, st.voltage_v / 24.0)), 3),
+            duty=round(max(-1.0, min(1.0, st.voltage_v / BUS_VOLTAGE_V)), 3),
             speed_erpm=round(erpm),
-            input_voltage_v=24.0,
+            input_voltage_v=BUS_VOLTAGE_V,
             fault_code=fault,
             position_deg=round(out_deg, 6),
             motor_id=self.motor_id,
@@ -143,13 +150,13 @@ class SimulatedMotor(PtyDevice):
             i = float(self.setpoint) * lim  # type: ignore[arg-type]
         elif self.mode == "position":
             ref = (math.radians(float(self.setpoint)) + self.origin_rad) / BELT_RATIO  # type: ignore[arg-type]
-            y = st.motor_angle_rad / 9.0 / BELT_RATIO  # the encoder's view of the ankle
+            y = st.motor_angle_rad / GEAR_RATIO / BELT_RATIO  # the encoder's view of the ankle
             i = self.pid.step(ref, 0.0, y, y)
         elif self.mode == "mit":
             p, v, i_ff, kp, kd = self.setpoint  # type: ignore[misc]
             out = self._output_rad() - self.origin_rad
-            torque = kp * (p - out) + kd * (v - st.motor_velocity_rad_s / 9.0)
-            i = i_ff + torque / (0.16 * 9.0)
+            torque = kp * (p - out) + kd * (v - st.motor_velocity_rad_s / GEAR_RATIO)
+            i = i_ff + torque / (DRIVER_KT_NM_PER_A * GEAR_RATIO)
         else:
             i = 0.0
         return max(-lim, min(lim, i))
