@@ -22,13 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from anklegait.parallel import default_workers
-from anklegait.spring.feasibility import (
-    KNOWN_SPIRAL_START,
-    FeasibilitySettings,
-    design_mesh_mm,
-    unit_to_design,
-)
+from anklegait.spring.families import KNOWN_SPIRAL_START, SPIRAL, design_mesh_mm
 from anklegait.spring.params import CONTROL
+from anklegait.spring.search import unit_to_design
+from anklegait.spring.settings import FeasibilitySettings
 from anklegait.spring.solve import DEFAULT_MESH_MM, Design, evaluate
 from anklegait.spring.spiral import SPIRAL_EXAMPLE
 from anklegait.spring.study import run_study
@@ -40,7 +37,7 @@ TARGET_STUDY_S = 90.0
 SPIRAL_MESH_MM = design_mesh_mm(SPIRAL_EXAMPLE, 0.35, 3.0)
 #: The study's chosen design (the demo's start point, at one 5.55 mm plate) and its
 #: verification mesh (0.35 mm, at most the narrowest width / 3).
-CHOSEN = unit_to_design(KNOWN_SPIRAL_START, FeasibilitySettings(family="spiral")).with_(
+CHOSEN = unit_to_design(KNOWN_SPIRAL_START, FeasibilitySettings(family=SPIRAL)).with_(
     thickness_mm=5.55
 )
 CHOSEN_MESH_MM = design_mesh_mm(CHOSEN, 0.35, 3.0)
@@ -133,14 +130,14 @@ def bench_study() -> dict[str, float]:
     t0 = time.perf_counter()
     res = run_study(demo_study_settings("process", full=False))
     wall = time.perf_counter() - t0
-    n = len(res["designs"])
+    n = len(res.designs)
     return {
         "designs": n,
         "seconds": wall,
         "seconds_per_design_wall": wall / n,
-        "mean_dofs": statistics.mean(d["dofs"] for d in res["designs"]),
+        "mean_dofs": statistics.mean(d["dofs"] for d in res.designs),
         "workers": default_workers(),
-        "chosen": res["chosen"],
+        "chosen": res.chosen,
         "target_seconds": TARGET_STUDY_S,
         "meets_target": wall < TARGET_STUDY_S,
     }

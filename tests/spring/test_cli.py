@@ -7,7 +7,7 @@ from typing import Any
 import pytest
 from typer.testing import CliRunner
 
-import anklegait.spring.feasibility as feas_mod
+import anklegait.spring.search as search_mod
 import anklegait.spring.study as study_mod
 from anklegait.cli import app, run
 
@@ -69,7 +69,7 @@ def _surrogate(job: dict[str, Any]) -> dict[str, Any]:
 def surrogate_study(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Any:
     """``spring study --no-solid`` with the analytic stand-in: (CLI result, study.json)."""
     monkeypatch.setattr(study_mod, "evaluate_job", _surrogate)
-    monkeypatch.setattr(feas_mod, "evaluate_job", _surrogate)
+    monkeypatch.setattr(search_mod, "evaluate_job", _surrogate)
     args = ["spring", "study", "--out", str(tmp_path), "--backend", "serial", "--no-pictures"]
 
     def run(*extra: str) -> tuple[Any, dict[str, Any]]:
@@ -134,11 +134,11 @@ def test_solid_rejects_a_study_without_a_chosen_design(
 
 def test_feasibility_bound_overrides() -> None:
     from anklegait.cli.spring import with_bounds
-    from anklegait.spring.feasibility import FeasibilitySettings
+    from anklegait.spring.families import SPIRAL
 
-    s = with_bounds(FeasibilitySettings(family="spiral"), ["n_arms=2:6", "taper_exponent=0.5:0.5"])
-    assert s.spiral_bounds["n_arms"] == (2.0, 6.0)
-    assert s.spiral_bounds["taper_exponent"] == (0.5, 0.5)
+    s = with_bounds(SPIRAL, ["n_arms=2:6", "taper_exponent=0.5:0.5"])
+    assert s.bounds["n_arms"] == (2.0, 6.0) and s.name == "spiral"
+    assert s.bounds["taper_exponent"] == (0.5, 0.5)
     with pytest.raises(ValueError, match="'arms' is not one of"):
         with_bounds(s, ["arms=2:6"])
     with pytest.raises(ValueError, match="HI must be >= LO"):

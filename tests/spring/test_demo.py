@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -27,17 +28,20 @@ def test_spring_design_section_reduced(tmp_path: Path, monkeypatch: pytest.Monke
     for name in ("spring_drawing.png", "spring_single_factor.png"):
         assert (tmp_path / "report" / name).stat().st_size > 5_000
     assert (tmp_path / "work" / "study.json").exists()
-    assert len(res["single_factor"]) == 12
+    assert len(res.single_factor) == 12
     assert "L16 choice" in html and "10^7 cycles" in html
-    assert res["l16_choice"]["failure"] != "none"
-    assert res["search"][0]["family"] == "spiral"
-    sc = res["solid_check"]
+    assert res.l16_choice["failure"] != "none"
+    assert res.searches[0].family == "spiral"
+    saved = json.loads((tmp_path / "work" / "study.json").read_text())
+    assert saved["search"][0]["family"] == "spiral" and saved["demo_seconds"] > 0
+    sc = res.solid_check
     assert sc is not None and "failed" not in sc, sc
     assert sc["mesh_mm"] == 1.6 and sc["layers_half_thickness"] == 1
     assert 0.9 < sc["stiffness_ratio_3d_2d"] < 1.1
     assert "3-D check of the chosen design" in html
-    assert res["chosen"]["criteria_basis"] in ("3-D corrected", "plane stress (misses in 3-D)")
-    assert res["chosen"]["meets_all_3d"] == sc["chosen_3d"]["meets_all"]
+    assert res.chosen is not None
+    assert res.chosen["criteria_basis"] in ("3-D corrected", "plane stress (misses in 3-D)")
+    assert res.chosen["meets_all_3d"] == sc["chosen_3d"]["meets_all"]
     assert any(
         t in html
         for t in ("Plane stress alone chose", "also meets every criterion with the 3-D", "rests on")

@@ -8,7 +8,7 @@ import pytest
 
 from anklegait.spring import study
 from anklegait.spring.criteria import fatigue_check, fatigue_verdict, stack_count
-from anklegait.spring.feasibility import KNOWN_SPIRAL_START
+from anklegait.spring.families import KNOWN_SPIRAL_START
 from anklegait.spring.study import (
     FACTORS,
     choose_design,
@@ -91,15 +91,14 @@ def _verified(mass: float, ok: bool, sf: float = 2.0, goodman: float = 1.1) -> d
 
 
 def test_chosen_is_the_lightest_that_meets_every_criterion() -> None:
-    searches = [
-        {"verification": [_verified(30.0, True), _verified(10.0, False), {"failed": "x"}]},
-        {"verification": [_verified(25.0, True), _verified(40.0, True)]},
-    ]
-    assert choose_design(searches)["built_mass_g"] == 25.0
+    first = [_verified(30.0, True), _verified(10.0, False), {"failed": "x"}]
+    second = [_verified(25.0, True), _verified(40.0, True)]
+    chosen = choose_design([*first, *second])
+    assert chosen is not None and chosen["built_mass_g"] == 25.0
     # none meets them all: the one closest to meeting them, flagged
-    none_ok = [{"verification": [_verified(5.0, False, 1.2, 0.5), _verified(9.0, False, 1.4, 0.9)]}]
-    assert choose_design(none_ok)["built_mass_g"] == 9.0
-    assert choose_design([{"verification": []}]) is None
+    chosen = choose_design([_verified(5.0, False, 1.2, 0.5), _verified(9.0, False, 1.4, 0.9)])
+    assert chosen is not None and chosen["built_mass_g"] == 9.0
+    assert choose_design([]) is None
 
 
 def test_stack_shares_the_torque_evenly() -> None:
@@ -218,15 +217,15 @@ def test_torque_per_stack_designs_each_spring_for_its_share() -> None:
     assert s.spring_torque_nm == pytest.approx(20.0 / 3)
     assert study.StudySettings().spring_torque_nm == 20.0
     fs = study._with_backend(s.searches[1], s)
-    assert fs.torque_nm == pytest.approx(20.0 / 3)
-    assert fs.spiral_bounds["n_arms"] == study.STACK_SPIRAL_BOUNDS["n_arms"]
-    assert study._with_backend(s.searches[1], study.StudySettings()).spiral_bounds["n_arms"] == (
-        2,
-        4,
-    )
+    assert fs.targets.torque_nm == pytest.approx(20.0 / 3)
+    assert fs.family.bounds["n_arms"] == study.STACK_SPIRAL_BOUNDS["n_arms"]
+    per_spring = study._with_backend(s.searches[1], study.StudySettings())
+    assert per_spring.family.bounds["n_arms"] == (2, 4)
+    # the hairpin box has no per-stack overrides
+    assert study._with_backend(s.searches[0], s).family.bounds == s.searches[0].family.bounds
     # the per-spring search also evaluates the best design known; the per-stack box does not
-    assert study.StudySettings().searches[1].start_units == (KNOWN_SPIRAL_START,)
-    assert fs.start_units == ()
+    assert study.StudySettings().searches[1].budget.start_units == (KNOWN_SPIRAL_START,)
+    assert fs.budget.start_units == ()
     with pytest.raises(ValueError, match="torque_per"):
         study.StudySettings(torque_per="plate")
     with pytest.raises(ValueError, match="stack_springs"):

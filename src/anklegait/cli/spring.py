@@ -22,6 +22,7 @@ from anklegait.cli._common import (
     write_json,
 )
 from anklegait.spring.criteria import TORQUE_PER
+from anklegait.spring.families import FAMILIES, HAIRPIN, SpringFamily
 from anklegait.spring.params import CONTROL, SpringParams
 from anklegait.spring.solve import DEFAULT_MESH_MM, DEFAULT_TORQUE_NM
 
@@ -278,7 +279,7 @@ def solid(
 @app.command()
 def feasibility(
     json_out: Path = typer.Option(..., "--json", help="Write the search result as JSON here."),
-    family: str = choice_option("--family", ("hairpin", "spiral"), "hairpin", "Design family."),
+    family: str = choice_option("--family", tuple(FAMILIES), HAIRPIN.name, "Design family."),
     fatigue_cases: str = choice_option(
         "--fatigue-cases",
         ("both", "pulsating"),
@@ -310,17 +311,20 @@ def feasibility(
     """Search one design family (seeded): Pareto fronts, the seed's stress question and the
     lightest design meeting every criterion (``chosen``)."""
     from anklegait.report.sections.spring import summary_rows
-    from anklegait.spring.feasibility import FeasibilitySettings, run_feasibility
+    from anklegait.spring.families import get_family
+    from anklegait.spring.search import run_feasibility
+    from anklegait.spring.settings import FeasibilitySettings, FeasibilityTargets, SearchBudget
 
     try:
-        settings = FeasibilitySettings(
-            family=family,
+        targets = FeasibilityTargets(
             fatigue_cases=fatigue_cases,
             min_safety_factor=min_safety_factor,
             max_outer_diameter_mm=max_outer_diameter_mm,
             target_k_nm_per_deg=target_k_nm_per_deg,
             torque_nm=torque_nm,
             max_stress_fraction=max_stress_fraction,
+        )
+        budget = SearchBudget(
             n_samples=samples,
             n_refine=refine,
             n_verify=verify,
@@ -330,14 +334,15 @@ def feasibility(
             backend=backend,
             workers=workers,
         )
-        settings = with_bounds(settings, bound)
+        box = with_bounds(get_family(family), bound)
+        settings = FeasibilitySettings(family=box, targets=targets, budget=budget)
     except ValueError as exc:
         raise typer.BadParameter(str(exc)) from exc
     with _spinner("feasibility search") as say:
         res = run_feasibility(settings, progress=say)
     for title, header, rows in summary_rows(res):
         print_table(header, rows, title, console)
-    write_json(json_out, res)
+    write_json(json_out, res.to_json())
     console.print(f"wrote {json_out}")
 
 
@@ -359,21 +364,22 @@ def rescreen(
     import json
 
     from anklegait.errors import AnkleGaitError
-    from anklegait.spring.feasibility import FeasibilitySettings
-    from anklegait.spring.feasibility import rescreen as do_rescreen
+    from anklegait.spring.families import get_family
+    from anklegait.spring.search import rescreen as do_rescreen
+    from anklegait.spring.settings import FeasibilityTargets
 
     try:
         result = json.loads(search_json.read_text())
-        family = result["settings"]["family"]
+        family = get_family(result["settings"]["family"]).name
         if not isinstance(result["designs"], list):
             raise TypeError("designs is not a list")
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise AnkleGaitError(f"{search_json}: not a feasibility JSON ({exc})") from exc
-    s = FeasibilitySettings(family=family, torque_nm=torque_nm, fatigue_cases=fatigue_cases)
-    out = do_rescreen(result, s)
-    best = out["lightest_meets_all"]
+    targets = FeasibilityTargets(torque_nm=torque_nm, fatigue_cases=fatigue_cases)
+    out = do_rescreen(result["designs"], family, targets)
+    best = out.lightest_meets_all
     console.print(
-        f"{out['meet_all']} of {out['designs']} designs meet every criterion at {torque_nm:.3g} "
+        f"{out.meet_all} of {out.designs} designs meet every criterion at {torque_nm:.3g} "
         f"Nm per spring ({fatigue_cases})"
     )
     if best:
@@ -383,21 +389,18 @@ def rescreen(
             f"{best['params']['n_arms']} arms (search mesh, not verified)"
         )
     if json_out is not None:
-        write_json(json_out, out)
+        write_json(json_out, out.to_json())
         console.print(f"wrote {json_out}")
 
 
-def with_bounds(settings: Any, overrides: list[str]) -> Any:
-    """``settings`` with its family's box bounds overridden by ``NAME=LO:HI`` strings."""
-    from dataclasses import replace
-
-    field = "spiral_bounds" if settings.family == "spiral" else "bounds"
-    bounds = dict(getattr(settings, field))
+def with_bounds(family: SpringFamily, overrides: list[str]) -> SpringFamily:
+    """``family`` with box bounds overridden by ``NAME=LO:HI`` strings."""
+    bounds: dict[str, tuple[float, float]] = {}
     for item in overrides:
         name, _, span = item.partition("=")
         lo, _, hi = span.partition(":")
-        if name not in bounds:
-            raise ValueError(f"--bound {item}: {name!r} is not one of {sorted(bounds)}")
+        if name not in family.bounds:
+            raise ValueError(f"--bound {item}: {name!r} is not one of {sorted(family.bounds)}")
         try:
             lo_v, hi_v = float(lo), float(hi)
         except ValueError as exc:
@@ -405,7 +408,7 @@ def with_bounds(settings: Any, overrides: list[str]) -> Any:
         if hi_v < lo_v:
             raise ValueError(f"--bound {item}: HI must be >= LO")
         bounds[name] = (lo_v, hi_v)
-    return replace(settings, **{field: bounds})
+    return family.with_bounds(bounds)
 
 
 def register(root: typer.Typer) -> None:

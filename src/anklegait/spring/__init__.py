@@ -4,8 +4,10 @@ Two geometry families (hairpin pair arms: :mod:`.params`, :mod:`.geometry`; tape
 arms: :mod:`.spiral`), gmsh meshing (:mod:`.mesh`), scikit-fem P2 plane-stress solve
 (:mod:`.solve`, with the one evaluation job), a 3-D solid check (:mod:`.solid`), mesh
 convergence (:mod:`.convergence`), design criteria (:mod:`.criteria`), the seeded search
-(:mod:`.feasibility`) and the design study (:mod:`.study`). gmsh and scikit-fem come
-with the ``spring`` extra. Report tables live in :mod:`anklegait.report.sections.spring`.
+(the families it samples: :mod:`.families`; its targets and budget: :mod:`.settings`; the
+thickness-scaling law: :mod:`.scaling`; sampling to Pareto fronts: :mod:`.search`) and the
+design study (:mod:`.study`). gmsh and scikit-fem come with the ``spring`` extra. Report
+tables live in :mod:`anklegait.report.sections.spring`.
 """
 
 from anklegait.spring.material import MARAGING_300, Material

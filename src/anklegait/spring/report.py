@@ -6,10 +6,14 @@ The tables (``tables.md``, the CLI's and the demo's) are presentation and live i
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+from anklegait._json import write_json
+
+if TYPE_CHECKING:
+    from anklegait.spring.study import StudyResult
 
 
 def clean_json(o: Any) -> Any:
@@ -23,15 +27,12 @@ def clean_json(o: Any) -> Any:
     return o
 
 
-def write_study_json(res: dict[str, Any], out: Path) -> Path:
-    """``out/study.json`` (standard JSON: NaN written as null)."""
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / "study.json"
-    path.write_text(json.dumps(clean_json(res), indent=2), encoding="utf-8")
-    return path
+def write_study_json(res: StudyResult, out: Path) -> Path:
+    """``out/study.json`` (:meth:`StudyResult.to_json`; standard JSON: NaN written as null)."""
+    return write_json(out / "study.json", clean_json(res.to_json()))
 
 
-def write_study_outputs(res: dict[str, Any], out: Path, pictures: bool = True) -> list[Path]:
+def write_study_outputs(res: StudyResult, out: Path, pictures: bool = True) -> list[Path]:
     """study.json and (optionally) the single-factor plot, the L16 choice's drawing and the
     chosen design's stress map."""
     files = [write_study_json(res, out)]
@@ -42,14 +43,13 @@ def write_study_outputs(res: dict[str, Any], out: Path, pictures: bool = True) -
         from anklegait.spring.solve import design_from_dict, evaluate
         from anklegait.spring.study import FACTOR_LABELS
 
-        labelled = [{**r, "factor": FACTOR_LABELS[r["factor"]]} for r in res["single_factor"]]
+        labelled = [{**r, "factor": FACTOR_LABELS[r["factor"]]} for r in res.single_factor]
         files.append(single_factor_plot(labelled, out / "single_factor.png"))
-        l16 = SpringParams(**res["l16_choice"]["params"])
+        l16 = SpringParams(**res.l16_choice["params"])
         files.append(draw_spring(l16, out / "l16_drawing.png", "seed's L16 choice"))
-        ch = res.get("chosen")
+        ch = res.chosen
         if ch:
             p = design_from_dict(ch["params"], ch["family"])
-            torque = res["settings"].get("spring_torque_nm", res["settings"]["torque_nm"])
-            sol = evaluate(p, ch["mesh_mm"], torque)
+            sol = evaluate(p, ch["mesh_mm"], res.settings.spring_torque_nm)
             files.append(stress_map(sol, out / "chosen_stress.png"))
     return files

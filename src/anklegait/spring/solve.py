@@ -267,18 +267,18 @@ def solve_mesh(
 
 
 Design = SpringParams | SpiralParams
-#: The spring families by name (``family`` in jobs, rows and JSON).
-FAMILIES: dict[str, type[SpringParams] | type[SpiralParams]] = {
-    "hairpin": SpringParams,
-    "spiral": SpiralParams,
+#: The geometry class of each family name (``family`` in jobs, rows and JSON); the search's
+#: view of the families is :data:`anklegait.spring.families.FAMILIES`.
+PARAMS_TYPES: dict[str, type[SpringParams] | type[SpiralParams]] = {
+    cls.family: cls for cls in (SpringParams, SpiralParams)
 }
 
 
-def design_from_dict(params: dict[str, Any], family: str = "hairpin") -> Design:
+def design_from_dict(params: dict[str, Any], family: str = SpringParams.family) -> Design:
     """The parameter set of ``family`` from its ``to_dict()`` (not validated)."""
-    if family not in FAMILIES:
-        raise InvalidSpringError(f"family: must be one of {sorted(FAMILIES)}, got {family!r}")
-    return FAMILIES[family](**params)
+    if family not in PARAMS_TYPES:
+        raise InvalidSpringError(f"family: must be one of {sorted(PARAMS_TYPES)}, got {family!r}")
+    return PARAMS_TYPES[family](**params)
 
 
 def evaluate(
@@ -312,7 +312,7 @@ def evaluate_job(job: dict[str, Any]) -> dict[str, Any]:
     optionally ``"sector"`` (default True: a spiral design is solved on one symmetric sector).
     Returns the parameters, the family, every :class:`SpringResult` field and the plate area;
     a mesh or solve failure comes back as ``{"params", "family", "failed": reason}``."""
-    family = job.get("family", "hairpin")
+    family = job.get("family", SpringParams.family)
     p = design_from_dict(job["params"], family)
     mesh_mm = job.get("mesh_mm", DEFAULT_MESH_MM)
     try:

@@ -1,15 +1,16 @@
 """The design study: the seed's single-factor sweeps, statistics and Taguchi L16 array, then a
 seeded search of both spring families for the design to build (:func:`choose_design`: the
 lightest that meets the stiffness, safety-factor, fatigue and envelope criteria), its stack and
-its fatigue verdict. Designs are evaluated with ``parallel_map`` (process or Ray)."""
+its fatigue verdict. Designs are evaluated with ``parallel_map`` (process or Ray); the result
+is a :class:`StudyResult` (``study.json`` through :meth:`StudyResult.to_json`)."""
 
 from __future__ import annotations
 
 import itertools
 import math
 import time
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -17,20 +18,24 @@ from scipy import stats
 
 from anklegait.parallel import parallel_map
 from anklegait.spring.criteria import TORQUE_PER, fatigue_check, fatigue_factor, stack_count
-from anklegait.spring.feasibility import (
-    KNOWN_SPIRAL_START,
-    FeasibilitySettings,
-    evaluate_at_target,
-    run_feasibility,
-)
+from anklegait.spring.families import HAIRPIN, KNOWN_SPIRAL_START, SPIRAL, Bounds
 from anklegait.spring.material import MARAGING_300, Material
 from anklegait.spring.params import (
     CONTROL,
     SEED_MAX_VON_MISES_MPA,
     SEED_STIFFNESS_NM_PER_DEG,
     SEED_TABLE3,
+    InvalidSpringError,
     SpringParams,
 )
+from anklegait.spring.scaling import Row, plate_mass_g, plates_per_spring
+from anklegait.spring.search import (
+    FeasibilityResult,
+    SearchCriteria,
+    evaluate_at_target,
+    run_feasibility,
+)
+from anklegait.spring.settings import FeasibilitySettings, FeasibilityTargets, SearchBudget
 from anklegait.spring.solve import (
     DEFAULT_MESH_MM,
     DEFAULT_TORQUE_NM,
@@ -102,18 +107,22 @@ class StudySettings:
     #: One seeded search per entry (its ``family``); the chosen design is the lightest of all.
     searches: tuple[FeasibilitySettings, ...] = field(
         default_factory=lambda: (
-            FeasibilitySettings(family="hairpin"),
-            FeasibilitySettings(family="spiral", start_units=(KNOWN_SPIRAL_START,)),
+            FeasibilitySettings(family=HAIRPIN),
+            FeasibilitySettings(
+                family=SPIRAL, budget=SearchBudget(start_units=(KNOWN_SPIRAL_START,))
+            ),
         )
     )
 
     def __post_init__(self) -> None:
         if self.torque_per not in TORQUE_PER:
-            raise ValueError(
-                f"StudySettings.torque_per must be one of {TORQUE_PER}, got {self.torque_per!r}"
+            raise InvalidSpringError(
+                f"StudySettings.torque_per: must be one of {TORQUE_PER}, got {self.torque_per!r}"
             )
         if self.stack_springs < 1:
-            raise ValueError(f"StudySettings.stack_springs must be >= 1, got {self.stack_springs}")
+            raise InvalidSpringError(
+                f"StudySettings.stack_springs: must be >= 1, got {self.stack_springs}"
+            )
 
     @property
     def sharing_springs(self) -> int:
@@ -125,8 +134,104 @@ class StudySettings:
         """The torque (Nm) one spring is designed for."""
         return self.torque_nm / self.sharing_springs
 
+    @property
+    def targets(self) -> FeasibilityTargets:
+        """The criteria the chosen design is confirmed against (the first search's)."""
+        return self.searches[0].targets
 
-def _evaluate_all(designs: Sequence[SpringParams], s: StudySettings) -> list[dict[str, Any]]:
+
+@dataclass(frozen=True)
+class StudyCriteria(SearchCriteria):
+    """The first search's criteria, with how the SEA torque (Nm) is shared by the stack."""
+
+    sea_torque_nm: float
+    stack_springs: int
+
+
+@dataclass(frozen=True)
+class StudyFatigue:
+    """10⁷-cycle fatigue checks (``criteria.fatigue_check`` dicts): the chosen design and the
+    L16 choice (with their yield and infinite-life torques, Nm), the seed's reported design."""
+
+    chosen: dict[str, Any] | None
+    l16_choice: dict[str, Any]
+    seed_table3_reported: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class SeedComparison:
+    """The seed's Table 3: its reported stiffness (Nm/°) and stress (MPa), and our model's."""
+
+    reported: dict[str, float]
+    our_model: Row
+
+
+#: What the study's orthogonal-array runs are.
+ARRAY_NAME = "L16(4^5), first four columns"
+
+
+@dataclass(frozen=True)
+class StudyResult:
+    """A finished study. Rows (single factor, statistics, array runs, designs, ``chosen``,
+    ``l16_choice``) are dicts of metrics; ``searches`` are the full search results, of which
+    ``study.json`` keeps a summary (``search``)."""
+
+    settings: StudySettings
+    searches: list[FeasibilityResult]
+    criteria: StudyCriteria | None
+    single_factor: list[Row]
+    statistics: list[Row]
+    orthogonal_array: list[Row]
+    chosen: Row | None
+    l16_choice: Row
+    stack: dict[str, Any]
+    fatigue: StudyFatigue
+    seed_table3: SeedComparison
+    solid_check: dict[str, Any] | None
+    designs: list[Row]
+    seconds: float
+    #: Wall time (s) of the demo's whole spring section, when the demo ran the study.
+    demo_seconds: float | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON object of ``study.json``."""
+        out = {
+            "settings": _settings_json(self.settings, self.searches),
+            "criteria": asdict(self.criteria) if self.criteria is not None else {},
+            "single_factor": self.single_factor,
+            "statistics": self.statistics,
+            "orthogonal_array": {"array": ARRAY_NAME, "runs": self.orthogonal_array},
+            "chosen": self.chosen,
+            "l16_choice": self.l16_choice,
+            "stack": self.stack,
+            "fatigue": asdict(self.fatigue),
+            "seed_table3": asdict(self.seed_table3),
+            "search": [search_summary(r) for r in self.searches],
+            "solid_check": self.solid_check,
+            "designs": self.designs,
+            "seconds": self.seconds,
+        }
+        if self.demo_seconds is not None:
+            out["demo_seconds"] = self.demo_seconds
+        return out
+
+
+def _settings_json(s: StudySettings, searches: Sequence[FeasibilityResult]) -> dict[str, Any]:
+    """The study's settings as ``study.json`` records them (with each search's as run)."""
+    return {
+        "mesh_mm": s.mesh_mm,
+        "torque_nm": s.torque_nm,
+        "torque_per": s.torque_per,
+        "spring_torque_nm": s.spring_torque_nm,
+        "backend": s.backend,
+        "base": s.base.to_dict(),
+        "single_factor_levels": s.single_levels,
+        "oa_levels": s.oa_levels,
+        "searches": [r.settings.to_json() for r in searches],
+    }
+
+
+def _evaluate_all(designs: Sequence[SpringParams], s: StudySettings) -> list[Row]:
     """Evaluate distinct designs once each (in parallel), returning rows in input order."""
     unique: dict[tuple[Any, ...], SpringParams] = {}
     for p in designs:
@@ -152,7 +257,7 @@ def single_factor_designs(s: StudySettings) -> list[tuple[str, float, SpringPara
     ]
 
 
-def factor_statistics(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+def factor_statistics(rows: Sequence[Row]) -> list[Row]:
     """Per factor: Shapiro–Wilk on each response, Pearson r for stiffness, Spearman ρ for stress."""
     out = []
     for f in FACTORS:
@@ -217,18 +322,25 @@ def choose_from_array(
     }
 
 
-def _metrics(r: dict[str, Any]) -> dict[str, Any]:
+def _metrics(r: Row) -> Row:
     keys = ("stiffness_nm_per_deg", "max_von_mises_mpa", "safety_factor", "dofs", "seconds")
     return {k: r[k] for k in keys} | {"max_von_mises_xy_mm": r["max_von_mises_xy_mm"]}
 
 
-def run_study(
-    s: StudySettings | None = None, progress: Callable[[str], None] | None = None
-) -> dict[str, Any]:
-    """The whole study as a JSON-ready dict (``chosen`` holds the confirmed choice)."""
-    s = s or StudySettings()
-    say = progress or (lambda _msg: None)
-    t0 = time.perf_counter()
+@dataclass(frozen=True)
+class _SeedStudy:
+    """The seed's part of the study: its runs, the L16 choice confirmed, our Table 3 row."""
+
+    single_factor: list[Row]
+    orthogonal_array: list[Row]
+    l16_choice: Row
+    l16_confirm: Row
+    seed_row: Row
+    evaluated: list[Row]
+
+
+def _seed_study(s: StudySettings, say: Callable[[str], None]) -> _SeedStudy:
+    """Single-factor runs, the L16 array and its choice (confirmed), and the seed's Table 3."""
     sf = single_factor_designs(s)
     oa = taguchi_l16()[:, :4]
     oa_designs = [
@@ -252,78 +364,87 @@ def run_study(
         **{f: s.oa_levels[f][lv] for f, lv in zip(FACTORS, choice["levels"], strict=True)}
     )
     say("confirming the L16 choice")
-    (confirm,) = _evaluate_all([chosen_p], StudySettings(**{**s.__dict__, "backend": "serial"}))
-    seed_row = rows[-1]
+    (confirm,) = _evaluate_all([chosen_p], replace(s, backend="serial"))
     l16 = {"params": chosen_p.to_dict(), **_metrics(confirm), "prediction": choice}
+    l16_fatigue = fatigue_check(confirm["max_von_mises_mpa"])
+    l16["goodman_factor"] = l16_fatigue["goodman_factor"]
+    l16["failure"] = l16_failure(l16, l16_fatigue)
+    return _SeedStudy(sf_rows, oa_rows, l16, confirm, rows[-1], [*rows, confirm])
+
+
+def _study_criteria(
+    s: StudySettings, searches: Sequence[FeasibilityResult]
+) -> StudyCriteria | None:
+    """The first search's criteria with the torque reading (None without searches)."""
+    if not searches:
+        return None
+    first = {**asdict(searches[0].criteria), "torque_per": s.torque_per}
+    return StudyCriteria(**first, sea_torque_nm=s.torque_nm, stack_springs=s.sharing_springs)
+
+
+def _study_fatigue(s: StudySettings, chosen: Row | None, l16_confirm: Row) -> StudyFatigue:
+    """Fatigue of the chosen design (at its spring torque) and of the L16 choice (at the
+    study's torque), with their torque limits; the seed's reported design."""
+    l16_vm = l16_confirm["max_von_mises_mpa"]
+    return StudyFatigue(
+        chosen=(
+            fatigue_check(chosen["max_von_mises_mpa"])
+            | _torque_limits(chosen["max_von_mises_mpa"], s.spring_torque_nm)
+            if chosen
+            else None
+        ),
+        l16_choice=fatigue_check(l16_vm) | _torque_limits(l16_vm, s.torque_nm),
+        seed_table3_reported=fatigue_check(SEED_MAX_VON_MISES_MPA),
+    )
+
+
+def run_study(
+    s: StudySettings | None = None, progress: Callable[[str], None] | None = None
+) -> StudyResult:
+    """The whole study (``chosen`` holds the confirmed choice)."""
+    s = s or StudySettings()
+    say = progress or (lambda _msg: None)
+    t0 = time.perf_counter()
+    seed = _seed_study(s, say)
     searches = []
     for fs in s.searches:
-        say(f"searching the {fs.family} family ({fs.n_samples} + {fs.n_refine} designs)")
+        b = fs.budget
+        say(f"searching the {fs.family.name} family ({b.n_samples} + {b.n_refine} designs)")
         searches.append(run_feasibility(_with_backend(fs, s), progress=say))
-    chosen = choose_design(searches)
+    chosen = choose_design(v for r in searches for v in r.verification)
     if chosen is not None:
         say("confirming the chosen design at its plate thickness")
         chosen = confirm_design(chosen, s.searches[0], s.spring_torque_nm)
     solid = None
     if chosen is not None and s.solid_check:
         chosen, solid = check_in_3d(chosen, s, say)
-    l16_fatigue = fatigue_check(confirm["max_von_mises_mpa"])
-    l16["goodman_factor"] = l16_fatigue["goodman_factor"]
-    l16["failure"] = l16_failure(l16, l16_fatigue)
-    return {
-        "settings": {
-            "mesh_mm": s.mesh_mm,
-            "torque_nm": s.torque_nm,
-            "torque_per": s.torque_per,
-            "spring_torque_nm": s.spring_torque_nm,
-            "backend": s.backend,
-            "base": s.base.to_dict(),
-            "single_factor_levels": s.single_levels,
-            "oa_levels": s.oa_levels,
-            "searches": [r["settings"] for r in searches],
-        },
-        "criteria": (
-            {
-                **searches[0]["criteria"],
-                "torque_per": s.torque_per,
-                "sea_torque_nm": s.torque_nm,
-                "stack_springs": s.sharing_springs,
-            }
-            if searches
-            else {}
-        ),
-        "single_factor": sf_rows,
-        "statistics": factor_statistics(sf_rows),
-        "orthogonal_array": {"array": "L16(4^5), first four columns", "runs": oa_rows},
-        "chosen": chosen,
-        "l16_choice": l16,
-        "stack": (
+    return StudyResult(
+        settings=s,
+        searches=searches,
+        criteria=_study_criteria(s, searches),
+        single_factor=seed.single_factor,
+        statistics=factor_statistics(seed.single_factor),
+        orthogonal_array=seed.orthogonal_array,
+        chosen=chosen,
+        l16_choice=seed.l16_choice,
+        stack=(
             stack_design(chosen, s.torque_nm, s.spring_torque_nm) if chosen else stack_count(7.5)
         ),
-        "fatigue": {
-            "chosen": (
-                fatigue_check(chosen["max_von_mises_mpa"])
-                | _torque_limits(chosen["max_von_mises_mpa"], s.spring_torque_nm)
-                if chosen
-                else None
-            ),
-            "l16_choice": l16_fatigue | _torque_limits(confirm["max_von_mises_mpa"], s.torque_nm),
-            "seed_table3_reported": fatigue_check(SEED_MAX_VON_MISES_MPA),
-        },
-        "seed_table3": {
-            "reported": {
+        fatigue=_study_fatigue(s, chosen, seed.l16_confirm),
+        seed_table3=SeedComparison(
+            reported={
                 "stiffness_nm_per_deg": SEED_STIFFNESS_NM_PER_DEG,
                 "max_von_mises_mpa": SEED_MAX_VON_MISES_MPA,
             },
-            "our_model": {"params": SEED_TABLE3.to_dict(), **_metrics(seed_row)},
-        },
-        "search": [_search_summary(r) for r in searches],
-        "solid_check": solid,
-        "designs": [{"params": r["params"], **_metrics(r)} for r in _unique_rows([*rows, confirm])],
-        "seconds": time.perf_counter() - t0,
-    }
+            our_model={"params": SEED_TABLE3.to_dict(), **_metrics(seed.seed_row)},
+        ),
+        solid_check=solid,
+        designs=[{"params": r["params"], **_metrics(r)} for r in _unique_rows(seed.evaluated)],
+        seconds=time.perf_counter() - t0,
+    )
 
 
-def solid_check(chosen: dict[str, Any], s: StudySettings) -> dict[str, Any]:
+def solid_check(chosen: Row, s: StudySettings) -> dict[str, Any]:
     """The chosen design in 3-D beside plane stress (:func:`anklegait.spring.solid.solve_solid`),
     on one plate of its stack of plates (a plate over 6 mm is several identical plates), on a
     ``solid_mesh_mm`` triangulation with ``solid_layers`` layers per half plate.
@@ -333,12 +454,12 @@ def solid_check(chosen: dict[str, Any], s: StudySettings) -> dict[str, Any]:
     from anklegait.spring.solid import solve_solid
 
     p = design_from_dict(chosen["params"], chosen["family"])
-    plates = max(1, math.ceil(p.thickness_mm / s.searches[0].max_plate_mm))
+    t = s.targets
+    plates = plates_per_spring(p.thickness_mm, t.max_plate_mm)
     one = p.with_(thickness_mm=p.thickness_mm / plates)
     out = solve_solid(one, s.solid_mesh_mm, s.solid_layers, s.spring_torque_nm / plates)
     k3 = chosen["stiffness_nm_per_deg"] * out["stiffness_ratio_3d_2d"]
     vm3 = chosen["max_von_mises_mpa"] * out["stress_ratio_3d_2d"]
-    fs = s.searches[0]
     f = fatigue_check(vm3)
     corrected = {
         "stiffness_nm_per_deg": k3,
@@ -346,12 +467,12 @@ def solid_check(chosen: dict[str, Any], s: StudySettings) -> dict[str, Any]:
         "safety_factor": MARAGING_300.yield_mpa / vm3,
         "goodman_factor_pulsating": f["goodman_factor_pulsating"],
         "goodman_factor_reversed": f["reversed_factor"],
-        "meets_stiffness": abs(k3 / fs.target_k_nm_per_deg - 1) <= fs.stiffness_tolerance,
-        "meets_safety": MARAGING_300.yield_mpa / vm3 >= fs.min_safety_factor,
-        "meets_goodman": fatigue_factor(f, fs.fatigue_cases) >= 1.0,
+        "meets_stiffness": abs(k3 / t.target_k_nm_per_deg - 1) <= t.stiffness_tolerance,
+        "meets_safety": MARAGING_300.yield_mpa / vm3 >= t.min_safety_factor,
+        "meets_goodman": fatigue_factor(f, t.fatigue_cases) >= 1.0,
     }
     corrected["meets_all"] = all(v for k, v in corrected.items() if k.startswith("meets_"))
-    corrected.update(_plate_for_3d(chosen, p.thickness_mm, k3, vm3, fs))
+    corrected.update(_plate_for_3d(chosen, p.thickness_mm, k3, vm3, t))
     return {
         "plates": plates,
         **out,
@@ -368,13 +489,15 @@ STACK_SPIRAL_BOUNDS: dict[str, tuple[float, float]] = {
     "sweep_deg": (90.0, 220.0),
     "mid_width_mm": (0.4, 1.2),
 }
+#: Box overrides per family when the torque is shared by the stack.
+STACK_BOUNDS: dict[str, Bounds] = {SPIRAL.name: STACK_SPIRAL_BOUNDS}
 #: How often the study may thicken the chosen plate after a failed 3-D check.
 MAX_3D_ROUNDS = 2
 
 
 def check_in_3d(
-    chosen: dict[str, Any], s: StudySettings, say: Callable[[str], None] = lambda _m: None
-) -> tuple[dict[str, Any], dict[str, Any]]:
+    chosen: Row, s: StudySettings, say: Callable[[str], None] = lambda _m: None
+) -> tuple[Row, dict[str, Any]]:
     """The 3-D check of ``chosen``, and the choice the study keeps after it.
 
     Where the 3-D-corrected design misses the stress criteria but a thicker plate (a
@@ -425,12 +548,12 @@ def check_in_3d(
 
 
 def _plate_for_3d(
-    chosen: dict[str, Any], plate_mm: float, k3: float, vm3: float, fs: FeasibilitySettings
+    chosen: Row, plate_mm: float, k3: float, vm3: float, t: FeasibilityTargets
 ) -> dict[str, Any]:
     """The thinnest plate (a ``plate_step_mm`` multiple, not thinner than today's) on which the
     3-D-corrected design meets the stress criteria (σ ∝ 1/t, k ∝ t), its stiffness and mass."""
-    need = max(plate_mm, plate_mm * vm3 / fs.allowable_mpa)
-    step = fs.plate_step_mm
+    need = max(plate_mm, plate_mm * vm3 / t.allowable_mpa)
+    step = t.plate_step_mm
     plate = math.ceil(need / step - 1e-9) * step
     k = k3 * plate / plate_mm
     return {
@@ -438,23 +561,28 @@ def _plate_for_3d(
         "stiffness_at_that_plate_nm_per_deg": k,
         "max_von_mises_at_that_plate_mpa": vm3 * plate_mm / plate,
         "mass_at_that_plate_g": chosen["mass_g"] * plate / plate_mm,
-        "meets_stiffness_at_that_plate": abs(k / fs.target_k_nm_per_deg - 1)
-        <= fs.stiffness_tolerance,
+        "meets_stiffness_at_that_plate": abs(k / t.target_k_nm_per_deg - 1)
+        <= t.stiffness_tolerance,
     }
 
 
 def _with_backend(fs: FeasibilitySettings, s: StudySettings) -> FeasibilitySettings:
-    out = replace(fs, backend=s.backend, workers=s.workers, torque_nm=s.spring_torque_nm)
+    """``fs`` on the study's backend and workers, for the torque one spring carries; when the
+    stack shares the torque, in the family's :data:`STACK_BOUNDS` box without start points."""
+    budget = replace(fs.budget, backend=s.backend, workers=s.workers)
+    targets = replace(fs.targets, torque_nm=s.spring_torque_nm)
+    family = fs.family
     if s.torque_per == "stack":  # another box: the per-spring start points mean nothing there
-        box = {**out.spiral_bounds, **STACK_SPIRAL_BOUNDS}
-        out = replace(out, spiral_bounds=box, start_units=())
-    return out
+        family = family.with_bounds(STACK_BOUNDS.get(family.name, {}))
+        budget = replace(budget, start_units=())
+    return FeasibilitySettings(family=family, targets=targets, budget=budget)
 
 
-def choose_design(searches: Sequence[dict[str, Any]]) -> dict[str, Any] | None:
-    """The lightest built plate among the searches' verified designs that meet every criterion;
-    if none does, the verified design closest to meeting them (``meets_all`` False)."""
-    verified = [v for r in searches for v in r["verification"] if "failed" not in v]
+def choose_design(verification: Iterable[Row]) -> Row | None:
+    """The lightest built plate among verified designs (the searches' ``verification`` rows)
+    that meet every criterion; if none does, the verified design closest to meeting them
+    (``meets_all`` False)."""
+    verified = [v for v in verification if "failed" not in v]
     ok = [v for v in verified if v["meets_all"]]
     if ok:
         return min(ok, key=lambda v: v["built_mass_g"])
@@ -464,23 +592,23 @@ def choose_design(searches: Sequence[dict[str, Any]]) -> dict[str, Any] | None:
     return max(usable, key=lambda v: min(v["built_safety_factor"] / 1.5, v["built_goodman_factor"]))
 
 
-def confirm_design(
-    row: dict[str, Any], fs: FeasibilitySettings, torque_nm: float
-) -> dict[str, Any]:
-    """Re-solve a search design at its built plate thickness on the verification mesh; the
+def confirm_design(row: Row, fs: FeasibilitySettings, torque_nm: float) -> Row:
+    """Re-solve a search design at its built plate thickness on ``fs``'s verification mesh
+    (capped by the design family's divisions as ``fs`` has them), under ``torque_nm``; the
     study's ``chosen`` entry (the L16 choice's keys plus ``safety_factor``, ``goodman_factor``
-    (the worse load case), ``mass_g`` and every criterion)."""
+    (the worse load case), ``mass_g`` and every criterion of ``fs``)."""
     p = design_from_dict(row["params"], row["family"]).with_(thickness_mm=row["plate_mm"])
-    conf = evaluate_at_target(p, replace(fs, torque_nm=torque_nm), fs.verify_mesh_mm)
+    t = replace(fs.targets, torque_nm=torque_nm)
+    conf = evaluate_at_target(p, fs.family_for(p.family), t, fs.budget.verify_mesh_mm)
     if "failed" in conf:
         raise RuntimeError(f"confirming the chosen design failed: {conf['failed']}")
     f = fatigue_check(conf["max_von_mises_mpa"])
     keys = ("meets_stiffness", "meets_safety", "meets_goodman", "meets_envelope")
-    k_ok = abs(conf["stiffness_nm_per_deg"] / fs.target_k_nm_per_deg - 1) <= fs.stiffness_tolerance
+    k_ok = abs(conf["stiffness_nm_per_deg"] / t.target_k_nm_per_deg - 1) <= t.stiffness_tolerance
     meets = {
         "meets_stiffness": k_ok,
-        "meets_safety": conf["safety_factor"] >= fs.min_safety_factor,
-        "meets_goodman": fatigue_factor(f, fs.fatigue_cases) >= 1.0,
+        "meets_safety": conf["safety_factor"] >= t.min_safety_factor,
+        "meets_goodman": fatigue_factor(f, t.fatigue_cases) >= 1.0,
         "meets_envelope": conf["meets_envelope"],
     }
     return {
@@ -495,7 +623,7 @@ def confirm_design(
         "goodman_factor": f["goodman_factor"],
         "goodman_factor_pulsating": f["goodman_factor_pulsating"],
         "goodman_factor_reversed": f["reversed_factor"],
-        "mass_g": conf["area_mm2"] * p.thickness_mm * MARAGING_300.density_g_cm3 / 1000.0,
+        "mass_g": plate_mass_g(conf["area_mm2"], p.thickness_mm, MARAGING_300.density_g_cm3),
         "ideal_mass_g": conf["ideal_mass_g"],
         "utilisation": conf["utilisation"],
         "outer_diameter_mm": conf["outer_diameter_mm"],
@@ -503,12 +631,12 @@ def confirm_design(
         "mesh_mm": conf["mesh_mm"],
         **{k: bool(meets[k]) for k in keys},
         "meets_all": bool(all(meets.values())),
-        "fatigue_cases": fs.fatigue_cases,
+        "fatigue_cases": t.fatigue_cases,
     }
 
 
 def stack_design(
-    chosen: dict[str, Any], torque_nm: float, spring_torque_nm: float | None = None
+    chosen: Row, torque_nm: float, spring_torque_nm: float | None = None
 ) -> dict[str, Any]:
     """How many chosen springs make the ≈ 20 Nm/° stack, its mass, and how it shares stress:
     stacked springs turn together, so each carries T·k_i/Σk (1/n of the SEA torque
@@ -532,7 +660,7 @@ def stack_design(
     }
 
 
-def l16_failure(l16: dict[str, Any], f: dict[str, Any]) -> str:
+def l16_failure(l16: Row, f: dict[str, Any]) -> str:
     """Why the seed's L16 method's choice is not a design to build (one sentence)."""
     reasons = []
     if l16["safety_factor"] < 1.5:
@@ -544,10 +672,11 @@ def l16_failure(l16: dict[str, Any], f: dict[str, Any]) -> str:
     return "; ".join(reasons) if reasons else "none"
 
 
-def _search_summary(r: dict[str, Any]) -> dict[str, Any]:
-    """What the study keeps of one search (the full result comes from ``spring feasibility``)."""
+def search_summary(r: FeasibilityResult) -> dict[str, Any]:
+    """What ``study.json`` keeps of one search (``spring feasibility`` writes it all)."""
+    full = r.to_json()
     keep = ("criteria", "counts", "verdict", "verification", "pareto_mass", "chosen", "seconds")
-    return {"family": r["settings"]["family"], **{k: r[k] for k in keep}}
+    return {"family": r.family, **{k: full[k] for k in keep}}
 
 
 def _torque_limits(
@@ -561,8 +690,9 @@ def _torque_limits(
     }
 
 
-def _unique_rows(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    seen: dict[tuple[Any, ...], dict[str, Any]] = {}
+def _unique_rows(rows: Sequence[Row]) -> list[Row]:
+    """``rows`` without repeated designs (the first of each kept)."""
+    seen: dict[tuple[Any, ...], Row] = {}
     for r in rows:
         seen.setdefault(tuple(r["params"].values()), r)
     return list(seen.values())

@@ -8,13 +8,22 @@ text and figures (for the demo's HTML report, the CLI's printed tables and ``tab
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
 from anklegait.report import Report, Section
-from anklegait.spring.feasibility import KNOWN_SPIRAL_START
-from anklegait.spring.study import SOLID_LAYERS, SOLID_MESH_MM
+from anklegait.spring.families import HAIRPIN, KNOWN_SPIRAL_START, SPIRAL
+from anklegait.spring.search import FeasibilityResult
+from anklegait.spring.settings import FeasibilitySettings, SearchBudget
+from anklegait.spring.study import (
+    SINGLE_FACTOR_LEVELS,
+    SOLID_LAYERS,
+    SOLID_MESH_MM,
+    StudyResult,
+    StudySettings,
+)
 
 Table = tuple[str, list[str], list[list[Any]]]
 
@@ -78,7 +87,7 @@ def _r(x: float, nd: int = 2) -> float:
 
 
 # --------------------------------------------------------------------------- study tables
-def study_tables(res: dict[str, Any]) -> list[Table]:
+def study_tables(res: StudyResult) -> list[Table]:
     """Single factor, statistics, the L16 runs, the chosen design beside the L16 choice and the
     seed's Table 3, the stack and the mass against the ideal-bending limit."""
     from anklegait.spring.study import FACTOR_LABELS, FACTORS
@@ -91,7 +100,7 @@ def study_tables(res: dict[str, Any]) -> list[Table]:
             r["max_von_mises_mpa"],
             r["safety_factor"],
         ]
-        for r in res["single_factor"]
+        for r in res.single_factor
     ]
     st = [
         [
@@ -104,7 +113,7 @@ def study_tables(res: dict[str, Any]) -> list[Table]:
             s["spearman_rho_stress"],
             s["spearman_p_stress"],
         ]
-        for s in res["statistics"]
+        for s in res.statistics
     ]
     oa = [
         [
@@ -113,7 +122,7 @@ def study_tables(res: dict[str, Any]) -> list[Table]:
             r["stiffness_nm_per_deg"],
             r["max_von_mises_mpa"],
         ]
-        for i, r in enumerate(res["orthogonal_array"]["runs"])
+        for i, r in enumerate(res.orthogonal_array)
     ]
     tables: list[Table] = [
         (
@@ -137,7 +146,7 @@ def study_tables(res: dict[str, Any]) -> list[Table]:
             comparison_rows(res),
         ),
     ]
-    if res.get("stack") and res.get("chosen"):
+    if res.stack and res.chosen:
         tables.append(("stack of the chosen spring", ["quantity", "value"], stack_rows(res)))
     tables.append(
         (
@@ -146,20 +155,20 @@ def study_tables(res: dict[str, Any]) -> list[Table]:
             utilisation_rows(res),
         )
     )
-    if res.get("solid_check") and "failed" not in res["solid_check"]:
+    if res.solid_check and "failed" not in res.solid_check:
         tables.append(("3-D check of the chosen design", ["quantity", "value"], solid_rows(res)))
     return tables
 
 
-def comparison_rows(res: dict[str, Any]) -> list[list[Any]]:
+def comparison_rows(res: StudyResult) -> list[list[Any]]:
     """Metrics of the seed's reported Table 3, our model of it, the L16 choice and the chosen
     design (at 20 Nm; the chosen design's geometry is in its own table)."""
     from anklegait.spring.params import SEED_TABLE3
 
-    ch, l16, ours = res.get("chosen"), res["l16_choice"], res["seed_table3"]["our_model"]
-    rep = res["seed_table3"]["reported"]
-    fat = res["fatigue"]
-    seed_fat = fat["seed_table3_reported"]
+    ch, l16, ours = res.chosen, res.l16_choice, res.seed_table3.our_model
+    rep = res.seed_table3.reported
+    fat = res.fatigue
+    seed_fat = fat.seed_table3_reported
     dash = "–"
     rows: list[list[Any]] = [
         ["family", "hairpin?", "hairpin", "hairpin", ch["family"] if ch else dash],
@@ -178,7 +187,7 @@ def comparison_rows(res: dict[str, Any]) -> list[list[Any]]:
             _r(ch["stiffness_nm_per_deg"]) if ch else dash,
         ],
         [
-            f"max von Mises at {res['settings']['torque_nm']:g} Nm (MPa)",
+            f"max von Mises at {res.settings.torque_nm:g} Nm (MPa)",
             rep["max_von_mises_mpa"],
             round(ours["max_von_mises_mpa"]),
             round(l16["max_von_mises_mpa"]),
@@ -195,14 +204,14 @@ def comparison_rows(res: dict[str, Any]) -> list[list[Any]]:
             "Goodman 0-to-peak",
             _r(seed_fat["goodman_factor_pulsating"]),
             dash,
-            _r(fat["l16_choice"]["goodman_factor_pulsating"]),
+            _r(fat.l16_choice["goodman_factor_pulsating"]),
             _r(ch["goodman_factor_pulsating"]) if ch else dash,
         ],
         [
             "fully reversed (S_e / σ)",
             _r(seed_fat["reversed_factor"]),
             dash,
-            _r(fat["l16_choice"]["reversed_factor"]),
+            _r(fat.l16_choice["reversed_factor"]),
             _r(ch["goodman_factor_reversed"]) if ch else dash,
         ],
         [
@@ -250,9 +259,9 @@ def chosen_geometry_rows(ch: dict[str, Any]) -> list[list[Any]]:
     return [[k, _r(v, 3) if isinstance(v, float) else v] for k, v in ch["params"].items()]
 
 
-def stack_rows(res: dict[str, Any]) -> list[list[Any]]:
+def stack_rows(res: StudyResult) -> list[list[Any]]:
     """Springs in the stack, its stiffness, mass, length and how the torque is shared."""
-    st = res["stack"]
+    st = res.stack
     return [
         ["springs (stiffness per spring 7.5 Nm/° ± 5 %)", st["springs"]],
         ["stack stiffness (Nm/°), target ≈ 20", _r(st["total_nm_per_deg"])],
@@ -271,23 +280,23 @@ def stack_rows(res: dict[str, Any]) -> list[list[Any]]:
     ]
 
 
-def utilisation_rows(res: dict[str, Any]) -> list[list[Any]]:
+def utilisation_rows(res: StudyResult) -> list[list[Any]]:
     """Every verified search design and the chosen one: mass against the ideal limit."""
     rows: list[list[Any]] = []
-    for s in res.get("search", []):
-        for v in s["verification"]:
+    for s in res.searches:
+        for v in s.verification:
             if "failed" in v:
                 continue
             rows.append(
                 [
-                    f"{s['family']} (verified)",
+                    f"{s.family} (verified)",
                     _r(v["mass_g"], 1),
                     _r(v["ideal_mass_g"], 1),
                     _r(v["utilisation"], 3),
                     round(v["max_von_mises_at_target_mpa"]),
                 ]
             )
-    ch = res.get("chosen")
+    ch = res.chosen
     if ch:
         rows.append(
             [
@@ -301,9 +310,10 @@ def utilisation_rows(res: dict[str, Any]) -> list[list[Any]]:
     return rows
 
 
-def solid_rows(res: dict[str, Any]) -> list[list[Any]]:
+def solid_rows(res: StudyResult) -> list[list[Any]]:
     """The 3-D against the plane-stress model of the chosen design, on the same triangles."""
-    s = res["solid_check"]
+    s = res.solid_check
+    assert s is not None
     rows: list[list[Any]] = [
         ["plates in the chosen spring (one is modelled)", s.get("plates", 1)],
         [
@@ -345,11 +355,12 @@ def solid_rows(res: dict[str, Any]) -> list[list[Any]]:
     return rows
 
 
-def summary_lines(res: dict[str, Any]) -> list[str]:
+def summary_lines(res: StudyResult) -> list[str]:
     """Plain sentences: the chosen design, the stack, the fatigue verdicts."""
     from anklegait.spring.criteria import fatigue_verdict
 
-    ch, crit = res.get("chosen"), res.get("criteria", {})
+    ch = res.chosen
+    crit = asdict(res.criteria) if res.criteria is not None else {}
     out = []
     if crit:
         out.append(
@@ -373,26 +384,25 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
             f"{verdict}."
         )
         out += basis_sentence(ch)
-        st = res["stack"]
+        st = res.stack
         out.append(
             f"Stack: {st['springs']} springs give {st['total_nm_per_deg']:.1f} Nm/° "
             f"(target ≈ {st['target_nm_per_deg']:g}), {st['stack_mass_g']:.0f} g; each carries "
             f"{st['torque_share']:.2f} of the SEA torque."
         )
-        out.append(fatigue_verdict(res["fatigue"]["chosen"], "The chosen design"))
-        out.append(solid_sentence(res.get("solid_check")))
+        assert res.fatigue.chosen is not None
+        out.append(fatigue_verdict(res.fatigue.chosen, "The chosen design"))
+        out.append(solid_sentence(res.solid_check))
     else:
         out.append("No searched design could be verified; see the search tables.")
-    l16 = res["l16_choice"]
+    l16 = res.l16_choice
     out.append(
         f"The seed's L16 method chooses R_outer {l16['params']['r_outer_mm']}, T_inner "
         f"{l16['params']['t_inner_mm']}, L {l16['params']['l_mm']}, d {l16['params']['d_mm']}: "
         f"{l16['stiffness_nm_per_deg']:.2f} Nm/° at {l16['max_von_mises_mpa']:.0f} MPa; it fails: "
         f"{l16['failure']}."
     )
-    out.append(
-        fatigue_verdict(res["fatigue"]["seed_table3_reported"], "The seed's reported design")
-    )
+    out.append(fatigue_verdict(res.fatigue.seed_table3_reported, "The seed's reported design"))
     return out
 
 
@@ -476,7 +486,7 @@ def markdown(tables: Sequence[Table], lines: Sequence[str]) -> str:
     return "\n".join(out) + "\n"
 
 
-def write_tables_md(res: dict[str, Any], out: Path) -> Path:
+def write_tables_md(res: StudyResult, out: Path) -> Path:
     """``tables.md`` of a study next to its ``study.json``."""
     path = out / "tables.md"
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -523,16 +533,23 @@ def spiral_row(r: dict[str, Any]) -> list[Any]:
     ]
 
 
+#: Header and row of a search table, by the family of its designs.
+DESIGN_TABLES: dict[str, tuple[list[str], Callable[[dict[str, Any]], list[Any]]]] = {
+    HAIRPIN.name: (FRONT_HEADER, front_row),
+    SPIRAL.name: (SPIRAL_HEADER, spiral_row),
+}
+
+
 def _design_rows(rows: Sequence[dict[str, Any]]) -> tuple[list[str], list[list[Any]]]:
-    if rows and rows[0].get("family") == "spiral":
-        return SPIRAL_HEADER, [spiral_row(r) for r in rows]
-    return FRONT_HEADER, [front_row(r) for r in rows]
+    family = rows[0].get("family", HAIRPIN.name) if rows else HAIRPIN.name
+    header, row = DESIGN_TABLES[family]
+    return header, [row(r) for r in rows]
 
 
-def summary_rows(res: dict[str, Any]) -> list[Table]:
+def summary_rows(res: FeasibilityResult) -> list[Table]:
     """Printable tables of a search: counts, both Pareto fronts, the mesh verification and the
     verdict."""
-    c, crit = res["counts"], res["criteria"]
+    c, crit = asdict(res.counts), res.criteria
     counts = [[k, v] for k, v in c.items() if k not in ("rejected_reasons", "failed_reasons")]
     counts += [[f"rejected: {k}", v] for k, v in c["rejected_reasons"].items()]
     ver = [
@@ -549,16 +566,16 @@ def summary_rows(res: dict[str, Any]) -> list[Table]:
             v["meets_stress"],
             v["meets_all"],
         ]
-        for v in res["verification"]
+        for v in res.verification
         if "failed" not in v
     ]
     target = (
-        f"at {crit['target_k_nm_per_deg']} Nm/° and {crit['torque_nm']} Nm "
-        f"(allowed {crit['allowable_stress_mpa']:.0f} MPa, Goodman "
-        f"{crit['fatigue_allowable_peak_mpa']:.0f} MPa)"
+        f"at {crit.target_k_nm_per_deg} Nm/° and {crit.torque_nm} Nm "
+        f"(allowed {crit.allowable_stress_mpa:.0f} MPa, Goodman "
+        f"{crit.fatigue_allowable_peak_mpa:.0f} MPa)"
     )
-    h_mass, r_mass = _design_rows(res["pareto_mass"])
-    h_dia, r_dia = _design_rows(res["pareto_diameter"])
+    h_mass, r_mass = _design_rows(res.pareto_mass)
+    h_dia, r_dia = _design_rows(res.pareto_diameter)
     return [
         ("search counts", ["what", "n"], counts),
         (f"Pareto front, stress vs mass {target}", h_mass, r_mass),
@@ -580,29 +597,25 @@ def summary_rows(res: dict[str, Any]) -> list[Table]:
             ],
             ver,
         ),
-        ("verdict", ["question", "answer"], [[k, v] for k, v in res["verdict"].items()]),
+        ("verdict", ["question", "answer"], [[k, v] for k, v in asdict(res.verdict).items()]),
     ]
 
 
 # ----------------------------------------------------------------------- demo section
-def demo_study_settings(backend: str, full: bool) -> Any:
+def demo_study_settings(backend: str, full: bool) -> StudySettings:
     """The demo's study: reduced (three levels per factor, a 1.0 mm mesh, a small spiral
     search started at :data:`DEMO_START`), or the full study when ``full``."""
-    from anklegait.spring.feasibility import FeasibilitySettings
-    from anklegait.spring.study import SINGLE_FACTOR_LEVELS, StudySettings
-
     if full:
         return StudySettings(backend=backend)
     n, refine, verify = DEMO_SEARCH
-    search = FeasibilitySettings(
-        family="spiral",
+    budget = SearchBudget(
         n_samples=n,
         n_refine=refine,
         n_verify=verify,
         start_units=(DEMO_START,),
         verify_mesh_mm=DEMO_VERIFY_MESH_MM,
-        width_divisions=DEMO_WIDTH_DIVISIONS,
     )
+    search = FeasibilitySettings(SPIRAL.with_divisions(DEMO_WIDTH_DIVISIONS), budget=budget)
     levels = {
         f: lv[(len(lv) - DEMO_LEVELS) // 2 :][:DEMO_LEVELS]
         for f, lv in SINGLE_FACTOR_LEVELS.items()
@@ -619,10 +632,10 @@ def demo_study_settings(backend: str, full: bool) -> Any:
 
 def add_spring_design_section(
     report: Report, workdir: Path, backend: str = "process", full: bool = False
-) -> dict[str, Any]:
+) -> StudyResult:
     """Add "SEA planar torsional spring (FEA)" to ``report``: geometry, convergence, the seed's
     study, the chosen design beside the L16 choice, its stack and the mass against the ideal
-    limit. Returns the study dict (also written to ``workdir/study.json``)."""
+    limit. Returns the study (also written to ``workdir/study.json``)."""
     from anklegait.spring.convergence import converged_size, convergence_table
     from anklegait.spring.draw import draw_spring
     from anklegait.spring.figures import single_factor_plot, stress_map
@@ -659,14 +672,14 @@ def add_spring_design_section(
         )
     for title, header, table in study_tables(res):
         sec.table(header, table, caption=title)
-    labelled = [{**r, "factor": FACTOR_LABELS[r["factor"]]} for r in res["single_factor"]]
+    labelled = [{**r, "factor": FACTOR_LABELS[r["factor"]]} for r in res.single_factor]
     single_factor_plot(labelled, report.path("spring_single_factor.png"))
     sec.figure(
         "spring_single_factor.png",
         "Single-factor experiment: stiffness rises and peak stress falls with d; look for the "
         "monotone trends the seed's Pearson and Spearman tests report.",
     )
-    ch = res.get("chosen")
+    ch = res.chosen
     if ch:
         sec.table(["parameter", "value"], chosen_geometry_rows(ch), caption="chosen design")
         sol = evaluate(design_from_dict(ch["params"], ch["family"]), ch["mesh_mm"])
@@ -678,7 +691,7 @@ def add_spring_design_section(
         )
     for line in summary_lines(res):
         sec.text(line)
-    res["demo_seconds"] = time.perf_counter() - t0
+    res = replace(res, demo_seconds=time.perf_counter() - t0)
     write_study_json(res, workdir)
     return res
 
