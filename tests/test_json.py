@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from anklegait._json import write_json
 
@@ -37,3 +38,14 @@ def test_numpy_dataclasses_sets_and_paths_are_written_as_json(tmp_path: Path) ->
         "where": str(tmp_path),
     }
     assert isinstance(back["n"], int) and out.read_text().startswith("{\n  ")
+
+
+def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path: Path) -> None:
+
+    path = write_json(tmp_path / "out.json", {"a": 1})
+    circular: dict[str, object] = {}
+    circular["self"] = circular
+    with pytest.raises(ValueError):
+        write_json(path, circular)
+    assert json.loads(path.read_text()) == {"a": 1}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]

@@ -1,13 +1,15 @@
 """The one JSON writer of the package: indented UTF-8, numpy values as numbers.
 
-Model folders, dataset sidecars, demo summaries and the ``--json`` output of the command
-line all go through :func:`write_json`, so they read back the same way.
+Model folders, dataset sidecars, demo summaries, the export's report, the runtime model's
+metadata, the tick log's header and summary chunks and the ``--json`` output of the command
+line all go through :func:`write_json` or :func:`dumps`, so they read back the same way.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import os
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -35,10 +37,21 @@ def dumps(obj: Any, indent: int | None = 2) -> str:
 
 
 def write_json(path: str | Path, obj: Any, indent: int | None = 2) -> Path:
-    """Write ``obj`` to ``path`` as JSON (its folder created); return the path."""
+    """Write ``obj`` to ``path`` as JSON (its folder created); return the path.
+
+    The text goes to a temporary name beside ``path`` and is renamed over it when complete,
+    so a reader (or a crash) never sees half a file, and a value that cannot be written
+    leaves the old file as it was.
+    """
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(dumps(obj, indent), encoding="utf-8")
+    text = dumps(obj, indent)
+    tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, out)
+    finally:
+        tmp.unlink(missing_ok=True)
     return out
 
 

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from anklegait._json import dumps
 from anklegait.errors import AnkleGaitError
 
 MAGIC = b"AGCK"
@@ -65,7 +66,7 @@ class TickLog:
         self._rows: list[tuple[float, ...]] = []
         self.rows_written = 0
         header = {"columns": self.columns, "meta": meta or {}, "format": 1}
-        os.write(self._fd, _chunk(b"H", json.dumps(header).encode()))
+        os.write(self._fd, _chunk(b"H", dumps(header, indent=None).encode()))
         self._pending: deque[tuple[bytes, int]] = deque()
         self._wake = threading.Event()
         self._idle = threading.Event()
@@ -119,7 +120,7 @@ class TickLog:
         """Append the run's summary (timing statistics, faults) as a JSON chunk."""
         self._pack()
         if self._fd >= 0:
-            self._enqueue(_chunk(b"S", json.dumps(summary, default=str).encode()), 0)
+            self._enqueue(_chunk(b"S", dumps(summary, indent=None).encode()), 0)
         self._idle.wait(5.0)
 
     def close(self) -> None:
@@ -193,7 +194,7 @@ def log_to_parquet(path: str | Path, out: str | Path) -> LogContents:
     contents = read_log(path)
     table = pa.Table.from_pandas(contents.frame, preserve_index=False)
     meta = dict(table.schema.metadata or {})
-    meta[b"anklegait.log_meta"] = json.dumps(contents.meta).encode()
+    meta[b"anklegait.log_meta"] = dumps(contents.meta, indent=None).encode()
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     pq.write_table(table.replace_schema_metadata(meta), out)
     return contents

@@ -54,6 +54,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from anklegait._json import dumps
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.errors import AnkleGaitError
 from anklegait.models.archs import N_MID, SIGNAL_SETS, TARGETS
@@ -315,7 +316,7 @@ class RuntimeModel:
         }
         with out.open("wb") as fh:
             savez: Any = np.savez
-            savez(fh, meta=np.array(json.dumps(meta, default=str)), **arrays)
+            savez(fh, meta=np.array(dumps(meta, indent=None)), **arrays)
         return out
 
     @staticmethod

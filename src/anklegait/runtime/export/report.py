@@ -10,7 +10,6 @@ at most 1 MB of flash for weights, 64 KB of RAM, a step under 2 ms at 180 MHz (2
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from anklegait._json import write_json
 from anklegait.runtime.export.cgen import OUTPUTS, StepOptions, generate_c
 from anklegait.runtime.export.host import HostModel, build_host, write_sources
 from anklegait.runtime.spec import RuntimeModel
@@ -164,7 +164,7 @@ def export_c(
         report["fits_budget"] = verdict
         report["fits_board"] = all(verdict.values())
     report["export_s"] = round(time.perf_counter() - t0, 2)
-    (out / "report.json").write_text(json.dumps(report, indent=2))
+    write_json(out / "report.json", report)
     return report
 
 
