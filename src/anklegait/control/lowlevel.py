@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from anklegait._checks import check_positive
 from anklegait.errors import AnkleGaitError
 
 
@@ -41,14 +42,9 @@ class PidGains:
     rate_hz: float = 1000.0
 
     def __post_init__(self) -> None:
-        for name in ("kp_a_per_rad", "ki_a_per_rad_s", "kd_a_s_per_rad"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v >= 0):
-                raise GainError(f"PidGains.{name}: must be finite and >= 0, got {v}")
-        for name in ("derivative_cutoff_rad_s", "current_limit_a", "rate_hz"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                raise GainError(f"PidGains.{name}: must be finite and > 0, got {v}")
+        gains = ("kp_a_per_rad", "ki_a_per_rad_s", "kd_a_s_per_rad")
+        rest = ("derivative_cutoff_rad_s", "current_limit_a", "rate_hz")
+        check_positive(self, (*gains, *rest), allow_zero=gains, error=GainError)
         if self.rate_hz < 1000.0:
             raise GainError(
                 f"PidGains.rate_hz: the driver loop runs at >= 1 kHz, got {self.rate_hz}"

@@ -20,6 +20,8 @@ import math
 from dataclasses import dataclass, field
 from enum import Enum
 
+from anklegait._checks import check_positive
+
 
 class LoopState(Enum):
     """Supervisor state (value: the code written to the log)."""
@@ -63,9 +65,7 @@ class SafetyConfig:
             raise ValueError("SafetyConfig.safe_mode: must be 'hold' or 'zero-current'")
         if not 0 < self.imu_stale_s <= 0.05:
             raise ValueError("SafetyConfig.imu_stale_s: must be in (0, 0.05] s")
-        for name in ("max_angle_deg", "max_rate_dps", "max_current_a", "recover_after_s"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"SafetyConfig.{name}: must be > 0")
+        check_positive(self, ("max_angle_deg", "max_rate_dps", "max_current_a", "recover_after_s"))
         if self.unhealthy_ticks < 1:
             raise ValueError("SafetyConfig.unhealthy_ticks: must be >= 1")
 

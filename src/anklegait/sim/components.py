@@ -15,27 +15,15 @@ winding whose no-load speed makes the paper's 5.65 rad/s possible (hardware.md Â
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
+from anklegait._checks import check_positive
 from anklegait.errors import AnkleGaitError
 
 
 class ComponentError(AnkleGaitError):
     """A component parameter out of its physical range; the message names the field."""
-
-
-def _check_positive(obj: object, *, allow_zero: tuple[str, ...] = ()) -> None:
-    for f in fields(obj):  # type: ignore[arg-type]
-        value = getattr(obj, f.name)
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            continue
-        ok = value >= 0 if f.name in allow_zero else value > 0
-        if not (ok and math.isfinite(value)):
-            bound = ">= 0" if f.name in allow_zero else "> 0"
-            raise ComponentError(
-                f"{type(obj).__name__}.{f.name}: must be finite and {bound}, got {value}"
-            )
 
 
 def kv_to_constant(kv_rpm_per_v: float) -> float:
@@ -88,7 +76,7 @@ class Motor:
     viscous_friction_nm_s_per_rad: float = 2.0e-5
 
     def __post_init__(self) -> None:
-        _check_positive(self)
+        check_positive(self, error=ComponentError)
         if self.peak_output_torque_nm < self.rated_output_torque_nm:
             raise ComponentError(
                 "Motor.peak_output_torque_nm: must be >= rated_output_torque_nm, got "
@@ -112,7 +100,7 @@ class Planetary:
     output_inertia_kg_m2: float = 5.0e-4
 
     def __post_init__(self) -> None:
-        _check_positive(self)
+        check_positive(self, error=ComponentError)
         if self.efficiency > 1.0:
             raise ComponentError(f"Planetary.efficiency: must be <= 1, got {self.efficiency}")
 
@@ -133,7 +121,7 @@ class Belt:
     ankle_viscous_friction_nm_s_per_rad: float = 0.05
 
     def __post_init__(self) -> None:
-        _check_positive(self)
+        check_positive(self, error=ComponentError)
         if self.efficiency > 1.0:
             raise ComponentError(f"Belt.efficiency: must be <= 1, got {self.efficiency}")
 
@@ -161,7 +149,7 @@ class SeaSpring:
     output_inertia_kg_m2: float = 2.0e-4
 
     def __post_init__(self) -> None:
-        _check_positive(self, allow_zero=("count",))
+        check_positive(self, error=ComponentError, allow_zero=("count",))
 
     @property
     def rigid(self) -> bool:
@@ -185,7 +173,7 @@ class Foot:
     inertia_kg_m2: float = 0.015
 
     def __post_init__(self) -> None:
-        _check_positive(self)
+        check_positive(self, error=ComponentError)
 
 
 @dataclass(frozen=True)
@@ -204,7 +192,9 @@ class Battery:
     regen_fraction: float = 0.0
 
     def __post_init__(self) -> None:
-        _check_positive(self, allow_zero=("electronics_power_w", "regen_fraction"))
+        check_positive(
+            self, error=ComponentError, allow_zero=("electronics_power_w", "regen_fraction")
+        )
         for name in ("usable_fraction", "regen_fraction"):
             if getattr(self, name) > 1.0:
                 raise ComponentError(f"Battery.{name}: must be <= 1, got {getattr(self, name)}")
@@ -238,7 +228,7 @@ class Prosthesis:
     ambient_temp_c: float = 25.0
 
     def __post_init__(self) -> None:
-        _check_positive(self)
+        check_positive(self, error=ComponentError)
 
     @property
     def kind(self) -> ActuatorKind:

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from anklegait._checks import check_positive
+
 ENTER = bytes([0xFF] * 7 + [0xFC])
 EXIT = bytes([0xFF] * 7 + [0xFD])
 ZERO = bytes([0xFF] * 7 + [0xFE])
@@ -33,9 +35,7 @@ class MitLimits:
     def __post_init__(self) -> None:
         if self.full_scale not in ("pow2", "pow2_minus_1"):
             raise ValueError("MitLimits.full_scale must be 'pow2' or 'pow2_minus_1'")
-        for name in ("position_rad", "velocity_rad_s", "torque_nm", "kp_max", "kd_max"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"MitLimits.{name} must be > 0")
+        check_positive(self, ("position_rad", "velocity_rad_s", "torque_nm", "kp_max", "kd_max"))
 
 
 AK10_9 = MitLimits()
