@@ -125,10 +125,10 @@ def bench_parts(p: Design, mesh_mm: float) -> dict[str, float]:
 
 def bench_study() -> dict[str, float]:
     """Wall time of the demo's reduced study on the process backend."""
-    from anklegait.report.sections.spring import demo_study_settings
+    from anklegait.demo.spring import SpringSettings
 
     t0 = time.perf_counter()
-    res = run_study(demo_study_settings("process", full=False))
+    res = run_study(SpringSettings().study_settings("process"))
     wall = time.perf_counter() - t0
     n = len(res.designs)
     return {

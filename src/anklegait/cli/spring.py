@@ -203,17 +203,13 @@ def study(
     families for the lightest design meeting every criterion; its stack, fatigue and 3-D check."""
     from dataclasses import replace
 
-    from anklegait.report.sections.spring import (
-        demo_study_settings,
-        study_tables,
-        summary_lines,
-        write_tables_md,
-    )
+    from anklegait.demo.spring import SpringSettings
+    from anklegait.report.sections.spring import study_tables, summary_lines, write_tables_md
     from anklegait.spring.report import write_study_outputs
     from anklegait.spring.study import StudySettings, run_study
 
     if reduced:
-        settings = replace(demo_study_settings(backend, full=False), workers=workers)
+        settings = replace(SpringSettings().study_settings(backend), workers=workers)
     else:
         settings = StudySettings(
             mesh_mm=mesh_mm, torque_nm=torque_nm, backend=backend, workers=workers

@@ -9,6 +9,7 @@ import pandas as pd
 from anklegait.data.dataset import Dataset
 from anklegait.data.summary import summarize
 from anklegait.data.synth import synthesize_cohort
+from anklegait.data.synth.validate import validate_cohort
 from anklegait.report import Report
 from anklegait.report.sections.data import (
     VALIDATION_HEADER,
@@ -37,7 +38,7 @@ def test_dataset_section(tmp_path: Path, tiny_frame: pd.DataFrame) -> None:
 
 def test_missing_recordings_give_a_warning(tmp_path: Path) -> None:
     report = Report(tmp_path / "rep")
-    assert add_real_recordings_section(report, tmp_path / "nowhere", 0, tmp_path / "w") is None
+    add_real_recordings_section(report, tmp_path / "nowhere", None)
     assert "No real recordings found" in report.write().read_text()
 
 
@@ -46,7 +47,9 @@ def test_synthetic_vs_real_section(tmp_path: Path) -> None:
     stand_in = synthesize_cohort(n_subjects=4, speeds_mps=(1.0, 1.4, 3.0), ramps=False, seed=11)
     synth = synthesize_cohort(n_subjects=3, speeds_mps=(0.8, 1.5, 3.0), seed=7)
     report = Report(tmp_path / "rep")
-    out = add_synthetic_vs_real_section(report, stand_in, synth)
+    val = validate_cohort(stand_in, synth)
+    add_synthetic_vs_real_section(report, val)
+    out = val.summary()
     assert out["n_rows"] == len(out["rows"]) == 6
     assert (tmp_path / "rep" / "synth_vs_real.png").stat().st_size > 10_000
     assert report.sections[-1].title == "Synthetic cohort versus real recordings"

@@ -1,13 +1,14 @@
 """The dataset sections of the report: summary table and phase plot of each dataset, and the
 synthetic cohort against the real recordings. Also used by ``anklegait data info/plot``.
 
-The numbers come from :mod:`anklegait.data.summary` and :mod:`anklegait.data.synth.validate`.
+The numbers come from :mod:`anklegait.data.summary` and :mod:`anklegait.data.synth.validate`;
+the demo's datasets from :mod:`anklegait.demo.data`.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,10 +20,13 @@ from anklegait.data.synth.validate import (
     SPREAD_FACTOR,
     VALIDATED,
     BinStats,
+    CohortValidation,
     passes,
-    validate_cohort,
 )
 from anklegait.report.html import Report
+
+if TYPE_CHECKING:
+    from anklegait.demo.data import CohortResult, RealRecordings
 
 PHASE_CAPTION = (
     "{name}: shank and ankle signals against gait phase, mean ± sd over strides, one colour per "
@@ -50,10 +54,9 @@ def add_missing_dataset_warning(report: Report, name: str, message: str) -> None
     report.section(f"Dataset: {name}").warning(message)
 
 
-def add_synthetic_vs_real_section(report: Report, real: Dataset, synth: Dataset) -> dict[str, Any]:
-    """Add the "synthetic vs real" section (figure and table of RMS differences and spread
-    ratios, :func:`anklegait.data.synth.validate.validate_cohort`); returns its summary."""
-    val = validate_cohort(real, synth)
+def add_synthetic_vs_real_section(report: Report, val: CohortValidation) -> None:
+    """Add the "synthetic vs real" section: figure and table of RMS differences and spread
+    ratios of a :func:`anklegait.data.synth.validate.validate_cohort` result."""
     sec = report.section("Synthetic cohort versus real recordings")
     sec.text(
         "Per speed bin, a speed-matched synthetic cohort (same template and seed as the "
@@ -73,7 +76,6 @@ def add_synthetic_vs_real_section(report: Report, real: Dataset, synth: Dataset)
             "Not compared (no synthetic strides of that task at those speeds, e.g. walking "
             f"above the template's walk-run transition): {', '.join(val.not_compared)}."
         )
-    return val.summary()
 
 
 VALIDATION_HEADER: tuple[str, ...] = (
@@ -199,60 +201,38 @@ def plot_validation(
     return Path(path)
 
 
-#: The cohort of a tiny demo run: 4 subjects, 3 speeds, no ramps (seconds, not minutes).
-TINY_COHORT: dict[str, Any] = {"n_subjects": 4, "speeds_mps": (1.0, 1.5, 3.0), "ramps": False}
-
-
-def add_synthetic_cohort_section(
-    report: Report, seed: int, workdir: Path, tiny: bool = False
-) -> Dataset:
-    """Draw the default synthetic cohort (``tiny``: :data:`TINY_COHORT`), write it to
-    ``workdir`` and add its section."""
-    from anklegait.data.dataset import write_dataset
-    from anklegait.data.synth import synthesize_cohort
-
-    synth = synthesize_cohort(seed=seed, **(TINY_COHORT if tiny else {}))
-    write_dataset(synth, workdir)
-    what = (
-        "a tiny cohort (4 subjects at 1.0, 1.5 and 3.0 m/s, no ramps)"
-        if tiny
-        else "the embedded default (10 subjects, the seed's 14 speeds plus speed ramps, 100 Hz)"
-    )
+def add_synthetic_cohort_section(report: Report, cohort: CohortResult) -> None:
+    """Add the section of the demo's synthetic cohort
+    (:func:`anklegait.demo.data.run_synthetic_cohort`)."""
     add_dataset_section(
         report,
         "synthetic cohort",
-        synth,
-        f"`anklegait data synth --seed {seed}`: {what}. Written to {workdir}.",
+        cohort.dataset,
+        f"`anklegait data synth --seed {cohort.seed}`: {cohort.description}. "
+        f"Written to {cohort.path}.",
     )
-    return synth
 
 
 def add_real_recordings_section(
-    report: Report, root: Path | None, seed: int, workdir: Path
-) -> Dataset | None:
-    """Import the OpenSim recordings under ``root`` (when its MANIFEST.tsv exists), write them
-    to ``workdir`` and add their section; otherwise add a warning and return None."""
-    if root is None or not (root / "MANIFEST.tsv").exists():
+    report: Report, root: Path | None, real: RealRecordings | None
+) -> None:
+    """Add the section of the imported recordings
+    (:func:`anklegait.demo.data.run_real_recordings`), or a warning when there are none."""
+    if real is None:
         add_missing_dataset_warning(
             report,
             "real recordings",
             f"No real recordings found at {root}; the report uses the synthetic cohort only.",
         )
-        return None
-    from anklegait.data.dataset import write_dataset
-    from anklegait.data.opensim import import_manifest
-
-    imported = import_manifest(root, seed=seed)
-    write_dataset(imported.dataset, workdir)
+        return
     add_dataset_section(
         report,
         "real recordings",
-        imported.dataset,
-        f"Imported from {root} with `anklegait data import-opensim` "
+        real.dataset,
+        f"Imported from {real.root} with `anklegait data import-opensim` "
         "(OpenSim IK + GRF; HamnerDelp2013 running, SchreiberMoissenet2019 walking).",
     )
-    if imported.skipped:
+    if real.skipped:
         report.sections[-1].warning(
-            "Skipped trials: " + "; ".join(f"{t}: {why}" for t, why in imported.skipped)
+            "Skipped trials: " + "; ".join(f"{t}: {why}" for t, why in real.skipped)
         )
-    return imported.dataset

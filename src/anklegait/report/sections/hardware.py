@@ -1,50 +1,26 @@
 """Demo report section: the control loop on the simulated devices, with one injected fault.
 
-Runs ``anklegait run --sim --duration 20 --inject imu-silence@10`` (about 25 s of wall time),
-tabulates the summary and the fault's timeline, and plots the tick log.
+The session runs in :mod:`anklegait.demo.hardware`; this module tabulates its summary and the
+fault's timeline, and plots the tick log.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from anklegait.report import Report
 
-DEMO_DURATION_S = 20.0
-DEMO_FAULT = "imu-silence@10"
+if TYPE_CHECKING:
+    from anklegait.demo.hardware import HardwareResult
 
 
-def hardware_section(
-    report: Report,
-    work: Path,
-    seed: int = 0,
-    duration_s: float = DEMO_DURATION_S,
-    fault: str = DEMO_FAULT,
-    model_dir: Path | None = None,
-) -> dict[str, Any]:
-    """Run the loop, add the section, return the summary. With ``model_dir`` (a trained
-    model folder, e.g. the demo's), the streaming estimator runs it; else labels replay."""
-    from anklegait.hardware.log import read_log
+def hardware_section(report: Report, result: HardwareResult) -> None:
+    """Add the section of a :func:`anklegait.demo.hardware.run_hardware` result."""
     from anklegait.hardware.log_plot import plot_log
-    from anklegait.hardware.loop import LoopConfig
-    from anklegait.hardware.session import SessionConfig, run_session
-    from anklegait.hardware.simulated.faults import parse_fault
 
-    work.mkdir(parents=True, exist_ok=True)
-    cfg = SessionConfig(
-        loop=LoopConfig(duration_s=duration_s),
-        faults=[parse_fault(fault)],
-        log_path=work / "run.aglog",
-        seed=seed,
-    )
-    estimator = None
-    if model_dir is not None and (model_dir / "model.json").is_file():
-        from anklegait.runtime.spec import load_runtime_model
-        from anklegait.runtime.stream import StreamingEstimator
-
-        estimator = StreamingEstimator(load_runtime_model(model_dir))
-    s = run_session(cfg, estimator)
+    s, seed = result.summary, result.seed
+    duration_s, fault = result.settings.duration_s, result.settings.fault
+    model_dir = result.model_dir
     sec = report.section("Hardware: the 100 Hz loop on simulated devices")
     sec.text(
         f"`anklegait run --sim --speed 1.2 --duration {duration_s:g} --inject {fault} "
@@ -54,7 +30,7 @@ def hardware_section(
         f"the same parsers as on hardware. Estimator: {s['estimator']}"
         + (
             f" of the demo's trained model ({model_dir}, `--model`)."
-            if estimator is not None
+            if model_dir is not None
             else " (no trained model: the trial's labels are replayed, which measures the "
             "loop, not the estimator)."
         )
@@ -78,7 +54,7 @@ def hardware_section(
             for f in s["faults"]
         ],
     )
-    plot_log(read_log(s["log"]), report.path("hardware_run.png"), title="anklegait run --sim")
+    plot_log(result.log, report.path("hardware_run.png"), title="anklegait run --sim")
     sec.figure(
         "hardware_run.png",
         "Command vs encoder angle (and the trial's label), motor current, supervisor state and "
@@ -90,4 +66,3 @@ def hardware_section(
         "Timing is that of the machine the demo ran on (shared CPUs inflate p99 and overruns); "
         "docs/hardware.md gives the benchmark and its load."
     )
-    return s

@@ -1,28 +1,20 @@
 """The gait-recognition sections of the report: held-out-subject results of every estimator,
 the personalisation targets, the paper comparison, Fig. 5 and the error histograms.
 
-The numbers come from :func:`anklegait.models.evaluation.evaluate_gait_recognition`; this
-module only turns them into tables, figures and text.
+The numbers come from :func:`anklegait.models.evaluation.evaluate_gait_recognition` (run by
+:mod:`anklegait.demo.gait`); this module only turns them into tables, figures and text.
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Mapping
-from pathlib import Path
-from typing import Any, Unpack
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from anklegait.data.dataset import Dataset
-from anklegait.models.evaluation import (
-    STRICT,
-    TARGETS,
-    EvaluationOptions,
-    GaitEvaluation,
-    evaluate_gait_recognition,
-)
+from anklegait.models.evaluation import STRICT, TARGETS, GaitEvaluation
 from anklegait.models.metrics import OPERATING_RANGE_TEXT, OUTPUTS, UNITS
 from anklegait.models.strict_rows import (
     FLOOR_ROWS,
@@ -58,16 +50,9 @@ HIST_CAPTION = (
 )
 
 
-def add_gait_recognition_section(
-    report: Report,
-    train_datasets: list[Dataset],
-    real: Dataset | None,
-    workdir: Path,
-    **options: Unpack[EvaluationOptions],
-) -> dict[str, Any]:
-    """Evaluate every estimator on held-out subjects (:func:`evaluate_gait_recognition`, its
-    keyword arguments) and add the gait-recognition sections; returns the JSON summary."""
-    ev = evaluate_gait_recognition(train_datasets, real, workdir, **options)
+def add_gait_recognition_section(report: Report, ev: GaitEvaluation) -> None:
+    """Add the gait-recognition sections of an :func:`evaluate_gait_recognition` result (the
+    demo's: :func:`anklegait.demo.gait.run_gait`)."""
     _results_section(report, ev)
     pred = ev.predictions
     truth = pred[[c for c in pred.columns if not c.startswith("pred_")]]
@@ -83,7 +68,6 @@ def add_gait_recognition_section(
         title = "Gait recognition: ours on held-out subjects"
         metrics = ev.results["ours (default)"]["pooled"]
     add_gait_figures(report, title, truth, guess, metrics, prefix="gait_ours")
-    return ev.summary
 
 
 def _results_section(report: Report, ev: GaitEvaluation) -> None:

@@ -1,37 +1,24 @@
-"""The prosthesis in simulation: spec sheet, the seed's field test (Fig. 6), stiffness sweep."""
+"""The prosthesis in simulation: spec sheet, the seed's field test (Fig. 6), stiffness sweep
+(computed by :mod:`anklegait.demo.prosthesis` and the ``control`` and ``sim`` packages)."""
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from anklegait.control.fieldtest import (
-    DEFAULT_BODY_MASS_KG,
-    PAPER_FIGURES,
-    PAPER_SPEEDS,
-    FieldTestConfig,
-    FieldTestResult,
-    run_field_test,
-)
-from anklegait.control.sweep import SweepPoint, best_stiffness, field_test_suite, stiffness_sweep
+from anklegait.control.fieldtest import PAPER_FIGURES, FieldTestResult
+from anklegait.control.sweep import SweepPoint, best_stiffness
 from anklegait.report import Report
-from anklegait.sim.ankle_load import load_ankle_load
-from anklegait.sim.components import default_prosthesis
-from anklegait.sim.spec import (
-    DEMAND_HEADER,
-    TABLE1_HEADER,
-    demand_rows,
-    demands,
-    derive_spec,
-    table1_rows,
-)
+from anklegait.sim.spec import DEMAND_HEADER, TABLE1_HEADER, demand_rows, table1_rows
+
+if TYPE_CHECKING:
+    from anklegait.demo.prosthesis import ProsthesisResult, SpecResult
 
 FIELD_KEYS = ("delay_pct_cycle", "peak_angle_error_pct", "angle_rms_error_deg",
               "torque_rms_error_pct", "torque_peak_error_pct", "power_rms_error_pct",
@@ -46,29 +33,26 @@ def _fmt(v: Any) -> Any:
     return v
 
 
-def spec_section(report: Report, body_mass_kg: float = DEFAULT_BODY_MASS_KG) -> dict[str, Any]:
-    """Table 1 derived from the components and the demand check."""
-    p = default_prosthesis()
-    s = derive_spec(p)
-    load = load_ankle_load()
+def spec_section(report: Report, spec: SpecResult) -> None:
+    """Table 1 derived from the components and the demand check
+    (:func:`anklegait.demo.prosthesis.run_spec`)."""
+    s, body_mass_kg = spec.spec, spec.body_mass_kg
     sec = report.section("Prosthesis: spec sheet (Table 1 from the components)")
     sec.text(
         "`anklegait spec`: torques = the AK10-9's 18 / 48 Nm output ratings × the 83:18 belt "
         "(the paper rounds to 4.6, giving its 82.8 / 220.8 Nm); speed = bus voltage over the "
-        f"back-EMF constant and the {p.ratio:.1f}:1 total ratio. Kt used: "
+        f"back-EMF constant and the {spec.ratio:.1f}:1 total ratio. Kt used: "
         f"{s.torque_constant_nm_per_a:.4f} Nm/A (1/KV100; the paper's 0.16 is 1/KV60 and "
         "cannot reach its own 5.65 rad/s at 24 V)."
     )
     sec.table(list(TABLE1_HEADER), [[_fmt(v) for v in r] for r in table1_rows(s)])
-    dem = demands(p, load, body_mass_kg)
     sec.table(
         list(DEMAND_HEADER),
-        [[_fmt(v) for v in r] for r in demand_rows(dem)],
+        [[_fmt(v) for v in r] for r in demand_rows(spec.demands)],
         caption=f"Biological demands ({body_mass_kg:g} kg, ankle-load template) vs the design",
     )
-    if load.provisional:
+    if spec.provisional_load:
         sec.warning("The ankle-load template is marked provisional in its JSON.")
-    return {"spec": s.as_dict(), "demands": [d.__dict__ for d in dem]}
 
 
 def fig6(results: dict[tuple[float, str], FieldTestResult], out: Path) -> Path:
@@ -194,31 +178,18 @@ def sweep_section(report: Report, points: list[SweepPoint], cycles: int) -> None
     )
 
 
-def run_section(
-    report: Report, seed: int = 0, quick: bool = True, model_dir: Path | None = None
-) -> dict[str, Any]:
-    """The demo stage: spec, field test (30 cycles, both actuators), sweep (8 cycles).
-    With ``model_dir`` (the gait-recognition stage's trained model) the rigid test also runs
-    on the runtime streaming estimator ("rigid+net")."""
-    t0 = time.perf_counter()
-    out: dict[str, Any] = {"spec": spec_section(report)}
-    suite = field_test_suite(cycles=30, seed=seed)
-    if model_dir is not None and (model_dir / "model.json").exists():
-        for v in PAPER_SPEEDS:
-            cfg = FieldTestConfig(speed_mps=v, cycles=30, seed=seed, model_path=str(model_dir))
-            suite[(v, "rigid+net")] = run_field_test(cfg)
+def add_prosthesis_sections(report: Report, result: ProsthesisResult) -> None:
+    """The demo stage's sections (:func:`anklegait.demo.prosthesis.run_prosthesis`): spec,
+    field test, sweep."""
+    st, seed = result.settings, result.seed
+    spec_section(report, result.spec)
+    speeds = ", ".join(f"{v:g}" for v in st.speeds_mps)
     note = (
-        f"`anklegait simulate --speed S --actuator A --cycles 30 --seed {seed}` for S in 1.2, "
-        "3.2, 3.9 m/s and A in rigid, sea (the seed's PID-only low level); estimator: the "
-        "label replay stand-in (20 ms, 1° error); 'rigid+net' columns (when the gait "
-        "recognition stage ran): the trained network through the runtime streaming estimator "
-        "(`--model work/models/model`)."
+        f"`anklegait simulate --speed S --actuator A --cycles {st.field_cycles} --seed {seed}` "
+        f"for S in {speeds} m/s and A in rigid, sea (the seed's PID-only low level); "
+        "estimator: the label replay stand-in (20 ms, 1° error); 'rigid+net' columns (when the "
+        "gait recognition stage ran): the trained network through the runtime streaming "
+        "estimator (`--model work/models/model`)."
     )
-    field_section(report, suite, note)
-    cycles = 8 if quick else 30
-    points = stiffness_sweep(cycles=cycles, seed=seed)
-    sweep_section(report, points, cycles)
-    out["field_test"] = {f"{v:g}_{a}": r.metrics for (v, a), r in suite.items()}
-    out["sweep"] = [p.__dict__ for p in points]
-    out["wall_s"] = time.perf_counter() - t0
-    return out
+    field_section(report, result.suite, note)
+    sweep_section(report, result.points, st.sweep_cycles)

@@ -1,11 +1,9 @@
-"""Report section of the streaming runtime: the post-filter's RMSE and delay table."""
+"""Report section of the streaming runtime: the post-filter's RMSE and delay table (of the
+study :mod:`anklegait.demo.runtime` runs)."""
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
-
-from anklegait.data.dataset import Dataset
 
 OUTPUT_LABELS: dict[str, str] = {
     "phase_pct": "phase (%)",
@@ -41,7 +39,7 @@ def filter_rows(study: dict[str, Any]) -> list[list[Any]]:
 
 
 def runtime_section(report: Any, study: dict[str, Any]) -> None:
-    """Add the runtime section for a :func:`anklegait.runtime.demo.runtime_study` result."""
+    """Add the runtime section for a :func:`anklegait.demo.runtime.runtime_study` result."""
     sec = report.section("Streaming runtime and post-filter")
     f = study["filter"]
     sec.text(
@@ -76,20 +74,3 @@ def runtime_section(report: Any, study: dict[str, Any]) -> None:
         + f". Streaming step time on this machine: median {study['median_step_us']:.0f} us, "
         f"max {study['max_step_us']:.0f} us (Python, shared CPU)."
     )
-
-
-def runtime_stage(
-    report: Any,
-    synth: Dataset,
-    real: Dataset | None,
-    workdir: Path,
-    seed: int = 0,
-    network: dict[str, Any] | None = None,
-) -> dict[str, Any]:
-    """The demo stage: run the study (``network``: settings of its quick network, default
-    ``runtime.demo.QUICK``) and add its section."""
-    from anklegait.runtime.demo import runtime_study
-
-    study = runtime_study(synth, real, workdir, seed=seed, network=network)
-    runtime_section(report, study)
-    return study

@@ -1,11 +1,10 @@
-"""Report section of the C export: the STM32F427 budget table and the emulated M4F run."""
+"""Report section of the C export: the STM32F427 budget table and the emulated M4F run (of the
+study :mod:`anklegait.demo.export` runs)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 from typing import Any
-
-from anklegait.data.dataset import Dataset
 
 
 def _ms(v: Any) -> str:
@@ -34,7 +33,7 @@ def budget_rows(study: dict[str, Any]) -> list[list[Any]]:
 
 
 def export_section(report: Any, study: dict[str, Any]) -> None:
-    """Add the export section for an :func:`anklegait.runtime.export.demo.export_study`."""
+    """Add the export section for an :func:`anklegait.demo.export.export_study`."""
     d = study["demo"]
     sec = report.section("Board export: generated C on the emulated Cortex-M4F")
     sec.text(
@@ -66,20 +65,8 @@ def export_section(report: Any, study: dict[str, Any]) -> None:
     )
 
 
-def export_stage(
-    report: Any, model_path: Path, check: Dataset, workdir: Path, **sizes: int
-) -> dict[str, Any]:
-    """The demo stage: export, measure, add the section (skips when there is no model).
-    ``sizes``: ``host_samples``/``m4f_samples`` of :func:`export_study`."""
-    from anklegait.runtime.export.toolchain import arm_toolchain
-
-    if not Path(model_path).is_file() or arm_toolchain() is None:
-        report.section("Board export").warning(
-            f"skipped: no runtime model at {model_path} or no GNU Arm toolchain"
-        )
-        return {}
-    from anklegait.runtime.export.demo import export_study
-
-    study = export_study(Path(model_path), check, workdir, **sizes)
-    export_section(report, study)
-    return study
+def export_skipped_section(report: Any, model_path: Path) -> None:
+    """Say why there is no export (no runtime model or no GNU Arm toolchain)."""
+    report.section("Board export").warning(
+        f"skipped: no runtime model at {model_path} or no GNU Arm toolchain"
+    )

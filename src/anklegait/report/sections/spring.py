@@ -1,51 +1,27 @@
 """The spring's report section and tables: the seed's study, the design to build beside the
 seed's L16 choice, the stack, the mass against the ideal-bending limit and the 3-D check.
 
-Computation lives in :mod:`anklegait.spring`; this module only turns its results into tables,
-text and figures (for the demo's HTML report, the CLI's printed tables and ``tables.md``).
+Computation lives in :mod:`anklegait.spring` (the demo's study and its settings in
+:mod:`anklegait.demo.spring`); this module only turns its results into tables, text and
+figures (for the demo's HTML report, the CLI's printed tables and ``tables.md``).
 """
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, replace
+from dataclasses import asdict
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from anklegait.report import Report, Section
-from anklegait.spring.families import HAIRPIN, KNOWN_SPIRAL_START, SPIRAL
+from anklegait.spring.families import HAIRPIN, SPIRAL
 from anklegait.spring.search import FeasibilityResult
-from anklegait.spring.settings import FeasibilitySettings, SearchBudget
-from anklegait.spring.study import (
-    SINGLE_FACTOR_LEVELS,
-    SOLID_LAYERS,
-    SOLID_MESH_MM,
-    StudyResult,
-    StudySettings,
-)
+from anklegait.spring.study import StudyResult
+
+if TYPE_CHECKING:
+    from anklegait.demo.spring import SpringResult
 
 Table = tuple[str, list[str], list[list[Any]]]
-
-#: The demo's study mesh: coarser than the default away from the roots (the root fillets keep
-#: their 0.1 mm refinement), so stiffness is unchanged to < 0.1 % and stress to ~2 %.
-DEMO_MESH_MM = 1.0
-DEMO_SIZES_MM = (1.6, 1.0)
-#: The demo's single-factor levels: the middle three of each factor's levels.
-DEMO_LEVELS = 3
-#: The demo's reduced spiral search: LHS designs, refinement designs, verified designs.
-DEMO_SEARCH = (6, 4, 2)
-#: The demo search's verification mesh (mm) and arm-width divisions (the search defaults).
-DEMO_VERIFY_MESH_MM = 0.35
-DEMO_WIDTH_DIVISIONS = 1.5
-#: The demo's 3-D check: in-plane mesh (mm) and layers per half plate, the full study's
-#: (``study.SOLID_MESH_MM``, ``study.SOLID_LAYERS``). One layer read the plane-stress error
-#: high (+6.2 % peak stress against +3.85 % with two) and made the demo's choice disagree with
-#: the full study's; since the symmetry sector the demo can afford two (docs/spring.md).
-DEMO_SOLID: tuple[float, int] = (SOLID_MESH_MM, SOLID_LAYERS)
-#: The demo's reduced search starts from the best spiral design known (it evaluates and
-#: verifies everything afresh; docs/spring.md).
-DEMO_START: tuple[float, ...] = KNOWN_SPIRAL_START
 
 FRONT_HEADER = [
     "N",
@@ -602,50 +578,17 @@ def summary_rows(res: FeasibilityResult) -> list[Table]:
 
 
 # ----------------------------------------------------------------------- demo section
-def demo_study_settings(backend: str, full: bool) -> StudySettings:
-    """The demo's study: reduced (three levels per factor, a 1.0 mm mesh, a small spiral
-    search started at :data:`DEMO_START`), or the full study when ``full``."""
-    if full:
-        return StudySettings(backend=backend)
-    n, refine, verify = DEMO_SEARCH
-    budget = SearchBudget(
-        n_samples=n,
-        n_refine=refine,
-        n_verify=verify,
-        start_units=(DEMO_START,),
-        verify_mesh_mm=DEMO_VERIFY_MESH_MM,
-    )
-    search = FeasibilitySettings(SPIRAL.with_divisions(DEMO_WIDTH_DIVISIONS), budget=budget)
-    levels = {
-        f: lv[(len(lv) - DEMO_LEVELS) // 2 :][:DEMO_LEVELS]
-        for f, lv in SINGLE_FACTOR_LEVELS.items()
-    }
-    return StudySettings(
-        mesh_mm=DEMO_MESH_MM,
-        backend=backend,
-        single_levels=levels,
-        searches=(search,),
-        solid_mesh_mm=DEMO_SOLID[0],
-        solid_layers=DEMO_SOLID[1],
-    )
-
-
-def add_spring_design_section(
-    report: Report, workdir: Path, backend: str = "process", full: bool = False
-) -> StudyResult:
-    """Add "SEA planar torsional spring (FEA)" to ``report``: geometry, convergence, the seed's
-    study, the chosen design beside the L16 choice, its stack and the mass against the ideal
-    limit. Returns the study (also written to ``workdir/study.json``)."""
-    from anklegait.spring.convergence import converged_size, convergence_table
+def add_spring_design_section(report: Report, result: SpringResult) -> None:
+    """Add "SEA planar torsional spring (FEA)" to ``report`` for the demo's spring stage
+    (:func:`anklegait.demo.spring.run_spring`): geometry, convergence, the seed's study, the
+    chosen design beside the L16 choice, its stack and the mass against the ideal limit."""
     from anklegait.spring.draw import draw_spring
     from anklegait.spring.figures import single_factor_plot, stress_map
     from anklegait.spring.params import CONTROL
-    from anklegait.spring.report import write_study_json
-    from anklegait.spring.solve import DEFAULT_MESH_MM, design_from_dict, evaluate
-    from anklegait.spring.study import FACTOR_LABELS, run_study
+    from anklegait.spring.solve import DEFAULT_MESH_MM
+    from anklegait.spring.study import FACTOR_LABELS
 
-    t0 = time.perf_counter()
-    workdir.mkdir(parents=True, exist_ok=True)
+    res, st = result.study, result.settings
     sec = report.section("SEA planar torsional spring (FEA)")
     _intro(sec)
     draw_spring(CONTROL, report.path("spring_drawing.png"), "control design")
@@ -654,21 +597,20 @@ def add_spring_design_section(
         "Our hairpin geometry with every seed parameter labelled (control design): check that "
         "the branches, U-turns and root fillets do not touch.",
     )
-    rows = convergence_table(CONTROL, DEMO_SIZES_MM)
+    rows = result.convergence
     sec.table(
         ["mesh (mm)", "DOFs", "k (Nm/°)", "Δk (%)", "max VM (MPa)", "ΔVM (%)", "s"],
         [[r[k] for k in list(rows[0])] for r in rows],
-        caption=f"Mesh convergence (stiffness < 3 % at {converged_size(rows)} mm).",
+        caption=f"Mesh convergence (stiffness < 3 % at {result.converged_mm} mm).",
     )
-    settings = demo_study_settings(backend, full)
-    res = run_study(settings)
-    if not full:
+    if not st.full:
         sec.warning(
             f"Reduced study for the demo: three levels per factor, the L16 array and a "
-            f"{DEMO_MESH_MM} mm mesh away from the roots (default {DEFAULT_MESH_MM} mm), and a "
-            f"spiral search of {sum(DEMO_SEARCH[:2])} designs started at the full search's "
-            f"choice, and a 3-D check on a {DEMO_SOLID[0]} mm mesh with {DEMO_SOLID[1]} layer(s) "
-            "per half plate. `anklegait spring study` (or `anklegait demo --full`) runs it all."
+            f"{st.mesh_mm} mm mesh away from the roots (default {DEFAULT_MESH_MM} mm), and a "
+            f"spiral search of {sum(st.search[:2])} designs started at the full search's "
+            f"choice, and a 3-D check on a {st.solid_mesh_mm} mm mesh with {st.solid_layers} "
+            "layer(s) per half plate. `anklegait spring study` (or `anklegait demo --full`) "
+            "runs it all."
         )
     for title, header, table in study_tables(res):
         sec.table(header, table, caption=title)
@@ -682,8 +624,8 @@ def add_spring_design_section(
     ch = res.chosen
     if ch:
         sec.table(["parameter", "value"], chosen_geometry_rows(ch), caption="chosen design")
-        sol = evaluate(design_from_dict(ch["params"], ch["family"]), ch["mesh_mm"])
-        stress_map(sol, report.path("spring_chosen_stress.png"))
+    if ch and result.chosen_solution is not None:
+        stress_map(result.chosen_solution, report.path("spring_chosen_stress.png"))
         sec.figure(
             "spring_chosen_stress.png",
             "von Mises at 20 Nm, chosen design: the peak (cross) should sit in a root fillet or "
@@ -691,9 +633,6 @@ def add_spring_design_section(
         )
     for line in summary_lines(res):
         sec.text(line)
-    res = replace(res, demo_seconds=time.perf_counter() - t0)
-    write_study_json(res, workdir)
-    return res
 
 
 def _intro(sec: Section) -> None:

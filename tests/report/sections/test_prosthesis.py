@@ -1,18 +1,21 @@
-"""The prosthesis report section: tables, Fig. 6 and the sweep figure are written."""
+"""The prosthesis report sections fed quickly computed results: tables, Fig. 6 and the sweep
+figure are written."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 from anklegait.control.sweep import best_stiffness, field_test_suite, stiffness_sweep
+from anklegait.demo.prosthesis import run_spec
 from anklegait.report import Report
 from anklegait.report.sections.prosthesis import field_section, spec_section, sweep_section
 
 
 def test_sections_write_tables_and_figures(tmp_path: Path) -> None:
     rep = Report(tmp_path, title="t")
-    spec = spec_section(rep)
-    assert abs(spec["spec"]["peak_torque_paper_ratio_nm"] - 220.8) < 1e-9
+    spec = run_spec()
+    assert abs(spec.to_json()["spec"]["peak_torque_paper_ratio_nm"] - 220.8) < 1e-9
+    spec_section(rep, spec)
     suite = field_test_suite(cycles=2, speeds=(1.2,))
     field_section(rep, suite, "note")
     pts = stiffness_sweep(cycles=2, speeds=(1.2,), stiffnesses=(None, 22.5))

@@ -1,28 +1,55 @@
-"""The demo's runtime study: what the post-filter does on unseen recordings with faults.
+"""The demo's runtime stage: what the post-filter does on unseen recordings with faults.
 
 A quick default-architecture network is trained on the synthetic cohort plus the real
 subjects outside a seeded hold-out of ``n_test`` real subjects (only synthetic subjects when
 there are no real recordings); the filter is fitted on the same training data; the held-out
 subjects' trials are replayed sample by sample, clean and with each injected fault
-(:data:`anklegait.runtime.effect.CONDITIONS`), without and with the filter.
+(:data:`anklegait.runtime.effect.CONDITIONS`), without and with the filter. The
+computation is the runtime's (``runtime.replay.fit_filter_params``, ``runtime.effect``); this
+module only picks the data and the network (moved here from ``runtime/demo.py``: nothing but
+the demo uses it). Rendered by :mod:`anklegait.report.sections.runtime`.
 """
 
 from __future__ import annotations
 
 import json
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from anklegait.data.dataset import Dataset
+from anklegait.demo._settings import DemoSettingsError
 from anklegait.runtime.effect import CONDITIONS, filter_effect, step_delays_ms
 from anklegait.runtime.replay import fit_filter_params
 from anklegait.runtime.spec import RuntimeModel
 
 #: The quick network of the study (the default architecture, fewer epochs).
 QUICK: dict[str, Any] = {"epochs": 3}
+
+
+@dataclass(frozen=True)
+class RuntimeSettings:
+    """``network``: the quick network's settings (:data:`QUICK`; a tiny run's are
+    :data:`anklegait.demo.gait.TINY_OURS`); ``n_test``: held-out subjects."""
+
+    network: dict[str, Any] = field(default_factory=lambda: dict(QUICK))
+    n_test: int = 3
+
+    def __post_init__(self) -> None:
+        if self.n_test < 1:
+            raise DemoSettingsError(f"n_test must be >= 1, got {self.n_test}")
+        if not isinstance(self.network, dict):
+            raise DemoSettingsError(f"network must be a dict, got {self.network!r}")
+
+    @classmethod
+    def preset(cls, *, full: bool = False, tiny: bool = False) -> RuntimeSettings:
+        """:data:`QUICK` (quick and ``--full`` alike), or the tiny run's network."""
+        from anklegait.demo.gait import TINY_OURS
+
+        return cls(network=dict(TINY_OURS)) if tiny else cls()
 
 
 def network_estimator(seed: int, **overrides: Any) -> Any:
@@ -90,3 +117,16 @@ def runtime_study(
     }
     (workdir / "runtime_study.json").write_text(json.dumps(study, indent=2, default=str))
     return study
+
+
+def run_runtime(
+    settings: RuntimeSettings,
+    synth: Dataset,
+    real: Dataset | None,
+    workdir: Path,
+    seed: int = 0,
+) -> dict[str, Any]:
+    """The stage: :func:`runtime_study` with the settings' network and hold-out."""
+    return runtime_study(
+        synth, real, workdir, seed=seed, n_test=settings.n_test, network=settings.network
+    )

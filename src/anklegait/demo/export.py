@@ -5,12 +5,16 @@ The model the runtime stage trained (``work/runtime/runtime_model.npz``) is expo
 ``host_samples`` recorded samples of one held-out trial and emulated on the M4F for
 ``m4f_samples`` of them. The deployed default (width 128, :data:`DEPLOYED_WIDTH`) is measured
 beside it: flash, RAM and cycles depend on the architecture only, so a seeded random-weight
-network of that shape gives its budget row without training another model.
+network of that shape gives its budget row without training another model. The computation
+is :mod:`anklegait.runtime.export`'s; this module (moved here from ``runtime/export/demo.py``:
+nothing but the demo uses it) picks the trial and the two networks. Rendered by
+:mod:`anklegait.report.sections.runtime_export`.
 """
 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -18,11 +22,32 @@ import numpy as np
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.demo._settings import DemoSettingsError
 from anklegait.runtime.export.report import export_c
 from anklegait.runtime.spec import Dense, RuntimeModel
 
 #: Hidden width of the default network as deployed on the STM32F427 (docs/runtime.md).
 DEPLOYED_WIDTH = 128
+
+
+@dataclass(frozen=True)
+class ExportSettings:
+    """Samples of the held-out trial checked on the host build and emulated on the M4F."""
+
+    host_samples: int = 1000
+    m4f_samples: int = 200
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.m4f_samples <= self.host_samples:
+            raise DemoSettingsError(
+                f"need 1 <= m4f_samples <= host_samples, got {self.m4f_samples}, "
+                f"{self.host_samples}"
+            )
+
+    @classmethod
+    def preset(cls, *, full: bool = False, tiny: bool = False) -> ExportSettings:
+        """1000 host / 200 emulated samples (quick and ``--full`` alike); tiny: 300 / 20."""
+        return cls(host_samples=300, m4f_samples=20) if tiny else cls()
 
 
 def first_trial(ds: Dataset, n: int) -> tuple[Any, Any, str]:
@@ -82,3 +107,21 @@ def export_study(
         check_source=f"trial {name} (random weights: sizing only)",
     )
     return {"demo": demo, "deployed": deployed, "wall_s": time.perf_counter() - t0}
+
+
+def run_export(
+    settings: ExportSettings, model_path: Path, check: Dataset, workdir: Path
+) -> dict[str, Any] | None:
+    """:func:`export_study` of the runtime stage's model; None (skipped) when there is no
+    model at ``model_path`` or no GNU Arm toolchain."""
+    from anklegait.runtime.export.toolchain import arm_toolchain
+
+    if not Path(model_path).is_file() or arm_toolchain() is None:
+        return None
+    return export_study(
+        Path(model_path),
+        check,
+        workdir,
+        host_samples=settings.host_samples,
+        m4f_samples=settings.m4f_samples,
+    )
