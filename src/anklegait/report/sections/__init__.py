@@ -1,6 +1,8 @@
 """Report sections, one module per area: tables, figures and text for ``anklegait demo``.
 
-Computation lives in the domain packages (``data``, ``models``, ``runtime``, ``control``,
-``sim``, ``hardware``, ``spring``); a module here calls them and turns their results into
-:class:`anklegait.report.Section` content. Domain packages never import this package.
+Renderers only: a section function takes results already computed (by the domain packages
+``data``, ``models``, ``runtime``, ``control``, ``sim``, ``hardware``, ``spring``, and for the
+demo by its stage runners in :mod:`anklegait.demo`) and turns them into
+:class:`anklegait.report.Section` content; it never runs a study, a solve, a session, a
+simulation or a training. Domain packages never import this package.
 """
