@@ -12,7 +12,6 @@ the demo uses it). Rendered by :mod:`anklegait.report.sections.runtime`.
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from anklegait._json import write_json
 from anklegait.data.dataset import Dataset
 from anklegait.demo._settings import DemoSettingsError
 from anklegait.runtime.effect import CONDITIONS, filter_effect, step_delays_ms
@@ -115,7 +115,7 @@ def runtime_study(
         "max_step_us": max(r["max_step_us"] for r in rows),
         "wall_s": time.perf_counter() - t0,
     }
-    (workdir / "runtime_study.json").write_text(json.dumps(study, indent=2, default=str))
+    write_json(workdir / "runtime_study.json", study)
     return study
 
 
