@@ -34,7 +34,7 @@ def _models() -> tuple[Any, Any]:
     from tests.runtime.export.export_models import random_model
 
     from anklegait.models.baselines.time_based import TimeBasedEstimator
-    from anklegait.models.phase_fusion import event_phase_params
+    from anklegait.streaming.event_phase import event_phase_params
 
     plain = random_model(width=128)
     params = event_phase_params(TimeBasedEstimator().fit(toy_cohort()))

@@ -33,7 +33,7 @@ from anklegait.models.calibration import fit_clinic_calibration
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.networks import default_config
 from anklegait.models.personalize import PersonalizeConfig, personalize, time_fraction
-from anklegait.models.smoothing import smooth_predictions
+from anklegait.streaming.smoothing import smooth_predictions
 
 RESULTS = Path(__file__).resolve().parent / "results" / "bench_personalize.json"
 TARGET_S = 60.0

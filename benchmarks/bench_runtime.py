@@ -237,8 +237,8 @@ def main() -> None:
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     from tests.models.models_toydata import toy_cohort
 
-    from anklegait.models.features import window_inputs
     from anklegait.runtime.spec import RuntimeModel
+    from anklegait.streaming.windows import window_inputs
 
     frame = toy_cohort().frame
     trial = frame[(frame.subject == frame.subject.iloc[0]) & (frame.trial == frame.trial.iloc[0])]

@@ -24,10 +24,10 @@ from anklegait.data.dataset import Dataset, read_datasets
 from anklegait.models.io import load_model
 from anklegait.models.personalize import time_fraction
 from anklegait.models.phase_fusion import apply_event_phase, fit_event_phase
-from anklegait.models.smoothing import smooth_predictions
 from anklegait.models.strict_variants import in_operating_range
 from anklegait.models.subject_stats import subject_summary
 from anklegait.models.template_cv import real_rows
+from anklegait.streaming.smoothing import smooth_predictions
 
 MEMBERS = (1, 2)
 

@@ -28,9 +28,9 @@ import pandas as pd
 
 from anklegait.data.dataset import Dataset, read_datasets
 from anklegait.models.personalize import PersonalizeConfig, personalize, time_fraction
-from anklegait.models.smoothing import SmootherConfig, smooth_predictions
 from anklegait.models.subject_stats import subject_summary
 from anklegait.models.template_cv import real_rows
+from anklegait.streaming.smoothing import SmootherConfig, smooth_predictions
 
 FOLDS = 5
 

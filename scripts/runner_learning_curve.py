@@ -43,8 +43,8 @@ def job(args: tuple[str, int, int, list[str], str]) -> None:
     from anklegait.models.cv import fold_estimator
     from anklegait.models.oracle import OracleEstimator
     from anklegait.models.personalize import time_fraction
-    from anklegait.models.smoothing import smooth_predictions
     from anklegait.models.strict_variants import in_operating_range
+    from anklegait.streaming.smoothing import smooth_predictions
 
     data, i, k, train_runners, out = args
     warnings.simplefilter("ignore")

@@ -26,16 +26,16 @@ import pandas as pd
 import torch
 
 from anklegait.data.dataset import Dataset, read_datasets
-from anklegait.models.features import window_inputs
 from anklegait.models.io import load_model
 from anklegait.models.networks import decode
 from anklegait.models.offset_bound import offset_removed
 from anklegait.models.personalize import time_fraction
 from anklegait.models.phase_fusion import apply_event_phase, fit_event_phase
-from anklegait.models.smoothing import smooth_predictions
 from anklegait.models.strict_variants import in_operating_range
 from anklegait.models.subject_stats import subject_summary
 from anklegait.models.template_cv import real_rows
+from anklegait.streaming.smoothing import smooth_predictions
+from anklegait.streaming.windows import window_inputs
 
 RUN_SPEED_MPS = 2.2  # the runners' slowest trial is 2 m/s, the walkers' fastest 2.15 m/s
 

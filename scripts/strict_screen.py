@@ -25,8 +25,8 @@ from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.networks import default_config
 from anklegait.models.oracle import OracleEstimator
 from anklegait.models.personalize import time_fraction
-from anklegait.models.smoothing import SmootherConfig, smooth_predictions
 from anklegait.models.subject_stats import subject_summary
+from anklegait.streaming.smoothing import SmootherConfig, smooth_predictions
 
 TEST = {"subject02", "subject08", "2014019", "2014030"}
 SEED = 0

@@ -1,4 +1,5 @@
-"""Shared fixtures: a tiny hand-made dataset, and the shared real recordings imported once."""
+"""Shared fixtures: a tiny hand-made dataset, the baselines' gait cohort, and the shared real
+recordings imported once."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import pytest
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS
 from tests._cache import cached
+from tests.models.baselines.gaitdata import SPEEDS, gait_cohort
 
 if TYPE_CHECKING:
     from anklegait.data.opensim import ImportResult
@@ -93,3 +95,15 @@ def shared_import() -> ImportResult:
 def real_dataset(shared_import: ImportResult) -> Dataset:
     """The imported shared recordings as a dataset (see :func:`shared_import`)."""
     return shared_import.dataset
+
+
+@pytest.fixture(scope="session")
+def gait_train() -> Dataset:
+    """Training subjects of the baseline and event-timer tests (from ``gaitdata``)."""
+    return gait_cohort(["a", "b", "c"], SPEEDS, seed=1)
+
+
+@pytest.fixture(scope="session")
+def gait_test() -> Dataset:
+    """Held-out subjects of the baseline and event-timer tests."""
+    return gait_cohort(["x", "y"], SPEEDS, seed=2)

@@ -55,8 +55,9 @@ def test_stream_command(tmp_path: Path) -> None:
 
 def test_stream_with_the_event_timed_phase(tmp_path: Path) -> None:
     from anklegait.data.dataset import read_datasets
-    from anklegait.models.phase_fusion import PhaseFusionConfig, fit_event_phase
+    from anklegait.models.phase_fusion import fit_event_phase
     from anklegait.runtime.spec import RuntimeModel
+    from anklegait.streaming.event_phase import PhaseFusionConfig
 
     model, train_dir, test_dir = _model_and_data(tmp_path)
     out, npz = tmp_path / "stream.json", tmp_path / "runtime.npz"

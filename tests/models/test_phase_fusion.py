@@ -6,7 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from anklegait.models.phase_fusion import PhaseFusionConfig, circular_blend_pct, fuse_event_phase
+from anklegait.models.phase_fusion import circular_blend_pct, fuse_event_phase
+from anklegait.streaming.event_phase import PhaseFusionConfig
 from tests.models.baselines.gaitdata import SPEEDS, gait_cohort
 
 
@@ -39,36 +40,6 @@ def test_a_biased_network_phase_loses_the_timers_share_of_its_bias() -> None:
     out = fuse_event_phase(pred, truth, PhaseFusionConfig(weight=0.7))
     err = (out["phase_pct"].to_numpy() - truth + 50.0) % 100.0 - 50.0
     assert np.abs(err).max() < 0.3 * 5.0 + 0.05 and np.abs(err).min() > 1.4
-
-
-@pytest.mark.parametrize("weight", [-0.1, 1.5, float("nan")])
-def test_the_weight_is_validated(weight: float) -> None:
-    with pytest.raises(ValueError, match="weight"):
-        PhaseFusionConfig(weight=weight)
-
-
-def test_streaming_fusion_equals_the_offline_blend() -> None:
-    from anklegait.models.baselines._common import ANGLE, RATE
-    from anklegait.models.baselines.time_based import TimeBasedEstimator
-    from anklegait.models.phase_fusion import StreamingPhaseFusion
-    from tests.models.baselines.gaitdata import SPEEDS, gait_cohort
-
-    timer = TimeBasedEstimator().fit(gait_cohort(["a", "b"], SPEEDS, seed=1))
-    test = gait_cohort(["x"], SPEEDS[:1], seed=2)
-    frame = test.frame
-    rng = np.random.default_rng(0)
-    net = np.mod(
-        np.nan_to_num(frame["phase_pct"].to_numpy(), nan=50.0) + 3 + rng.normal(0, 1, len(frame)),
-        100,
-    )
-    pred = pd.DataFrame({"phase_pct": net})
-    offline = fuse_event_phase(pred, timer.predict(test)["phase_pct"])["phase_pct"].to_numpy()
-    fusion = StreamingPhaseFusion(timer)
-    cols = [frame[c].to_numpy(float) for c in ("time_s", ANGLE, RATE)]
-    online = np.array([fusion.step(t, a, r, p) for t, a, r, p in zip(*cols, net, strict=True)])
-    np.testing.assert_allclose(online, offline, atol=1e-9)
-    assert (online != net).mean() > 0.5  # the timer is in use on most samples
-    assert np.isnan(fusion.step(99.0, 0.0, 0.0, float("nan")))  # no network phase: none out
 
 
 def test_fit_event_phase_uses_the_recordings_only() -> None:

@@ -84,8 +84,8 @@ def test_each_split_is_seeded_like_its_own_seed_run(monkeypatch):
 
 
 def test_a_repeated_split_reproduces_the_single_run_with_its_seed():
-    from anklegait.models.smoothing import SmootherConfig
     from anklegait.models.template_cv import StrictOptions, refit_template_cv
+    from anklegait.streaming.smoothing import SmootherConfig
 
     real = stand_in_real(4)
     net = NetworkEstimator(config=default_config("ours", epochs=1, width=16, epoch_samples=2000))

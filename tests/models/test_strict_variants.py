@@ -111,8 +111,8 @@ def test_no_gait_events_in_training_leaves_out_the_event_timing_rows() -> None:
     import pytest
 
     from anklegait.data.dataset import Dataset
-    from anklegait.models.phase_fusion import PhaseFusionConfig
     from anklegait.models.strict_variants import _add_event_timing
+    from anklegait.streaming.event_phase import PhaseFusionConfig
 
     frame = _trial("a", "run", 3.0, 4).assign(
         shank_angle_sagittal_deg=0.0, shank_rate_sagittal_dps=0.0

@@ -52,9 +52,9 @@ def test_each_fold_fits_on_training_subjects_only(monkeypatch):
 
 def test_strict_options_add_personal_clinic_oracle_rows_with_intervals():
     from anklegait.models.personalize import PersonalizeConfig
-    from anklegait.models.smoothing import SmootherConfig
     from anklegait.models.strict_rows import VARIANT_ROWS
     from anklegait.models.template_cv import StrictOptions
+    from anklegait.streaming.smoothing import SmootherConfig
 
     real = stand_in_real(4)
     net = NetworkEstimator(config=default_config("ours", epochs=1, width=16, epoch_samples=2000))

@@ -12,9 +12,10 @@ import pytest
 
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.models.baselines.time_based import TimeBasedEstimator
-from anklegait.models.phase_fusion import PhaseFusionConfig, event_phase_params, fuse_event_phase
+from anklegait.models.phase_fusion import fuse_event_phase
 from anklegait.runtime.spec import RuntimeModel, RuntimeModelError
 from anklegait.runtime.stream import StreamingEstimator
+from anklegait.streaming.event_phase import PhaseFusionConfig, event_phase_params
 from tests.models.baselines.gaitdata import SPEEDS, gait_cohort
 from tests.runtime.export.export_models import random_model
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.features import window_inputs
 from anklegait.runtime import RuntimeModel
+from anklegait.streaming.windows import window_inputs
 
 pytest.importorskip("onnxruntime", reason="the 'onnx' extra is not installed")
 

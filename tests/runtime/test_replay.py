@@ -9,11 +9,11 @@ import pytest
 
 from anklegait.data.dataset import Dataset
 from anklegait.models.metrics import compute_metrics
-from anklegait.models.smoothing import smooth_predictions
 from anklegait.runtime import RuntimeModel
 from anklegait.runtime.effect import filter_effect, step_delays_ms
 from anklegait.runtime.inject import Injection
 from anklegait.runtime.replay import fit_filter_params, replay
+from anklegait.streaming.smoothing import smooth_predictions
 
 
 def test_clean_replay_without_filter_equals_the_smoothed_batch_model(

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.features import window_inputs
 from anklegait.runtime import RuntimeModel, RuntimeModelError, load_runtime_model
 from anklegait.runtime.spec import SIGNAL_SETS
+from anklegait.streaming.windows import window_inputs
 
 REPO = Path(__file__).resolve().parents[2]
 

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from anklegait.data.schema import IMU_COLUMNS
-from anklegait.models.smoothing import smooth_predictions
 from anklegait.runtime import RuntimeModel
 from anklegait.runtime.health import Health, MotionLimits, SampleFlag
 from anklegait.runtime.stream import StreamingEstimator
+from anklegait.streaming.smoothing import smooth_predictions
 from tests.models.models_toydata import toy_cohort
 
 REPO = Path(__file__).resolve().parents[2]
@@ -212,8 +212,8 @@ def test_garbage_never_raises(ours_est: Any) -> None:
 def test_output_speed_is_the_average_of_the_accepted_speeds(ours_est: Any, toy: Any) -> None:
     """With a post-filter: the output speed is SpeedAverage over the raw speeds the filter
     accepted (held otherwise); speed_tau_s=0 gives the filter's own speed tracker."""
-    from anklegait.models.smoothing import SpeedAverage
     from anklegait.runtime.filter import PostFilterFit
+    from anklegait.streaming.smoothing import SpeedAverage
 
     params = PostFilterFit().fit(toy.frame, ours_est.predict(toy)).params_
     rm = RuntimeModel.from_estimator(ours_est)

@@ -105,7 +105,8 @@ def train(
 ) -> None:
     """Train a network on one or more datasets and save it as a model folder."""
     from anklegait.models.io import save_model
-    from anklegait.models.phase_fusion import PhaseFusionConfig, fit_event_phase, save_event_phase
+    from anklegait.models.phase_fusion import fit_event_phase, save_event_phase
+    from anklegait.streaming.event_phase import PhaseFusionConfig
 
     ds = load_datasets(data)
     fusion = PhaseFusionConfig(event_phase_weight) if event_phase else None
@@ -135,7 +136,7 @@ def evaluate(
         True,
         "--filter/--no-filter",
         help="Score the estimates after the causal speed/phase smoother the device applies "
-        "(models/smoothing.py); --no-filter scores the network's raw output.",
+        "(streaming/smoothing.py); --no-filter scores the network's raw output.",
     ),
     speed_tau_s: float | None = typer.Option(
         None, "--speed-tau-s", help="Speed smoothing time constant (s; default the documented)."
@@ -155,7 +156,7 @@ def evaluate(
     from anklegait.models.io import load_model
     from anklegait.models.metrics import compute_metrics
     from anklegait.models.phase_fusion import apply_event_phase, load_event_phase
-    from anklegait.models.smoothing import SmootherConfig, smooth_predictions
+    from anklegait.streaming.smoothing import SmootherConfig, smooth_predictions
 
     est = load_model(model)
     try:
@@ -374,8 +375,8 @@ def _repeated_cv(
 
 
 def _strict_options(use_filter: bool, personalize: bool) -> Any:
-    from anklegait.models.smoothing import SmootherConfig
     from anklegait.models.template_cv import StrictOptions
+    from anklegait.streaming.smoothing import SmootherConfig
 
     return StrictOptions(SmootherConfig() if use_filter else None, personalize)
 
@@ -421,7 +422,7 @@ def personalize_cmd(
 def _drop_event_phase(model: Path, out: Path) -> None:
     """A fine-tuned model gets no ``event_phase.json``: the blend makes it worse (1.42 ->
     1.50 % on the strict folds, docs/models.md); say so when the source model had one."""
-    from anklegait.models.phase_fusion import EVENT_PHASE_FILE
+    from anklegait.streaming.event_phase import EVENT_PHASE_FILE
 
     stale = out / EVENT_PHASE_FILE
     if stale.is_file():
@@ -453,7 +454,7 @@ def calibrate_cmd(
         save_calibration,
     )
     from anklegait.models.io import load_model
-    from anklegait.models.smoothing import smooth_predictions
+    from anklegait.streaming.smoothing import smooth_predictions
 
     est = load_model(model)
     ds = load_datasets(data)

@@ -151,7 +151,8 @@ def _event_phase(train: Any, weight: float) -> dict[str, Any]:
     """The event timer fitted as ``anklegait train --event-phase`` fits it (on the
     recordings of ``train``; all rows when it holds only synthetic ones) and the blend
     weight, in the runtime's JSON form."""
-    from anklegait.models.phase_fusion import PhaseFusionConfig, fit_event_phase
+    from anklegait.models.phase_fusion import fit_event_phase
+    from anklegait.streaming.event_phase import PhaseFusionConfig
 
     return fit_event_phase(train, PhaseFusionConfig(weight))
 

@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 from anklegait.data.dataset import TRIAL_KEY, Dataset, source_labels
 from anklegait.data.schema import LABEL_COLUMNS, DataFormatError
 from anklegait.models.base import BaseEstimator, OutOfRangeWarning
-from anklegait.models.features import Normalizer, check_frame, window_inputs
+from anklegait.models.features import Normalizer, check_frame
 from anklegait.models.networks import (
     OURS,
     NetConfig,
@@ -31,6 +31,7 @@ from anklegait.models.training import (
     train_network,
     validation_mask,
 )
+from anklegait.streaming.windows import window_inputs
 
 __all__ = ["NetworkEstimator", "OutOfRangeWarning", "labelled_rows", "training_provenance"]
 

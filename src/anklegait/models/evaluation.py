@@ -175,8 +175,8 @@ def _strict(
 ) -> dict[str, Any]:
     """The strict protocol with the smoother, personalisation, clinic and oracle rows and
     the held-out predictions (``_predictions``)."""
-    from anklegait.models.smoothing import SmootherConfig
     from anklegait.models.template_cv import StrictOptions, refit_template_cv
+    from anklegait.streaming.smoothing import SmootherConfig
 
     start = time.perf_counter()
     opts = StrictOptions(

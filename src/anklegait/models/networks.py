@@ -29,7 +29,8 @@ from numpy.typing import NDArray
 from torch import Tensor, nn
 
 from anklegait.models.archs import ARCHS, DEFAULT_ARCH, SIGNAL_SETS, TARGETS
-from anklegait.models.features import Normalizer, WindowSpec, phase_rate_pct_s
+from anklegait.models.features import Normalizer, phase_rate_pct_s
+from anklegait.streaming.windows import WindowSpec
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,7 @@ from torch import Tensor
 from anklegait.data.dataset import TRIAL_KEY, Dataset
 from anklegait.models.base import OutOfRangeWarning
 from anklegait.models.estimator import NetworkEstimator, labelled_rows
-from anklegait.models.features import check_frame, window_inputs
+from anklegait.models.features import check_frame
 from anklegait.models.metrics import compute_metrics
 from anklegait.models.networks import OursNet, encode_targets
 from anklegait.models.training import (
@@ -39,6 +39,7 @@ from anklegait.models.training import (
     torch_threads,
     train_network,
 )
+from anklegait.streaming.windows import window_inputs
 
 
 @dataclass(frozen=True)

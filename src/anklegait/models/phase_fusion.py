@@ -9,15 +9,16 @@ stride and it lags when the stride time changes (overground walks hold one or tw
 per side). :func:`fuse_event_phase` takes, where the timer has an estimate, the circular
 weighted mean of the two phases and the network's phase elsewhere; both inputs are causal,
 so the blend is too. Speed, ankle angle and velocity are left as the network gives them.
-:class:`StreamingPhaseFusion` does the same one sample at a time (the Python runtime's; the
-generated C stream's is ``runtime.export.cevents``).
+The same one sample at a time, and the ``event_phase.json`` form a model folder keeps, are
+:mod:`anklegait.streaming.event_phase` (``StreamingPhaseFusion``, the Python runtime's; the
+generated C stream's is ``runtime.export.cevents``); here are the offline blend and the
+fitting, saving and loading of a model folder's event phase.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -27,26 +28,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from anklegait.data.dataset import Dataset, source_labels
 from anklegait.models.baselines.time_based import TimeBasedEstimator
-from anklegait.models.baselines.time_based_stream import StreamingEventTimer
+from anklegait.streaming.event_phase import (
+    EVENT_PHASE_FILE,
+    PhaseFusionConfig,
+    event_phase_params,
+    streaming_fusion,
+)
 
 _PCT_TO_RAD = 2.0 * math.pi / 100.0
-
-
-@dataclass(frozen=True)
-class PhaseFusionConfig:
-    """weight: share (0-1) of the event-timed phase where the timer has an estimate (0: the
-    network alone, 1: the timer alone). 0.7 was chosen on the seed-0 strict folds
-    (docs/models.md, *shank-event timing*)."""
-
-    weight: float = 0.7
-
-    def __post_init__(self) -> None:
-        if not (math.isfinite(self.weight) and 0.0 <= self.weight <= 1.0):
-            raise ValueError(f"weight must be in [0, 1], got {self.weight}")
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON form."""
-        return asdict(self)
 
 
 def circular_blend_pct(a_pct: ArrayLike, b_pct: ArrayLike, weight: float) -> NDArray[np.float64]:
@@ -76,105 +65,22 @@ def fuse_event_phase(
     return out
 
 
-class StreamingPhaseFusion:
-    """:func:`fuse_event_phase` one sample at a time, with its own event timer.
-
-    ``timer``: a :class:`~anklegait.models.baselines.time_based.TimeBasedEstimator` fitted on
-    labelled recordings (the wearer's or other people's); ``rate_hz``: the IMU rate. Feed
-    :meth:`step` the sagittal shank angle (deg) and rate (deg/s) and the network's phase (%)
-    of each sample, in time order; :meth:`reset` at the start of a trial.
-    """
-
-    def __init__(
-        self,
-        timer: TimeBasedEstimator,
-        config: PhaseFusionConfig | None = None,
-        rate_hz: float = 100.0,
-    ) -> None:
-        self.config = config or PhaseFusionConfig()
-        self.events = StreamingEventTimer(timer, rate_hz)
-
-    def reset(self) -> None:
-        """Forget the trial."""
-        self.events.reset()
-
-    def step(
-        self, time_s: float, angle_deg: float, rate_dps: float, network_phase_pct: float
-    ) -> float:
-        """The fused phase (%) at this sample: the network's until a stride is timed."""
-        return self.blend(self.events.step(time_s, angle_deg, rate_dps), network_phase_pct)
-
-    def blend(self, timed_pct: float, network_phase_pct: float) -> float:
-        """The blend of a timed phase and the network's (%; the network's where either is
-        not finite)."""
-        if not (math.isfinite(timed_pct) and math.isfinite(network_phase_pct)):
-            return network_phase_pct
-        w = self.config.weight  # circular_blend_pct in scalar math (numpy scalars are slow)
-        a, b = timed_pct * _PCT_TO_RAD, network_phase_pct * _PCT_TO_RAD
-        x = w * math.cos(a) + (1.0 - w) * math.cos(b)
-        y = w * math.sin(a) + (1.0 - w) * math.sin(b)
-        return (math.atan2(y, x) / _PCT_TO_RAD) % 100.0
-
-
-#: Fields of :func:`event_phase_params`' JSON form (the model folder's ``event_phase.json``).
-EVENT_PHASE_FIELDS: tuple[str, ...] = (
-    "weight",
-    "event_kind",
-    "event_phase_pct",
-    "prior_stride_s",
-    "n_strides",
-    "min_stride_s",
-    "hysteresis",
-    "depth",
-    "use_prior",
-)
-
-
-def event_phase_params(
-    timer: TimeBasedEstimator, config: PhaseFusionConfig | None = None
-) -> dict[str, Any]:
-    """JSON form of a fitted timer and the blend weight: what a runtime needs to fuse."""
-    if not hasattr(timer, "event_kind_"):
-        raise ValueError("event_phase_params needs a fitted TimeBasedEstimator")
-    cfg = config or PhaseFusionConfig()
-    return {
-        "weight": cfg.weight,
-        "event_kind": timer.event_kind_,
-        "event_phase_pct": float(timer.event_phase_pct_),
-        "prior_stride_s": float(timer.prior_stride_s_),
-        "n_strides": int(timer.n_strides),
-        "min_stride_s": float(timer.min_stride_s),
-        "hysteresis": float(timer.hysteresis),
-        "depth": float(timer.depth),
-        "use_prior": bool(timer.use_prior),
-    }
-
-
-def streaming_fusion(params: dict[str, Any], rate_hz: float = 100.0) -> StreamingPhaseFusion:
-    """The :class:`StreamingPhaseFusion` of :func:`event_phase_params`' JSON form; a missing
-    or invalid field raises ``ValueError`` naming it."""
-    missing = [f for f in EVENT_PHASE_FIELDS if f not in params]
-    if missing:
-        raise ValueError(f"event phase parameters: missing field(s) {', '.join(missing)}")
-    if params["event_kind"] not in ("max", "min"):
-        raise ValueError(f"event phase field 'event_kind' is {params['event_kind']!r}")
+def event_timer(params: dict[str, Any]) -> TimeBasedEstimator:
+    """The fitted :class:`TimeBasedEstimator` of :func:`event_phase_params`' JSON form
+    (validated by :func:`streaming_fusion`)."""
+    p = streaming_fusion(params).events.timer
     timer = TimeBasedEstimator(
-        event=params["event_kind"],
-        n_strides=int(params["n_strides"]),
-        min_stride_s=float(params["min_stride_s"]),
-        hysteresis=float(params["hysteresis"]),
-        depth=float(params["depth"]),
-        use_prior=bool(params["use_prior"]),
+        event=p.event_kind_,
+        n_strides=p.n_strides,
+        min_stride_s=p.min_stride_s,
+        hysteresis=p.hysteresis,
+        depth=p.depth,
+        use_prior=p.use_prior,
     )
-    timer.event_kind_ = params["event_kind"]
-    timer.event_phase_pct_ = float(params["event_phase_pct"])
-    timer.prior_stride_s_ = float(params["prior_stride_s"])
-    return StreamingPhaseFusion(timer, PhaseFusionConfig(float(params["weight"])), rate_hz)
-
-
-#: The model folder's file of :func:`event_phase_params` (read by ``anklegait evaluate`` and
-#: ``runtime.spec.RuntimeModel.from_model_dir``; written by ``anklegait train --event-phase``).
-EVENT_PHASE_FILE = "event_phase.json"
+    timer.event_kind_ = p.event_kind_
+    timer.event_phase_pct_ = p.event_phase_pct_
+    timer.prior_stride_s_ = p.prior_stride_s_
+    return timer
 
 
 def fit_event_phase(train: Dataset, config: PhaseFusionConfig | None = None) -> dict[str, Any]:
@@ -210,6 +116,6 @@ def load_event_phase(folder: Path) -> dict[str, Any] | None:
 def apply_event_phase(dataset: Dataset, pred: pd.DataFrame, params: dict[str, Any]) -> pd.DataFrame:
     """``pred`` (rows of ``dataset``) with its phase blended as the runtime blends it: the
     timer of ``params`` run causally over each trial, then :func:`fuse_event_phase`."""
-    timer = streaming_fusion(params).events.timer
+    timer = event_timer(params)
     timed = timer.predict(dataset)["phase_pct"].reindex(pred.index).to_numpy(float)
     return fuse_event_phase(pred, timed, PhaseFusionConfig(float(params["weight"])))

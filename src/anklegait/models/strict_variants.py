@@ -29,11 +29,12 @@ from anklegait.models.calibration import fit_clinic_calibration
 from anklegait.models.metrics import OPERATING_SPEED_MPS
 from anklegait.models.offset_bound import offset_removed
 from anklegait.models.personalize import PersonalizeConfig, personalize_subjects, time_fraction
-from anklegait.models.phase_fusion import PhaseFusionConfig, fuse_event_phase
-from anklegait.models.smoothing import SmootherConfig, smooth_predictions
+from anklegait.models.phase_fusion import fuse_event_phase
 from anklegait.models.strict_rows import VARIANT_ROWS
 from anklegait.models.stride_floor import stride_floor
 from anklegait.models.subject_stats import subject_summary
+from anklegait.streaming.event_phase import PhaseFusionConfig
+from anklegait.streaming.smoothing import SmootherConfig, smooth_predictions
 
 if TYPE_CHECKING:
     from anklegait.models.base import BaseEstimator

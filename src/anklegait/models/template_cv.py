@@ -22,8 +22,6 @@ from anklegait.models.base import BaseEstimator
 from anklegait.models.cv import fold_estimator, make_folds
 from anklegait.models.metrics import compute_metrics, merge_fold_metrics
 from anklegait.models.personalize import PersonalizeConfig
-from anklegait.models.phase_fusion import PhaseFusionConfig
-from anklegait.models.smoothing import SmootherConfig
 from anklegait.models.strict_rows import VARIANT_ROWS
 from anklegait.models.strict_variants import (
     fold_variants,
@@ -31,6 +29,8 @@ from anklegait.models.strict_variants import (
     summarize_variants,
 )
 from anklegait.parallel import parallel_map
+from anklegait.streaming.event_phase import PhaseFusionConfig
+from anklegait.streaming.smoothing import SmootherConfig
 
 Job = tuple[Dataset, NDArray[np.bool_], BaseEstimator, int, int, dict[str, Any], "StrictOptions"]
 

@@ -20,8 +20,8 @@ from torch import Tensor, nn
 
 from anklegait.data.dataset import TRIAL_KEY
 from anklegait.data.schema import DataFormatError
-from anklegait.models.features import SHANK_MEAN_SIGNAL
 from anklegait.models.networks import NetConfig, OursNet, PaperNet
+from anklegait.streaming.windows import SHANK_MEAN_SIGNAL
 
 EVAL_BATCH = 65536
 Augment = Callable[[Tensor, torch.Generator], Tensor]

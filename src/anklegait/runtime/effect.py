@@ -19,12 +19,12 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.smoothing import SmootherConfig, SpeedAverage
 from anklegait.runtime.filter import FilterParams
 from anklegait.runtime.inject import Injection
 from anklegait.runtime.replay import replay, trial_rate_hz
 from anklegait.runtime.spec import RuntimeModel
 from anklegait.runtime.stream import STREAM_OUTPUTS
+from anklegait.streaming.smoothing import SmootherConfig, SpeedAverage
 
 #: The demo's conditions: name -> ``--inject`` value.
 CONDITIONS: dict[str, str] = {

@@ -200,7 +200,7 @@ def consecutive_pairs(
 ) -> tuple[NDArray[np.int64], NDArray[np.int64], F64]:
     """Row positions ``(prev, next)`` of consecutive samples of one trial, both in valid
     strides, and their time step (s)."""
-    from anklegait.models.features import trial_order
+    from anklegait.streaming.windows import trial_order
 
     order, start, _ = trial_order(frame)
     t = frame["time_s"].to_numpy(dtype=float)[order]

@@ -17,12 +17,12 @@ import pandas as pd
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS
-from anklegait.models.smoothing import SmootherConfig
 from anklegait.runtime.filter import FilterParams
 from anklegait.runtime.health import Health, SampleFlag
 from anklegait.runtime.inject import Injection
 from anklegait.runtime.spec import RuntimeModel
 from anklegait.runtime.stream import STREAM_OUTPUTS, StreamingEstimator
+from anklegait.streaming.smoothing import SmootherConfig
 
 #: Flags of a faulty input sample (counted as ``flagged_samples``).
 INPUT_FAULTS = (
@@ -144,8 +144,8 @@ def replay(
 
 def fit_filter_params(model: RuntimeModel, train: Dataset, **kw: Any) -> FilterParams:
     """Fit the post-filter on ``train`` (labels) and ``model``'s own clean predictions."""
-    from anklegait.models.features import WindowSpec, window_inputs
     from anklegait.runtime.filter import PostFilterFit
+    from anklegait.streaming.windows import WindowSpec, window_inputs
 
     spec = WindowSpec(model.history_s, _step(model), model.signals)
     out = model.predict_windows(window_inputs(train.frame, spec))

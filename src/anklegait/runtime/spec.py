@@ -57,7 +57,7 @@ from numpy.typing import NDArray
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.errors import AnkleGaitError
 from anklegait.models.archs import N_MID, SIGNAL_SETS, TARGETS
-from anklegait.models.phase_fusion import EVENT_PHASE_FILE
+from anklegait.streaming.event_phase import EVENT_PHASE_FILE
 
 F32 = NDArray[np.float32]
 F64 = NDArray[np.float64]
@@ -278,7 +278,7 @@ class RuntimeModel:
 
     def with_event_phase(self, params: dict[str, Any] | None) -> RuntimeModel:
         """A copy whose streaming phase is blended with the time since the last shank event
-        (``models.phase_fusion.event_phase_params``' JSON form; ``None``: the network's)."""
+        (``streaming.event_phase.event_phase_params``' JSON form; ``None``: the network's)."""
         return replace(self, event_phase=params)
 
     # ------------------------------------------------------------------ single-file form
@@ -486,7 +486,7 @@ def check_model(m: RuntimeModel) -> None:
     n2 = m.n_inputs + N_MID[m.arch] if m.stage2_takes_input else N_MID[m.arch]
     _check_chain(m.stage2, n2, n_targets - N_MID[m.arch], "stage2")
     if m.event_phase is not None:
-        from anklegait.models.phase_fusion import streaming_fusion
+        from anklegait.streaming.event_phase import streaming_fusion
 
         try:
             streaming_fusion(m.event_phase)

@@ -14,13 +14,13 @@ few scalar operations. Bad input never raises inside :meth:`StreamingEstimator.s
 - the network's estimate failing the post-filter's test: the output coasts.
 
 The output speed is the network's speed (where the post-filter accepts it) through
-:class:`~anklegait.models.smoothing.SpeedAverage` (``speed_tau_s``, default 1.5 s: the
+:class:`~anklegait.streaming.smoothing.SpeedAverage` (``speed_tau_s``, default 1.5 s: the
 warm-up passes, then a running mean, then an exponential average), the same average
 ``anklegait evaluate`` scores; ``speed_tau_s=0`` outputs the post-filter's speed tracker
 (or the raw speed without a filter) instead.
 
 With :attr:`RuntimeModel.event_phase` the output phase is blended with the time since the
-shank's last forward peak (``models.phase_fusion``; the timer sees the raw sagittal angle
+shank's last forward peak (``streaming.event_phase``; the timer sees the raw sagittal angle
 and rate, and only advances in time on a bad sample); the post-filter's own state stays the
 network's. The generated C stream does the same (``runtime.export.cevents``).
 
@@ -40,11 +40,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.data.schema import IMU_COLUMNS
-from anklegait.models.phase_fusion import streaming_fusion
-from anklegait.models.smoothing import SmootherConfig, SpeedAverage
 from anklegait.runtime.filter import FilterParams, PostFilter
 from anklegait.runtime.health import Health, MotionLimits, SampleFlag, SensorLimits
 from anklegait.runtime.spec import RuntimeModel
+from anklegait.streaming.event_phase import streaming_fusion
+from anklegait.streaming.smoothing import SmootherConfig, SpeedAverage
 
 # The flags as plain ints inside the loop (IntFlag arithmetic is slow).
 _NONFINITE = int(SampleFlag.NONFINITE)

@@ -10,11 +10,11 @@ import pytest
 
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.models.baselines.time_based import TimeBasedEstimator
-from anklegait.models.phase_fusion import PhaseFusionConfig, event_phase_params
 from anklegait.runtime.export.cgen import StepOptions, generate_c
 from anklegait.runtime.export.host import HostModel, build_host, write_sources
 from anklegait.runtime.export.report import max_abs_error, python_reference
 from anklegait.runtime.spec import RuntimeModel, RuntimeModelError
+from anklegait.streaming.event_phase import PhaseFusionConfig, event_phase_params
 from tests.models.baselines.gaitdata import SPEEDS, gait_cohort
 from tests.runtime.export.export_models import inject_faults, jittered_times, random_model
 

@@ -22,7 +22,7 @@ from tests.runtime.export.export_models import random_model, sine_imu
 def test_network_matches_the_python_runtime_on_windows(
     arch: str, tmp_path: Path, request: pytest.FixtureRequest, toy: Any
 ) -> None:
-    from anklegait.models.features import window_inputs
+    from anklegait.streaming.windows import window_inputs
 
     est = request.getfixturevalue(f"{arch}_est")
     model = RuntimeModel.from_estimator(est)

@@ -80,7 +80,7 @@ def test_m4f_runs_the_event_timed_phase_as_the_host(arm_gcc: Path, tmp_path: Pat
     """The event timer and the blend on the Cortex-M4F equal the host build; the timer's
     two 250-float rings are in the state."""
     from anklegait.models.baselines.time_based import TimeBasedEstimator
-    from anklegait.models.phase_fusion import event_phase_params
+    from anklegait.streaming.event_phase import event_phase_params
     from tests.models.baselines.gaitdata import SPEEDS, gait_cohort
     from tests.runtime.export.test_cevents import _gait
 

@@ -10,7 +10,6 @@ wearer's first stride has been timed (by default there is no estimate until then
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Literal, Self
 
 import numpy as np
@@ -31,24 +30,14 @@ from anklegait.models.baselines._common import (
     sample_rate_hz,
     trial_rows,
 )
-
-EventKind = Literal["max", "min"]
-
-
-#: Allowance (s) in the refractory test: two events exactly ``min_stride_s`` apart on a
-#: clock of whole microseconds (the C stream's) count as apart in float seconds as well.
-TIE_S = 1e-9
+from anklegait.streaming.event_timer import TIE_S, EventDetectorConfig, EventKind
 
 
-@dataclass(frozen=True)
-class EventDetector:
-    """Causal detection of the shank angle's forward (``max``) or backward (``min``) peak."""
-
-    kind: EventKind = "max"
-    min_stride_s: float = 0.4
-    hysteresis: float = 0.25
-    depth: float = 0.0
-    window_s: float = 2.5
+class EventDetector(EventDetectorConfig):
+    """Causal detection of the shank angle's forward (``max``) or backward (``min``) peak
+    over a whole trial. The settings are those of :class:`EventDetectorConfig`
+    (``anklegait.streaming.event_timer``, whose ``StreamingEventTimer`` detects the same
+    events one sample at a time)."""
 
     def detect(
         self, time_s: FloatArray, rate_dps: FloatArray, angle_deg: FloatArray | None = None

@@ -55,7 +55,7 @@ def runtime_section(report: Any, study: dict[str, Any]) -> None:
         f"{f['quantile']:.3g} quantile of the training labels' |dy|/dt, one-sided z-test at "
         f"alpha {f['alpha']:g} per sample; measured false-rejection rate on the training data "
         f"{100 * (f['false_rejection_rate'] or 0):.2f} %). Both columns include the runtime's "
-        "speed average (models.smoothing.SpeedAverage, the smoother evaluate scores), so the "
+        "speed average (streaming.smoothing.SpeedAverage, the smoother evaluate scores), so the "
         "change is the filter's. Delay: lag of the filtered behind the unfiltered estimate at "
         "the cross-correlation peak."
     )

@@ -1,7 +1,7 @@
-"""The C text of the event-timed phase: ``models.phase_fusion.StreamingPhaseFusion`` in C.
+"""The C text of the event-timed phase: ``streaming.event_phase.StreamingPhaseFusion`` in C.
 
 For a :class:`~anklegait.runtime.spec.RuntimeModel` with ``event_phase``, the generated step
-runs :class:`~anklegait.models.baselines.time_based_stream.StreamingEventTimer` on the raw
+runs :class:`~anklegait.streaming.event_timer.StreamingEventTimer` on the raw
 sagittal shank angle and rate of every sample whose time advances (a sample whose angle or
 rate is not finite or beyond ``SensorLimits`` only ages the timer), and blends its phase
 into the output phase as :meth:`StreamingPhaseFusion.blend` does once an estimate has been
@@ -22,9 +22,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from anklegait.models.phase_fusion import StreamingPhaseFusion, streaming_fusion
 from anklegait.runtime.export.kernels import c_float
 from anklegait.runtime.spec import RuntimeModelError
+from anklegait.streaming.event_phase import StreamingPhaseFusion, streaming_fusion
 
 #: Most strides the C keeps for the stride-time mean (``n_strides`` above it is refused).
 MAX_STRIDES = 64
@@ -57,7 +57,7 @@ def event_state_fields(event_phase: dict[str, Any] | None) -> str:
     if event_phase is None:
         return ""
     return """
-    /* event-timed phase (models.phase_fusion.StreamingPhaseFusion) */
+    /* event-timed phase (streaming.event_phase.StreamingPhaseFusion) */
     float ev_rate[AG_EV_WINDOW], ev_angle[AG_EV_WINDOW]; /* signed rate, angle: last window */
     float ev_dur[AG_EV_N_STRIDES];                      /* last stride times (s) */
     int32_t ev_head, ev_count, ev_armed, ev_have_prev, ev_n_events, ev_n_dur, ev_dur_head;

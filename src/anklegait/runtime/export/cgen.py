@@ -27,7 +27,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.data.schema import IMU_COLUMNS
-from anklegait.models.smoothing import SmootherConfig
 from anklegait.runtime.export.cevents import event_header_defines
 from anklegait.runtime.export.cstream import state_fields, step_source
 from anklegait.runtime.export.kernels import (
@@ -40,6 +39,7 @@ from anklegait.runtime.export.kernels import (
 )
 from anklegait.runtime.health import MotionLimits, SensorLimits
 from anklegait.runtime.spec import RuntimeModel
+from anklegait.streaming.smoothing import SmootherConfig
 
 #: The values ``ag_step`` writes, in order.
 OUTPUTS: tuple[str, ...] = (

@@ -9,7 +9,7 @@ the ring-buffer window, the network, decoding, clamping to
 :class:`~anklegait.runtime.health.MotionLimits`, the post-filter of ``runtime.filter``
 (Lipschitz z-test against the last accepted value, re-acquisition, alpha-beta trackers with
 speed level-only, warm-up passes while the history fills, the phase on the circle advancing
-at its rate while coasting), the output speed's average (``models.smoothing.SpeedAverage``:
+at its rate while coasting), the output speed's average (``streaming.smoothing.SpeedAverage``:
 warm-up, running mean, exponential average; ``1 - exp(-x)`` by a series with halving, since
 the image has no libm) and the health status (0 ok, 1 degraded, 2 stale). The flags use
 ``SampleFlag``'s bit values.
@@ -20,12 +20,12 @@ from __future__ import annotations
 import math
 
 from anklegait.data.schema import IMU_COLUMNS
-from anklegait.models.smoothing import SmootherConfig
 from anklegait.runtime.export.cevents import event_source, event_state_fields
 from anklegait.runtime.export.kernels import c_float
 from anklegait.runtime.filter import FilterParams
 from anklegait.runtime.health import MotionLimits, SampleFlag, SensorLimits
 from anklegait.runtime.spec import RuntimeModel
+from anklegait.streaming.smoothing import SmootherConfig
 
 
 def _list(values: list[float]) -> str:
@@ -52,7 +52,7 @@ _STATE = """    int32_t n_seen;
     int32_t fx_ok[4], fref_ok[4], rejected[4];
     float fx[4], fv[4], fref[4], fvalue[4];
     uint32_t ft_us[4], fref_t_us[4];
-    /* speed average (models.smoothing.SpeedAverage) */
+    /* speed average (streaming.smoothing.SpeedAverage) */
     int32_t sp_have_t0, sp_have_t, sp_have, sp_n;
     uint32_t sp_t0_us, sp_t_us;
     float sp_value, sp_out;"""

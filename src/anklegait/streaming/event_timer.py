@@ -7,14 +7,62 @@ and angle over the detector's window (monotonic queues give the same maxima and 
 the offline rolling window), the zero crossing with hysteresis, depth and refractory time,
 and the mean of the last strides' durations. Fed a trial's samples in order it returns the
 offline phases (tested), NaN before the first timed stride.
+
+The detector's settings (:class:`EventDetectorConfig`) and the refractory tie allowance
+(:data:`TIE_S`) are defined here, below ``models``: the offline
+:class:`~anklegait.models.baselines.time_based.EventDetector` adds its whole-trial
+``detect`` to them. The timer reads a fitted timer through :class:`FittedEventTimer`, so a
+fitted ``TimeBasedEstimator`` and the runtime's parameters from ``event_phase.json``
+(:class:`~anklegait.streaming.event_phase.EventTimerParams`) both drive it.
 """
 
 from __future__ import annotations
 
 import math
 from collections import deque
+from dataclasses import dataclass
+from typing import Literal, Protocol
 
-from anklegait.models.baselines.time_based import TIE_S, EventDetector, TimeBasedEstimator
+EventKind = Literal["max", "min"]
+
+#: Allowance (s) in the refractory test: two events exactly ``min_stride_s`` apart on a
+#: clock of whole microseconds (the C stream's) count as apart in float seconds as well.
+TIE_S = 1e-9
+
+
+@dataclass(frozen=True)
+class EventDetectorConfig:
+    """Settings of the causal detection of the shank angle's forward (``max``) or backward
+    (``min``) peak: refractory time (s), hysteresis and depth (shares of the running
+    half-ranges) and the running window (s)."""
+
+    kind: EventKind = "max"
+    min_stride_s: float = 0.4
+    hysteresis: float = 0.25
+    depth: float = 0.0
+    window_s: float = 2.5
+
+
+class FittedEventTimer(Protocol):
+    """What :class:`StreamingEventTimer` reads of a fitted time-based phase estimator (the
+    attributes of a fitted :class:`~anklegait.models.baselines.time_based.TimeBasedEstimator`)."""
+
+    @property
+    def n_strides(self) -> int: ...
+    @property
+    def min_stride_s(self) -> float: ...
+    @property
+    def hysteresis(self) -> float: ...
+    @property
+    def depth(self) -> float: ...
+    @property
+    def use_prior(self) -> bool: ...
+    @property
+    def event_kind_(self) -> EventKind: ...
+    @property
+    def event_phase_pct_(self) -> float: ...
+    @property
+    def prior_stride_s_(self) -> float: ...
 
 
 class _RunningRange:
@@ -44,20 +92,21 @@ class _RunningRange:
 
 
 class StreamingEventTimer:
-    """Per-sample phase (%) of a fitted :class:`TimeBasedEstimator` at ``rate_hz``.
+    """Per-sample phase (%) of a fitted time-based estimator (:class:`FittedEventTimer`) at
+    ``rate_hz``.
 
     :meth:`step` takes the time (s), the sagittal shank angle (deg) and rate (deg/s) of one
     sample and returns the phase, NaN until a stride has been timed (or, with the
     estimator's ``use_prior``, until the first event). :meth:`reset` starts a new trial.
     """
 
-    def __init__(self, timer: TimeBasedEstimator, rate_hz: float = 100.0) -> None:
+    def __init__(self, timer: FittedEventTimer, rate_hz: float = 100.0) -> None:
         if not hasattr(timer, "event_kind_"):
             raise ValueError("StreamingEventTimer needs a fitted TimeBasedEstimator")
         if not (math.isfinite(rate_hz) and rate_hz > 0):
             raise ValueError(f"rate_hz must be > 0, got {rate_hz}")
         self.timer = timer
-        self.detector = EventDetector(
+        self.detector = EventDetectorConfig(
             timer.event_kind_, timer.min_stride_s, timer.hysteresis, timer.depth
         )
         self.window = round(self.detector.window_s * rate_hz)

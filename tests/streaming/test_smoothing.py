@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from anklegait.models.smoothing import (
+from anklegait.streaming.smoothing import (
     CausalSmoother,
     SmootherConfig,
     SpeedAverage,

@@ -11,9 +11,9 @@ its jitter and keeps it continuous across 100 % -> 0 %.
 a prediction frame (:func:`smooth_predictions`, trial by trial in time order, the same
 arithmetic), so ``anklegait evaluate`` scores the estimator as it runs. Its speed half,
 :class:`SpeedAverage`, is what the streaming runtime (``runtime.stream``) and the generated
-C stream apply to the speed they output. It lives in ``models`` (not ``runtime``) so that
-the evaluation of a model and the runtime use one implementation (dependencies point
-data -> models -> runtime).
+C stream apply to the speed they output. It lives in ``streaming`` (below both ``models``
+and ``runtime``) so that the evaluation of a model and the runtime use one implementation
+(dependencies point data -> streaming -> models -> runtime).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from anklegait.models.features import trial_order
+from anklegait.streaming.windows import trial_order
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ import pytest
 from anklegait.data.dataset import Dataset
 from anklegait.models.baselines._common import ANGLE, RATE, trial_rows
 from anklegait.models.baselines.time_based import TimeBasedEstimator
-from anklegait.models.baselines.time_based_stream import StreamingEventTimer, _RunningRange
+from anklegait.streaming.event_timer import StreamingEventTimer, _RunningRange
 
 
 def _stream(timer: TimeBasedEstimator, test: Dataset) -> np.ndarray:
