@@ -89,7 +89,7 @@ def bench_epoch(n: int) -> dict[str, Any]:
 def bench_paper_protocol(measure_epochs: int, workers: int) -> dict[str, Any]:
     """Part 2: measure a few paper epochs on one fold of the default cohort, extrapolate."""
     from anklegait.data.synth import synthesize_cohort
-    from anklegait.models.cv import make_folds
+    from anklegait.evaluation.cv import make_folds
     from anklegait.models.estimator import NetworkEstimator
     from anklegait.models.networks import default_config
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 import argparse
 
 from anklegait.data.synth import synthesize_cohort
+from anklegait.evaluation.metrics import compute_metrics
 from anklegait.models.estimator import NetworkEstimator
-from anklegait.models.metrics import compute_metrics
 from anklegait.models.networks import default_config
 
 

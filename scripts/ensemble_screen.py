@@ -21,12 +21,12 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset, read_datasets
+from anklegait.evaluation.strict.folds import real_rows
+from anklegait.evaluation.strict.scoring import in_operating_range
+from anklegait.evaluation.subject_stats import subject_summary
 from anklegait.models.io import load_model
 from anklegait.models.personalize import time_fraction
 from anklegait.models.phase_fusion import apply_event_phase, fit_event_phase
-from anklegait.models.strict_variants import in_operating_range
-from anklegait.models.subject_stats import subject_summary
-from anklegait.models.template_cv import real_rows
 from anklegait.streaming.smoothing import smooth_predictions
 
 MEMBERS = (1, 2)
@@ -42,7 +42,7 @@ def train(args: tuple[str, str, int, int]) -> None:
     from anklegait.cli.models import _estimator
     from anklegait.data.synth import synthesize_cohort
     from anklegait.data.synth.fit import fit_template_to
-    from anklegait.models.cv import fold_estimator
+    from anklegait.evaluation.cv import fold_estimator
     from anklegait.models.io import save_model
 
     data, folds, i, j = args

@@ -27,9 +27,9 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset, read_datasets
+from anklegait.evaluation.strict.folds import real_rows
+from anklegait.evaluation.subject_stats import subject_summary
 from anklegait.models.personalize import PersonalizeConfig, personalize, time_fraction
-from anklegait.models.subject_stats import subject_summary
-from anklegait.models.template_cv import real_rows
 from anklegait.streaming.smoothing import SmootherConfig, smooth_predictions
 
 FOLDS = 5
@@ -40,7 +40,7 @@ def train_folds(real: Dataset, out: Path) -> None:
     from anklegait.cli.models import _estimator
     from anklegait.data.synth import synthesize_cohort
     from anklegait.data.synth.fit import fit_template_to
-    from anklegait.models.cv import fold_estimator, make_folds
+    from anklegait.evaluation.cv import fold_estimator, make_folds
     from anklegait.models.io import save_model
 
     masks = make_folds(real.frame, FOLDS, "subjects", 0)

@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset, read_datasets
-from anklegait.models.template_cv import real_rows
+from anklegait.evaluation.strict.folds import real_rows
 
 RUN_SPEED_MPS = 2.2
 COLS = ("phase_pct", "speed_mps", "ankle_angle_deg", "ankle_velocity_dps")
@@ -40,10 +40,10 @@ def job(args: tuple[str, int, int, list[str], str]) -> None:
     from anklegait.cli.models import _estimator
     from anklegait.data.synth import synthesize_cohort
     from anklegait.data.synth.fit import fit_template_to
-    from anklegait.models.cv import fold_estimator
+    from anklegait.evaluation.cv import fold_estimator
+    from anklegait.evaluation.strict.scoring import in_operating_range
     from anklegait.models.oracle import OracleEstimator
     from anklegait.models.personalize import time_fraction
-    from anklegait.models.strict_variants import in_operating_range
     from anklegait.streaming.smoothing import smooth_predictions
 
     data, i, k, train_runners, out = args

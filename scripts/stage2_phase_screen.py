@@ -26,14 +26,14 @@ import pandas as pd
 import torch
 
 from anklegait.data.dataset import Dataset, read_datasets
+from anklegait.evaluation.strict.folds import real_rows
+from anklegait.evaluation.strict.offset_bound import offset_removed
+from anklegait.evaluation.strict.scoring import in_operating_range
+from anklegait.evaluation.subject_stats import subject_summary
 from anklegait.models.io import load_model
 from anklegait.models.networks import decode
-from anklegait.models.offset_bound import offset_removed
 from anklegait.models.personalize import time_fraction
 from anklegait.models.phase_fusion import apply_event_phase, fit_event_phase
-from anklegait.models.strict_variants import in_operating_range
-from anklegait.models.subject_stats import subject_summary
-from anklegait.models.template_cv import real_rows
 from anklegait.streaming.smoothing import smooth_predictions
 from anklegait.streaming.windows import window_inputs
 
@@ -101,7 +101,7 @@ def main(argv: list[str]) -> None:
 
 def _offset_oracle(frame: pd.DataFrame, pred: pd.DataFrame, scored: np.ndarray) -> None:
     """The deployed estimate less each subject's mean error on the scored rows (the strict
-    summary's offset bound row, :mod:`anklegait.models.offset_bound`)."""
+    summary's offset bound row, :mod:`anklegait.evaluation.strict.offset_bound`)."""
     bound = offset_removed(frame, pred.reset_index(drop=True), scored)
     p = subject_summary(frame, bound, scored)["pooled"]
     print(

@@ -1,9 +1,9 @@
 """Screen NetConfig variants on one strict fold (docs/models.md, issue 11).
 
 The template is re-fitted on the fold's training real subjects and the default cohort
-synthesised from it (seed 0), as ``anklegait.models.template_cv._fold`` does; each variant
-is trained on cohort + training real subjects (seed 0), smoothed, and scored on the held-out
-subjects beside the oracle. Usage (one heavy job: run niced, one thread):
+synthesised from it (seed 0), as ``anklegait.evaluation.strict.folds._fold`` does; each
+variant is trained on cohort + training real subjects (seed 0), smoothed, and scored on the
+held-out subjects beside the oracle. Usage (one heavy job: run niced, one thread):
 
     PYTHONPATH=src python scripts/strict_screen.py REAL OUTDIR key=val ... [-- key=val ...]
 
@@ -21,11 +21,11 @@ from pathlib import Path
 import numpy as np
 
 from anklegait.data.dataset import Dataset, read_datasets
+from anklegait.evaluation.subject_stats import subject_summary
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.networks import default_config
 from anklegait.models.oracle import OracleEstimator
 from anklegait.models.personalize import time_fraction
-from anklegait.models.subject_stats import subject_summary
 from anklegait.streaming.smoothing import SmootherConfig, smooth_predictions
 
 TEST = {"subject02", "subject08", "2014019", "2014030"}

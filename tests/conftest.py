@@ -1,5 +1,5 @@
-"""Shared fixtures: a tiny hand-made dataset, the baselines' gait cohort, and the shared real
-recordings imported once."""
+"""Shared fixtures: a tiny hand-made dataset, the networks' toy cohort, the baselines' gait
+cohort, and the shared real recordings imported once."""
 
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ from anklegait.data.dataset import Dataset
 from anklegait.data.schema import IMU_COLUMNS
 from tests._cache import cached
 from tests.models.baselines.gaitdata import SPEEDS, gait_cohort
+from tests.models.models_toydata import toy_cohort
 
 if TYPE_CHECKING:
     from anklegait.data.opensim import ImportResult
@@ -107,3 +108,9 @@ def gait_train() -> Dataset:
 def gait_test() -> Dataset:
     """Held-out subjects of the baseline and event-timer tests."""
     return gait_cohort(["x", "y"], SPEEDS, seed=2)
+
+
+@pytest.fixture
+def cohort() -> Dataset:
+    """Four toy subjects at 1 and 3 m/s (the network and cross-validation tests)."""
+    return toy_cohort()

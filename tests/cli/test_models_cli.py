@@ -193,7 +193,7 @@ def test_signal_and_shank_mean_flags_reach_the_config(
 def test_cv_passes_the_ankle_shank_coupling_to_each_folds_cohort(tmp_path, monkeypatch):
     from anklegait.data import write_dataset
     from anklegait.data.synth import synthesize_cohort
-    from anklegait.models import template_cv
+    from anklegait.evaluation.strict import folds
 
     seen: dict[str, object] = {}
 
@@ -201,7 +201,7 @@ def test_cv_passes_the_ankle_shank_coupling_to_each_folds_cohort(tmp_path, monke
         seen.update(kwargs)
         raise RuntimeError("stop here")
 
-    monkeypatch.setattr(template_cv, "refit_template_cv", fake)
+    monkeypatch.setattr(folds, "refit_template_cv", fake)
     ds = synthesize_cohort(n_subjects=2, speeds_mps=(1.0,), ramps=False, seed=0)
     folder = write_dataset(ds, tmp_path / "ds")
     args = ["cv", "--data", str(folder), "--refit-template", "--ankle-shank-coupling", "-1.1"]
@@ -216,7 +216,7 @@ def test_cv_passes_the_ankle_shank_coupling_to_each_folds_cohort(tmp_path, monke
 def test_cv_repeats_runs_one_strict_split_per_seed_and_prints_the_summary(tmp_path, monkeypatch):
     from anklegait.data import write_dataset
     from anklegait.data.synth import synthesize_cohort
-    from anklegait.models import repeated_splits
+    from anklegait.evaluation.strict import repeated
 
     seen: dict[str, object] = {}
     pop = "population (smoothed), last 60 %"
@@ -225,11 +225,11 @@ def test_cv_repeats_runs_one_strict_split_per_seed_and_prints_the_summary(tmp_pa
     def fake(est: object, ds: object, folds: object, seeds: list[int], *args: object) -> dict:
         seen["seeds"], seen["est_seed"] = seeds, est.get_params()["seed"]  # type: ignore[attr-defined]
         stricts = [{pop: row} for _ in seeds]
-        over = repeated_splits.summarize_over_splits(stricts, seeds)
+        over = repeated.summarize_over_splits(stricts, seeds)
         splits = [{"pooled": {"n_samples": 1, "rmse": {}}} for _ in seeds]
         return {"seeds": seeds, "splits": splits, "over_splits": over, "wall_s": 1.0}
 
-    monkeypatch.setattr(repeated_splits, "repeated_refit_template_cv", fake)
+    monkeypatch.setattr(repeated, "repeated_refit_template_cv", fake)
     ds = synthesize_cohort(n_subjects=2, speeds_mps=(1.0,), ramps=False, seed=0)
     folder = write_dataset(ds, tmp_path / "ds")
     out = tmp_path / "rep.json"

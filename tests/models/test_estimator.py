@@ -10,9 +10,9 @@ import pytest
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import LABEL_COLUMNS, DataFormatError
+from anklegait.evaluation.metrics import compute_metrics
 from anklegait.models.base import GaitEstimator
 from anklegait.models.estimator import NetworkEstimator, OutOfRangeWarning
-from anklegait.models.metrics import compute_metrics
 from anklegait.models.networks import NetConfig, default_config
 from tests.models.models_toydata import toy_cohort
 

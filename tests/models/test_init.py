@@ -25,7 +25,7 @@ def _run(code: str) -> str:
 def test_import_and_torch_free_names_do_not_load_torch() -> None:
     code = (
         "import sys, anklegait.models as m\n"
-        "m.cross_validate, m.TimeBasedEstimator, m.OracleEstimator, m.compute_metrics\n"
+        "m.TimeBasedEstimator, m.OracleEstimator, m.default_baselines\n"
         "m.BaseEstimator, m.ARCHS\n"
         "print('torch' in sys.modules)\n"
         "import importlib.util; print(importlib.util.find_spec('torch') is not None)\n"

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.metrics import compute_metrics
+from anklegait.evaluation.metrics import compute_metrics
 from anklegait.models.oracle import OracleEstimator, phase_bin_means
 
 

@@ -11,14 +11,10 @@ import torch
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import DataFormatError
+from anklegait.evaluation.cv import personalization_protocol
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.networks import default_config
-from anklegait.models.personalize import (
-    PersonalizeConfig,
-    personalization_protocol,
-    personalize,
-    time_fraction,
-)
+from anklegait.models.personalize import PersonalizeConfig, personalize, time_fraction
 from tests.models.models_toydata import toy_cohort, toy_trial
 
 

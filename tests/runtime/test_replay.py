@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.metrics import compute_metrics
+from anklegait.evaluation.metrics import compute_metrics
 from anklegait.runtime import RuntimeModel
 from anklegait.runtime.effect import filter_effect, step_delays_ms
 from anklegait.runtime.inject import Injection

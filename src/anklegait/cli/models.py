@@ -152,9 +152,9 @@ def evaluate(
     ),
 ) -> None:
     """Evaluate a saved model on labelled data; print a table and write the metrics JSON."""
+    from anklegait.evaluation.metrics import compute_metrics
     from anklegait.models.base import OutOfRangeWarning
     from anklegait.models.io import load_model
-    from anklegait.models.metrics import compute_metrics
     from anklegait.models.phase_fusion import apply_event_phase, load_event_phase
     from anklegait.streaming.smoothing import SmootherConfig, smooth_predictions
 
@@ -254,7 +254,7 @@ def cv(
     """k-fold cross-validation; pooled and per-fold metrics."""
     from rich.console import Console
 
-    from anklegait.models.cv import SPLITS, cross_validate
+    from anklegait.evaluation.cv import SPLITS, cross_validate
     from anklegait.report.sections.models_tables import FOLD_SUMMARY_HEADER, fold_summary_rows
 
     if split not in SPLITS:
@@ -323,7 +323,7 @@ def _refit_template_cv(
     options: Any = None,
     synth_kwargs: dict[str, Any] | None = None,
 ) -> None:
-    from anklegait.models.template_cv import refit_template_cv
+    from anklegait.evaluation.strict.folds import refit_template_cv
     from anklegait.report.sections.models_tables import FOLD_SUMMARY_HEADER, fold_summary_rows
 
     with console.status(f"{folds}-fold CV over real subjects, template re-fitted per fold"):
@@ -354,7 +354,7 @@ def _repeated_cv(
     options: Any,
     synth_kwargs: dict[str, Any] | None,
 ) -> None:
-    from anklegait.models.repeated_splits import repeated_refit_template_cv, split_seeds
+    from anklegait.evaluation.strict.repeated import repeated_refit_template_cv, split_seeds
     from anklegait.report.sections import models_tables as mt
 
     seeds = split_seeds(seed, repeats)
@@ -375,7 +375,7 @@ def _repeated_cv(
 
 
 def _strict_options(use_filter: bool, personalize: bool) -> Any:
-    from anklegait.models.template_cv import StrictOptions
+    from anklegait.evaluation.strict.folds import StrictOptions
     from anklegait.streaming.smoothing import SmootherConfig
 
     return StrictOptions(SmootherConfig() if use_filter else None, personalize)

@@ -92,7 +92,7 @@ def _stream(
     speed_tau_s: float = 1.5,
 ) -> None:
     from anklegait.cli.models import load_datasets, print_metrics
-    from anklegait.models.metrics import compute_metrics
+    from anklegait.evaluation.metrics import compute_metrics
     from anklegait.runtime.filter import FilterParams
     from anklegait.runtime.inject import Injection
     from anklegait.runtime.replay import fit_filter_params, replay

@@ -1,10 +1,12 @@
 """Gait recognition: estimators from the shank IMU signals to phase, speed and the ankle.
 
 The public API is importable from here; names load lazily (PEP 562), so
-``import anklegait.models`` and the baselines, cross-validation and metrics do not import
-torch: only a network name (``NetworkEstimator``, ``NetConfig``, ``load_model``, ...) does.
-The fine-tuning function is ``anklegait.models.personalize.personalize`` (its module has the
-same name, so it is not re-exported here).
+``import anklegait.models`` and the baselines and the oracle do not import torch: only a
+network name (``NetworkEstimator``, ``NetConfig``, ``load_model``, ...) does. The
+fine-tuning function is ``anklegait.models.personalize.personalize`` (its module has the
+same name, so it is not re-exported here). Cross-validation, metrics and the strict
+protocol are :mod:`anklegait.evaluation`; the torch-free causal pieces the runtime shares
+(windows, smoother, event timer) are :mod:`anklegait.streaming`.
 """
 
 from __future__ import annotations
@@ -38,18 +40,6 @@ _EXPORTS: dict[str, str] = {
     "TimeBasedEstimator": "anklegait.models.baselines",
     "default_baselines": "anklegait.models.baselines",
     "OracleEstimator": "anklegait.models.oracle",
-    # evaluation
-    "cross_validate": "anklegait.models.cv",
-    "sweep": "anklegait.models.cv",
-    "make_folds": "anklegait.models.cv",
-    "fold_split": "anklegait.models.cv",
-    "CvResult": "anklegait.models.cv",
-    "SPLITS": "anklegait.models.cv",
-    "refit_template_cv": "anklegait.models.template_cv",
-    "compare_estimators": "anklegait.models.compare",
-    "compare_cv": "anklegait.models.compare",
-    "compute_metrics": "anklegait.models.metrics",
-    "merge_fold_metrics": "anklegait.models.metrics",
 }
 
 __all__ = [
@@ -57,11 +47,9 @@ __all__ = [
     "DEFAULT_ARCH",
     "OURS",
     "PAPER",
-    "SPLITS",
     "AdaptiveOscillatorEstimator",
     "BaseEstimator",
     "CadenceSpeedEstimator",
-    "CvResult",
     "GaitEstimator",
     "ModelFormatError",
     "NetConfig",
@@ -72,19 +60,10 @@ __all__ = [
     "PhasePortraitEstimator",
     "StateMachineEstimator",
     "TimeBasedEstimator",
-    "compare_cv",
-    "compare_estimators",
-    "compute_metrics",
-    "cross_validate",
     "default_baselines",
     "default_config",
-    "fold_split",
     "load_model",
-    "make_folds",
-    "merge_fold_metrics",
-    "refit_template_cv",
     "save_model",
-    "sweep",
 ]
 
 if TYPE_CHECKING:
@@ -98,15 +77,11 @@ if TYPE_CHECKING:
         TimeBasedEstimator,
         default_baselines,
     )
-    from anklegait.models.compare import compare_cv, compare_estimators
-    from anklegait.models.cv import SPLITS, CvResult, cross_validate, fold_split, make_folds, sweep
     from anklegait.models.estimator import NetworkEstimator
     from anklegait.models.io import ModelFormatError, load_model, save_model
-    from anklegait.models.metrics import compute_metrics, merge_fold_metrics
     from anklegait.models.networks import OURS, PAPER, NetConfig, default_config
     from anklegait.models.oracle import OracleEstimator
     from anklegait.models.personalize import PersonalizeConfig
-    from anklegait.models.template_cv import refit_template_cv
 
 
 def __getattr__(name: str) -> Any:

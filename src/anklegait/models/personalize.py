@@ -10,8 +10,9 @@ hold only stance, and a fine-tune on them alone forgot swing. An optional guard
 (``guard_tail``) keeps the population model when it beats the fine-tune on the last part
 of the calibration. Nothing after the calibration is looked at.
 
-Protocol we report (``personalization_protocol``): for each held-out subject, the first 40 %
-in time of each trial calibrates, the last 60 % tests.
+Protocol we report (:func:`personalize_subjects`; scored by
+``evaluation.cv.personalization_protocol``): for each held-out subject, the first 40 % in
+time of each trial calibrates, the last 60 % tests.
 """
 
 from __future__ import annotations
@@ -31,7 +32,6 @@ from anklegait.data.dataset import TRIAL_KEY, Dataset
 from anklegait.models.base import OutOfRangeWarning
 from anklegait.models.estimator import NetworkEstimator, labelled_rows
 from anklegait.models.features import check_frame
-from anklegait.models.metrics import compute_metrics
 from anklegait.models.networks import OursNet, encode_targets
 from anklegait.models.training import (
     batched_loss,
@@ -306,19 +306,3 @@ def _personalize_each(
         sub = frame.loc[rows].reset_index(drop=True)
         personal.loc[rows] = tuned.predict(Dataset(sub)).to_numpy()
     return {"population": population, "personalized": personal, "test": ~calib, "wall_s": wall}
-
-
-def personalization_protocol(
-    est: NetworkEstimator,
-    data: Dataset,
-    config: PersonalizeConfig | None = None,
-    seed: int = 0,
-) -> dict[str, Any]:
-    """Pooled metrics of the population and the personalised models on the last 60 %."""
-    frame = data.frame.reset_index(drop=True)
-    out = personalize_subjects(est, frame, config, seed)
-    return {
-        "population": compute_metrics(frame, out["population"], out["test"]),
-        "personalized": compute_metrics(frame, out["personalized"], out["test"]),
-        "wall_s_per_subject": out["wall_s"],
-    }

@@ -2,7 +2,7 @@
 
 For each condition (clean, or an :class:`Injection`) the faulty stream (the same seed) is
 replayed with the filter and without it (both with the runtime's speed average, so the
-difference is the filter's); the RMSE of each output (``anklegait.models.metrics``) and the
+difference is the filter's); the RMSE of each output (``anklegait.evaluation.metrics``) and the
 number of rejected samples are compared. The delay the filter adds is the lag (ms) that
 maximises the cross-correlation between the filtered and the unfiltered estimate of each
 output (phase as the unit vector ``(cos, sin)``), pooled over trials, with parabolic
@@ -46,7 +46,7 @@ def filter_effect(
 ) -> list[dict[str, Any]]:
     """One row per condition: RMSE per output without/with the filter, delay (ms) per output,
     rejected samples (with the filter) and the share of samples flagged or dropped."""
-    from anklegait.models.metrics import compute_metrics
+    from anklegait.evaluation.metrics import compute_metrics
 
     rows = []
     for name, kinds in (conditions or CONDITIONS).items():

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from anklegait.data.dataset import Dataset
+from anklegait.evaluation.metrics import compute_metrics
 from anklegait.models.baselines.adaptive_oscillator import (
     AdaptiveOscillatorEstimator,
     run_oscillator,
 )
-from anklegait.models.metrics import compute_metrics
 from tests.models.baselines.gaitdata import assert_causal, assert_row_order, first_trial
 
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from anklegait.data.dataset import Dataset
+from anklegait.evaluation.metrics import compute_metrics
 from anklegait.models.baselines.phase_portrait import PhasePortraitEstimator
-from anklegait.models.metrics import compute_metrics
 from tests.models.baselines.gaitdata import assert_causal, assert_row_order
 
 

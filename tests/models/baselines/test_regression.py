@@ -6,6 +6,7 @@ from __future__ import annotations
 import pytest
 
 from anklegait.data.dataset import Dataset
+from anklegait.evaluation.metrics import compute_metrics
 from anklegait.models.baselines import (
     AdaptiveOscillatorEstimator,
     CadenceSpeedEstimator,
@@ -13,7 +14,6 @@ from anklegait.models.baselines import (
     StateMachineEstimator,
     TimeBasedEstimator,
 )
-from anklegait.models.metrics import compute_metrics
 
 PINNED = [
     (PhasePortraitEstimator, "phase_pct", 12087, 1.0583913),

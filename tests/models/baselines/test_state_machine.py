@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from anklegait.data.dataset import Dataset
+from anklegait.evaluation.metrics import compute_metrics
 from anklegait.models.baselines.state_machine import (
     StateMachineEstimator,
     alternating_events,
     state_machine_phase,
 )
-from anklegait.models.metrics import compute_metrics
 from tests.models.baselines.gaitdata import assert_causal, assert_row_order
 
 

@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from anklegait.data.dataset import Dataset
+from anklegait.evaluation.metrics import compute_metrics
 from anklegait.models.baselines.time_based import (
     EventDetector,
     TimeBasedEstimator,
     stride_time_estimates,
     time_based_phase,
 )
-from anklegait.models.metrics import compute_metrics
 from tests.models.baselines.gaitdata import assert_causal, assert_row_order, first_trial
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.metrics import compute_metrics, merge_fold_metrics
+from anklegait.evaluation.metrics import compute_metrics, merge_fold_metrics
 from anklegait.models.oracle import OracleEstimator
 from anklegait.report.html import Report
 from anklegait.report.sections.models import add_gait_figures
@@ -136,7 +136,7 @@ def test_strict_tables_name_the_trials_outside_the_range() -> None:
 
 
 def test_strict_tables_say_what_the_event_timing_rows_show() -> None:
-    from anklegait.models import strict_rows as sr
+    from anklegait.evaluation.strict import rows as sr
     from anklegait.report.html import Section
     from anklegait.report.sections.models import _strict_tables
 

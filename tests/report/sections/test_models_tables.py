@@ -6,14 +6,14 @@ from __future__ import annotations
 from rich.console import Console
 
 from anklegait.cli.models import print_metrics
-from anklegait.models.metrics import compute_metrics, merge_fold_metrics
+from anklegait.evaluation.metrics import compute_metrics, merge_fold_metrics
 from anklegait.report.sections.models_tables import (
     FOLD_SUMMARY_HEADER,
     fold_summary_rows,
     metrics_table_rows,
     relative_error_rows,
 )
-from tests.models.test_metrics import _random_pair
+from tests.evaluation.test_metrics import _random_pair
 
 
 def test_table_rows_and_printing() -> None:
@@ -39,7 +39,7 @@ def test_fold_summary_rows() -> None:
 def test_strict_rows_show_intervals_and_per_subject_rows() -> None:
     import numpy as np
 
-    from anklegait.models.subject_stats import subject_summary
+    from anklegait.evaluation.subject_stats import subject_summary
     from anklegait.report.sections.models_tables import (
         STRICT_HEADER,
         strict_rows,
@@ -64,7 +64,7 @@ def test_strict_rows_show_intervals_and_per_subject_rows() -> None:
 
 
 def test_over_splits_rows_show_mean_range_and_targets_met() -> None:
-    from anklegait.models.repeated_splits import summarize_over_splits
+    from anklegait.evaluation.strict.repeated import summarize_over_splits
     from anklegait.report.sections.models_tables import (
         OVER_SPLITS_HEADER,
         oracle_split_rows,

@@ -9,9 +9,9 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
+from anklegait._phase import wrap_phase_error_pct
 from anklegait.data.dataset import TRIAL_KEY, Dataset
 from anklegait.data.schema import IMU_COLUMNS
-from anklegait.models.metrics import wrap_phase_error_pct
 
 #: The two shank signals the baselines use: sagittal angle (deg) and rate (deg/s).
 ANGLE = IMU_COLUMNS[0]

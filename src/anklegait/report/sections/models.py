@@ -1,7 +1,7 @@
 """The gait-recognition sections of the report: held-out-subject results of every estimator,
 the personalisation targets, the paper comparison, Fig. 5 and the error histograms.
 
-The numbers come from :func:`anklegait.models.evaluation.evaluate_gait_recognition`; this
+The numbers come from :func:`anklegait.evaluation.protocol.evaluate_gait_recognition`; this
 module only turns them into tables, figures and text.
 """
 
@@ -16,15 +16,15 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.evaluation import (
+from anklegait.evaluation.metrics import OPERATING_RANGE_TEXT, OUTPUTS, UNITS
+from anklegait.evaluation.protocol import (
     STRICT,
     TARGETS,
     EvaluationOptions,
     GaitEvaluation,
     evaluate_gait_recognition,
 )
-from anklegait.models.metrics import OPERATING_RANGE_TEXT, OUTPUTS, UNITS
-from anklegait.models.strict_rows import (
+from anklegait.evaluation.strict.rows import (
     FLOOR_ROWS,
     FUSED_RANGE_ROW,
     OFFSET_BOUND_ROW,
@@ -33,7 +33,7 @@ from anklegait.models.strict_rows import (
     TIMER_POP_ROW,
     TIMER_ROW,
 )
-from anklegait.models.stride_floor import MIN_STRIDES
+from anklegait.evaluation.strict.stride_floor import MIN_STRIDES
 from anklegait.report.html import Report, Section
 from anklegait.report.sections.models_plots import plot_error_histograms, plot_fig5
 from anklegait.report.sections.models_tables import (

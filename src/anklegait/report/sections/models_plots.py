@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from anklegait.models.metrics import OUTPUTS, UNITS, output_error
+from anklegait.evaluation.metrics import OUTPUTS, UNITS, output_error
 
 # --- Fig. 5 ---------------------------------------------------------------------------------
 

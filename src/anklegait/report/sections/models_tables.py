@@ -1,7 +1,7 @@
 """Tables of the gait-recognition results: rows for the HTML report and the command line.
 
-Every function turns metrics (:func:`anklegait.models.metrics.compute_metrics` dicts, or the
-merged folds of :func:`anklegait.models.metrics.merge_fold_metrics`) into ``(header, rows)``;
+Every function turns metrics (:func:`anklegait.evaluation.metrics.compute_metrics` dicts, or the
+merged folds of :func:`anklegait.evaluation.metrics.merge_fold_metrics`) into ``(header, rows)``;
 an output an estimator does not give shows "n/a", never zero.
 """
 
@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from anklegait.models.metrics import OUTPUTS, UNITS
+from anklegait.evaluation.metrics import OUTPUTS, UNITS
 
 #: The seed paper's figures (§III.B RMSE/MAE, §IV.B relative-error shares in %).
 PAPER_RMSE: dict[str, float] = {
@@ -219,7 +219,7 @@ def _ci_cell(summary: Mapping[str, Any], out: str) -> str:
 
 def strict_rows(strict: Mapping[str, Any]) -> list[list[Any]]:
     """One row per strict-protocol variant: pooled RMSE with its bootstrap interval over
-    subjects (``template_cv`` ``strict``)."""
+    subjects (``evaluation.strict.folds`` ``strict``)."""
     rows = []
     for name, summary in strict.items():
         if not isinstance(summary, Mapping) or "pooled" not in summary:
@@ -260,8 +260,8 @@ def _targets_cell(row: Mapping[str, Any], n_splits: int) -> str:
 
 
 def over_splits_rows(over: Mapping[str, Any]) -> list[list[Any]]:
-    """One row per strict row over several fold splits (``repeated_splits``): the mean and
-    range of its pooled RMSE, and per target how many splits meet it."""
+    """One row per strict row over several fold splits (``evaluation.strict.repeated``): the
+    mean and range of its pooled RMSE, and per target how many splits meet it."""
     n = over["n_splits"]
     return [
         [name, *(_spread_cell(row, o) for o in OUTPUTS), _targets_cell(row, n)]

@@ -15,8 +15,8 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
+from anklegait.evaluation.metrics import OUTPUTS, compute_metrics, merge_fold_metrics
 from anklegait.models.base import BaseEstimator, GaitEstimator
-from anklegait.models.metrics import OUTPUTS, compute_metrics, merge_fold_metrics
 
 
 def predictions_of(
@@ -67,10 +67,10 @@ def compare_cv(
     backend: str = "serial",
     test_source: list[str] | None = None,
 ) -> dict[str, dict[str, Any]]:
-    """k-fold comparison on the same folds (:func:`anklegait.models.cv.sweep`: a clone of
+    """k-fold comparison on the same folds (:func:`anklegait.evaluation.cv.sweep`: a clone of
     every estimator per fold); ``{name: merge_fold_metrics(...)}``, with ``common_rows``
     re-scored on the test rows where every estimator gives all of its outputs."""
-    from anklegait.models.cv import sweep
+    from anklegait.evaluation.cv import sweep
 
     names = list(estimators)
     results = sweep(

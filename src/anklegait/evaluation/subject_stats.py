@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from anklegait.models.metrics import OUTPUTS, compute_metrics
+from anklegait.evaluation.metrics import OUTPUTS, compute_metrics
 
 
 def _sse(frame: pd.DataFrame, pred: pd.DataFrame, mask: np.ndarray) -> pd.DataFrame:

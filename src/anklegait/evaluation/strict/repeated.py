@@ -4,7 +4,7 @@ Which real subjects are held out together moves the strict figures: on two split
 13 shared recordings the population ankle RMSE differed by 1.6 deg and the comparison with
 the oracle changed sign (docs/models.md). One split therefore cannot say whether a model
 *reliably* meets a target or beats the oracle. :func:`repeated_refit_template_cv` runs
-:func:`~anklegait.models.template_cv.refit_template_cv` once per seed (split ``s`` draws its
+:func:`~anklegait.evaluation.strict.folds.refit_template_cv` once per seed (split ``s`` draws its
 folds, templates, cohorts and training seeds from ``s``, exactly as ``--seed s`` does) and
 :func:`summarize_over_splits` reports every strict row as the mean, minimum and maximum of
 its pooled RMSE over the splits, how many splits meet each target, and, per split, the
@@ -20,10 +20,10 @@ from typing import Any
 import numpy as np
 
 from anklegait.data.dataset import Dataset
+from anklegait.evaluation.protocol import TARGETS
+from anklegait.evaluation.strict.folds import StrictOptions, refit_template_cv
+from anklegait.evaluation.strict.rows import VARIANT_ROWS
 from anklegait.models.base import BaseEstimator
-from anklegait.models.evaluation import TARGETS
-from anklegait.models.strict_rows import VARIANT_ROWS
-from anklegait.models.template_cv import StrictOptions, refit_template_cv
 
 #: Strict variant (``VARIANT_ROWS``' first field) -> the issue 11 target set it answers to.
 TARGET_KIND: dict[str, str] = {

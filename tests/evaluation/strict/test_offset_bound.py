@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from anklegait.models.metrics import compute_metrics
-from anklegait.models.offset_bound import offset_removed
+from anklegait.evaluation.metrics import compute_metrics
+from anklegait.evaluation.strict.offset_bound import offset_removed
 
 
 def _frame() -> pd.DataFrame:

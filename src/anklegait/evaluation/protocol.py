@@ -7,7 +7,7 @@ pooled over all their samples. Without real data the held-out subjects are synth
 (5 folds). The same folds score the paper's network, the baselines and the oracle.
 
 With real data our network is scored under the strict protocol (template re-fitted per
-fold, :mod:`.template_cv`, with the causal smoother, the 40/60 personalisation, the clinic
+fold, :mod:`.strict.folds`, with the causal smoother, the 40/60 personalisation, the clinic
 calibration and the oracle rows), since the shipped template has seen every real subject;
 the shipped-template ("leaky") CV of our network runs in full mode only. Without real data
 the shipped-template CV (personalised) is the only one. The report section that shows the
@@ -26,7 +26,7 @@ import pandas as pd
 
 from anklegait._json import write_json
 from anklegait.data.dataset import Dataset
-from anklegait.models.cv import CvResult, cross_validate, eligible_rows
+from anklegait.evaluation.cv import CvResult, cross_validate, eligible_rows
 
 if TYPE_CHECKING:
     from anklegait.models.estimator import NetworkEstimator
@@ -175,7 +175,7 @@ def _strict(
 ) -> dict[str, Any]:
     """The strict protocol with the smoother, personalisation, clinic and oracle rows and
     the held-out predictions (``_predictions``)."""
-    from anklegait.models.template_cv import StrictOptions, refit_template_cv
+    from anklegait.evaluation.strict.folds import StrictOptions, refit_template_cv
     from anklegait.streaming.smoothing import SmootherConfig
 
     start = time.perf_counter()
@@ -236,7 +236,7 @@ def _rmse(m: dict[str, Any]) -> dict[str, float | None]:
 def _strict_summary(summary: dict[str, Any], strict: dict[str, Any]) -> None:
     """The targets table's rows from the strict folds (no leakage), with the intervals: on
     all trials, and on the trials inside the specified speed range."""
-    from anklegait.models.strict_rows import PERSONAL_RANGE_ROW, POP_RANGE_ROW
+    from anklegait.evaluation.strict.rows import PERSONAL_RANGE_ROW, POP_RANGE_ROW
 
     pop = strict["population (smoothed), last 60 %"]
     per = strict["personalised fine-tune (smoothed), last 60 %"]

@@ -5,7 +5,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from anklegait.models import repeated_splits as rs
+from anklegait.evaluation.strict import repeated as rs
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.networks import default_config
 from tests.models.models_toydata import stand_in_real
@@ -84,7 +84,7 @@ def test_each_split_is_seeded_like_its_own_seed_run(monkeypatch):
 
 
 def test_a_repeated_split_reproduces_the_single_run_with_its_seed():
-    from anklegait.models.template_cv import StrictOptions, refit_template_cv
+    from anklegait.evaluation.strict.folds import StrictOptions, refit_template_cv
     from anklegait.streaming.smoothing import SmootherConfig
 
     real = stand_in_real(4)

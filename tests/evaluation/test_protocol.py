@@ -7,7 +7,7 @@ from pathlib import Path
 
 from anklegait.data.synth import synthesize_cohort
 from anklegait.demo import TINY_OURS, TINY_PAPER
-from anklegait.models.evaluation import STRICT, evaluate_gait_recognition
+from anklegait.evaluation.protocol import STRICT, evaluate_gait_recognition
 from tests.models.models_toydata import stand_in_real
 
 

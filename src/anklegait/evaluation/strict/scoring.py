@@ -5,10 +5,10 @@ Per fold (:func:`fold_variants`): the population network's raw and smoothed outp
 clinic calibration fitted on the same first 40 % from belt speeds and the shank only, and
 the oracle (true phase and speed -> the training real subjects' mean curves), the
 time-based baseline fitted on the training real subjects, and the population and
-personalised phase fused with its shank-event timing (:mod:`.phase_fusion`; opt-in in the
-streaming runtime and the generated C). Over folds
+personalised phase fused with its shank-event timing (:mod:`anklegait.models.phase_fusion`;
+opt-in in the streaming runtime and the generated C). Over folds
 (:func:`summarize_variants`): pooled and per-subject RMSE with bootstrap intervals over
-subjects, for every row of :data:`~anklegait.models.strict_rows.VARIANT_ROWS`, with two
+subjects, for every row of :data:`~anklegait.evaluation.strict.rows.VARIANT_ROWS`, with two
 yardsticks computed from the labels: the stride-to-stride floor (:mod:`.stride_floor`) and
 the population estimate less each subject's own mean ankle error (:mod:`.offset_bound`).
 """
@@ -24,15 +24,15 @@ from numpy.typing import NDArray
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import LABEL_COLUMNS
+from anklegait.evaluation.metrics import OPERATING_SPEED_MPS
+from anklegait.evaluation.strict.offset_bound import offset_removed
+from anklegait.evaluation.strict.rows import VARIANT_ROWS
+from anklegait.evaluation.strict.stride_floor import stride_floor
+from anklegait.evaluation.subject_stats import subject_summary
 from anklegait.models.base import OutOfRangeWarning
 from anklegait.models.calibration import fit_clinic_calibration
-from anklegait.models.metrics import OPERATING_SPEED_MPS
-from anklegait.models.offset_bound import offset_removed
 from anklegait.models.personalize import PersonalizeConfig, personalize_subjects, time_fraction
 from anklegait.models.phase_fusion import fuse_event_phase
-from anklegait.models.strict_rows import VARIANT_ROWS
-from anklegait.models.stride_floor import stride_floor
-from anklegait.models.subject_stats import subject_summary
 from anklegait.streaming.event_phase import PhaseFusionConfig
 from anklegait.streaming.smoothing import SmootherConfig, smooth_predictions
 
@@ -174,7 +174,7 @@ def _outside_range(frame: pd.DataFrame, inside: NDArray[np.bool_]) -> list[dict[
 
 def population_predictions(folds: list[dict[str, Any]]) -> pd.DataFrame:
     """Every fold's held-out rows (labels) with the smoothed population outputs as ``pred_*``
-    columns: the layout of :attr:`anklegait.models.cv.CvResult.predictions`."""
+    columns: the layout of :attr:`anklegait.evaluation.cv.CvResult.predictions`."""
     parts = [
         pd.concat(
             [

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from anklegait.models.stride_floor import stride_floor
+from anklegait.evaluation.strict.stride_floor import stride_floor
 
 N_PER_STRIDE = 200
 

@@ -18,16 +18,16 @@ from numpy.typing import NDArray
 
 from anklegait.data.dataset import Dataset, source_labels
 from anklegait.data.schema import DataFormatError
-from anklegait.models.base import BaseEstimator
-from anklegait.models.cv import fold_estimator, make_folds
-from anklegait.models.metrics import compute_metrics, merge_fold_metrics
-from anklegait.models.personalize import PersonalizeConfig
-from anklegait.models.strict_rows import VARIANT_ROWS
-from anklegait.models.strict_variants import (
+from anklegait.evaluation.cv import fold_estimator, make_folds
+from anklegait.evaluation.metrics import compute_metrics, merge_fold_metrics
+from anklegait.evaluation.strict.rows import VARIANT_ROWS
+from anklegait.evaluation.strict.scoring import (
     fold_variants,
     population_predictions,
     summarize_variants,
 )
+from anklegait.models.base import BaseEstimator
+from anklegait.models.personalize import PersonalizeConfig
 from anklegait.parallel import parallel_map
 from anklegait.streaming.event_phase import PhaseFusionConfig
 from anklegait.streaming.smoothing import SmootherConfig
@@ -42,9 +42,10 @@ class StrictOptions:
     smoother: the causal smoother applied to every network output (``None``: raw outputs,
         as before); the population row is scored after it.
     personalize: also the 40/60 protocol per held-out subject, fine-tune
-        (:mod:`.personalize`) and clinic calibration (:mod:`.calibration`), plus the oracle
-        fitted on the fold's training real subjects; per-subject RMSE and bootstrap
-        intervals over subjects (:mod:`.subject_stats`) go to ``strict``.
+        (:mod:`anklegait.models.personalize`) and clinic calibration
+        (:mod:`anklegait.models.calibration`), plus the oracle fitted on the fold's training
+        real subjects; per-subject RMSE and bootstrap intervals over subjects
+        (:mod:`anklegait.evaluation.subject_stats`) go to ``strict``.
     personalize_config: fine-tuning settings (``None``: the defaults).
     compare_previous: with ``personalize``, also the fine-tune as it was before issue 11
         (best epoch on the last 20 % of the calibration, starting weights a candidate, no
@@ -54,7 +55,8 @@ class StrictOptions:
         the caller takes it out), e.g. for figures.
     fusion: with the smoother or ``personalize``, also the time-based baseline (fitted on
         the fold's training real subjects) and the population and personalised phase
-        fused with its shank-event timing (:mod:`.phase_fusion`); ``None``: none of them.
+        fused with its shank-event timing (:mod:`anklegait.models.phase_fusion`); ``None``:
+        none of them.
     """
 
     smoother: SmootherConfig | None = None
@@ -113,7 +115,7 @@ def refit_template_cv(
     Synthetic rows of ``dataset`` are dropped (each fold makes its own cohort); ``folds``
     defaults to one per real subject. ``seed`` seeds the folds and fold ``i``'s template and
     cohort with ``seed + i``; the estimator's own ``seed`` (if any) trains fold ``i`` with
-    ``seed + i`` (:func:`~anklegait.models.cv.fold_estimator`), on every backend.
+    ``seed + i`` (:func:`~anklegait.evaluation.cv.fold_estimator`), on every backend.
     ``options`` (:class:`StrictOptions`) adds the smoother, personalisation, clinic
     calibration and oracle rows (``strict``: per variant pooled and per-subject RMSE with
     bootstrap intervals over subjects).

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from anklegait.models.strict_rows import FLOOR_PERSONAL_ROW, FLOOR_ROWS, PERSONAL_RANGE_ROW
-from anklegait.models.strict_variants import in_operating_range, summarize_variants
+from anklegait.evaluation.strict.rows import FLOOR_PERSONAL_ROW, FLOOR_ROWS, PERSONAL_RANGE_ROW
+from anklegait.evaluation.strict.scoring import in_operating_range, summarize_variants
 
 N = 100  # samples per stride
 
@@ -63,7 +63,7 @@ def test_summary_rows_leave_out_slow_trials_and_add_the_floor() -> None:
 
 
 def test_the_offset_bound_row_takes_each_subjects_mean_ankle_error_out() -> None:
-    from anklegait.models.strict_rows import OFFSET_BOUND_ROW, POP_RANGE_ROW
+    from anklegait.evaluation.strict.rows import OFFSET_BOUND_ROW, POP_RANGE_ROW
 
     frame = pd.concat([_trial("a", "run", 3.0, 8), _trial("b", "walk", 1.2, 8)], ignore_index=True)
     last60 = (frame["stride_index"] >= 3).to_numpy()
@@ -79,7 +79,7 @@ def test_the_offset_bound_row_takes_each_subjects_mean_ankle_error_out() -> None
 
 
 def test_event_timing_rows_score_the_timer_where_it_estimates() -> None:
-    from anklegait.models.strict_rows import TIMED_ROWS
+    from anklegait.evaluation.strict.rows import TIMED_ROWS
 
     frame = pd.concat([_trial("a", "run", 3.0, 8), _trial("b", "run", 2.0, 8)], ignore_index=True)
     last60 = (frame["stride_index"] >= 3).to_numpy()
@@ -111,7 +111,7 @@ def test_no_gait_events_in_training_leaves_out_the_event_timing_rows() -> None:
     import pytest
 
     from anklegait.data.dataset import Dataset
-    from anklegait.models.strict_variants import _add_event_timing
+    from anklegait.evaluation.strict.scoring import _add_event_timing
     from anklegait.streaming.event_phase import PhaseFusionConfig
 
     frame = _trial("a", "run", 3.0, 4).assign(

@@ -9,8 +9,8 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
+from anklegait.evaluation.compare import compare_cv, compare_estimators
 from anklegait.models.base import BaseEstimator
-from anklegait.models.compare import compare_cv, compare_estimators
 from anklegait.models.oracle import OracleEstimator
 from anklegait.report.sections.models_tables import comparison_rows, comparison_table
 

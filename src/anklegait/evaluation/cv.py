@@ -22,7 +22,7 @@ import time
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, TypedDict, Unpack
+from typing import TYPE_CHECKING, Any, TypedDict, Unpack
 
 import numpy as np
 import pandas as pd
@@ -30,10 +30,14 @@ from numpy.typing import NDArray
 
 from anklegait.data.dataset import TRIAL_KEY, Dataset, source_labels
 from anklegait.data.schema import LABEL_COLUMNS, DataFormatError
+from anklegait.evaluation.metrics import compute_metrics, merge_fold_metrics
 from anklegait.models.base import BaseEstimator, OutOfRangeWarning
 from anklegait.models.features import check_frame
-from anklegait.models.metrics import compute_metrics, merge_fold_metrics
 from anklegait.parallel import parallel_map
+
+if TYPE_CHECKING:
+    from anklegait.models.estimator import NetworkEstimator
+    from anklegait.models.personalize import PersonalizeConfig
 
 SPLITS: tuple[str, ...] = ("frames", "trials", "subjects")
 DEFAULT_SPLIT = "subjects"
@@ -225,6 +229,25 @@ def _personal_fold(est: BaseEstimator, test_frame: pd.DataFrame) -> dict[str, An
 
     frame = test_frame.reset_index(drop=True)
     out = personalize_subjects(est, frame, seed=est.seed)
+    return {
+        "population": compute_metrics(frame, out["population"], out["test"]),
+        "personalized": compute_metrics(frame, out["personalized"], out["test"]),
+        "wall_s_per_subject": out["wall_s"],
+    }
+
+
+def personalization_protocol(
+    est: NetworkEstimator,
+    data: Dataset,
+    config: PersonalizeConfig | None = None,
+    seed: int = 0,
+) -> dict[str, Any]:
+    """Pooled metrics of the population and the personalised models on the last 60 % (the
+    protocol of :func:`anklegait.models.personalize.personalize_subjects`)."""
+    from anklegait.models.personalize import personalize_subjects
+
+    frame = data.frame.reset_index(drop=True)
+    out = personalize_subjects(est, frame, config, seed)
     return {
         "population": compute_metrics(frame, out["population"], out["test"]),
         "personalized": compute_metrics(frame, out["personalized"], out["test"]),

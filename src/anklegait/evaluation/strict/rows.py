@@ -1,12 +1,12 @@
 """The names of the strict protocol's summary rows, and what each one scores.
 
-Kept apart from :mod:`.strict_variants` (which trains and fine-tunes, so it imports torch)
+Kept apart from :mod:`.scoring` (which trains and fine-tunes, so it imports torch)
 so that the report and the command line can name rows without importing torch.
 """
 
 from __future__ import annotations
 
-from anklegait.models.metrics import OPERATING_RANGE_TEXT
+from anklegait.evaluation.metrics import OPERATING_RANGE_TEXT
 
 _RANGE = OPERATING_RANGE_TEXT
 #: The population and personalised rows on the trials inside the range (the targets table).
@@ -26,7 +26,7 @@ OFFSET_BOUND_ROW = (
 )
 #: Rows of the shank-event timing: the time-based baseline where it has an estimate, the
 #: population network and the fused phase on those rows, and the fused phase on all rows in
-#: range (population and personalised; :mod:`.phase_fusion`).
+#: range (population and personalised; :mod:`anklegait.models.phase_fusion`).
 _TIMED = "the time-based baseline's rows"
 _FUSED = "+ event-timed phase (opt-in), last 60 %"
 TIMER_ROW = f"time-based baseline (shank events), last 60 %, {_RANGE}, where it estimates"

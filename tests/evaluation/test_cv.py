@@ -8,7 +8,7 @@ import pytest
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import DataFormatError
-from anklegait.models.cv import cross_validate, make_folds, sweep
+from anklegait.evaluation.cv import cross_validate, make_folds, sweep
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.networks import default_config
 from tests.models.models_toydata import toy_cohort

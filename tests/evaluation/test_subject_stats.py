@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from anklegait.models.subject_stats import subject_summary
+from anklegait.evaluation.subject_stats import subject_summary
 from tests.models.models_toydata import toy_cohort
 
 

@@ -9,12 +9,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from anklegait.models.metrics import (
+from anklegait._phase import wrap_phase_error_pct
+from anklegait.evaluation.metrics import (
     compute_metrics,
     merge_fold_metrics,
     pool_fold_metrics,
     pool_metrics,
-    wrap_phase_error_pct,
 )
 
 

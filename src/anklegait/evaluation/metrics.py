@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from anklegait._phase import wrap_phase_error_pct
 from anklegait.data.schema import LABEL_COLUMNS, TASKS
 
 #: Outputs in their canonical order.
@@ -43,11 +44,6 @@ RELATIVE_THRESHOLDS: tuple[int, ...] = (10, 25)
 BIG_ANGLE_DEG = 15.0
 
 _BLOCK_KEYS: tuple[str, ...] = ("mse", "rmse", "mae", "bias")
-
-
-def wrap_phase_error_pct(error_pct: np.ndarray) -> np.ndarray:
-    """Wrap a phase difference (percentage points) into ``[-50, 50)``."""
-    return np.mod(np.asarray(error_pct, dtype=float) + 50.0, 100.0) - 50.0
 
 
 def output_error(name: str, truth: np.ndarray, pred: np.ndarray) -> np.ndarray:

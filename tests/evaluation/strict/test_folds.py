@@ -6,9 +6,9 @@ import pytest
 from anklegait.data import Dataset
 from anklegait.data.schema import DataFormatError
 from anklegait.data.synth import synthesize_cohort
+from anklegait.evaluation.strict.folds import real_rows, refit_template_cv
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.networks import default_config
-from anklegait.models.template_cv import real_rows, refit_template_cv
 from tests.models.models_toydata import stand_in_real
 
 
@@ -51,9 +51,9 @@ def test_each_fold_fits_on_training_subjects_only(monkeypatch):
 
 
 def test_strict_options_add_personal_clinic_oracle_rows_with_intervals():
+    from anklegait.evaluation.strict.folds import StrictOptions
+    from anklegait.evaluation.strict.rows import VARIANT_ROWS
     from anklegait.models.personalize import PersonalizeConfig
-    from anklegait.models.strict_rows import VARIANT_ROWS
-    from anklegait.models.template_cv import StrictOptions
     from anklegait.streaming.smoothing import SmootherConfig
 
     real = stand_in_real(4)
@@ -78,7 +78,7 @@ def test_strict_options_add_personal_clinic_oracle_rows_with_intervals():
     assert "speed_mps" not in strict["oracle (true phase+speed), last 60 %"]["pooled"]
     assert len(strict["personalize_wall_s_per_subject"]) == 4
     # the held-out rows with the smoothed population outputs (the demo's figures)
-    from anklegait.models.metrics import compute_metrics
+    from anklegait.evaluation.metrics import compute_metrics
 
     pred = out["_predictions"]
     assert set(pred["subject"].astype(str)) == {str(s) for s in real.subjects}
