@@ -16,9 +16,9 @@ import pytest
 import torch
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.features import window_inputs
 from anklegait.runtime import RuntimeModel
 from anklegait.runtime.spec import Dense
+from anklegait.streaming.windows import window_inputs
 from tests._float import EPS32, NETWORK_ULPS, assert_ulps, ulps, ulps_by_name
 
 pytestmark = pytest.mark.float_compare

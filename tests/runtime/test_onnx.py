@@ -8,8 +8,8 @@ from typing import Any
 import pytest
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.features import window_inputs
 from anklegait.runtime import RuntimeModel
+from anklegait.streaming.windows import window_inputs
 from tests._float import NETWORK_ULPS, assert_ulps
 
 pytest.importorskip("onnxruntime", reason="the 'onnx' extra is not installed")

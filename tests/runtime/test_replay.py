@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from anklegait.data.dataset import Dataset
-from anklegait.models.metrics import compute_metrics
-from anklegait.models.smoothing import smooth_predictions
+from anklegait.evaluation.metrics import compute_metrics
 from anklegait.runtime import RuntimeModel
 from anklegait.runtime.effect import filter_effect, step_delays_ms
 from anklegait.runtime.inject import Injection
 from anklegait.runtime.replay import fit_filter_params, replay
+from anklegait.streaming.smoothing import smooth_predictions
 from tests._float import NETWORK_ULPS, assert_ulps
 
 

@@ -105,7 +105,8 @@ def train(
 ) -> None:
     """Train a network on one or more datasets and save it as a model folder."""
     from anklegait.models.io import save_model
-    from anklegait.models.phase_fusion import PhaseFusionConfig, fit_event_phase, save_event_phase
+    from anklegait.models.phase_fusion import fit_event_phase, save_event_phase
+    from anklegait.streaming.event_phase import PhaseFusionConfig
 
     ds = load_datasets(data)
     fusion = PhaseFusionConfig(event_phase_weight) if event_phase else None
@@ -135,7 +136,7 @@ def evaluate(
         True,
         "--filter/--no-filter",
         help="Score the estimates after the causal speed/phase smoother the device applies "
-        "(models/smoothing.py); --no-filter scores the network's raw output.",
+        "(streaming/smoothing.py); --no-filter scores the network's raw output.",
     ),
     speed_tau_s: float | None = typer.Option(
         None, "--speed-tau-s", help="Speed smoothing time constant (s; default the documented)."
@@ -151,11 +152,11 @@ def evaluate(
     ),
 ) -> None:
     """Evaluate a saved model on labelled data; print a table and write the metrics JSON."""
+    from anklegait.evaluation.metrics import compute_metrics
     from anklegait.models.base import OutOfRangeWarning
     from anklegait.models.io import load_model
-    from anklegait.models.metrics import compute_metrics
     from anklegait.models.phase_fusion import apply_event_phase, load_event_phase
-    from anklegait.models.smoothing import SmootherConfig, smooth_predictions
+    from anklegait.streaming.smoothing import SmootherConfig, smooth_predictions
 
     est = load_model(model)
     try:
@@ -253,7 +254,7 @@ def cv(
     """k-fold cross-validation; pooled and per-fold metrics."""
     from rich.console import Console
 
-    from anklegait.models.cv import SPLITS, cross_validate
+    from anklegait.evaluation.cv import SPLITS, cross_validate
     from anklegait.report.sections.models_tables import FOLD_SUMMARY_HEADER, fold_summary_rows
 
     if split not in SPLITS:
@@ -322,7 +323,7 @@ def _refit_template_cv(
     options: Any = None,
     synth_kwargs: dict[str, Any] | None = None,
 ) -> None:
-    from anklegait.models.template_cv import refit_template_cv
+    from anklegait.evaluation.strict.folds import refit_template_cv
     from anklegait.report.sections.models_tables import FOLD_SUMMARY_HEADER, fold_summary_rows
 
     with console.status(f"{folds}-fold CV over real subjects, template re-fitted per fold"):
@@ -353,7 +354,7 @@ def _repeated_cv(
     options: Any,
     synth_kwargs: dict[str, Any] | None,
 ) -> None:
-    from anklegait.models.repeated_splits import repeated_refit_template_cv, split_seeds
+    from anklegait.evaluation.strict.repeated import repeated_refit_template_cv, split_seeds
     from anklegait.report.sections import models_tables as mt
 
     seeds = split_seeds(seed, repeats)
@@ -374,8 +375,8 @@ def _repeated_cv(
 
 
 def _strict_options(use_filter: bool, personalize: bool) -> Any:
-    from anklegait.models.smoothing import SmootherConfig
-    from anklegait.models.template_cv import StrictOptions
+    from anklegait.evaluation.strict.folds import StrictOptions
+    from anklegait.streaming.smoothing import SmootherConfig
 
     return StrictOptions(SmootherConfig() if use_filter else None, personalize)
 
@@ -421,7 +422,7 @@ def personalize_cmd(
 def _drop_event_phase(model: Path, out: Path) -> None:
     """A fine-tuned model gets no ``event_phase.json``: the blend makes it worse (1.42 ->
     1.50 % on the strict folds, docs/models.md); say so when the source model had one."""
-    from anklegait.models.phase_fusion import EVENT_PHASE_FILE
+    from anklegait.streaming.event_phase import EVENT_PHASE_FILE
 
     stale = out / EVENT_PHASE_FILE
     if stale.is_file():
@@ -453,7 +454,7 @@ def calibrate_cmd(
         save_calibration,
     )
     from anklegait.models.io import load_model
-    from anklegait.models.smoothing import smooth_predictions
+    from anklegait.streaming.smoothing import smooth_predictions
 
     est = load_model(model)
     ds = load_datasets(data)

@@ -92,7 +92,7 @@ def _stream(
     speed_tau_s: float = 1.5,
 ) -> None:
     from anklegait.cli.models import load_datasets, print_metrics
-    from anklegait.models.metrics import compute_metrics
+    from anklegait.evaluation.metrics import compute_metrics
     from anklegait.runtime.filter import FilterParams
     from anklegait.runtime.inject import Injection
     from anklegait.runtime.replay import fit_filter_params, replay
@@ -151,7 +151,8 @@ def _event_phase(train: Any, weight: float) -> dict[str, Any]:
     """The event timer fitted as ``anklegait train --event-phase`` fits it (on the
     recordings of ``train``; all rows when it holds only synthetic ones) and the blend
     weight, in the runtime's JSON form."""
-    from anklegait.models.phase_fusion import PhaseFusionConfig, fit_event_phase
+    from anklegait.models.phase_fusion import fit_event_phase
+    from anklegait.streaming.event_phase import PhaseFusionConfig
 
     return fit_event_phase(train, PhaseFusionConfig(weight))
 

@@ -1,6 +1,6 @@
 """The demo's gait-recognition stage: every estimator on held-out subjects (train, evaluate,
 baselines, personalisation), through
-:func:`anklegait.models.evaluation.evaluate_gait_recognition`.
+:func:`anklegait.evaluation.protocol.evaluate_gait_recognition`.
 
 Rendered by :func:`anklegait.report.sections.models.add_gait_recognition_section`.
 """
@@ -16,7 +16,7 @@ from anklegait.parallel import BACKENDS
 
 if TYPE_CHECKING:
     from anklegait.data.dataset import Dataset
-    from anklegait.models.evaluation import GaitEvaluation
+    from anklegait.evaluation.protocol import GaitEvaluation
 
 #: Network settings of a ``tiny`` run (the path is real, the training is not).
 TINY_OURS: dict[str, Any] = {"epochs": 2, "width": 16}
@@ -62,7 +62,7 @@ def run_gait(
 ) -> GaitEvaluation:
     """Evaluate every estimator on held-out subjects (the model trained on everything is
     saved to ``workdir/model``)."""
-    from anklegait.models.evaluation import evaluate_gait_recognition
+    from anklegait.evaluation.protocol import evaluate_gait_recognition
 
     return evaluate_gait_recognition(
         train,

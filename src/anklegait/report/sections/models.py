@@ -1,8 +1,9 @@
 """The gait-recognition sections of the report: held-out-subject results of every estimator,
 the personalisation targets, the paper comparison, Fig. 5 and the error histograms.
 
-The numbers come from :func:`anklegait.models.evaluation.evaluate_gait_recognition` (run by
-:mod:`anklegait.demo.gait`); this module only turns them into tables, figures and text.
+The numbers come from :func:`anklegait.evaluation.protocol.evaluate_gait_recognition`
+(run by :mod:`anklegait.demo.gait`); this module only turns them into tables, figures and
+text.
 """
 
 from __future__ import annotations
@@ -14,9 +15,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from anklegait.models.evaluation import STRICT, TARGETS, GaitEvaluation
-from anklegait.models.metrics import OPERATING_RANGE_TEXT, OUTPUTS, UNITS
-from anklegait.models.strict_rows import (
+from anklegait.evaluation.metrics import OPERATING_RANGE_TEXT, OUTPUTS, UNITS
+from anklegait.evaluation.protocol import STRICT, TARGETS, GaitEvaluation
+from anklegait.evaluation.strict.rows import (
     FLOOR_ROWS,
     FUSED_RANGE_ROW,
     OFFSET_BOUND_ROW,
@@ -25,7 +26,7 @@ from anklegait.models.strict_rows import (
     TIMER_POP_ROW,
     TIMER_ROW,
 )
-from anklegait.models.stride_floor import MIN_STRIDES
+from anklegait.evaluation.strict.stride_floor import MIN_STRIDES
 from anklegait.report.html import Report, Section
 from anklegait.report.sections.models_plots import plot_error_histograms, plot_fig5
 from anklegait.report.sections.models_tables import (
@@ -192,7 +193,8 @@ def _event_timing_text(strict: Mapping[str, Any]) -> str:
         f"{phase(TIMER_FUSED_ROW)}; over every scored sample at {OPERATING_RANGE_TEXT} "
         "the blend scores "
         f"{phase(FUSED_RANGE_ROW)} against the network's {phase(POP_RANGE_ROW)}. The blend "
-        "(models/phase_fusion.py) is causal; the streaming runtime runs it when asked "
+        "(models/phase_fusion.py; streaming/event_phase.py per sample) is causal; the "
+        "streaming runtime runs it when asked "
         "('anklegait stream --event-phase-from TRAIN', or event_phase.json in the model "
         "folder, which 'anklegait train --event-phase' writes), the generated C runs it too, "
         "and the targets table keeps the network's own phase."
