@@ -121,11 +121,9 @@ def make_estimator(width: int) -> Any:
     speed does not depend on the weights)."""
     from tests.models.models_toydata import toy_cohort
 
-    from anklegait.models.estimator import NetworkEstimator
-    from anklegait.models.networks import default_config
+    from anklegait.models.estimator import network_estimator
 
-    config = default_config("ours", width=width, epochs=1, epoch_samples=2000)
-    return NetworkEstimator(config=config, seed=0).fit(toy_cohort())
+    return network_estimator("ours", width=width, epochs=1, epoch_samples=2000).fit(toy_cohort())
 
 
 def _thread_time(fn: Any, n: int) -> float:

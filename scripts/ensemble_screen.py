@@ -39,10 +39,10 @@ def member_dir(folds: Path, i: int, j: int) -> Path:
 
 def train(args: tuple[str, str, int, int]) -> None:
     """Train and save fold ``i``'s member ``j`` (network seed 100 j + i)."""
-    from anklegait.cli.models import _estimator
     from anklegait.data.synth import synthesize_cohort
     from anklegait.data.synth.fit import fit_template_to
     from anklegait.evaluation.cv import fold_estimator
+    from anklegait.models.estimator import network_estimator
     from anklegait.models.io import save_model
 
     data, folds, i, j = args
@@ -55,7 +55,7 @@ def train(args: tuple[str, str, int, int]) -> None:
     train_real = real.select(~mask)
     template, _ = fit_template_to(train_real, seed=i)
     cohort = synthesize_cohort(seed=i, template=template)
-    est = fold_estimator(_estimator("ours", None, None, None, 100 * j), i)
+    est = fold_estimator(network_estimator("ours", seed=100 * j), i)
     save_model(est.fit(Dataset.concat([cohort, train_real])), out)
     (out / "done").write_text("ok\n")
     print(f"fold {i} member {j} trained", flush=True)

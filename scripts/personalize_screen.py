@@ -37,10 +37,10 @@ FOLDS = 5
 
 def train_folds(real: Dataset, out: Path) -> None:
     """The 5 strict folds' population models, saved as model folders ``out/foldI``."""
-    from anklegait.cli.models import _estimator
     from anklegait.data.synth import synthesize_cohort
     from anklegait.data.synth.fit import fit_template_to
     from anklegait.evaluation.cv import fold_estimator, make_folds
+    from anklegait.models.estimator import network_estimator
     from anklegait.models.io import save_model
 
     masks = make_folds(real.frame, FOLDS, "subjects", 0)
@@ -52,7 +52,7 @@ def train_folds(real: Dataset, out: Path) -> None:
         t0 = time.perf_counter()
         template, _ = fit_template_to(train_real, seed=i)
         cohort = synthesize_cohort(seed=i, template=template)
-        est = fold_estimator(_estimator("ours", None, None, None, 0), i)
+        est = fold_estimator(network_estimator("ours", seed=0), i)
         save_model(est.fit(Dataset.concat([cohort, train_real])), out / f"fold{i}")
         (out / f"fold{i}" / "done").write_text(f"{time.perf_counter() - t0:.0f}\n")
         print(f"fold {i}: {time.perf_counter() - t0:.0f} s", flush=True)

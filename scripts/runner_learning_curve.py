@@ -37,11 +37,11 @@ def runners_of(real: Dataset) -> list[str]:
 
 def job(args: tuple[str, int, int, list[str], str]) -> None:
     """Train one (held-out runner, k) model and cache its scored predictions."""
-    from anklegait.cli.models import _estimator
     from anklegait.data.synth import synthesize_cohort
     from anklegait.data.synth.fit import fit_template_to
     from anklegait.evaluation.cv import fold_estimator
     from anklegait.evaluation.strict.scoring import in_operating_range
+    from anklegait.models.estimator import network_estimator
     from anklegait.models.oracle import OracleEstimator
     from anklegait.models.personalize import time_fraction
     from anklegait.streaming.smoothing import smooth_predictions
@@ -56,7 +56,7 @@ def job(args: tuple[str, int, int, list[str], str]) -> None:
     train_real, test = real.select(keep.to_numpy()), real.select((subject == held).to_numpy())
     template, _ = fit_template_to(train_real, seed=i)
     cohort = synthesize_cohort(seed=i, template=template)
-    est = fold_estimator(_estimator("ours", None, None, None, 0), i)
+    est = fold_estimator(network_estimator("ours", seed=0), i)
     est.fit(Dataset.concat([cohort, train_real]))
     frame = test.frame.reset_index(drop=True)
     pred = smooth_predictions(frame, est.predict(Dataset(frame)).reset_index(drop=True))

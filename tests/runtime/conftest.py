@@ -19,10 +19,10 @@ def toy() -> Dataset:
 
 def fit_small(arch: str, ds: Dataset) -> Any:
     """A quickly fitted ``arch`` network (width 32, 2 epochs, seed 0)."""
-    from anklegait.demo.runtime import network_estimator
+    from anklegait.models.estimator import network_estimator
 
     extra = {"epoch_samples": 4000} if arch == "ours" else {}
-    return network_estimator(0, arch=arch, epochs=2, width=32, **extra).fit(ds)
+    return network_estimator(arch, seed=0, epochs=2, width=32, **extra).fit(ds)
 
 
 @pytest.fixture(scope="session")

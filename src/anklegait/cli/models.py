@@ -12,8 +12,8 @@ from typing import Any
 import typer
 
 from anklegait.cli._common import backend_option, fail, print_table, write_json
+from anklegait.cli.network_options import NetworkOptions, network_options
 from anklegait.data.dataset import Dataset, read_datasets
-from anklegait.models.archs import ARCHS, DEFAULT_ARCH
 
 _DATA = typer.Option(..., "--data", help="Dataset folder; repeat to pool several.")
 
@@ -22,31 +22,6 @@ def load_datasets(dirs: list[Path]) -> Dataset:
     """Read and pool dataset folders (:func:`anklegait.data.dataset.read_datasets`: each
     row's ``source`` defaults to its folder name)."""
     return read_datasets(dirs)
-
-
-def _estimator(
-    arch: str,
-    epochs: int | None,
-    width: int | None,
-    history_s: float | None,
-    seed: int,
-    threads: int | None = 1,
-    progress: bool = False,
-    **more: Any,
-) -> Any:
-    """A ``NetworkEstimator`` of ``arch``'s documented defaults with the flags given
-    (``more``: further ``NetConfig`` fields; ``None`` keeps the default)."""
-    if arch not in ARCHS:
-        raise typer.BadParameter(f"{arch!r} is not one of {', '.join(ARCHS)}", param_hint="--arch")
-    from anklegait.models.estimator import NetworkEstimator
-    from anklegait.models.networks import default_config
-
-    flags = {"epochs": epochs, "width": width, "history_s": history_s, **more}
-    try:
-        config = default_config(arch, **{k: v for k, v in flags.items() if v is not None})
-    except ValueError as exc:
-        raise typer.BadParameter(str(exc)) from exc
-    return NetworkEstimator(config=config, seed=seed, threads=threads, progress=progress)
 
 
 def print_metrics(metrics: dict[str, Any], title: str = "metrics", console: Any = None) -> None:
@@ -64,32 +39,10 @@ def print_metrics(metrics: dict[str, Any], title: str = "metrics", console: Any 
         print_table(RELATIVE_HEADER, rel, f"{title}: relative-error shares", console)
 
 
-def _signals_option() -> Any:
-    """``--signals``: the network's IMU input set (NetConfig.signals)."""
-    return typer.Option(
-        None, "--signals", help="Input signals: sagittal | all (default: the arch's)."
-    )
-
-
-def _shank_mean_option() -> Any:
-    """``--shank-mean-tau-s``: the optional causal shank-mean input (NetConfig field)."""
-    return typer.Option(
-        None,
-        "--shank-mean-tau-s",
-        help="Add the causal mean of the shank angle with this time constant (s) as an input "
-        "(0: off, the default).",
-    )
-
-
+@network_options
 def train(
     data: list[Path] = _DATA,
     out: Path = typer.Option(..., "--out", help="Model folder to write."),
-    arch: str = typer.Option(DEFAULT_ARCH, "--arch", help=f"Architecture: {', '.join(ARCHS)}."),
-    epochs: int | None = typer.Option(None, "--epochs", help="Epochs (default: the arch's)."),
-    width: int | None = typer.Option(None, "--width", help="Hidden width (default: the arch's)."),
-    history_s: float | None = typer.Option(None, "--history-s", help="Input history (s)."),
-    signals: str | None = _signals_option(),
-    shank_mean_tau_s: float | None = _shank_mean_option(),
     seed: int = typer.Option(0, "--seed", help="Seed of weights, hold-out and batches."),
     threads: int = typer.Option(1, "--threads", help="torch threads."),
     event_phase: bool = typer.Option(
@@ -102,6 +55,7 @@ def train(
     event_phase_weight: float = typer.Option(
         0.7, "--event-phase-weight", help="Share of the event-timed phase in the blend (0-1)."
     ),
+    network: NetworkOptions = NetworkOptions(),
 ) -> None:
     """Train a network on one or more datasets and save it as a model folder."""
     from anklegait.models.io import save_model
@@ -110,8 +64,7 @@ def train(
 
     ds = load_datasets(data)
     fusion = PhaseFusionConfig(event_phase_weight) if event_phase else None
-    more: dict[str, Any] = {"signals": signals, "shank_mean_tau_s": shank_mean_tau_s}
-    est = _estimator(arch, epochs, width, history_s, seed, threads, True, **more).fit(ds)
+    est = network.estimator(seed, threads, progress=True).fit(ds)
     save_model(est, out)
     best = min(h["val_loss"] for h in est.history_)
     typer.echo(
@@ -195,16 +148,11 @@ def evaluate(
         write_json(json_out, metrics)
 
 
+@network_options
 def cv(
     data: list[Path] = _DATA,
     folds: int = typer.Option(5, "--folds", help="Number of folds."),
     split: str = typer.Option("subjects", "--split", help="frames | trials | subjects."),
-    arch: str = typer.Option(DEFAULT_ARCH, "--arch", help=f"Architecture: {', '.join(ARCHS)}."),
-    epochs: int | None = typer.Option(None, "--epochs", help="Epochs (default: the arch's)."),
-    width: int | None = typer.Option(None, "--width", help="Hidden width (default: the arch's)."),
-    history_s: float | None = typer.Option(None, "--history-s", help="Input history (s)."),
-    signals: str | None = _signals_option(),
-    shank_mean_tau_s: float | None = _shank_mean_option(),
     json_out: Path | None = typer.Option(None, "--json", help="Write the CV JSON here."),
     backend: str = backend_option(),
     workers: int | None = typer.Option(None, "--workers", help="Parallel workers."),
@@ -250,6 +198,7 @@ def cv(
         "offset added to their ankle angle (deg per deg; 0: off, the default; see "
         "'anklegait data synth --help').",
     ),
+    network: NetworkOptions = NetworkOptions(),
 ) -> None:
     """k-fold cross-validation; pooled and per-fold metrics."""
     from rich.console import Console
@@ -262,8 +211,7 @@ def cv(
             f"{split!r} is not one of {', '.join(SPLITS)}", param_hint="--split"
         )
     ds = load_datasets(data)
-    more: dict[str, Any] = {"signals": signals, "shank_mean_tau_s": shank_mean_tau_s}
-    est = _estimator(arch, epochs, width, history_s, seed, **more)
+    est = network.estimator(seed)
     console = Console()
     if refit_template:
         if split != "subjects":
@@ -283,7 +231,7 @@ def cv(
         raise typer.BadParameter(
             "needs --refit-template (the strict protocol)", param_hint="--repeats"
         )
-    with console.status(f"{folds}-fold CV ({split}) of {arch} on backend {backend}"):
+    with console.status(f"{folds}-fold CV ({split}) of {network.arch} on backend {backend}"):
         res = cross_validate(
             est,
             ds,
@@ -296,7 +244,9 @@ def cv(
             ray_address=ray_address,
             personalize=personalize,
         )
-    print_metrics(res.merged["pooled"], title=f"CV {split}, {arch}: pooled", console=console)
+    print_metrics(
+        res.merged["pooled"], title=f"CV {split}, {network.arch}: pooled", console=console
+    )
     print_table(
         FOLD_SUMMARY_HEADER,
         fold_summary_rows(res.merged),

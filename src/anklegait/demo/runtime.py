@@ -52,21 +52,6 @@ class RuntimeSettings:
         return cls(network=dict(TINY_OURS)) if tiny else cls()
 
 
-def network_estimator(seed: int, **overrides: Any) -> Any:
-    """A ``NetworkEstimator`` of the default architecture with ``overrides`` (``epochs``,
-    ``width``, ...), whether it takes them as keywords or as a ``NetConfig``."""
-    import inspect
-
-    from anklegait.models.estimator import NetworkEstimator
-    from anklegait.models.networks import default_config
-
-    cls: Any = NetworkEstimator
-    if "config" in inspect.signature(cls.__init__).parameters:
-        arch = overrides.pop("arch", "ours")
-        return cls(config=default_config(arch, **overrides), seed=seed)
-    return cls(**overrides, seed=seed)
-
-
 def held_out(ds: Dataset, n_test: int, seed: int) -> tuple[Dataset, Dataset]:
     """``(train, test)``: ``n_test`` seeded subjects of ``ds`` held out."""
     subjects = np.array(ds.subjects)
@@ -97,7 +82,9 @@ def runtime_study(
     else:
         train, test = held_out(synth, n_test, seed)
         source = "synthetic cohort"
-    est = network_estimator(seed, **quick).fit(train)
+    from anklegait.models.estimator import network_estimator
+
+    est = network_estimator(seed=seed, **quick).fit(train)
     model = RuntimeModel.from_estimator(est)
     params = fit_filter_params(model, train)
     model = model.with_post_filter(params.to_dict())

@@ -112,10 +112,16 @@ def evaluate_gait_recognition(
     folds = (
         min(n_groups, QUICK_REAL_FOLDS if quick else 6) if real is not None else min(n_groups, 5)
     )
-    ours_p = {} if ours_params is None else dict(ours_params)
-    paper_p = dict(QUICK_PAPER if quick else {"arch": "paper"})
+    ours_p: dict[str, Any] = {} if ours_params is None else dict(ours_params)
+    paper_p: dict[str, Any] = dict(QUICK_PAPER if quick else {"arch": "paper"})
     paper_p = paper_p if paper_params is None else dict(paper_params)
-    ours_net, paper_net = network(ours_p, seed), network(paper_p, seed)
+    from anklegait.models.estimator import network_estimator
+
+    def build(params: dict[str, Any]) -> NetworkEstimator:
+        rest = {k: v for k, v in params.items() if k != "arch"}
+        return network_estimator(params.get("arch", "ours"), seed=seed, **rest)
+
+    ours_net, paper_net = build(ours_p), build(paper_p)
     ds = Dataset(frame, pooled.provenance)
     kw: dict[str, Any] = {"folds": folds, "seed": seed, "backend": backend}
     stage_s: dict[str, float] = {}
@@ -190,17 +196,6 @@ def _strict(
 def _n_test_subjects(frame: pd.DataFrame, test_source: list[str] | None) -> int:
     ok = eligible_rows(frame, test_source)
     return int(frame.loc[ok, "subject"].astype(str).nunique())
-
-
-def network(params: dict[str, Any], seed: int) -> NetworkEstimator:
-    """A network of ``params["arch"]`` (default ours) with its other ``NetConfig`` fields
-    changed from that architecture's documented defaults."""
-    from anklegait.models.estimator import NetworkEstimator
-    from anklegait.models.networks import DEFAULT_ARCH, default_config
-
-    rest = {k: v for k, v in params.items() if k != "arch"}
-    config = default_config(params.get("arch", DEFAULT_ARCH), **rest)
-    return NetworkEstimator(config=config, seed=seed)
 
 
 def _baselines_and_oracle(

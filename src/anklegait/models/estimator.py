@@ -15,12 +15,14 @@ from anklegait.data.schema import LABEL_COLUMNS, DataFormatError
 from anklegait.models.base import BaseEstimator, OutOfRangeWarning
 from anklegait.models.features import Normalizer, check_frame
 from anklegait.models.networks import (
+    DEFAULT_ARCH,
     OURS,
     NetConfig,
     OursNet,
     PaperNet,
     build_network,
     decode,
+    default_config,
     encode_targets,
     fit_target_normalizer,
 )
@@ -187,3 +189,18 @@ def training_provenance(dataset: Dataset) -> dict[str, Any]:
         "sources": sources,
         "datasets": dataset.provenance,
     }
+
+
+def network_estimator(
+    arch: str = DEFAULT_ARCH,
+    *,
+    seed: int = 0,
+    threads: int | None = 1,
+    progress: bool = False,
+    **overrides: Any,
+) -> NetworkEstimator:
+    """The one way to build a network: ``arch``'s documented defaults (``default_config``)
+    with ``overrides`` (``NetConfig`` fields such as ``epochs``, ``width``, ``history_s``; a
+    None keeps the default). A bad name or value raises ``ValueError`` naming it."""
+    config = default_config(arch, **{k: v for k, v in overrides.items() if v is not None})
+    return NetworkEstimator(config=config, seed=seed, threads=threads, progress=progress)
