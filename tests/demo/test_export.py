@@ -8,7 +8,7 @@ import pytest
 
 from anklegait.demo.export import DEPLOYED_WIDTH, ExportSettings, run_export, with_width
 from anklegait.report.html import Report
-from anklegait.report.sections.runtime_export import export_section, export_skipped_section
+from anklegait.report.sections.runtime_export import add_export_section, add_export_skipped_section
 from anklegait.runtime.export.toolchain import FETCH_HINT, arm_toolchain
 from tests.models.models_toydata import toy_cohort
 from tests.runtime.export.export_models import random_model
@@ -25,7 +25,7 @@ def test_export_stage_adds_the_budget_table(tmp_path: Path) -> None:
     assert study["demo"]["host_max_abs_error"] <= 1e-3
     assert study["deployed"]["fits_board"] is True
     report = Report(tmp_path / "report", title="t")
-    export_section(report, study)
+    add_export_section(report, study)
     html = report.write().read_text()
     assert "STM32F427 budget" in html and f"width {DEPLOYED_WIDTH}" in html
 
@@ -41,7 +41,7 @@ def test_export_stage_without_a_model_warns(tmp_path: Path) -> None:
     missing = tmp_path / "missing.npz"
     assert run_export(ExportSettings(), missing, toy_cohort(), tmp_path) is None
     report = Report(tmp_path / "report", title="t")
-    export_skipped_section(report, missing)
+    add_export_skipped_section(report, missing)
     assert "skipped: no runtime model" in report.write().read_text()
 
 

@@ -8,7 +8,7 @@ import pytest
 
 from anklegait.demo.hardware import HardwareSettings, run_hardware
 from anklegait.report import Report
-from anklegait.report.sections.hardware import hardware_section
+from anklegait.report.sections.hardware import add_hardware_section
 
 
 def test_hardware_stage_and_section(tmp_path: Path) -> None:
@@ -18,7 +18,7 @@ def test_hardware_stage_and_section(tmp_path: Path) -> None:
     assert f["kind"] == "imu-silence" and f["detected_s"] is not None
     assert result.model_dir is None  # no trained model: the labels replay
     report = Report(tmp_path / "report", title="t")
-    hardware_section(report, result)
+    add_hardware_section(report, result)
     assert (tmp_path / "report" / "hardware_run.png").stat().st_size > 10_000
     html = report.write().read_text()
     assert "Hardware: the 100 Hz loop" in html and "imu-silence" in html

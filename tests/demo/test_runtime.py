@@ -11,7 +11,7 @@ from anklegait.demo import runtime as runtime_demo
 from anklegait.demo.gait import TINY_OURS
 from anklegait.demo.runtime import QUICK, RuntimeSettings, run_runtime
 from anklegait.report import Report
-from anklegait.report.sections.runtime import filter_rows, runtime_section
+from anklegait.report.sections.runtime import add_runtime_section, filter_rows
 from anklegait.runtime.effect import CONDITIONS
 from tests.models.models_toydata import toy_cohort
 
@@ -33,7 +33,7 @@ def test_study_and_section(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> N
     faulty = next(r for r in study["rows"] if r["inject"] == "noise,spikes,drops,nans")
     assert faulty["dropped_samples"] > 0 and faulty["rejected_samples"] > 0
     report = Report(tmp_path / "report", title="t")
-    runtime_section(report, study)
+    add_runtime_section(report, study)
     index = report.write()
     assert "Streaming runtime and post-filter" in index.read_text()
 

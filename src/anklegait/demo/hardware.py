@@ -2,7 +2,7 @@
 (``anklegait run --sim --duration 20 --inject imu-silence@10``, about 25 s of wall time),
 through :func:`anklegait.hardware.session.run_session`.
 
-Rendered by :func:`anklegait.report.sections.hardware.hardware_section`.
+Rendered by :func:`anklegait.report.sections.hardware.add_hardware_section`.
 """
 
 from __future__ import annotations

@@ -119,21 +119,21 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
         result.results["models"] = _timed(result, "gait recognition", gait)
     if cfg.runtime:
         from anklegait.demo.runtime import RuntimeSettings, run_runtime
-        from anklegait.report.sections.runtime import runtime_section
+        from anklegait.report.sections.runtime import add_runtime_section
 
         def runtime() -> dict[str, Any]:
             study = run_runtime(
                 RuntimeSettings.preset(**modes), synth, real, work / "runtime", seed=seed
             )
-            runtime_section(report, study)
+            add_runtime_section(report, study)
             return study
 
         result.results["runtime"] = _timed(result, "streaming runtime", runtime)
     if cfg.export and cfg.runtime:
         from anklegait.demo.export import ExportSettings, run_export
         from anklegait.report.sections.runtime_export import (
-            export_section,
-            export_skipped_section,
+            add_export_section,
+            add_export_skipped_section,
         )
 
         def export() -> dict[str, Any]:
@@ -141,9 +141,9 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
             check = real if real is not None else synth
             study = run_export(ExportSettings.preset(**modes), model, check, work / "export")
             if study is None:
-                export_skipped_section(report, model)
+                add_export_skipped_section(report, model)
                 return {}
-            export_section(report, study)
+            add_export_section(report, study)
             return study
 
         result.results["export"] = _timed(result, "board export (M4F)", export)
@@ -169,11 +169,11 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
         result.results["prosthesis"] = _timed(result, "prosthesis simulation", prosthesis)
     if cfg.hardware:
         from anklegait.demo.hardware import HardwareSettings, run_hardware
-        from anklegait.report.sections.hardware import hardware_section
+        from anklegait.report.sections.hardware import add_hardware_section
 
         def hardware() -> dict[str, Any]:
             res = run_hardware(HardwareSettings.preset(**modes), work / "hardware", seed, model_dir)
-            hardware_section(report, res)
+            add_hardware_section(report, res)
             return res.summary
 
         result.results["hardware"] = _timed(result, "hardware loop (simulated devices)", hardware)

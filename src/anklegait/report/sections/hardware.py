@@ -14,7 +14,7 @@ if TYPE_CHECKING:
     from anklegait.demo.hardware import HardwareResult
 
 
-def hardware_section(report: Report, result: HardwareResult) -> None:
+def add_hardware_section(report: Report, result: HardwareResult) -> None:
     """Add the section of a :func:`anklegait.demo.hardware.run_hardware` result."""
     from anklegait.hardware.log_plot import plot_log
 

@@ -33,7 +33,7 @@ def _fmt(v: Any) -> Any:
     return v
 
 
-def spec_section(report: Report, spec: SpecResult) -> None:
+def add_spec_section(report: Report, spec: SpecResult) -> None:
     """Table 1 derived from the components and the demand check
     (:func:`anklegait.demo.prosthesis.run_spec`)."""
     s, body_mass_kg = spec.spec, spec.body_mass_kg
@@ -88,7 +88,7 @@ def fig6(results: dict[tuple[float, str], FieldTestResult], out: Path) -> Path:
     return out
 
 
-def field_section(
+def add_field_test_section(
     report: Report, results: dict[tuple[float, str], FieldTestResult], note: str
 ) -> None:
     """Per speed and actuator the metrics with the paper's figures beside."""
@@ -150,7 +150,7 @@ def _sweep_plot(points: Sequence[SweepPoint], out: Path) -> Path:
     return out
 
 
-def sweep_section(report: Report, points: list[SweepPoint], cycles: int) -> None:
+def add_sweep_section(report: Report, points: list[SweepPoint], cycles: int) -> None:
     """The stiffness sweep table, figure and the energy-minimising stiffness per speed."""
     sec = report.section("Prosthesis: SEA stiffness sweep (beyond the paper)")
     sec.text(
@@ -182,7 +182,7 @@ def add_prosthesis_sections(report: Report, result: ProsthesisResult) -> None:
     """The demo stage's sections (:func:`anklegait.demo.prosthesis.run_prosthesis`): spec,
     field test, sweep."""
     st, seed = result.settings, result.seed
-    spec_section(report, result.spec)
+    add_spec_section(report, result.spec)
     speeds = ", ".join(f"{v:g}" for v in st.speeds_mps)
     note = (
         f"`anklegait simulate --speed S --actuator A --cycles {st.field_cycles} --seed {seed}` "
@@ -191,5 +191,5 @@ def add_prosthesis_sections(report: Report, result: ProsthesisResult) -> None:
         "gait recognition stage ran): the trained network through the runtime streaming "
         "estimator (`--model work/models/model`)."
     )
-    field_section(report, result.suite, note)
-    sweep_section(report, result.points, st.sweep_cycles)
+    add_field_test_section(report, result.suite, note)
+    add_sweep_section(report, result.points, st.sweep_cycles)

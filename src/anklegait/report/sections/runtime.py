@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from anklegait.report import Report
+
 OUTPUT_LABELS: dict[str, str] = {
     "phase_pct": "phase (%)",
     "speed_mps": "speed (m/s)",
@@ -38,7 +40,7 @@ def filter_rows(study: dict[str, Any]) -> list[list[Any]]:
     return rows
 
 
-def runtime_section(report: Any, study: dict[str, Any]) -> None:
+def add_runtime_section(report: Report, study: dict[str, Any]) -> None:
     """Add the runtime section for a :func:`anklegait.demo.runtime.runtime_study` result."""
     sec = report.section("Streaming runtime and post-filter")
     f = study["filter"]

@@ -6,6 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from anklegait.report import Report
+
 
 def _ms(v: Any) -> str:
     return "n/a" if v is None else f"{v:.3f}"
@@ -32,7 +34,7 @@ def budget_rows(study: dict[str, Any]) -> list[list[Any]]:
     return rows
 
 
-def export_section(report: Any, study: dict[str, Any]) -> None:
+def add_export_section(report: Report, study: dict[str, Any]) -> None:
     """Add the export section for an :func:`anklegait.demo.export.export_study`."""
     d = study["demo"]
     sec = report.section("Board export: generated C on the emulated Cortex-M4F")
@@ -65,7 +67,7 @@ def export_section(report: Any, study: dict[str, Any]) -> None:
     )
 
 
-def export_skipped_section(report: Any, model_path: Path) -> None:
+def add_export_skipped_section(report: Report, model_path: Path) -> None:
     """Say why there is no export (no runtime model or no GNU Arm toolchain)."""
     report.section("Board export").warning(
         f"skipped: no runtime model at {model_path} or no GNU Arm toolchain"
