@@ -65,3 +65,26 @@ def test_virtual_bus_round_trip() -> None:
         assert got is not None and got.position_rad == pytest.approx(0.5, abs=1e-3)
         reply = motor.poll(timeout_s=1.0)
         assert reply is not None and reply.position_rad == pytest.approx(0.49, abs=1e-3)
+
+
+def test_full_scale_minus_one_encodes_the_top_of_the_range_as_the_top_code() -> None:
+    """Issue 25: 500 * (4095 / 500) rounds to 4094.9999; the manufacturer's driver
+    multiplies first, giving 4095."""
+    from anklegait.hardware.protocols.can_mit import MitLimits, float_to_uint
+
+    lim = MitLimits(full_scale="pow2_minus_1")
+    assert float_to_uint(500.0, 0.0, 500.0, 12, lim) == 4095
+    assert float_to_uint(5.0, 0.0, 5.0, 12, lim) == 4095
+    assert float_to_uint(0.0, 0.0, 500.0, 12, lim) == 0
+
+
+def test_a_non_finite_command_is_one_clean_error() -> None:
+    import math
+
+    import pytest
+
+    from anklegait.errors import AnkleGaitError
+    from anklegait.hardware.protocols.can_mit import MitCommand
+
+    with pytest.raises(AnkleGaitError, match=r"MitCommand\.kp: nan is not finite"):
+        MitCommand(0.0, 0.0, math.nan, 1.0, 0.0)

@@ -152,20 +152,60 @@ def test_random_bytes_never_crash(data: bytes, chunk: int) -> None:
     assert parser.stats.bytes_in == len(data)
 
 
+def _protocol_frame(item: tuple[int, bytes, cm.Framing, bytes]) -> bool:
+    """A frame the protocol allows: a known command with its own length, or an unknown id."""
+    c, p, f, _ = item
+    allowed = cm.known_lengths(f.start, c)
+    return allowed is None or len(p) + 1 in allowed
+
+
+#: Traffic after the frames under test: junk that looks like a known frame's start makes the
+#: parser wait for that frame's announced length (at most 101 bytes) before it gives up on
+#: it, so the frames behind it come out once that many more bytes have arrived.
+_TAIL = cm.get_values(cm.Framing.V3) * 15
+
+
 @PROPS
 @given(
-    st.lists(st.tuples(commands, payloads, framings, st.binary(max_size=40)), max_size=12),
+    st.lists(
+        st.tuples(commands, payloads, framings, st.binary(max_size=40)).filter(_protocol_frame),
+        max_size=12,
+    ),
     st.integers(1, 29),
 )
 def test_frames_in_garbage_all_recovered(
     items: list[tuple[int, bytes, cm.Framing, bytes]], chunk: int
 ) -> None:
-    stream = b"".join(junk + cm.encode_frame(c, p, f) for c, p, f, junk in items)
+    stream = b"".join(junk + cm.encode_frame(c, p, f) for c, p, f, junk in items) + _TAIL
     parser = cm.CubeMarsParser()
     got = []
     for i in range(0, len(stream), chunk):
         got += parser.feed(stream[i : i + chunk])
-    assert got == [cm.Frame(c, p, f) for c, p, f, _ in items]
+    assert got[: len(items)] == [cm.Frame(c, p, f) for c, p, f, _ in items]
+
+
+def test_a_reply_whose_payload_holds_an_old_format_frame_is_never_lost() -> None:
+    """Issue 25: a V3 values reply whose payload bytes form a valid old-format frame lost the
+    real reply in 20 of 77 ways of splitting it across two reads; every split now gives the
+    reply, and only the reply."""
+    inner = cm.position_reply(12.3456, cm.Framing.OLD)  # 02 05 16 .. crc crc 03: valid
+    payload = bytes(10) + inner + bytes(72 - 10 - len(inner))
+    reply = cm.encode_frame(cm.command_id("get_values", cm.Framing.V3), payload, cm.Framing.V3)
+    assert len(reply) == 78 and cm.CubeMarsParser().feed(inner)  # the inner bytes do parse
+    for k in range(1, len(reply)):
+        parser = cm.CubeMarsParser()
+        got = parser.feed(reply[:k]) + parser.feed(reply[k:])
+        assert got == [cm.Frame(0x45, payload, cm.Framing.V3)], k
+        assert parser.stats.checksum_errors == 0 and parser.stats.dropped_bytes == 0
+
+
+def test_a_known_command_with_a_foreign_length_is_rejected_at_once() -> None:
+    bad = bytes([0xAA, 0x30, 0x47])  # set_current announcing 48 bytes instead of 5
+    parser = cm.CubeMarsParser()
+    assert parser.feed(bad + cm.set_current(1.5)) == [
+        cm.CubeMarsParser().feed(cm.set_current(1.5))[0]
+    ]
+    assert parser.stats.dropped_bytes == 3
 
 
 @PROPS
@@ -178,3 +218,14 @@ def test_command_encode_decode_identity(
     assert [g.value for g in got if g] == pytest.approx(
         [round(current * 1e3) / 1e3, round(erpm), round(deg * 1e6) / 1e6]
     )
+
+
+def test_encode_values_names_a_field_it_cannot_hold() -> None:
+    from dataclasses import replace
+
+    ok = cm.decode_values(bytes(72))
+    assert ok is not None
+    with pytest.raises(ValueError, match=r"MotorValues\.position_deg: .* outside"):
+        cm.encode_values(replace(ok, position_deg=3000.0))  # x 1e6 beyond int32
+    with pytest.raises(ValueError, match=r"MotorValues\.duty: nan is not finite"):
+        cm.encode_values(replace(ok, duty=float("nan")))

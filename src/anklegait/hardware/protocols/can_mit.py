@@ -12,9 +12,16 @@ the ``full_scale`` parameter picks either).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from anklegait._checks import check_positive
+from anklegait.errors import AnkleGaitError
+
+
+class CommandValueError(AnkleGaitError, ValueError):
+    """A command value cannot be encoded (not finite, or outside the field's range)."""
+
 
 ENTER = bytes([0xFF] * 7 + [0xFC])
 EXIT = bytes([0xFF] * 7 + [0xFD])
@@ -47,8 +54,12 @@ def _steps(bits: int, limits: MitLimits) -> int:
 
 def float_to_uint(x: float, lo: float, hi: float, bits: int, limits: MitLimits = AK10_9) -> int:
     """Quantise ``x`` in [lo, hi] to an unsigned ``bits``-bit code (clamped)."""
+    if not math.isfinite(x):
+        raise CommandValueError(f"MIT command: {x} is not a finite value to encode")
     span = hi - lo
-    code = int((min(max(x, lo), hi) - lo) * (_steps(bits, limits) / span))
+    # multiply before dividing, as the manufacturer's driver does: (hi - lo) * steps / span
+    # is then exactly steps (Kp 500 of 500 -> 4095, not 4094 from 500 * (4095 / 500))
+    code = int((min(max(x, lo), hi) - lo) * _steps(bits, limits) / span)
     return min(code, (1 << bits) - 1)
 
 
@@ -66,6 +77,12 @@ class MitCommand:
     kp: float
     kd: float
     torque_nm: float
+
+    def __post_init__(self) -> None:
+        for name in ("position_rad", "velocity_rad_s", "kp", "kd", "torque_nm"):
+            value = getattr(self, name)
+            if not math.isfinite(value):
+                raise CommandValueError(f"MitCommand.{name}: {value} is not finite")
 
 
 def _codes(cmd: MitCommand, lim: MitLimits) -> tuple[int, int, int, int, int]:

@@ -10,6 +10,7 @@ never raises on bad bytes. Scalings follow ``docs/hardware.md``.
 from __future__ import annotations
 
 import binascii
+import math
 import struct
 from dataclasses import dataclass, fields
 from enum import Enum, IntEnum
@@ -64,6 +65,31 @@ def command_id(name: str, framing: Framing) -> int:
     return cid
 
 
+#: N (command + payload bytes) each known function's frames announce: the values request
+#: (1) and reply (1 + 72), int32 set-points and the position reply (5), one-byte arguments
+#: (2), MIT mode's five int32 values (21).
+_FUNCTION_LENGTHS: dict[str, frozenset[int]] = {
+    "get_values": frozenset({1, 0x49}),
+    "set_duty": frozenset({5}),
+    "set_current": frozenset({5}),
+    "set_brake_current": frozenset({5}),
+    "set_speed": frozenset({5}),
+    "set_position": frozenset({5}),
+    "position_stream": frozenset({2}),
+    "position_reply": frozenset({5}),
+    "set_origin": frozenset({2}),
+    "mit": frozenset({21}),
+}
+
+
+def known_lengths(start: int, command: int) -> frozenset[int] | None:
+    """The lengths N a frame with this start byte and command id may announce (None for a
+    command the manuals do not list: any N is accepted)."""
+    framing = _BY_START.get(start)
+    name = command_name(command, framing) if framing is not None else None
+    return _FUNCTION_LENGTHS.get(name) if name is not None else None
+
+
 def command_name(cid: int, framing: Framing) -> str | None:
     """The function name of command id ``cid`` in ``framing`` (None if unknown)."""
     col = 1 if framing is Framing.V3 else 0
@@ -104,9 +130,13 @@ def encode_frame(command: int, payload: bytes, framing: Framing) -> bytes:
 class CubeMarsParser:
     """Streaming parser for both framings: ``feed(bytes)`` returns the frames completed.
 
-    A bad CRC or end byte costs one byte and the search restarts after the start byte. While
-    a candidate frame is incomplete the parser looks ahead for a complete valid frame, so a
-    corrupted length byte cannot hide the frames behind it.
+    A bad CRC or end byte costs one byte and the search restarts after the start byte. A
+    known command whose length byte is not its own is rejected at once. A candidate of a
+    known command with its own length is waited for (at most 101 bytes, 1.1 ms at 921,600
+    baud): bytes inside its payload that happen to form a valid frame of the other framing
+    are never taken for a frame. Only while a candidate of an unknown command is incomplete
+    does the parser look ahead for a complete valid frame, so a corrupted length byte cannot
+    hide the frames behind it.
     """
 
     def __init__(self) -> None:
@@ -122,6 +152,10 @@ class CubeMarsParser:
         n = buf[i + 1]
         if n < 1 or n > MAX_LENGTH:
             return -1
+        if len(buf) - i >= 3:
+            allowed = known_lengths(buf[i], buf[i + 2])
+            if allowed is not None and n not in allowed:
+                return -1
         total = n + 5
         if len(buf) - i < total:
             return 0
@@ -164,6 +198,8 @@ class CubeMarsParser:
             i = j
             size = self._check(i)
             if size == 0:
+                if len(buf) - i >= 3 and known_lengths(buf[i], buf[i + 2]) is not None:
+                    break  # a plausible known frame: wait for the rest of it
                 later = self._complete_after(i)
                 if later < 0:
                     break
@@ -348,12 +384,26 @@ def decode_values(payload: bytes) -> MotorValues | None:
 
 
 def encode_values(values: MotorValues) -> bytes:
-    """The 72-byte reply payload (used by the simulated motor and the tests)."""
+    """The 72-byte reply payload (used by the simulated motor and the tests); a value the
+    field cannot hold (not finite, or beyond its integer range) raises a ``ValueError``
+    naming the field."""
     raw = []
-    for f, s in zip(fields(values), _SCALES, strict=True):
+    for f, s, code in zip(fields(values), _SCALES, _CODES, strict=True):
         v = getattr(values, f.name)
-        raw.append(round(v * s))
+        if not math.isfinite(v):
+            raise ValueError(f"MotorValues.{f.name}: {v} is not finite")
+        r = round(v * s)
+        lo, hi = _INT_RANGE[code]
+        if not lo <= r <= hi:
+            raise ValueError(f"MotorValues.{f.name}: {v} is outside what the reply can hold")
+        raw.append(r)
     return _VALUES.pack(*raw)
+
+
+#: The struct code of each field of the values reply (``_VALUES`` without its padding).
+_CODES = "hhiiiihihBiBii"
+#: Range of each struct code of the values reply.
+_INT_RANGE = {"h": (-(2**15), 2**15 - 1), "i": (-(2**31), 2**31 - 1), "B": (0, 255)}
 
 
 def values_reply(values: MotorValues, framing: Framing = Framing.V3) -> bytes:
