@@ -88,3 +88,16 @@ def test_a_non_finite_command_is_one_clean_error() -> None:
 
     with pytest.raises(AnkleGaitError, match=r"MitCommand\.kp: nan is not finite"):
         MitCommand(0.0, 0.0, math.nan, 1.0, 0.0)
+
+
+def test_the_temperature_byte_offset_is_a_parameter() -> None:
+    from anklegait.hardware.protocols.can_mit import MitLimits, MitReply, pack_reply, unpack_reply
+
+    reply = MitReply(1, 0.0, 0.0, 0.0, temperature_c=35.0, error_code=0)
+    assert pack_reply(reply)[6] == 75  # default: the byte is °C + 40
+    raw = MitLimits(temperature_offset_c=0.0)
+    assert pack_reply(reply, raw)[6] == 35
+    got = unpack_reply(pack_reply(reply, raw), raw)
+    assert got is not None and got.temperature_c == 35.0
+    wrong = unpack_reply(pack_reply(reply, raw))  # a raw byte read with the +40 default
+    assert wrong is not None and wrong.temperature_c == -5.0  # the 40 °C error the issue names

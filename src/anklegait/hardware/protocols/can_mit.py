@@ -30,7 +30,15 @@ ZERO = bytes([0xFF] * 7 + [0xFE])
 
 @dataclass(frozen=True)
 class MitLimits:
-    """Ranges of the MIT-mode fields (AK10-9 defaults): rad, rad/s, Nm, Nm/rad, Nm·s/rad."""
+    """Ranges of the MIT-mode fields (AK10-9 defaults): rad, rad/s, Nm, Nm/rad, Nm·s/rad.
+
+    ``temperature_offset_c``: what the reply's temperature byte carries above the winding
+    temperature (°C). Sources disagree by firmware: 40 (byte = °C + 40, what this module has
+    assumed; the over-temperature protection reads 40 °C high if the firmware sends it raw)
+    or 0 (the byte read raw, as the widely used public AK-series CAN driver does). Check a
+    reply against a known temperature on your firmware and set it; 40 is kept as the default
+    until the manual for the AK10-9's firmware confirms one or the other.
+    """
 
     position_rad: float = 12.5
     velocity_rad_s: float = 50.0
@@ -38,8 +46,12 @@ class MitLimits:
     kp_max: float = 500.0
     kd_max: float = 5.0
     full_scale: str = "pow2"
+    temperature_offset_c: float = 40.0
 
     def __post_init__(self) -> None:
+        offset = self.temperature_offset_c
+        if not 0.0 <= offset <= 255.0:
+            raise ValueError(f"MitLimits.temperature_offset_c: must be in [0, 255], got {offset}")
         if self.full_scale not in ("pow2", "pow2_minus_1"):
             raise ValueError("MitLimits.full_scale must be 'pow2' or 'pow2_minus_1'")
         check_positive(self, ("position_rad", "velocity_rad_s", "torque_nm", "kp_max", "kd_max"))
@@ -172,7 +184,8 @@ def pack_reply(reply: MitReply, limits: MitLimits = AK10_9) -> bytes:
     t = float_to_uint(reply.torque_nm, -lim.torque_nm, lim.torque_nm, 12, lim)
     out = bytes([reply.motor_id, p >> 8, p & 0xFF, v >> 4, ((v & 0xF) << 4) | (t >> 8), t & 0xFF])
     if reply.temperature_c is not None:
-        out += bytes([round(reply.temperature_c) + 40, reply.error_code or 0])
+        byte = round(reply.temperature_c + lim.temperature_offset_c)
+        out += bytes([min(max(byte, 0), 255), reply.error_code or 0])
     return out
 
 
@@ -184,7 +197,7 @@ def unpack_reply(data: bytes, limits: MitLimits = AK10_9) -> MitReply | None:
     p = (d[1] << 8) | d[2]
     v = (d[3] << 4) | (d[4] >> 4)
     t = ((d[4] & 0xF) << 8) | d[5]
-    temp = float(d[6] - 40) if len(d) == 8 else None
+    temp = float(d[6] - lim.temperature_offset_c) if len(d) == 8 else None
     err = d[7] if len(d) == 8 else None
     return MitReply(
         d[0],
