@@ -85,9 +85,7 @@ _FUNCTION_LENGTHS: dict[str, frozenset[int]] = {
 def known_lengths(start: int, command: int) -> frozenset[int] | None:
     """The lengths N a frame with this start byte and command id may announce (None for a
     command the manuals do not list: any N is accepted)."""
-    framing = _BY_START.get(start)
-    name = command_name(command, framing) if framing is not None else None
-    return _FUNCTION_LENGTHS.get(name) if name is not None else None
+    return _LENGTHS.get((start, command))
 
 
 def command_name(cid: int, framing: Framing) -> str | None:
@@ -127,6 +125,15 @@ def encode_frame(command: int, payload: bytes, framing: Framing) -> bytes:
     return bytes([framing.start, len(body)]) + body + bytes([crc >> 8, crc & 0xFF, framing.end])
 
 
+#: :func:`known_lengths` by (start byte, command id), built once (the parser asks per frame).
+_LENGTHS: dict[tuple[int, int], frozenset[int]] = {
+    (f.start, cid): _FUNCTION_LENGTHS[name]
+    for f in Framing
+    for name in COMMANDS
+    if (cid := COMMANDS[name][1 if f is Framing.V3 else 0]) is not None
+}
+
+
 class CubeMarsParser:
     """Streaming parser for both framings: ``feed(bytes)`` returns the frames completed.
 
@@ -143,6 +150,13 @@ class CubeMarsParser:
         self.stats = ParserStats()
         self._sync = SyncTracker(self.stats)
         self._buf = bytearray()
+        self._base = 0  # stream offset of self._buf[0]
+        self._need = 0  # bytes the buffer must hold before a waiting known frame can end
+        # the look-ahead's state, in stream offsets: the candidate it serves, the later
+        # starts still incomplete, and how far starts have been enumerated
+        self._cand = -1
+        self._pending: list[int] = []
+        self._scanned = 0
 
     def _check(self, i: int) -> int:
         """At ``i``: frame length if valid, 0 if incomplete, -1 if bad, -2 if bad checksum."""
@@ -173,12 +187,32 @@ class CubeMarsParser:
         return a if b < 0 else min(a, b)
 
     def _complete_after(self, i: int) -> int:
-        """Start of the first complete valid frame after ``i`` (-1 if none)."""
-        j = self._next_start(i + 1)
+        """Start of the first complete valid frame after ``i`` (-1 if none).
+
+        Incremental: a start found invalid stays invalid (its bytes do not change), so each
+        read re-checks only the later starts still incomplete and the new bytes' starts.
+        """
+        base = self._base
+        if self._cand != base + i:
+            self._cand, self._pending, self._scanned = base + i, [], base + i + 1
+        still = []
+        for a in self._pending:
+            size = self._check(a - base)
+            if size > 0:
+                return a - base
+            if size == 0:
+                still.append(a)
+        self._pending = still
+        j = self._next_start(self._scanned - base)
         while j >= 0:
-            if self._check(j) > 0:
+            size = self._check(j)
+            if size > 0:
+                self._scanned = base + j + 1
                 return j
+            if size == 0:
+                self._pending.append(base + j)
             j = self._next_start(j + 1)
+        self._scanned = base + len(self._buf)
         return -1
 
     def feed(self, data: bytes) -> list[Frame]:
@@ -186,6 +220,9 @@ class CubeMarsParser:
         self.stats.bytes_in += len(data)
         buf = self._buf
         buf += data
+        if len(buf) < self._need:  # a known frame waits for its last bytes: nothing to do
+            return []
+        self._need = 0
         out: list[Frame] = []
         i = 0
         while True:
@@ -199,7 +236,8 @@ class CubeMarsParser:
             size = self._check(i)
             if size == 0:
                 if len(buf) - i >= 3 and known_lengths(buf[i], buf[i + 2]) is not None:
-                    break  # a plausible known frame: wait for the rest of it
+                    self._need = buf[i + 1] + 5  # a plausible known frame: wait for all of it
+                    break
                 later = self._complete_after(i)
                 if later < 0:
                     break
@@ -217,6 +255,7 @@ class CubeMarsParser:
             self._sync.frame()
             i += size
         del buf[:i]
+        self._base += i
         return out
 
 
