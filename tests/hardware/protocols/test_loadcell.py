@@ -12,11 +12,41 @@ from anklegait.hardware.protocols import loadcell as lc
 counts24 = st.integers(-(2**23), 2**23 - 1)
 
 
+def _xmodem(data: bytes) -> int:
+    """CRC-16/XMODEM bit by bit (poly 0x1021, init 0): an independent reference."""
+    crc = 0
+    for byte in data:
+        crc ^= byte << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1021) if crc & 0x8000 else crc << 1
+            crc &= 0xFFFF
+    return crc
+
+
 def test_frame_layout() -> None:
+    body = bytes.fromhex("07 000001 FFFFFF 123456")
     frame = lc.encode_frame(lc.LoadCellFrame(7, (1, -1, 0x123456)))
-    assert frame == bytes.fromhex("A5 5A 07 000001 FFFFFF 123456") + bytes(
-        [(7 + 1 + 0xFF * 3 + 0x12 + 0x34 + 0x56) & 0xFF]
+    assert frame == b"\xa5\x5a" + body + _xmodem(body).to_bytes(2, "big")
+    assert _xmodem(b"123456789") == 0x31C3  # the catalogued check value of CRC-16/XMODEM
+    assert lc.LoadCellFormat().check(b"123456789") == bytes([0x31, 0xC3])
+    legacy = lc.LoadCellFormat(checksum="sum8")
+    assert lc.encode_frame(lc.LoadCellFrame(7, (1, -1, 0x123456)), legacy) == (
+        b"\xa5\x5a" + body + bytes([(7 + 1 + 0xFF * 3 + 0x12 + 0x34 + 0x56) & 0xFF])
     )
+
+
+def test_every_one_and_two_bit_error_is_caught() -> None:
+    """Issue 25: the one-byte sum passed 98 of 11,173 frames with 1-4 flipped bits."""
+    frame = lc.encode_frame(lc.LoadCellFrame(42, (123456, -7, 800000)))
+    bits = range(16, len(frame) * 8)  # after the header (a broken header is never a frame)
+    for a in bits:
+        for b in range(a, len(frame) * 8):
+            bad = bytearray(frame)
+            bad[a // 8] ^= 1 << (a % 8)
+            if b != a:
+                bad[b // 8] ^= 1 << (b % 8)
+            parser = lc.LoadCellParser()
+            assert parser.feed(bytes(bad)) == [], (a, b)
 
 
 def test_calibration_and_tare() -> None:

@@ -3,12 +3,16 @@
 The seed names the sensor but no byte format is public, so the frame layout here is OUR
 ASSUMPTION, fully described by :class:`LoadCellFormat` (change it to match the AD firmware):
 ``header (2 bytes, A5 5A) | sequence (uint8) | channels × signed 24-bit big-endian counts |
-checksum (sum of sequence and count bytes, & 0xFF)``. Forces follow from a calibration
+check``. The check is CRC-16/XMODEM over sequence and counts (2 bytes, high first) by
+default; ``checksum="sum8"`` gives the one-byte sum of earlier versions, which passes about
+0.9 % of frames with 1-4 flipped bits (a CRC-16 detects every error of up to 3 bits in a
+frame this short and all but 1 in 65,536 of the rest). Forces follow from a calibration
 matrix (N per count) applied to counts minus the tare offset.
 """
 
 from __future__ import annotations
 
+import binascii
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,8 +30,11 @@ class LoadCellFormat:
     bytes_per_channel: int = 3
     signed: bool = True
     byteorder: str = "big"
+    checksum: str = "crc16"
 
     def __post_init__(self) -> None:
+        if self.checksum not in CHECKSUMS:
+            raise ValueError(f"LoadCellFormat.checksum: must be one of {sorted(CHECKSUMS)}")
         if not self.header:
             raise ValueError("LoadCellFormat.header must not be empty")
         if self.channels < 1 or not 1 <= self.bytes_per_channel <= 4:
@@ -38,7 +45,22 @@ class LoadCellFormat:
     @property
     def frame_len(self) -> int:
         """Bytes per frame."""
-        return len(self.header) + 2 + self.channels * self.bytes_per_channel
+        return len(self.header) + 1 + self.channels * self.bytes_per_channel + self.check_len
+
+    @property
+    def check_len(self) -> int:
+        """Bytes of the check at the end of a frame."""
+        return CHECKSUMS[self.checksum]
+
+    def check(self, body: bytes | bytearray) -> bytes:
+        """The check bytes of a frame's ``body`` (sequence and counts)."""
+        if self.checksum == "sum8":
+            return bytes([sum(body) & 0xFF])
+        return binascii.crc_hqx(bytes(body), 0).to_bytes(2, "big")
+
+
+#: Check kinds and their length in bytes.
+CHECKSUMS = {"crc16": 2, "sum8": 1}
 
 
 @dataclass(frozen=True)
@@ -56,7 +78,7 @@ def encode_frame(frame: LoadCellFrame, fmt: LoadCellFormat = LoadCellFormat()) -
     body = bytes([frame.sequence & 0xFF])
     for c in frame.counts:
         body += int(c).to_bytes(fmt.bytes_per_channel, fmt.byteorder, signed=fmt.signed)  # type: ignore[arg-type]
-    return fmt.header + body + bytes([sum(body) & 0xFF])
+    return fmt.header + body + fmt.check(body)
 
 
 class LoadCellParser:
@@ -86,8 +108,9 @@ class LoadCellParser:
             i = j
             if len(buf) - i < size:
                 break
-            body = buf[i + h : i + size - 1]
-            if sum(body) & 0xFF != buf[i + size - 1]:
+            c = fmt.check_len
+            body = buf[i + h : i + size - c]
+            if fmt.check(body) != buf[i + size - c : i + size]:
                 self.stats.checksum_errors += 1
                 self._sync.drop(1)
                 i += 1
