@@ -27,9 +27,9 @@ test: $(STAMP)  ## run the test suite
 test-float: $(STAMP)  ## the float comparisons again on torch's portable kernels, one thread
 	ATEN_CPU_CAPABILITY=default OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q -m float_compare tests/runtime
 
-lint: $(STAMP)  ## ruff and mypy on the whole package
-	$(BIN)/ruff check src tests benchmarks examples
-	$(BIN)/ruff format --check src tests benchmarks examples
+lint: $(STAMP)  ## ruff and mypy on the package and the research screens (experiments/)
+	$(BIN)/ruff check src tests benchmarks examples experiments
+	$(BIN)/ruff format --check src tests benchmarks examples experiments
 	$(BIN)/mypy
 
 bench: $(STAMP)  ## run the benchmarks (JSON results in benchmarks/results/)

@@ -75,15 +75,25 @@ def real_rows(dataset: Dataset) -> Dataset:
     return dataset.select(keep)
 
 
-def _fold(job: Job) -> dict[str, Any]:
+def fold_cohort(
+    train_real: Dataset, seed: int, synth_kwargs: dict[str, Any] | None = None
+) -> Dataset:
+    """One strict fold's synthetic cohort: the template re-fitted on the fold's training real
+    subjects ``train_real`` (seed ``seed``) and the cohort synthesised from it (seed ``seed``,
+    ``synth_kwargs`` for :func:`~anklegait.data.synth.synthesize_cohort`). A fold trains on
+    ``Dataset.concat([fold_cohort(train_real, seed), train_real])``."""
     from anklegait.data.synth import synthesize_cohort
     from anklegait.data.synth.fit import fit_template_to
 
+    template, _ = fit_template_to(train_real, seed=seed)
+    return synthesize_cohort(seed=seed, template=template, **(synth_kwargs or {}))
+
+
+def _fold(job: Job) -> dict[str, Any]:
     real, test_mask, estimator, fold, seed, synth_kwargs, opts = job
     train_real, test = real.select(~test_mask), real.select(test_mask)
     t0 = time.perf_counter()
-    template, _ = fit_template_to(train_real, seed=seed)
-    cohort = synthesize_cohort(seed=seed, template=template, **synth_kwargs)
+    cohort = fold_cohort(train_real, seed, synth_kwargs)
     est = fold_estimator(estimator, fold).fit(Dataset.concat([cohort, train_real]))
     t_fit = time.perf_counter() - t0
     if opts.smoother is None and not opts.personalize:

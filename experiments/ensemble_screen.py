@@ -7,12 +7,15 @@ are averaged (phase as a circular mean), smoothed as ``evaluate`` smooths, and s
 last 60 % of each trial inside 0.5-5 m/s (``subject_summary`` pooling, as the strict rows),
 also with the event-timed phase blended in (``phase_fusion``). Ten networks, one heavy job:
 
-    PYTHONPATH=src python scripts/personalize_screen.py folds REAL FOLDS
-    PYTHONPATH=src OMP_NUM_THREADS=1 python scripts/ensemble_screen.py REAL FOLDS [WORKERS]
+    PYTHONPATH=src python experiments/personalize_screen.py folds REAL FOLDS
+    PYTHONPATH=src OMP_NUM_THREADS=1 python experiments/ensemble_screen.py REAL FOLDS [WORKERS]
+
+Results: docs/research/ensembles.md.
 """
 
-import pickle
-import sys
+from __future__ import annotations
+
+import argparse
 import warnings
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -21,13 +24,16 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset, read_datasets
-from anklegait.evaluation.strict.folds import real_rows
+from anklegait.evaluation.cv import fold_estimator
+from anklegait.evaluation.strict.folds import fold_cohort, real_rows
 from anklegait.evaluation.strict.scoring import in_operating_range
 from anklegait.evaluation.subject_stats import subject_summary
-from anklegait.models.io import load_model
+from anklegait.models.estimator import NetworkEstimator, network_estimator
+from anklegait.models.io import load_model, save_model
 from anklegait.models.personalize import time_fraction
 from anklegait.models.phase_fusion import apply_event_phase, fit_event_phase
 from anklegait.streaming.smoothing import smooth_predictions
+from personalize_screen import fold_masks
 
 MEMBERS = (1, 2)
 
@@ -39,24 +45,19 @@ def member_dir(folds: Path, i: int, j: int) -> Path:
 
 def train(args: tuple[str, str, int, int]) -> None:
     """Train and save fold ``i``'s member ``j`` (network seed 100 j + i)."""
-    from anklegait.data.synth import synthesize_cohort
-    from anklegait.data.synth.fit import fit_template_to
-    from anklegait.evaluation.cv import fold_estimator
-    from anklegait.models.estimator import network_estimator
-    from anklegait.models.io import save_model
-
     data, folds, i, j = args
     warnings.simplefilter("ignore")
     out = member_dir(Path(folds), i, j)
     if (out / "done").exists():
         return
     real = real_rows(read_datasets([Path(data)]))
-    mask = pickle.loads((Path(folds) / "masks.pkl").read_bytes())[i]
+    mask = fold_masks(real, Path(folds))[i]
     train_real = real.select(~mask)
-    template, _ = fit_template_to(train_real, seed=i)
-    cohort = synthesize_cohort(seed=i, template=template)
+    cohort = fold_cohort(train_real, seed=i)
     est = fold_estimator(network_estimator("ours", seed=100 * j), i)
-    save_model(est.fit(Dataset.concat([cohort, train_real])), out)
+    fitted = est.fit(Dataset.concat([cohort, train_real]))
+    assert isinstance(fitted, NetworkEstimator)
+    save_model(fitted, out)
     (out / "done").write_text("ok\n")
     print(f"fold {i} member {j} trained", flush=True)
 
@@ -72,18 +73,32 @@ def mean_prediction(preds: list[pd.DataFrame]) -> pd.DataFrame:
     return out
 
 
-def main(argv: list[str]) -> None:
+def parser() -> argparse.ArgumentParser:
+    """The command line: REAL FOLDS [WORKERS]."""
+    p = argparse.ArgumentParser(
+        description="Average 1-3 networks per cached strict seed-0 fold and score them."
+    )
+    p.add_argument("real", type=Path, help="the real recordings (a dataset folder)")
+    p.add_argument("folds", type=Path, help="the cache of `personalize_screen.py folds`")
+    p.add_argument("workers", type=int, nargs="?", default=1, help="training processes")
+    return p
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Train the missing members, then print one row per variant."""
+    args = parser().parse_args(argv)
     warnings.simplefilter("ignore")
-    data, folds = argv[0], Path(argv[1])
-    workers = int(argv[2]) if len(argv) > 2 else 1
-    masks = pickle.loads((folds / "masks.pkl").read_bytes())
+    data, folds, workers = str(args.real), Path(args.folds), int(args.workers)
+    real = real_rows(read_datasets([Path(data)]))
+    masks = fold_masks(real, folds)
     jobs = [(data, str(folds), i, j) for j in MEMBERS for i in range(len(masks))]
     with ProcessPoolExecutor(workers) as ex:
         list(ex.map(train, jobs))
-    real = real_rows(read_datasets([Path(data)]))
     variants = {"member 0": [0], "member 1": [1], "member 2": [2], "mean of 0-1": [0, 1]}
     variants["mean of 0-2"] = [0, 1, 2]
-    frames, preds, blended = [], {k: [] for k in variants}, {k: [] for k in variants}
+    frames: list[pd.DataFrame] = []
+    preds: dict[str, list[pd.DataFrame]] = {k: [] for k in variants}
+    blended: dict[str, list[pd.DataFrame]] = {k: [] for k in variants}
     for i, mask in enumerate(masks):
         frame = real.select(mask).frame.reset_index(drop=True)
         raw = [load_model(member_dir(folds, i, j)).predict(Dataset(frame)) for j in (0, *MEMBERS)]
@@ -108,4 +123,4 @@ def main(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    main()

@@ -6,12 +6,15 @@ Per trial and side of the runners (subjects named ``subject*``): the mean curves
 deviation from its mean curve is predicted from the IMU signals' deviations from theirs, now
 and ``LAG`` samples earlier, by a ridge regression per tenth of the stride fitted on the
 *other* runners (leave one subject out). Prints the RMS deviation before and after
-(docs/models.md, issue 11: the stride-to-stride floor).
+(issue 11: the stride-to-stride floor; results: docs/research/ankle-limits.md).
 
-    PYTHONPATH=src python scripts/stride_deviation_screen.py REAL [LAG]
+    PYTHONPATH=src python experiments/stride_deviation_screen.py REAL [LAG]
 """
 
-import sys
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -52,9 +55,22 @@ def deviations(frame: pd.DataFrame, lag: int) -> pd.DataFrame:
     return pd.concat(parts, ignore_index=True)
 
 
-def main() -> None:
-    lag = int(sys.argv[2]) if len(sys.argv) > 2 else 5
-    frame = read_datasets([sys.argv[1]]).frame
+def parser() -> argparse.ArgumentParser:
+    """The command line: REAL [LAG]."""
+    p = argparse.ArgumentParser(
+        description="How much of a runner's stride deviation from its mean ankle curve a "
+        "ridge on the shank signals' deviations explains (leave one subject out)."
+    )
+    p.add_argument("real", type=Path, help="the real recordings (a dataset folder)")
+    p.add_argument("lag", type=int, nargs="?", default=5, help="the lagged input, samples")
+    return p
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Print per runner and pooled the RMS deviation before and after the ridge."""
+    args = parser().parse_args(argv)
+    lag = int(args.lag)
+    frame = read_datasets([args.real]).frame
     frame = frame[frame["subject"].astype(str).str.startswith("subject")]
     d = deviations(frame[frame["stride_valid"].astype(bool)], lag)
     feats = [c for c in d.columns if c[0] in "xl"]

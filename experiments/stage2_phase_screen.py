@@ -12,12 +12,15 @@ the scored rows out of the deployed estimate: what a perfect reading of the wear
 
 Uses the cached strict fold models of ``personalize_screen.py folds`` (seed 0):
 
-    PYTHONPATH=src python scripts/personalize_screen.py folds REAL OUT
-    PYTHONPATH=src python scripts/stage2_phase_screen.py REAL OUT
+    PYTHONPATH=src python experiments/personalize_screen.py folds REAL OUT
+    PYTHONPATH=src python experiments/stage2_phase_screen.py REAL OUT
+
+Results: docs/research/ankle-limits.md.
 """
 
-import pickle
-import sys
+from __future__ import annotations
+
+import argparse
 import warnings
 from pathlib import Path
 
@@ -30,17 +33,21 @@ from anklegait.evaluation.strict.folds import real_rows
 from anklegait.evaluation.strict.offset_bound import offset_removed
 from anklegait.evaluation.strict.scoring import in_operating_range
 from anklegait.evaluation.subject_stats import subject_summary
+from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.io import load_model
 from anklegait.models.networks import decode
 from anklegait.models.personalize import time_fraction
 from anklegait.models.phase_fusion import apply_event_phase, fit_event_phase
 from anklegait.streaming.smoothing import smooth_predictions
 from anklegait.streaming.windows import window_inputs
+from personalize_screen import fold_masks
 
 RUN_SPEED_MPS = 2.2  # the runners' slowest trial is 2 m/s, the walkers' fastest 2.15 m/s
 
 
-def _with_phase(est, x: torch.Tensor, mid: torch.Tensor, phase_pct: np.ndarray | None):
+def with_phase(
+    est: NetworkEstimator, x: torch.Tensor, mid: torch.Tensor, phase_pct: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray]:
     """Ankle angle and velocity (deg, deg/s) with stage 2 fed ``phase_pct`` (None: stage 1's)."""
     tn = est.target_norm_
     mm = mid.clone()
@@ -53,7 +60,9 @@ def _with_phase(est, x: torch.Tensor, mid: torch.Tensor, phase_pct: np.ndarray |
     return out["ankle_angle_deg"], out["ankle_velocity_dps"]
 
 
-def fold_rows(real: Dataset, folds: Path, i: int, mask: np.ndarray) -> tuple:
+def fold_rows(
+    real: Dataset, folds: Path, i: int, mask: np.ndarray
+) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
     """Test frame and, per variant, the smoothed predictions with stage 2 re-run."""
     est = load_model(folds / f"fold{i}")
     frame = real.select(mask).frame.reset_index(drop=True)
@@ -71,16 +80,28 @@ def fold_rows(real: Dataset, folds: Path, i: int, mask: np.ndarray) -> tuple:
     }
     preds = {}
     for name, phase in phases.items():
-        angle, velocity = _with_phase(est, x, mid, phase)
+        angle, velocity = with_phase(est, x, mid, phase)
         preds[name] = smoothed.assign(ankle_angle_deg=angle, ankle_velocity_dps=velocity)
     return frame, preds
 
 
-def main(argv: list[str]) -> None:
+def parser() -> argparse.ArgumentParser:
+    """The command line: REAL FOLDS."""
+    p = argparse.ArgumentParser(
+        description="Re-run stage 2 of the cached strict fold models with other phases."
+    )
+    p.add_argument("real", type=Path, help="the real recordings (a dataset folder)")
+    p.add_argument("folds", type=Path, help="the cache of `personalize_screen.py folds`")
+    return p
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Print the ankle and velocity RMSE per phase fed to stage 2, and the offset bound."""
+    args = parser().parse_args(argv)
     warnings.simplefilter("ignore")
-    real = real_rows(read_datasets([Path(argv[0])]))
-    folds = Path(argv[1])
-    masks = pickle.loads((folds / "masks.pkl").read_bytes())
+    real = real_rows(read_datasets([args.real]))
+    folds = Path(args.folds)
+    masks = fold_masks(real, folds)
     parts = [fold_rows(real, folds, i, m) for i, m in enumerate(masks)]
     frame = pd.concat([p[0] for p in parts], ignore_index=True)
     scored = (time_fraction(frame) >= 0.4) & in_operating_range(frame)
@@ -96,10 +117,10 @@ def main(argv: list[str]) -> None:
             ]
             cells.append(" / ".join(f"{v:.2f}" for v in vals))
         print(f"{name:22s} | {cells[0]} | {cells[1]}", flush=True)
-    _offset_oracle(frame, pd.concat([p[1]["stage 1 (as deployed)"] for p in parts]), scored)
+    offset_oracle(frame, pd.concat([p[1]["stage 1 (as deployed)"] for p in parts]), scored)
 
 
-def _offset_oracle(frame: pd.DataFrame, pred: pd.DataFrame, scored: np.ndarray) -> None:
+def offset_oracle(frame: pd.DataFrame, pred: pd.DataFrame, scored: np.ndarray) -> None:
     """The deployed estimate less each subject's mean error on the scored rows (the strict
     summary's offset bound row, :mod:`anklegait.evaluation.strict.offset_bound`)."""
     bound = offset_removed(frame, pred.reset_index(drop=True), scored)
@@ -112,4 +133,4 @@ def _offset_oracle(frame: pd.DataFrame, pred: pd.DataFrame, scored: np.ndarray) 
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    main()
