@@ -371,7 +371,7 @@ def personalize_cmd(
 
 def _drop_event_phase(model: Path, out: Path) -> None:
     """A fine-tuned model gets no ``event_phase.json``: the blend makes it worse (1.42 ->
-    1.50 % on the strict folds, docs/models.md); say so when the source model had one."""
+    1.50 % on the strict folds, docs/research/event-phase.md); say so when the source model had one."""
     from anklegait.streaming.event_phase import EVENT_PHASE_FILE
 
     stale = out / EVENT_PHASE_FILE
@@ -380,7 +380,7 @@ def _drop_event_phase(model: Path, out: Path) -> None:
     if (model / EVENT_PHASE_FILE).is_file():
         typer.echo(
             f"not copied: {EVENT_PHASE_FILE} (the event-timed phase makes fine-tuned models "
-            "worse; docs/models.md)"
+            "worse; docs/research/event-phase.md)"
         )
 
 

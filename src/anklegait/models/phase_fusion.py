@@ -1,7 +1,7 @@
 """Gait phase from the network, steadied by the time since the last shank event.
 
 On unseen real subjects the network's phase carries a per-trial bias: nearly half of its
-squared error on the strict folds is each trial's mean error (docs/models.md). The
+squared error on the strict folds is each trial's mean error (docs/research/event-phase.md). The
 time-based baseline (:class:`~anklegait.models.baselines.time_based.TimeBasedEstimator`:
 the time since the shank's last forward peak over the mean of the last strides) has no such
 bias on steady treadmill strides, but it has no estimate before a trial's first timed

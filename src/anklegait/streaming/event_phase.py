@@ -24,7 +24,7 @@ _PCT_TO_RAD = 2.0 * math.pi / 100.0
 class PhaseFusionConfig:
     """weight: share (0-1) of the event-timed phase where the timer has an estimate (0: the
     network alone, 1: the timer alone). 0.7 was chosen on the seed-0 strict folds
-    (docs/models.md, *shank-event timing*)."""
+    (docs/research/event-phase.md)."""
 
     weight: float = 0.7
 

@@ -5,13 +5,13 @@ subjects teach a network that a person's shank inclination says nothing about th
 ankle angle. Over the real overground walkers it does: a subject whose shank leans further
 forward than the others' (a more negative sagittal angle) has a larger ankle angle
 (per-subject residuals against the other subjects' mean curves: r = -0.77, slope -1.1 deg
-per deg; over the runners r = 0.32, no such relation; ``scripts/subject_offsets.py``).
+per deg; over the runners r = 0.32, no such relation; ``experiments/subject_offsets.py``).
 :func:`couple_ankle_to_shank` adds ``k`` times each synthetic subject's shank offset to its
 ankle angle while walking (weighted by ``1 - run weight``), so the cohort carries the
 relation. The IMU columns are untouched (the shank does not depend on the ankle), and a
 constant shift leaves the ankle velocity as it is.
 
-Measured on the strict 5-fold protocol (``docs/models.md``): K = -2 took the held-out
+Measured on the strict 5-fold protocol (``docs/research/ankle-limits.md``): K = -2 took the held-out
 walkers' population ankle from 7.52 to 6.55 deg on one fold split and from 7.41 to 8.26 deg
 on another, so it stays off by default.
 """
