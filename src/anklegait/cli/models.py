@@ -371,7 +371,8 @@ def personalize_cmd(
 
 def _drop_event_phase(model: Path, out: Path) -> None:
     """A fine-tuned model gets no ``event_phase.json``: the blend makes it worse (1.42 ->
-    1.50 % on the strict folds, docs/research/event-phase.md); say so when the source model had one."""
+    1.50 % on the strict folds, docs/research/event-phase.md); say so when the source model
+    had one."""
     from anklegait.streaming.event_phase import EVENT_PHASE_FILE
 
     stale = out / EVENT_PHASE_FILE

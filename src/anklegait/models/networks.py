@@ -6,7 +6,8 @@ Both map IMU inputs to a *middle* output (phase, speed) and from it to a *final*
 ``paper`` (seed Table 2): six instantaneous IMU signals -> 6 FC+ReLU hidden layers -> middle
 (p %, v m/s) -> 6 FC+ReLU hidden layers -> final (alpha deg, alpha-dot deg/s); MSE on middle
 plus final in physical units (as the paper's reported losses imply); Adam lr 1e-2, weight
-decay 1e-2, 200 epochs, batch 512. The width is not given by the paper (see ``docs/research/defaults.md``).
+decay 1e-2, 200 epochs, batch 512. The width is not given by the paper (see
+``docs/research/defaults.md``).
 
 ``ours``: a causal 0.4 s history of the shank's sagittal angle and rate; phase as (cos, sin)
 so the loss wraps around; standardised targets so alpha-dot's large numbers do not drown the

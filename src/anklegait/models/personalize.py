@@ -3,8 +3,9 @@
 The population model's input and target scaling are kept; all weights are fine-tuned with a
 small learning rate for a fixed number of epochs (no early stopping by default: picking the
 best epoch on a tail of the calibration, ``val_tail``, chose on a few hundred correlated
-samples and often kept the starting weights; see ``docs/research/personalisation.md``). The calibration rows
-outside complete strides train too, with the population model's phase as their target
+samples and often kept the starting weights; see ``docs/research/personalisation.md``).
+The calibration rows outside complete strides train too, with the population model's phase
+as their target
 (``pseudo_unlabelled``): an overground walk's complete strides, cut at 40 % of the trial,
 hold only stance, and a fine-tune on them alone forgot swing. An optional guard
 (``guard_tail``) keeps the population model when it beats the fine-tune on the last part

@@ -2,8 +2,9 @@
 
 Which real subjects are held out together moves the strict figures: on two splits of the
 13 shared recordings the population ankle RMSE differed by 1.6 deg and the comparison with
-the oracle changed sign (docs/research/strict-protocol.md). One split therefore cannot say whether a model
-*reliably* meets a target or beats the oracle. :func:`repeated_refit_template_cv` runs
+the oracle changed sign (docs/research/strict-protocol.md). One split therefore cannot say
+whether a model *reliably* meets a target or beats the oracle.
+:func:`repeated_refit_template_cv` runs
 :func:`~anklegait.evaluation.strict.folds.refit_template_cv` once per seed (split ``s`` draws its
 folds, templates, cohorts and training seeds from ``s``, exactly as ``--seed s`` does) and
 :func:`summarize_over_splits` reports every strict row as the mean, minimum and maximum of

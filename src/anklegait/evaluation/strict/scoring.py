@@ -108,7 +108,8 @@ def _add_event_timing(
 def _clinic(frame: pd.DataFrame, pred: pd.DataFrame, calib_fraction: float) -> pd.DataFrame:
     """Each subject's clinic calibration fitted on the first ``calib_fraction`` of their
     trials (belt speeds only), applied to their smoothed predictions. The shank-based ankle
-    offset is left out: it made the ankle worse on held-out subjects (``docs/research/ankle-limits.md``)."""
+    offset is left out: it made the ankle worse on held-out subjects
+    (``docs/research/ankle-limits.md``)."""
     calib = time_fraction(frame) < calib_fraction
     out = pred.copy()
     walk = frame.drop(columns=["phase_pct", "ankle_angle_deg", "ankle_velocity_dps"])
