@@ -150,6 +150,25 @@ def to_parquet(
         typer.echo(f"note: {note}")
 
 
+@log_app.command("to-mcap")
+def to_mcap(
+    log: Path = typer.Argument(..., help="Tick log written by 'anklegait run'."),
+    out: Path = typer.Argument(..., help="MCAP file to write (opens in Foxglove, PlotJuggler)."),
+) -> None:
+    """Convert a tick log (also a torn one, after a crash) to MCAP: JSON channels /imu,
+    /estimate, /reference, /motor, /loop, /safety and /meta, stamped with the log's clock."""
+    from anklegait.hardware.log_mcap import log_to_mcap
+
+    try:
+        s = log_to_mcap(log, out)
+    except AnkleGaitError as exc:
+        fail(exc)
+    typer.echo(f"{s.ticks} ticks from {s.chunks} log chunks -> {out}")
+    typer.echo("messages: " + ", ".join(f"{t} {n}" for t, n in s.messages.items()))
+    for note in s.notes:
+        typer.echo(f"note: {note}")
+
+
 @log_app.command("plot")
 def plot(
     log: Path = typer.Argument(..., help="Tick log written by 'anklegait run'."),
