@@ -206,3 +206,12 @@ def test_missing_mcap_names_the_extra(
     monkeypatch.setitem(sys.modules, "mcap.writer", None)  # import fails
     with pytest.raises(MissingExtraError, match=r"pip install 'anklegait\[hardware\]'"):
         log_to_mcap(run_log, tmp_path / "x.mcap")
+
+
+def test_the_health_names_are_the_loops() -> None:
+    """log_mcap copies the loop's health codes (importing the loop costs seconds): hold the
+    copy to the original so it cannot drift silently."""
+    from anklegait.hardware.log_mcap import HEALTH_NAMES
+    from anklegait.hardware.loop import HEALTH_CODES
+
+    assert {code: name for name, code in HEALTH_CODES.items()} == HEALTH_NAMES
