@@ -107,21 +107,21 @@ def bench_loop(seconds: float, rt_priority: int | None = None) -> dict[str, Any]
     from anklegait.hardware.session import SessionConfig, run_session
 
     s = run_session(SessionConfig(loop=LoopConfig(duration_s=seconds), rt_priority=rt_priority))
-    t = s["timing_ms"]
+    t = s.timing_ms
     return {
         "duration_s": seconds,
         "rt_priority": rt_priority,
-        "realtime": s["realtime"],
-        "ticks": s["ticks"],
-        "expected_ticks": s["expected_ticks"],
-        "overruns": s["overruns"],
+        "realtime": s.realtime,
+        "ticks": s.ticks,
+        "expected_ticks": s.expected_ticks,
+        "overruns": s.overruns,
         "p50_step_ms": t["p50_step_ms"],
         "p99_step_ms": t["p99_step_ms"],
         "max_step_ms": t["max_step_ms"],
         "p50_step_cpu_ms": t["p50_step_cpu_ms"],
         "p99_step_cpu_ms": t["p99_step_cpu_ms"],
         "p99_lag_ms": t["p99_lag_ms"],
-        "tracking_rmse_deg": s["tracking_rmse_deg"],
+        "tracking_rmse_deg": s.tracking_rmse_deg,
         "p99_under_half_period": t["p99_step_ms"] < LOOP_PERIOD_MS / 2,
         "p99_cpu_under_half_period": t["p99_step_cpu_ms"] < LOOP_PERIOD_MS / 2,
     }

@@ -14,8 +14,8 @@ from anklegait.report.sections.hardware import hardware_section
 def test_hardware_stage_and_section(tmp_path: Path) -> None:
     settings = HardwareSettings(duration_s=4.0, fault="imu-silence@2.5")
     result = run_hardware(settings, tmp_path / "work")
-    (f,) = result.summary["faults"]
-    assert f["kind"] == "imu-silence" and f["detected_s"] is not None
+    (f,) = result.summary.faults
+    assert f.kind == "imu-silence" and f.detected_s is not None
     assert result.model_dir is None  # no trained model: the labels replay
     report = Report(tmp_path / "report", title="t")
     hardware_section(report, result)

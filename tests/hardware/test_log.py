@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -14,6 +15,7 @@ import pandas as pd
 import pytest
 
 from anklegait.hardware.log import LogFormatError, TickLog, log_to_parquet, read_log
+from anklegait.hardware.session import SUMMARY_KEYS
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -146,3 +148,15 @@ def test_sigterm_stops_cleanly_motor_first(tmp_path: Path) -> None:
     c = read_log(log)
     assert c.torn_tail_bytes == 0 and len(c.frame) == s["ticks"]
     assert c.summary is not None and c.summary["timing_ms"] == s["timing_ms"]
+    # the log's summary chunk is written before the simulated devices stop: no sim_errors
+    assert list(s) == list(SUMMARY_KEYS) and list(c.summary) == list(SUMMARY_KEYS[:-1])
+
+
+def test_summary_keys_are_the_documented_json() -> None:
+    """docs/hardware.md lists the --json keys (``--json OUT`` writes ...): the same, in order."""
+    text = (ROOT / "docs" / "hardware.md").read_text(encoding="utf-8")
+    para = text.split("`--json OUT` writes ", 1)[1].split(" In Python", 1)[0]
+    nested = {"kind", "injected_s", "duration_s", "detected_s", "safe_state_s", "recovered_s"}
+    nested |= {"reason", "run", "startup", "shutdown"}
+    named = [k for k in re.findall(r"`(\w+)`", para) if k not in nested]
+    assert named == list(SUMMARY_KEYS)

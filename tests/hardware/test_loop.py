@@ -15,7 +15,7 @@ import pytest
 from anklegait.hardware.log import read_log
 from anklegait.hardware.loop import LoopConfig
 from anklegait.hardware.safety import SafetyConfig
-from anklegait.hardware.session import SessionConfig, run_session
+from anklegait.hardware.session import FaultMatch, SessionConfig, SessionSummary, run_session
 from anklegait.hardware.simulated.faults import Fault, parse_fault
 from anklegait.hardware.simulated.trial import ImuTrial
 
@@ -24,7 +24,7 @@ SAFE_WITHIN_S = 0.1
 
 def _run(
     trial: ImuTrial, tmp_path: Any, duration: float, faults: list[Fault], **safety: Any
-) -> tuple[dict[str, Any], dict[str, Any]]:
+) -> tuple[SessionSummary, dict[str, Any]]:
     cfg = SessionConfig(
         loop=LoopConfig(duration_s=duration, safety=SafetyConfig(**safety)),
         faults=faults,
@@ -45,18 +45,18 @@ def _safe_commands(sim_motor: Any, t0: float) -> list[tuple[float, str, Any]]:
 
 def test_closed_loop_tracks_without_faults(trial: ImuTrial, tmp_path: Any) -> None:
     s, _sims = _run(trial, tmp_path, 2.0, [])
-    assert s["expected_ticks"] == 200
-    assert s["ticks"] + s["missed_slots"] >= 199
-    assert s["parse_errors"] == 0 and s["resyncs"] == 0
-    reasons = [e["reason"] for e in s["events"]]
-    assert s["faults"] == [] and reasons[0] == "startup" and reasons[-1] == "shutdown"
+    assert s.expected_ticks == 200
+    assert s.ticks + s.missed_slots >= 199
+    assert s.parse_errors == 0 and s.resyncs == 0
+    reasons = [e.reason for e in s.events]
+    assert s.faults == [] and reasons[0] == "startup" and reasons[-1] == "shutdown"
     # no fault injected: only a late OS (data not read for 50 ms) may make it hold briefly
     assert set(reasons[1:-1]) <= {"imu-stale", "motor-stale", "estimator-unhealthy"}
-    startup = s["events"][0]
-    assert startup["safe_state_s"] is not None and 0.2 <= startup["recovered_s"] < 1.5
-    assert s["tracking_rmse_deg"] < 8.0
-    assert 3.0 < s["max_command_deg"] <= 50.0
-    log = read_log(s["log"]).frame
+    startup = s.events[0]
+    assert startup.safe_state_s is not None and 0.2 <= startup.recovered_s < 1.5
+    assert s.tracking_rmse_deg < 8.0
+    assert 3.0 < s.max_command_deg <= 50.0
+    log = read_log(s.log).frame
     run = log[log["state"] == 0]
     assert len(run) >= 10  # (a very busy OS can make it hold for part of the run)
     assert run["command_sent"].all() and run["command_deg"].notna().all()
@@ -71,7 +71,7 @@ RECOVERABLE = {
 }
 
 
-def _safe_in_time(f: dict[str, Any], log: Any, stop: bool = False) -> None:
+def _safe_in_time(f: FaultMatch, log: Any, stop: bool = False) -> None:
     """During the fault, every tick from 100 ms after the onset on is safe (or stopped).
 
     A soft real-time loop can keep a wall-clock promise only while the OS runs it on time.
@@ -79,13 +79,13 @@ def _safe_in_time(f: dict[str, Any], log: Any, stop: bool = False) -> None:
     checked from the onset; in any case they are checked from the first tick the loop ran
     after the onset, and every tick from the 11th on must be safe.
     """
-    end = math.inf if stop else f["injected_s"] + f["duration_s"]
-    window = log[(log["t_s"] >= f["injected_s"]) & (log["t_s"] <= end)].reset_index(drop=True)
+    end = math.inf if stop else f.injected_s + f.duration_s
+    window = log[(log["t_s"] >= f.injected_s) & (log["t_s"] <= end)].reset_index(drop=True)
     assert len(window) >= 3, f  # the loop ran during the fault
     t_first = window["t_s"].iloc[0]
     due = (window["t_s"] >= t_first + SAFE_WITHIN_S) | (window.index >= 10)
     if window["lag_ms"].iloc[:11].max() < 5.0:
-        due |= window["t_s"] >= f["injected_s"] + SAFE_WITHIN_S
+        due |= window["t_s"] >= f.injected_s + SAFE_WITHIN_S
     assert (window.loc[due, "state"] != 0).all(), (f, window.loc[due, ["t_s", "state"]])
     if stop:  # stopped for good once stopped
         states = window["state"].to_numpy()
@@ -109,17 +109,17 @@ def _longest_safe_run(cmds: list[tuple[float, str, Any]], mode: str) -> int:
     return best
 
 
-def _check_safe_on_device(s: dict[str, Any], sims: dict[str, Any], mode: str) -> None:
+def _check_safe_on_device(s: SessionSummary, sims: dict[str, Any], mode: str) -> None:
     cmds = _safe_commands(sims["sim_motor"], sims["t0"])
-    log = read_log(s["log"]).frame
-    for f in s["faults"]:
+    log = read_log(s.log).frame
+    for f in s.faults:
         _safe_in_time(f, log)
         # the motor itself received the safe commands the loop sent during the fault, in
         # order (arrival times are not used: a busy device process reads late, in batches)
-        end = f["injected_s"] + f["duration_s"]
-        sent = log[(log["t_s"] >= f["injected_s"]) & (log["t_s"] <= end)]
+        end = f.injected_s + f.duration_s
+        sent = log[(log["t_s"] >= f.injected_s) & (log["t_s"] <= end)]
         n_safe = int(((sent["state"] != 0) & (sent["command_sent"] == 1)).sum())
-        during = [c for c in cmds if f["injected_s"] <= c[0] <= end + 1.0]
+        during = [c for c in cmds if f.injected_s <= c[0] <= end + 1.0]
         assert n_safe >= 1 and _longest_safe_run(during, mode) >= min(n_safe, 5), f
         after = log[log["t_s"] > end]
         assert (after["state"] == 0).any(), f  # recovered without a restart
@@ -131,14 +131,14 @@ def test_recoverable_faults_safe_within_100ms_then_recover(
 ) -> None:
     faults = [parse_fault(x) for x in RECOVERABLE[mode]]
     s, sims = _run(trial, tmp_path, faults[-1].end_s + 1.5, faults, safe_mode=mode)
-    assert [f["kind"] for f in s["faults"]] == [f.kind for f in faults]
+    assert [f.kind for f in s.faults] == [f.kind for f in faults]
     _check_safe_on_device(s, sims, mode)
-    reasons = {f["kind"]: f["reason"] for f in s["faults"]}
+    reasons = {f.kind: f.reason for f in s.faults}
     assert reasons["imu-nan"] in ("imu-invalid", "estimator-unhealthy", "imu-stale", None)
     if mode == "hold":
         assert reasons["link-loss"] in ("imu-stale", None)  # None: already safe at the onset
-        assert s["parse_errors"] > 0 and s["link_reopens"] >= 1
-    log = read_log(s["log"]).frame
+        assert s.parse_errors > 0 and s.link_reopens >= 1
+    log = read_log(s.log).frame
     sent = log[log["command_sent"] == 1]
     assert sent["command_deg"].dropna().abs().max() <= 50.0
     # a NaN never reaches the motor: every position command on the wire is a number
@@ -152,9 +152,9 @@ def test_recoverable_faults_safe_within_100ms_then_recover(
 @pytest.mark.parametrize("kind", ["motor-fault", "over-temperature", "over-current"])
 def test_motor_faults_stop_and_stay_stopped(trial: ImuTrial, tmp_path: Any, kind: str) -> None:
     s, sims = _run(trial, tmp_path, 1.3, [parse_fault(f"{kind}@0.5")])
-    (f,) = s["faults"]
-    assert f["reason"] == kind and f["recovered_s"] is None
-    _safe_in_time(f, read_log(s["log"]).frame, stop=True)
+    (f,) = s.faults
+    assert f.reason == kind and f.recovered_s is None
+    _safe_in_time(f, read_log(s.log).frame, stop=True)
     cmds = _safe_commands(sims["sim_motor"], sims["t0"])
     # commands still in flight (sent before the stop, read late by the busy device) aside
     # in arrival order (a busy device process reads late, in batches): once the zero current
@@ -163,7 +163,7 @@ def test_motor_faults_stop_and_stay_stopped(trial: ImuTrial, tmp_path: Any, kind
     last_pos = max(i for i, c in enumerate(names) if c[0] == "set_position")
     tail = names[last_pos + 1 :]
     assert len(tail) >= 5 and all(c == ("set_current", 0.0) for c in tail)
-    assert s["final_state"] == "stop"
+    assert s.final_state == "stop"
 
 
 def test_dry_run_never_commands(trial: ImuTrial, tmp_path: Any) -> None:
@@ -174,8 +174,8 @@ def test_dry_run_never_commands(trial: ImuTrial, tmp_path: Any) -> None:
     s = run_session(cfg, keep_sims=sims)
     names = {c.name for _, c in sims["sim_motor"].received}
     assert names == {"get_values"}
-    assert s["ticks"] > 10 and s["dry_run"] is True
-    log = read_log(s["log"]).frame
+    assert s.ticks > 10 and s.dry_run is True
+    log = read_log(s.log).frame
     ran = log[log["state"] == 0]
     assert (ran["command_sent"] == 1).all()  # computed and "sent" to the offline device only
     assert ran.empty or ran["command_deg"].notna().all()
@@ -183,16 +183,16 @@ def test_dry_run_never_commands(trial: ImuTrial, tmp_path: Any) -> None:
 
 def test_motor_link_loss_recovers_with_safe_commands_first(trial: ImuTrial, tmp_path: Any) -> None:
     s, sims = _run(trial, tmp_path, 2.5, [parse_fault("motor-link-loss@0.8:0.3")])
-    (f,) = s["faults"]
+    (f,) = s.faults
     # motor-stale, or whichever check a busy OS let fire first (None: already safe at onset)
-    assert f["reason"] in ("motor-stale", "imu-stale", "estimator-unhealthy", None)
-    assert s["link_reopens"] >= 1
-    log = read_log(s["log"]).frame
-    assert (log[log["t_s"] > f["injected_s"] + f["duration_s"]]["state"] == 0).any()
-    f["recovered_s"] = log[(log["t_s"] > 1.1) & (log["state"] == 0)]["t_s"].iloc[0]
+    assert f.reason in ("motor-stale", "imu-stale", "estimator-unhealthy", None)
+    assert s.link_reopens >= 1
+    log = read_log(s.log).frame
+    assert (log[log["t_s"] > f.injected_s + f.duration_s]["state"] == 0).any()
+    recovered = log[(log["t_s"] > 1.1) & (log["state"] == 0)]["t_s"].iloc[0]
     cmds = _safe_commands(sims["sim_motor"], sims["t0"])
-    back = [c for c in cmds if c[0] > f["injected_s"] + f["duration_s"]]
+    back = [c for c in cmds if c[0] > f.injected_s + f.duration_s]
     assert back, "no command reached the motor after the link came back"
     # until the loop has recovered, what reaches the re-opened link is the hold command
-    held = [c for c in back if c[0] < f["recovered_s"] - 0.02]
+    held = [c for c in back if c[0] < recovered - 0.02]
     assert held and len({round(v, 3) for _, name, v in held if name == "set_position"}) == 1

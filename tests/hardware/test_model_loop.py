@@ -16,6 +16,7 @@ from typer.testing import CliRunner
 from anklegait.cli import app
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.hardware.log import read_log
+from anklegait.hardware.session import SUMMARY_KEYS
 from anklegait.runtime.spec import Dense, RuntimeModel
 
 
@@ -57,6 +58,7 @@ def test_run_sim_with_the_streaming_estimator(tmp_path: Path) -> None:
     s = json.loads(out.read_text())
     assert s["estimator"] == "StreamingEstimator"
     assert s["ticks"] > 20 and s["max_command_deg"] <= 50.0  # (a busy OS skips slots)
+    assert list(s) == list(SUMMARY_KEYS)  # the --json contract, sim_errors included
     log = read_log(s["log"]).frame
     assert log["est_ankle_angle_deg"].notna().mean() > 0.9  # the network ran on the samples
     during = log[(log["t_s"] >= 1.1) & (log["t_s"] <= 1.3)]

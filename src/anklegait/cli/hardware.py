@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import typer
 from rich.console import Console
@@ -12,6 +12,9 @@ from rich.table import Table
 
 from anklegait.cli._common import fail, write_json
 from anklegait.errors import AnkleGaitError
+
+if TYPE_CHECKING:
+    from anklegait.hardware.session import SessionSummary
 
 console = Console(stderr=True)
 log_app = typer.Typer(help="Tick logs of 'anklegait run': convert and plot.", no_args_is_help=True)
@@ -31,7 +34,7 @@ def _recorded(folder: Path) -> Any:
     return first_trial(read_dataset(folder))
 
 
-def _summary_table(s: dict[str, Any]) -> Table:
+def _summary_table(s: SessionSummary) -> Table:
     t = Table(title="anklegait run summary")
     t.add_column("quantity")
     t.add_column("value", justify="right")
@@ -40,14 +43,14 @@ def _summary_table(s: dict[str, Any]) -> Table:
         "motor_replies", "link_reopens", "tracking_rmse_deg", "p99_step_ms",
         "max_command_deg", "final_state", "stopped_by", "log",
     ):  # fmt: skip
-        t.add_row(key, str(s.get(key)))
-    for k, v in s.get("timing_ms", {}).items():
+        t.add_row(key, str(getattr(s, key)))
+    for k, v in s.timing_ms.items():
         t.add_row(f"timing {k}", str(v))
-    for f in s["faults"]:
+    for f in s.faults:
         t.add_row(
-            f"fault {f['kind']}",
-            f"injected {f['injected_s']} s, detected {f['detected_s']}, "
-            f"safe {f['safe_state_s']}, recovered {f['recovered_s']}",
+            f"fault {f.kind}",
+            f"injected {f.injected_s} s, detected {f.detected_s}, "
+            f"safe {f.safe_state_s}, recovered {f.recovered_s}",
         )
     return t
 
@@ -130,7 +133,7 @@ def run(
         fail(exc)
     console.print(_summary_table(summary))
     if json_out is not None:
-        write_json(json_out, summary)
+        write_json(json_out, summary.to_json())
 
 
 @log_app.command("to-parquet")

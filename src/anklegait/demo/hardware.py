@@ -9,12 +9,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from anklegait.demo._settings import DemoSettingsError
 
 if TYPE_CHECKING:
     from anklegait.hardware.log import LogContents
+    from anklegait.hardware.session import SessionSummary
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,7 @@ class HardwareResult:
 
     settings: HardwareSettings
     seed: int
-    summary: dict[str, Any]
+    summary: SessionSummary
     log: LogContents
     model_dir: Path | None = None
 
@@ -77,4 +78,4 @@ def run_hardware(
         estimator = StreamingEstimator(load_runtime_model(model_dir))
     s = run_session(cfg, estimator)
     used = model_dir if estimator is not None else None
-    return HardwareResult(settings, seed, s, read_log(s["log"]), used)
+    return HardwareResult(settings, seed, s, read_log(s.log), used)

@@ -174,7 +174,7 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
         def hardware() -> dict[str, Any]:
             res = run_hardware(HardwareSettings.preset(**modes), work / "hardware", seed, model_dir)
             hardware_section(report, res)
-            return res.summary
+            return res.summary.to_json()
 
         result.results["hardware"] = _timed(result, "hardware loop (simulated devices)", hardware)
     _finish(report, cfg, result)

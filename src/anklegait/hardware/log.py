@@ -19,15 +19,19 @@ import threading
 import time
 import zlib
 from collections import deque
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
 
 from anklegait._json import dumps
 from anklegait.errors import AnkleGaitError
+
+if TYPE_CHECKING:
+    from anklegait.hardware.session import SessionSummary
 
 MAGIC = b"AGCK"
 _HEAD = struct.Struct("<4scII")
@@ -116,11 +120,13 @@ class TickLog:
         self._pack()
         self._idle.wait(timeout_s)
 
-    def write_summary(self, summary: dict[str, Any]) -> None:
-        """Append the run's summary (timing statistics, faults) as a JSON chunk."""
+    def write_summary(self, summary: SessionSummary | Mapping[str, Any]) -> None:
+        """Append the run's summary (timing statistics, faults) as a JSON chunk (a
+        :class:`~anklegait.hardware.session.SessionSummary` as its ``to_json()``)."""
+        body = summary if isinstance(summary, Mapping) else summary.to_json()
         self._pack()
         if self._fd >= 0:
-            self._enqueue(_chunk(b"S", dumps(summary, indent=None).encode()), 0)
+            self._enqueue(_chunk(b"S", dumps(body, indent=None).encode()), 0)
         self._idle.wait(5.0)
 
     def close(self) -> None:

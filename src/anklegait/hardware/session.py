@@ -3,7 +3,8 @@
 :func:`run_session` is what ``anklegait run`` calls. With ``sim=True`` it starts a simulated
 IMU (a synthetic trial's WIT bytes) and a simulated motor (the CubeMars protocol answered
 from the plant) on pseudo-terminals; the host opens them with the same serial transport as
-real ports. The summary dict is the ``--json`` contract.
+real ports. The summary (:class:`SessionSummary`, JSON through
+:meth:`SessionSummary.to_json`, keys :data:`SUMMARY_KEYS`) is the ``--json`` contract.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import tempfile
 import time
 from collections.abc import Callable, Iterator
 from contextlib import ExitStack, contextmanager
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -108,34 +109,115 @@ def _align(t0: float, estimator: Any, sp: SimProcess | None) -> float:
     return offset
 
 
-def match_faults(faults: list[Fault], events: list[FaultEvent], t0: float) -> list[dict[str, Any]]:
+@dataclass(frozen=True)
+class FaultMatch:
+    """One injected fault (onset and duration, s of loop time) and the first supervisor event
+    detected in its window: when detected, when the safe command went out, when ``run``
+    resumed (s, rounded to 0.1 ms) and why; None where no event matched, or it did not
+    recover."""
+
+    kind: str
+    injected_s: float
+    duration_s: float
+    detected_s: float | None = None
+    safe_state_s: float | None = None
+    recovered_s: float | None = None
+    reason: str | None = None
+
+
+def _r4(x: float | None) -> float | None:
+    return None if x is None else round(x, 4)
+
+
+def match_faults(faults: list[Fault], events: list[FaultEvent], t0: float) -> list[FaultMatch]:
     """Pair each injected fault with the first event detected in its window (times in s)."""
     out = []
     used: set[int] = set()
     for f in sorted(faults, key=lambda f: f.start_s):
-        row: dict[str, Any] = {
-            "kind": f.kind,
-            "injected_s": round(f.start_s, 4),
-            "duration_s": f.duration_s,
-            "detected_s": None,
-            "safe_state_s": None,
-            "recovered_s": None,
-            "reason": None,
-        }
+        row = FaultMatch(f.kind, round(f.start_s, 4), f.duration_s)
         for i, e in enumerate(events):
             if i in used or e.reason in ("shutdown", "startup"):
                 continue
             if f.start_s - 0.02 <= e.detected_s <= f.start_s + MATCH_WINDOW_S:
                 used.add(i)
-                row.update(
+                row = replace(
+                    row,
                     detected_s=round(e.detected_s, 4),
-                    safe_state_s=None if e.safe_state_s is None else round(e.safe_state_s, 4),
-                    recovered_s=None if e.recovered_s is None else round(e.recovered_s, 4),
+                    safe_state_s=_r4(e.safe_state_s),
+                    recovered_s=_r4(e.recovered_s),
                     reason=e.reason,
                 )
                 break
         out.append(row)
     return out
+
+
+#: The keys of :meth:`SessionSummary.to_json` (``anklegait run --json``, ``docs/hardware.md``),
+#: in order; ``sim_errors`` only after a simulated run.
+SUMMARY_KEYS: tuple[str, ...] = (
+    "ticks", "expected_ticks", "overruns", "missed_slots", "parse_errors", "resyncs",
+    "dropped_bytes", "imu_samples", "motor_replies", "link_reopens", "tracking_rmse_deg",
+    "p99_step_ms", "timing_ms", "max_command_deg", "faults", "events", "final_state",
+    "stopped_by", "dry_run", "log", "physics", "estimator", "realtime", "sim_errors",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class SessionSummary:
+    """What a run did (:func:`run_session`); figures rounded to 0.1 ms / 1e-4 deg, None where
+    there is nothing to measure (no tick ran)."""
+
+    #: Ticks the loop executed, and the ticks its duration asks for (rate x duration).
+    ticks: int
+    expected_ticks: int
+    #: Steps longer than the period or slots missed, and the slots skipped entirely.
+    overruns: int
+    missed_slots: int
+    #: Checksum errors, resynchronisations and bytes dropped, both links together.
+    parse_errors: int
+    resyncs: int
+    dropped_bytes: int
+    #: IMU samples and motor replies received; links re-opened (both devices).
+    imu_samples: int
+    motor_replies: int
+    link_reopens: int
+    #: RMS of command - encoder angle over ``run`` ticks (deg).
+    tracking_rmse_deg: float | None
+    #: 99th percentile of the step wall time (ms), also in ``timing_ms``.
+    p99_step_ms: float | None
+    #: p50/p99/max of step wall time, step CPU time and start lag (ms), by name.
+    timing_ms: dict[str, float | None]
+    #: Largest |command| (deg).
+    max_command_deg: float | None
+    #: Per injected fault, the event that answered it.
+    faults: list[FaultMatch]
+    #: Every departure from ``run`` (``startup`` and ``shutdown`` included; s of loop time).
+    events: list[FaultEvent]
+    #: The supervisor's last state (``run``, ``safe``, ``stop``) and what ended the loop.
+    final_state: str
+    stopped_by: str | None
+    dry_run: bool
+    #: The tick log's path.
+    log: str
+    #: The simulated plant and what it used (``{"plant": "hardware"}`` on real ports).
+    physics: dict[str, Any]
+    #: The estimator's class name.
+    estimator: str
+    #: Whether the loop ran under SCHED_FIFO.
+    realtime: bool
+    #: The simulated devices' errors (after a simulated run; None on hardware, and in the
+    #: summary the tick log holds, which is written before the devices' process stops).
+    sim_errors: list[str] | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """The ``--json`` object (keys :data:`SUMMARY_KEYS`; ``sim_errors`` only when set)."""
+        out = {k: getattr(self, k) for k in SUMMARY_KEYS[:-1]}
+        out["faults"] = [asdict(f) for f in self.faults]
+        out["events"] = [asdict(e) for e in self.events]
+        out["timing_ms"] = dict(self.timing_ms)
+        if self.sim_errors is not None:
+            out["sim_errors"] = list(self.sim_errors)
+        return out
 
 
 def _signals(loop: ControlLoop) -> Callable[[], None]:
@@ -164,8 +246,8 @@ def run_session(
     on_tick: Callable[[TickView], None] | None = None,
     on_loop: Callable[[ControlLoop], None] | None = None,
     keep_sims: dict[str, Any] | None = None,
-) -> dict[str, Any]:
-    """Run the loop; return the summary (also the ``--json`` content). ``keep_sims``, if
+) -> SessionSummary:
+    """Run the loop; return the summary (``--json``: its ``to_json()``). ``keep_sims``, if
     given, receives the simulated devices and the loop's start time (for tests)."""
     clock = time.monotonic
     log_path = cfg.log_path or Path(tempfile.mkdtemp(prefix="anklegait-run-")) / "run.aglog"
@@ -238,8 +320,7 @@ def run_session(
     if keep_sims is not None and sp is not None:  # the child has stopped: reports are in
         keep_sims.update(sim_imu=sp.report("imu"), sim_motor=sp.report("motor"), t0=loop.t0)
     if sp is not None:
-        errors = [r.error for r in sp.reports if r.error]
-        summary["sim_errors"] = errors
+        summary = replace(summary, sim_errors=[r.error for r in sp.reports if r.error])
     return summary
 
 
@@ -250,37 +331,37 @@ def _summary(
     motor: CubeMarsActuator,
     log_path: Path,
     meta: dict[str, Any],
-) -> dict[str, Any]:
+) -> SessionSummary:
     st = loop.stats
     dur = loop.config.duration_s
     ps = imu.stats
     timing = st.timing()
-    out: dict[str, Any] = {
-        "ticks": st.ticks,
-        "expected_ticks": round(dur * loop.config.rate_hz) if dur else st.ticks,
-        "overruns": st.overruns,
-        "missed_slots": st.missed_slots,
-        "parse_errors": ps.checksum_errors + motor.stats.checksum_errors,
-        "resyncs": ps.resyncs + motor.stats.resyncs,
-        "dropped_bytes": ps.dropped_bytes + motor.stats.dropped_bytes,
-        "imu_samples": imu.samples_received,
-        "motor_replies": motor.values_received,
-        "link_reopens": imu.reopens + motor.reopens,
-        "tracking_rmse_deg": _r(st.tracking_rmse_deg()),
-        "p99_step_ms": _r(timing.get("p99_step_ms", math.nan)),
-        "timing_ms": {k: _r(v) for k, v in timing.items()},
-        "max_command_deg": _r(st.max_command_deg),
-        "faults": match_faults(cfg.faults, loop.supervisor.events, loop.t0),
-        "events": [e.__dict__ for e in loop.supervisor.events],
-        "final_state": loop.supervisor.state.name.lower(),
-        "stopped_by": loop.stop_reason,
-        "dry_run": loop.config.dry_run,
-        "log": str(log_path),
-        "physics": meta["physics"],
-        "estimator": meta["estimator"],
-        "realtime": meta.get("realtime", False),
-    }
-    return out
+    events = loop.supervisor.events
+    return SessionSummary(
+        ticks=st.ticks,
+        expected_ticks=round(dur * loop.config.rate_hz) if dur else st.ticks,
+        overruns=st.overruns,
+        missed_slots=st.missed_slots,
+        parse_errors=ps.checksum_errors + motor.stats.checksum_errors,
+        resyncs=ps.resyncs + motor.stats.resyncs,
+        dropped_bytes=ps.dropped_bytes + motor.stats.dropped_bytes,
+        imu_samples=imu.samples_received,
+        motor_replies=motor.values_received,
+        link_reopens=imu.reopens + motor.reopens,
+        tracking_rmse_deg=_r(st.tracking_rmse_deg()),
+        p99_step_ms=_r(timing.get("p99_step_ms", math.nan)),
+        timing_ms={k: _r(v) for k, v in timing.items()},
+        max_command_deg=_r(st.max_command_deg),
+        faults=match_faults(cfg.faults, events, loop.t0),
+        events=[replace(e) for e in events],  # copies: the supervisor's own are mutable
+        final_state=loop.supervisor.state.name.lower(),
+        stopped_by=loop.stop_reason,
+        dry_run=loop.config.dry_run,
+        log=str(log_path),
+        physics=meta["physics"],
+        estimator=meta["estimator"],
+        realtime=meta.get("realtime", False),
+    )
 
 
 def _r(x: float) -> float | None:

@@ -27,7 +27,7 @@ def hardware_section(report: Report, result: HardwareResult) -> None:
         f"--seed {seed}`: the simulated CMP10A streams a synthetic trial's WIT bytes and the "
         "simulated AK10-9 answers the CubeMars protocol from the prosthesis plant, each on a "
         "pseudo-terminal served by a child process; the loop reads them through pyserial and "
-        f"the same parsers as on hardware. Estimator: {s['estimator']}"
+        f"the same parsers as on hardware. Estimator: {s.estimator}"
         + (
             f" of the demo's trained model ({model_dir}, `--model`)."
             if model_dir is not None
@@ -39,19 +39,12 @@ def hardware_section(report: Report, result: HardwareResult) -> None:
         "ticks", "expected_ticks", "overruns", "parse_errors", "resyncs", "tracking_rmse_deg",
         "p99_step_ms", "max_command_deg", "final_state",
     )  # fmt: skip
-    sec.table(["quantity", "value"], [[k, s[k]] for k in keys])
+    sec.table(["quantity", "value"], [[k, getattr(s, k)] for k in keys])
     sec.table(
         ["fault", "injected (s)", "detected (s)", "safe state (s)", "recovered (s)", "check"],
         [
-            [
-                f["kind"],
-                f["injected_s"],
-                f["detected_s"],
-                f["safe_state_s"],
-                f["recovered_s"],
-                f["reason"],
-            ]
-            for f in s["faults"]
+            [f.kind, f.injected_s, f.detected_s, f.safe_state_s, f.recovered_s, f.reason]
+            for f in s.faults
         ],
     )
     plot_log(result.log, report.path("hardware_run.png"), title="anklegait run --sim")
