@@ -40,6 +40,21 @@ def test_numpy_dataclasses_sets_and_paths_are_written_as_json(tmp_path: Path) ->
     assert isinstance(back["n"], int) and out.read_text().startswith("{\n  ")
 
 
+@dataclass(frozen=True)
+class _Typed:
+    """A typed result: written as its to_json(), not field by field."""
+
+    rows: dict[str, float]
+
+    def to_json(self) -> dict[str, object]:
+        return {"labelled": self.rows, "n": len(self.rows)}
+
+
+def test_a_dataclass_with_to_json_is_written_as_that(tmp_path: Path) -> None:
+    out = write_json(tmp_path / "t.json", {"result": _Typed({"a": np.float64(1.5)})})
+    assert json.loads(out.read_text()) == {"result": {"labelled": {"a": 1.5}, "n": 1}}
+
+
 def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path: Path) -> None:
 
     path = write_json(tmp_path / "out.json", {"a": 1})

@@ -19,13 +19,16 @@ import numpy as np
 
 def json_default(value: Any) -> Any:
     """JSON form of what :mod:`json` cannot write: numpy scalars and arrays as numbers and
-    lists, dataclasses as dicts, sets as sorted lists, anything else (paths) as text."""
+    lists, a dataclass with a ``to_json()`` method (the package's typed results) as what it
+    returns, other dataclasses as dicts, sets as sorted lists, anything else (paths) as
+    text."""
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, np.ndarray):
         return value.tolist()
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return dataclasses.asdict(value)
+        to_json = getattr(value, "to_json", None)
+        return to_json() if callable(to_json) else dataclasses.asdict(value)
     if isinstance(value, set | frozenset):
         return sorted(value, key=str)
     return str(value)

@@ -217,17 +217,21 @@ def test_cv_repeats_runs_one_strict_split_per_seed_and_prints_the_summary(tmp_pa
     from anklegait.data import write_dataset
     from anklegait.data.synth import synthesize_cohort
     from anklegait.evaluation.strict import repeated
+    from anklegait.evaluation.strict.rows import POPULATION_LAST60_ROW, StrictSummary
+    from anklegait.evaluation.subject_stats import SubjectSummary
 
     seen: dict[str, object] = {}
-    pop = "population (smoothed), last 60 %"
-    row = {"pooled": {"phase_pct": 2.0, "ankle_angle_deg": 7.0}, "per_subject": {}}
+    pop = POPULATION_LAST60_ROW.label
+    row = SubjectSummary({}, {"phase_pct": 2.0, "ankle_angle_deg": 7.0}, {}, 0.95, 0, 0)
 
-    def fake(est: object, ds: object, folds: object, seeds: list[int], *args: object) -> dict:
+    def fake(
+        est: object, ds: object, folds: object, seeds: list[int], *args: object
+    ) -> repeated.RepeatedResult:
         seen["seeds"], seen["est_seed"] = seeds, est.get_params()["seed"]  # type: ignore[attr-defined]
-        stricts = [{pop: row} for _ in seeds]
+        stricts = [StrictSummary({POPULATION_LAST60_ROW.id: row}) for _ in seeds]
         over = repeated.summarize_over_splits(stricts, seeds)
-        splits = [{"pooled": {"n_samples": 1, "rmse": {}}} for _ in seeds]
-        return {"seeds": seeds, "splits": splits, "over_splits": over, "wall_s": 1.0}
+        splits = [{"pooled": {"n_samples": 1, "rmse": {}}, "strict": st} for st in stricts]
+        return repeated.RepeatedResult(seeds, splits, over, 1.0)
 
     monkeypatch.setattr(repeated, "repeated_refit_template_cv", fake)
     ds = synthesize_cohort(n_subjects=2, speeds_mps=(1.0,), ramps=False, seed=0)
@@ -238,10 +242,12 @@ def test_cv_repeats_runs_one_strict_split_per_seed_and_prints_the_summary(tmp_pa
     assert res.exit_code == 0, res.output
     assert seen["seeds"] == [4, 5, 6]
     assert "over the splits" in res.output and "per split" in res.output
-    assert json.loads(out.read_text())["over_splits"]["rows"][pop]["targets"]["phase_pct"] == {
+    data = json.loads(out.read_text())
+    assert data["over_splits"]["rows"][pop]["targets"]["phase_pct"] == {
         "target": 1.5,
         "met_in": 0,
     }
+    assert list(data["splits"][0]["strict"]) == [pop, "trials_outside_range"]
     bad = runner.invoke(app, ["cv", "--data", str(folder), "--repeats", "2"])
     assert bad.exit_code != 0 and "--refit-template" in " ".join(bad.output.split())
 

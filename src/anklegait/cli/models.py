@@ -312,16 +312,16 @@ def _repeated_cv(
         res = repeated_refit_template_cv(
             est, ds, folds, seeds, backend, workers, synth_kwargs, options
         )
-    over = res.get("over_splits")
-    if over:
+    over = res.over_splits
+    if over is not None:
         print_table(mt.OVER_SPLITS_HEADER, mt.over_splits_rows(over), "over the splits", console)
-        if over["oracle"]:
+        if over.oracle:
             rows = mt.oracle_split_rows(over)
             print_table(mt.ORACLE_SPLITS_HEADER, rows, "population vs oracle", console)
-    print_table(mt.SPLIT_HEADER, mt.split_rows(seeds, res["splits"]), "per split", console)
-    console.print(f"wall time {res['wall_s']:.1f} s")
+    print_table(mt.SPLIT_HEADER, mt.split_rows(seeds, res.splits), "per split", console)
+    console.print(f"wall time {res.wall_s:.1f} s")
     if json_out:
-        write_json(json_out, res)
+        write_json(json_out, res.to_json())
 
 
 def _strict_options(use_filter: bool, personalize: bool) -> Any:

@@ -29,6 +29,7 @@ from anklegait.data.dataset import Dataset
 from anklegait.evaluation.cv import CvResult, cross_validate, eligible_rows
 
 if TYPE_CHECKING:
+    from anklegait.evaluation.strict.rows import StrictSummary
     from anklegait.models.estimator import NetworkEstimator
 
 #: Issue 11 targets on unseen real subjects (RMSE; ``docs/models.md``; issue 3 had 2.5 % for
@@ -228,21 +229,25 @@ def _rmse(m: dict[str, Any]) -> dict[str, float | None]:
     return dict(m.get("pooled", m)["rmse"])
 
 
-def _strict_summary(summary: dict[str, Any], strict: dict[str, Any]) -> None:
+def _strict_summary(summary: dict[str, Any], strict: StrictSummary) -> None:
     """The targets table's rows from the strict folds (no leakage), with the intervals: on
     all trials, and on the trials inside the specified speed range."""
-    from anklegait.evaluation.strict.rows import PERSONAL_RANGE_ROW, POP_RANGE_ROW
+    from anklegait.evaluation.strict.rows import (
+        PERSONAL_LAST60_ROW,
+        PERSONAL_RANGE_ROW,
+        POP_RANGE_ROW,
+        POPULATION_LAST60_ROW,
+    )
 
-    pop = strict["population (smoothed), last 60 %"]
-    per = strict["personalised fine-tune (smoothed), last 60 %"]
-    summary["population_last60"] = pop["pooled"]
-    summary["personalized_last60"] = per["pooled"]
+    summary["population_last60"] = strict[POPULATION_LAST60_ROW].pooled
+    summary["personalized_last60"] = strict[PERSONAL_LAST60_ROW].pooled
     for kind, row in (("population", POP_RANGE_ROW), ("personalized", PERSONAL_RANGE_ROW)):
-        if row in strict:
-            summary[f"{kind}_last60_range"] = strict[row]["pooled"]
+        scored = strict.get(row)
+        if scored is not None:
+            summary[f"{kind}_last60_range"] = scored.pooled
     summary["targets_protocol"] = "strict (template re-fitted per fold), smoothed outputs"
     summary["strict"] = strict
-    summary["personalize_wall_s_per_subject"] = strict.get("personalize_wall_s_per_subject")
+    summary["personalize_wall_s_per_subject"] = strict.personalize_wall_s_per_subject
 
 
 def _summary(

@@ -1,5 +1,7 @@
 """The strict protocol: the template is re-fitted on the training real subjects per fold."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -51,8 +53,15 @@ def test_each_fold_fits_on_training_subjects_only(monkeypatch):
 
 
 def test_strict_options_add_personal_clinic_oracle_rows_with_intervals():
+    from anklegait._json import dumps
     from anklegait.evaluation.strict.folds import StrictOptions
-    from anklegait.evaluation.strict.rows import VARIANT_ROWS
+    from anklegait.evaluation.strict.rows import (
+        ORACLE_LAST60_ROW,
+        POPULATION_ROW,
+        ROWS_BY_ID,
+        VARIANT_ROWS,
+        StrictSummary,
+    )
     from anklegait.models.personalize import PersonalizeConfig
     from anklegait.streaming.smoothing import SmootherConfig
 
@@ -68,15 +77,25 @@ def test_strict_options_add_personal_clinic_oracle_rows_with_intervals():
         options=opts,
     )
     strict = out["strict"]
-    assert set(VARIANT_ROWS) <= set(strict)
-    pop = strict["population (smoothed)"]
-    assert set(pop["per_subject"]) == {str(s) for s in real.subjects}
-    for out_name, (lo, hi) in pop["ci"].items():
-        assert lo <= pop["pooled"][out_name] <= hi
+    assert isinstance(strict, StrictSummary) and set(strict.rows) == set(ROWS_BY_ID)
+    pop = strict[POPULATION_ROW]
+    assert set(pop.per_subject) == {str(s) for s in real.subjects}
+    for out_name, (lo, hi) in pop.ci.items():
+        assert lo <= pop.pooled[out_name] <= hi
     # the main pooled figure is the smoothed population row
-    assert np.isclose(out["pooled"]["rmse"]["speed_mps"], pop["pooled"]["speed_mps"])
-    assert "speed_mps" not in strict["oracle (true phase+speed), last 60 %"]["pooled"]
-    assert len(strict["personalize_wall_s_per_subject"]) == 4
+    assert np.isclose(out["pooled"]["rmse"]["speed_mps"], pop.pooled["speed_mps"])
+    assert "speed_mps" not in strict[ORACLE_LAST60_ROW].pooled
+    assert strict.personalize_wall_s_per_subject is not None
+    assert len(strict.personalize_wall_s_per_subject) == 4
+    # the JSON (cv --json): rows keyed by their labels, then the extra fields
+    data = json.loads(dumps({k: v for k, v in out.items() if k != "_predictions"}))
+    assert list(data["strict"]) == [
+        *VARIANT_ROWS,
+        "trials_outside_range",
+        "personalize_wall_s_per_subject",
+    ]
+    assert data["strict"][POPULATION_ROW.label]["ci"] == {o: list(c) for o, c in pop.ci.items()}
+    assert data["strict_rows"] == {k: list(v) for k, v in VARIANT_ROWS.items()}
     # the held-out rows with the smoothed population outputs (the demo's figures)
     from anklegait.evaluation.metrics import compute_metrics
 

@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from anklegait.evaluation.strict.rows import FLOOR_PERSONAL_ROW, FLOOR_ROWS, PERSONAL_RANGE_ROW
+from anklegait.evaluation.strict.rows import (
+    FLOOR_IN_ROW,
+    FLOOR_LOO_ROW,
+    FLOOR_PERSONAL_ROW,
+    PERSONAL_LAST60_ROW,
+    PERSONAL_RANGE_ROW,
+    StrictSummary,
+)
 from anklegait.evaluation.strict.scoring import in_operating_range, summarize_variants
 
 N = 100  # samples per stride
@@ -30,6 +37,23 @@ def _trial(subject: str, trial: str, speed: float, strides: int) -> pd.DataFrame
     )
 
 
+def test_rows_have_unique_ids_labels_and_say_which_targets_count() -> None:
+    from anklegait.evaluation.strict import rows as sr
+
+    assert len(sr.ROWS_BY_ID) == len(sr.ROWS_BY_LABEL) == len(sr.STRICT_ROWS)
+    assert all(r.id.isidentifier() and r.id == r.id.lower() for r in sr.STRICT_ROWS)
+    assert sr.VARIANT_ROWS[sr.POP_RANGE_ROW.label] == ("population", "last60_range")
+    counted = {r.id: r.target_kind for r in sr.STRICT_ROWS if r.target_kind is not None}
+    assert counted == {
+        "population_last60": "population",
+        "personal_last60": "personalized",
+        "population_last60_range": "population",
+        "personal_last60_range": "personalized",
+        "population_fused_last60_range": "population",
+        "personal_fused_last60_range": "personalized",
+    }
+
+
 def test_in_operating_range_is_decided_per_trial() -> None:
     frame = pd.concat([_trial("a", "slow", 0.3, 2), _trial("a", "walk", 1.2, 2)])
     frame.loc[frame.index[:5], "speed_mps"] = 0.6  # one trial's mean decides, not a sample
@@ -47,19 +71,25 @@ def test_summary_rows_leave_out_slow_trials_and_add_the_floor() -> None:
     personal.loc[frame["trial"] == "slow", "phase_pct"] += 20.0  # only the slow trial is off
     fold = {"frame": frame, "last60": last60, "personal": personal}
     out = summarize_variants([fold])
-    everything = out["personalised fine-tune (smoothed), last 60 %"]["pooled"]
-    inside = out[PERSONAL_RANGE_ROW]["pooled"]
+    everything = out[PERSONAL_LAST60_ROW].pooled
+    inside = out[PERSONAL_RANGE_ROW].pooled
     assert everything["phase_pct"] > 10 and inside["phase_pct"] == 0.0
-    (slow,) = out["trials_outside_range"]
-    assert slow["subject"] == "a" and slow["trial"] == "slow"
-    assert np.isclose(slow["speed_mps"], 0.3)
+    (slow,) = out.trials_outside_range
+    assert slow.subject == "a" and slow.trial == "slow"
+    assert np.isclose(slow.speed_mps, 0.3)
     # strides alternate +-1 deg about the curve; the 5 scored ones: +1 -1 +1 -1 +1, so
     # in-sample RMSE = std = sqrt(0.96), leave-one-out = 5/4 of it
-    loo = out[FLOOR_ROWS["floor_loo"]]["pooled"]["ankle_angle_deg"]
-    ins = out[FLOOR_ROWS["floor_in"]]["pooled"]["ankle_angle_deg"]
+    loo = out[FLOOR_LOO_ROW].pooled["ankle_angle_deg"]
+    ins = out[FLOOR_IN_ROW].pooled["ankle_angle_deg"]
     assert np.isclose(ins, np.sqrt(0.96), rtol=1e-3) and np.isclose(loo, 1.25 * ins, rtol=1e-3)
-    assert out[FLOOR_PERSONAL_ROW]["pooled"]["ankle_angle_deg"] == 0.0
-    assert out[FLOOR_ROWS["floor_loo"]]["n_subjects"] == 2  # the slow trial is not in it
+    assert out[FLOOR_PERSONAL_ROW].pooled["ankle_angle_deg"] == 0.0
+    assert out[FLOOR_LOO_ROW].n_subjects == 2  # the slow trial is not in it
+    assert out.personalize_wall_s_per_subject is None  # no fine-tune in this fold
+    # the JSON is keyed by the rows' labels and reads back
+    data = out.to_json()
+    assert list(data)[-1] == "trials_outside_range"
+    assert data[PERSONAL_RANGE_ROW.label]["pooled"] == inside
+    assert StrictSummary.from_json(data) == out
 
 
 def test_the_offset_bound_row_takes_each_subjects_mean_ankle_error_out() -> None:
@@ -71,11 +101,11 @@ def test_the_offset_bound_row_takes_each_subjects_mean_ankle_error_out() -> None
     population.loc[frame["subject"] == "a", "ankle_angle_deg"] += 5.0
     population.loc[frame["subject"] == "b", "ankle_angle_deg"] -= 2.0
     out = summarize_variants([{"frame": frame, "last60": last60, "population": population}])
-    assert np.isclose(out[POP_RANGE_ROW]["pooled"]["ankle_angle_deg"], np.sqrt((25 + 4) / 2))
+    assert np.isclose(out[POP_RANGE_ROW].pooled["ankle_angle_deg"], np.sqrt((25 + 4) / 2))
     bound = out[OFFSET_BOUND_ROW]
-    assert set(bound["pooled"]) == {"ankle_angle_deg", "ankle_velocity_dps"}
-    assert np.allclose(list(bound["pooled"].values()), 0.0, atol=1e-9)
-    assert bound["n_subjects"] == 2
+    assert set(bound.pooled) == {"ankle_angle_deg", "ankle_velocity_dps"}
+    assert np.allclose(list(bound.pooled.values()), 0.0, atol=1e-9)
+    assert bound.n_subjects == 2
 
 
 def test_event_timing_rows_score_the_timer_where_it_estimates() -> None:
@@ -99,11 +129,11 @@ def test_event_timing_rows_score_the_timer_where_it_estimates() -> None:
     }
     out = summarize_variants([fold])
     names = list(TIMED_ROWS)
-    assert out[names[0]]["pooled"] == {"phase_pct": 0.0}  # the timer alone: phase only
-    assert out[names[0]]["per_subject"]["a"]["n"] == 3 * N  # strides 5-7, not 3-4
-    assert np.isclose(out[names[1]]["pooled"]["phase_pct"], 4.0)  # network, same rows
-    assert np.isclose(out[names[2]]["pooled"]["phase_pct"], 1.0)
-    assert out[names[3]]["per_subject"]["a"]["n"] == 5 * N  # fused on all scored rows
+    assert out[names[0]].pooled == {"phase_pct": 0.0}  # the timer alone: phase only
+    assert out[names[0]].per_subject["a"].n == 3 * N  # strides 5-7, not 3-4
+    assert np.isclose(out[names[1]].pooled["phase_pct"], 4.0)  # network, same rows
+    assert np.isclose(out[names[2]].pooled["phase_pct"], 1.0)
+    assert out[names[3]].per_subject["a"].n == 5 * N  # fused on all scored rows
     assert names[4] not in out  # no personalised rows in this fold
 
 

@@ -3,6 +3,7 @@ comparison table (the whole section runs in the tiny demo: ``tests/report/test_b
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -103,23 +104,21 @@ def test_targets_table_scores_all_trials_and_the_specified_range() -> None:
 
 
 def test_strict_tables_name_the_trials_outside_the_range() -> None:
+    from anklegait.evaluation.strict.rows import (
+        FLOOR_LOO_ROW,
+        OFFSET_BOUND_ROW,
+        POPULATION_ROW,
+        OutsideTrial,
+        StrictSummary,
+    )
+    from anklegait.evaluation.subject_stats import SubjectSummary
     from anklegait.report.html import Section
     from anklegait.report.sections.models import _strict_tables
 
-    row = {
-        "pooled": _pooled(2.0),
-        "ci": {k: [1.0, 3.0] for k in _pooled(2.0)},
-        "n_subjects": 2,
-        "per_subject": {},
-    }
-    strict = {
-        "population (smoothed)": row,
-        "floor: own other strides' mean curve, true phase, last 60 %, 0.5-5 m/s": row,
-        "trials_outside_range": [
-            {"subject": "w1", "trial": "slow1", "speed_mps": 0.27},
-            {"subject": "w1", "trial": "slow2", "speed_mps": 0.4},
-        ],
-    }
+    ci = {k: (1.0, 3.0) for k in _pooled(2.0)}
+    row = SubjectSummary({}, _pooled(2.0), ci, 0.95, 0, 2)
+    outside = [OutsideTrial("w1", "slow1", 0.27), OutsideTrial("w1", "slow2", 0.4)]
+    strict = StrictSummary({POPULATION_ROW.id: row, FLOOR_LOO_ROW.id: row}, outside)
     sec = Section("t")
     _strict_tables(sec, strict)
     text = " ".join(sec.blocks)
@@ -127,8 +126,11 @@ def test_strict_tables_name_the_trials_outside_the_range() -> None:
     assert "floor rows bracket the stride-to-stride scatter" in text
     assert "at least 3 scored strides, 2 subjects" in text
     assert "bound row is not an estimator" not in text
-    bound = "bound: population less each subject's own mean ankle error, last 60 %, 0.5-5 m/s"
-    strict[bound] = {**row, "pooled": {"ankle_angle_deg": 5.22, "ankle_velocity_dps": 85.8}}
+    assert OFFSET_BOUND_ROW.label == (
+        "bound: population less each subject's own mean ankle error, last 60 %, 0.5-5 m/s"
+    )
+    bound = replace(row, pooled={"ankle_angle_deg": 5.22, "ankle_velocity_dps": 85.8})
+    strict.rows[OFFSET_BOUND_ROW.id] = bound
     sec = Section("t")
     _strict_tables(sec, strict)
     text = " ".join(" ".join(sec.blocks).split())
@@ -137,25 +139,22 @@ def test_strict_tables_name_the_trials_outside_the_range() -> None:
 
 def test_strict_tables_say_what_the_event_timing_rows_show() -> None:
     from anklegait.evaluation.strict import rows as sr
+    from anklegait.evaluation.subject_stats import SubjectScore, SubjectSummary
     from anklegait.report.html import Section
     from anklegait.report.sections.models import _strict_tables
 
-    def row(phase: float, n: int) -> dict:
-        pooled = {"phase_pct": phase}
-        return {
-            "pooled": pooled,
-            "ci": {"phase_pct": [0, 9]},
-            "n_subjects": 1,
-            "per_subject": {"a": {"n": n}},
-        }
+    def row(phase: float, n: int) -> SubjectSummary:
+        per = {"a": SubjectScore(n, {})}
+        return SubjectSummary(per, {"phase_pct": phase}, {"phase_pct": (0.0, 9.0)}, 0.95, 0, 1)
 
-    strict = {
+    scored = {
         sr.POP_RANGE_ROW: row(2.24, 400),
         sr.TIMER_ROW: row(1.75, 300),
         sr.TIMER_POP_ROW: row(2.28, 300),
         sr.TIMER_FUSED_ROW: row(1.68, 300),
         sr.FUSED_RANGE_ROW: row(1.76, 400),
     }
+    strict = sr.StrictSummary({r.id: v for r, v in scored.items()})
     sec = Section("t")
     _strict_tables(sec, strict)
     text = " ".join(" ".join(sec.blocks).split())
@@ -166,6 +165,6 @@ def test_strict_tables_say_what_the_event_timing_rows_show() -> None:
         and "0.5-5 m/s the blend scores 1.76 % against the network&#x27;s 2.24 %" in text
     )
     sec = Section("t")
-    del strict[sr.TIMER_ROW]
+    del strict.rows[sr.TIMER_ROW.id]
     _strict_tables(sec, strict)
     assert "has an estimate on" not in " ".join(sec.blocks)

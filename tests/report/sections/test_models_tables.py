@@ -39,7 +39,8 @@ def test_fold_summary_rows() -> None:
 def test_strict_rows_show_intervals_and_per_subject_rows() -> None:
     import numpy as np
 
-    from anklegait.evaluation.subject_stats import subject_summary
+    from anklegait.evaluation.strict.rows import ORACLE_LAST60_ROW, POPULATION_ROW, StrictSummary
+    from anklegait.evaluation.subject_stats import subject_scores
     from anklegait.report.sections.models_tables import (
         STRICT_HEADER,
         strict_rows,
@@ -50,10 +51,12 @@ def test_strict_rows_show_intervals_and_per_subject_rows() -> None:
     frame = toy_cohort(n_subjects=3).frame
     pred = frame[["phase_pct", "speed_mps", "ankle_angle_deg", "ankle_velocity_dps"]].copy()
     pred["speed_mps"] += np.random.default_rng(0).normal(0, 0.1, len(frame))
-    summary = subject_summary(frame, pred, n_boot=100)
-    oracle = subject_summary(frame, pred[["ankle_angle_deg", "ankle_velocity_dps"]], n_boot=100)
-    rows = strict_rows({"pop": summary, "oracle": oracle, "personalize_wall_s_per_subject": {}})
+    summary = subject_scores(frame, pred, n_boot=100)
+    oracle = subject_scores(frame, pred[["ankle_angle_deg", "ankle_velocity_dps"]], n_boot=100)
+    strict = StrictSummary({POPULATION_ROW.id: summary, ORACLE_LAST60_ROW.id: oracle}, [], {})
+    rows = strict_rows(strict)
     assert len(rows) == 2 and all(len(r) == len(STRICT_HEADER) for r in rows)
+    assert [r[0] for r in rows] == [POPULATION_ROW.label, ORACLE_LAST60_ROW.label]
     speed = rows[0][2]  # subject-free label, phase, then speed: "0.100 [0.090, 0.110]"
     value = float(speed.split(" [")[0])
     lo, hi = (float(x) for x in speed.split("[")[1].rstrip("]").split(", "))
@@ -65,6 +68,12 @@ def test_strict_rows_show_intervals_and_per_subject_rows() -> None:
 
 def test_over_splits_rows_show_mean_range_and_targets_met() -> None:
     from anklegait.evaluation.strict.repeated import summarize_over_splits
+    from anklegait.evaluation.strict.rows import (
+        ORACLE_LAST60_ROW,
+        POPULATION_LAST60_ROW,
+        StrictSummary,
+    )
+    from anklegait.evaluation.subject_stats import SubjectScore, SubjectSummary
     from anklegait.report.sections.models_tables import (
         OVER_SPLITS_HEADER,
         oracle_split_rows,
@@ -72,17 +81,20 @@ def test_over_splits_rows_show_mean_range_and_targets_met() -> None:
         split_rows,
     )
 
-    pop, ora = "population (smoothed), last 60 %", "oracle (true phase+speed), last 60 %"
+    pop, ora = POPULATION_LAST60_ROW.label, ORACLE_LAST60_ROW.label
 
-    def strict(ankle: float, phase: float) -> dict:
-        per = {"s1": {"ankle_angle_deg": ankle}}
-        return {
-            pop: {"pooled": {"phase_pct": phase, "ankle_angle_deg": ankle}, "per_subject": per},
-            ora: {
-                "pooled": {"ankle_angle_deg": 7.0},
-                "per_subject": {"s1": {"ankle_angle_deg": 7}},
-            },
-        }
+    def strict(ankle: float, phase: float) -> StrictSummary:
+        def row(pooled: dict[str, float], subject_ankle: float) -> SubjectSummary:
+            per = {"s1": SubjectScore(10, {"ankle_angle_deg": subject_ankle})}
+            return SubjectSummary(per, pooled, {}, 0.95, 0, 1)
+
+        pooled = {"phase_pct": phase, "ankle_angle_deg": ankle}
+        return StrictSummary(
+            {
+                POPULATION_LAST60_ROW.id: row(pooled, ankle),
+                ORACLE_LAST60_ROW.id: row({"ankle_angle_deg": 7.0}, 7.0),
+            }
+        )
 
     over = summarize_over_splits([strict(8.0, 1.2), strict(6.0, 1.8)], [0, 1])
     rows = {r[0]: r for r in over_splits_rows(over)}

@@ -117,8 +117,10 @@ def refit_template_cv(
     cohort with ``seed + i``; the estimator's own ``seed`` (if any) trains fold ``i`` with
     ``seed + i`` (:func:`~anklegait.evaluation.cv.fold_estimator`), on every backend.
     ``options`` (:class:`StrictOptions`) adds the smoother, personalisation, clinic
-    calibration and oracle rows (``strict``: per variant pooled and per-subject RMSE with
-    bootstrap intervals over subjects).
+    calibration and oracle rows (``strict``: a
+    :class:`~anklegait.evaluation.strict.rows.StrictSummary`, per row pooled and per-subject
+    RMSE with bootstrap intervals over subjects, written as its ``to_json()`` by
+    :mod:`anklegait._json`; ``strict_rows``: each row's label -> (prediction, scope)).
     """
     opts = options or StrictOptions()
     real = real_rows(dataset)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -22,30 +23,116 @@ import numpy as np
 from anklegait.data.dataset import Dataset
 from anklegait.evaluation.protocol import TARGETS
 from anklegait.evaluation.strict.folds import StrictOptions, refit_template_cv
-from anklegait.evaluation.strict.rows import VARIANT_ROWS
+from anklegait.evaluation.strict.rows import (
+    ORACLE_LAST60_ROW,
+    ORACLE_RANGE_ROW,
+    POP_RANGE_ROW,
+    POPULATION_LAST60_ROW,
+    ROWS_BY_ID,
+    StrictRow,
+    StrictSummary,
+)
 from anklegait.models.base import BaseEstimator
 
-#: Strict variant (``VARIANT_ROWS``' first field) -> the issue 11 target set it answers to.
-TARGET_KIND: dict[str, str] = {
-    "population": "population",
-    "population_fused": "population",
-    "personal": "personalized",
-    "personal_fused": "personalized",
-}
-
-#: Scopes (``VARIANT_ROWS``' second field) the targets are defined on: the last 60 % of each
-#: trial (``last60_range``: of the trials at 0.5-5 m/s).
-TARGET_SCOPES: tuple[str, ...] = ("last60", "last60_range")
-
-#: (scope label, population row, oracle row) for the per-split oracle comparison.
-ORACLE_PAIRS: tuple[tuple[str, str, str], ...] = tuple(
-    (scope, pop, ora)
-    for scope in TARGET_SCOPES
-    for pop, (pv, ps) in VARIANT_ROWS.items()
-    if (pv, ps) == ("population", scope)
-    for ora, (ov, os_) in VARIANT_ROWS.items()
-    if (ov, os_) == ("oracle", scope)
+#: (scope, population row, oracle row) for the per-split oracle comparison.
+ORACLE_PAIRS: tuple[tuple[str, StrictRow, StrictRow], ...] = (
+    ("last60", POPULATION_LAST60_ROW, ORACLE_LAST60_ROW),
+    ("last60_range", POP_RANGE_ROW, ORACLE_RANGE_ROW),
 )
+
+
+@dataclass(frozen=True)
+class TargetCount:
+    """An issue 11 target (RMSE, the output's unit) and the number of splits at or under it."""
+
+    target: float
+    met_in: int
+
+
+@dataclass(frozen=True)
+class RowOverSplits:
+    """One strict row over the splits: each split's pooled RMSE (in seed order) and their
+    mean, minimum and maximum per output; ``targets`` per output for the rows a target set
+    counts against (:attr:`StrictRow.target_kind`), else None."""
+
+    per_split: list[dict[str, float]]
+    mean: dict[str, float]
+    min: dict[str, float]
+    max: dict[str, float]
+    targets: dict[str, TargetCount] | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """``{"per_split", "mean", "min", "max"[, "targets": {output: {"target",
+        "met_in"}}]}``."""
+        out: dict[str, Any] = {
+            "per_split": [dict(p) for p in self.per_split],
+            "mean": dict(self.mean),
+            "min": dict(self.min),
+            "max": dict(self.max),
+        }
+        if self.targets is not None:
+            out["targets"] = {o: asdict(t) for o, t in self.targets.items()}
+        return out
+
+
+@dataclass(frozen=True)
+class OracleSplit:
+    """One split and scope: the pooled population and oracle ankle RMSE (deg) and how many
+    of the subjects scored in both beat the oracle with the population estimate."""
+
+    seed: int
+    scope: str
+    population_ankle_deg: float
+    oracle_ankle_deg: float
+    subjects_beating_oracle: int
+    n_subjects: int
+
+
+@dataclass(frozen=True)
+class OverSplits:
+    """:func:`summarize_over_splits`: ``rows`` by :attr:`StrictRow.id` (those present in
+    every split, in order); JSON (``to_json()``) keyed by the rows' labels."""
+
+    n_splits: int
+    seeds: list[int]
+    rows: dict[str, RowOverSplits]
+    oracle: list[OracleSplit]
+
+    def items(self) -> list[tuple[StrictRow, RowOverSplits]]:
+        """(row, its figures over the splits), in order."""
+        return [(ROWS_BY_ID[k], v) for k, v in self.rows.items()]
+
+    def to_json(self) -> dict[str, Any]:
+        """``{"n_splits", "seeds", "rows": {label: row}, "oracle": [split, ...]}``."""
+        return {
+            "n_splits": self.n_splits,
+            "seeds": list(self.seeds),
+            "rows": {ROWS_BY_ID[k].label: v.to_json() for k, v in self.rows.items()},
+            "oracle": [asdict(o) for o in self.oracle],
+        }
+
+
+@dataclass(frozen=True)
+class RepeatedResult:
+    """:func:`repeated_refit_template_cv`: the seeds, each split's
+    :func:`~anklegait.evaluation.strict.folds.refit_template_cv` result (predictions
+    dropped), the summary over the splits (None without the strict rows) and the wall time
+    (s)."""
+
+    seeds: list[int]
+    splits: list[dict[str, Any]]
+    over_splits: OverSplits | None
+    wall_s: float
+
+    def to_json(self) -> dict[str, Any]:
+        """``{"seeds", "splits", ["over_splits",] "wall_s"}`` (the ``--json`` of ``cv
+        --repeats``; each split's ``strict`` as its ``to_json()``, through
+        :mod:`anklegait._json`)."""
+        out: dict[str, Any] = {"seeds": list(self.seeds), "splits": self.splits}
+        if self.over_splits is not None:
+            out["over_splits"] = self.over_splits.to_json()
+        out["wall_s"] = self.wall_s
+        return out
 
 
 def split_seeds(seed: int, repeats: int) -> list[int]:
@@ -71,13 +158,12 @@ def repeated_refit_template_cv(
     workers: int | None = None,
     synth_kwargs: dict[str, Any] | None = None,
     options: StrictOptions | None = None,
-) -> dict[str, Any]:
+) -> RepeatedResult:
     """The strict protocol once per seed in ``seeds`` and the summary over the splits.
 
     Split ``s`` is ``refit_template_cv(estimator with seed=s, ..., seed=s)``: the same as
-    one ``anklegait cv --refit-template --seed s`` run. Returns ``seeds``, ``splits`` (each
-    split's full result, predictions dropped), ``over_splits``
-    (:func:`summarize_over_splits`, when the options add the strict rows) and ``wall_s``.
+    one ``anklegait cv --refit-template --seed s`` run. The result's ``over_splits``
+    (:func:`summarize_over_splits`) is there when the options add the strict rows.
     """
     t0 = time.perf_counter()
     splits = []
@@ -87,15 +173,10 @@ def repeated_refit_template_cv(
         )
         res.pop("_predictions", None)
         splits.append(res)
-    out: dict[str, Any] = {"seeds": list(seeds), "splits": splits}
+    over = None
     if all("strict" in r for r in splits):
-        out["over_splits"] = summarize_over_splits([r["strict"] for r in splits], seeds)
-    out["wall_s"] = time.perf_counter() - t0
-    return out
-
-
-def _rows(strict: Mapping[str, Any]) -> dict[str, Mapping[str, Any]]:
-    return {k: v for k, v in strict.items() if isinstance(v, Mapping) and "pooled" in v}
+        over = summarize_over_splits([r["strict"] for r in splits], seeds)
+    return RepeatedResult(list(seeds), splits, over, time.perf_counter() - t0)
 
 
 def _stats(values: list[float]) -> dict[str, float]:
@@ -103,69 +184,63 @@ def _stats(values: list[float]) -> dict[str, float]:
     return {"mean": float(a.mean()), "min": float(a.min()), "max": float(a.max())}
 
 
-def _row_summary(name: str, pooled: list[Mapping[str, float]]) -> dict[str, Any]:
+def _row_summary(row: StrictRow, pooled: list[Mapping[str, float]]) -> RowOverSplits:
     outputs = [o for o in pooled[0] if all(p.get(o) is not None for p in pooled)]
     stats = {o: _stats([p[o] for p in pooled]) for o in outputs}
-    row: dict[str, Any] = {"per_split": [dict(p) for p in pooled]}
-    for key in ("mean", "min", "max"):
-        row[key] = {o: stats[o][key] for o in outputs}
-    variant, scope = VARIANT_ROWS.get(name, ("", ""))
-    kind = TARGET_KIND.get(variant)
-    if kind is not None and scope in TARGET_SCOPES:
-        row["targets"] = {
-            o: {"target": t, "met_in": sum(p[o] <= t for p in pooled)}
+    spread = {key: {o: stats[o][key] for o in outputs} for key in ("mean", "min", "max")}
+    kind = row.target_kind
+    targets = None
+    if kind is not None:
+        targets = {
+            o: TargetCount(t, sum(p[o] <= t for p in pooled))
             for o, t in TARGETS[kind].items()
             if o in outputs
         }
-    return row
+    return RowOverSplits([dict(p) for p in pooled], **spread, targets=targets)
 
 
-def _oracle_split(strict: Mapping[str, Any], seed: int) -> list[dict[str, Any]]:
+def _oracle_split(strict: StrictSummary, seed: int) -> list[OracleSplit]:
     out = []
-    for scope, pop_name, ora_name in ORACLE_PAIRS:
-        if pop_name not in strict or ora_name not in strict:
+    for scope, pop_row, ora_row in ORACLE_PAIRS:
+        pop, ora = strict.get(pop_row), strict.get(ora_row)
+        if pop is None or ora is None:
             continue
-        pop, ora = strict[pop_name], strict[ora_name]
-        common = sorted(set(pop["per_subject"]) & set(ora["per_subject"]))
+        common = sorted(set(pop.per_subject) & set(ora.per_subject))
         beats = [
             s
             for s in common
-            if pop["per_subject"][s]["ankle_angle_deg"] < ora["per_subject"][s]["ankle_angle_deg"]
+            if pop.per_subject[s].rmse["ankle_angle_deg"]
+            < ora.per_subject[s].rmse["ankle_angle_deg"]
         ]
         out.append(
-            {
-                "seed": int(seed),
-                "scope": scope,
-                "population_ankle_deg": float(pop["pooled"]["ankle_angle_deg"]),
-                "oracle_ankle_deg": float(ora["pooled"]["ankle_angle_deg"]),
-                "subjects_beating_oracle": len(beats),
-                "n_subjects": len(common),
-            }
+            OracleSplit(
+                seed=int(seed),
+                scope=scope,
+                population_ankle_deg=float(pop.pooled["ankle_angle_deg"]),
+                oracle_ankle_deg=float(ora.pooled["ankle_angle_deg"]),
+                subjects_beating_oracle=len(beats),
+                n_subjects=len(common),
+            )
         )
     return out
 
 
-def summarize_over_splits(
-    stricts: Sequence[Mapping[str, Any]], seeds: Sequence[int]
-) -> dict[str, Any]:
+def summarize_over_splits(stricts: Sequence[StrictSummary], seeds: Sequence[int]) -> OverSplits:
     """Each strict row (present in every split) over the splits.
 
-    ``rows[name]``: ``per_split`` (the pooled RMSE of each split, in ``seeds`` order),
+    ``rows[id]``: ``per_split`` (the pooled RMSE of each split, in ``seeds`` order),
     ``mean``/``min``/``max`` per output (the mean is of the splits' pooled RMSEs; each split
     scores every subject once), and for the population and personalised rows on the last
-    60 % ``targets[output] = {"target", "met_in"}`` (the number of splits at or under the
-    target). ``oracle``: per split and scope, the pooled population and oracle ankle RMSE
-    (deg) and the number of subjects whose population ankle beats their oracle's.
+    60 % ``targets[output]`` (the target and the number of splits at or under it).
+    ``oracle``: per split and scope, the pooled population and oracle ankle RMSE (deg) and
+    the number of subjects whose population ankle beats their oracle's.
     """
     if len(stricts) != len(seeds) or not stricts:
         raise ValueError(f"{len(stricts)} strict results for {len(seeds)} seeds")
-    per = [_rows(s) for s in stricts]
-    names = [n for n in per[0] if all(n in p for p in per)]
-    return {
-        "n_splits": len(stricts),
-        "seeds": [int(s) for s in seeds],
-        "rows": {n: _row_summary(n, [p[n]["pooled"] for p in per]) for n in names},
-        "oracle": [
-            row for s, sd in zip(stricts, seeds, strict=True) for row in _oracle_split(s, sd)
-        ],
-    }
+    names = [n for n in stricts[0].rows if all(n in s.rows for s in stricts)]
+    return OverSplits(
+        n_splits=len(stricts),
+        seeds=[int(s) for s in seeds],
+        rows={n: _row_summary(ROWS_BY_ID[n], [s.rows[n].pooled for s in stricts]) for n in names},
+        oracle=[row for s, sd in zip(stricts, seeds, strict=True) for row in _oracle_split(s, sd)],
+    )

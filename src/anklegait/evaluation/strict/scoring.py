@@ -8,7 +8,7 @@ time-based baseline fitted on the training real subjects, and the population and
 personalised phase fused with its shank-event timing (:mod:`anklegait.models.phase_fusion`;
 opt-in in the streaming runtime and the generated C). Over folds
 (:func:`summarize_variants`): pooled and per-subject RMSE with bootstrap intervals over
-subjects, for every row of :data:`~anklegait.evaluation.strict.rows.VARIANT_ROWS`, with two
+subjects, for every row of :data:`~anklegait.evaluation.strict.rows.STRICT_ROWS`, with two
 yardsticks computed from the labels: the stride-to-stride floor (:mod:`.stride_floor`) and
 the population estimate less each subject's own mean ankle error (:mod:`.offset_bound`).
 """
@@ -26,9 +26,9 @@ from anklegait.data.dataset import Dataset
 from anklegait.data.schema import LABEL_COLUMNS
 from anklegait.evaluation.metrics import OPERATING_SPEED_MPS
 from anklegait.evaluation.strict.offset_bound import offset_removed
-from anklegait.evaluation.strict.rows import VARIANT_ROWS
+from anklegait.evaluation.strict.rows import STRICT_ROWS, OutsideTrial, StrictSummary
 from anklegait.evaluation.strict.stride_floor import stride_floor
-from anklegait.evaluation.subject_stats import subject_summary
+from anklegait.evaluation.subject_stats import SubjectSummary, subject_scores
 from anklegait.models.base import OutOfRangeWarning
 from anklegait.models.calibration import fit_clinic_calibration
 from anklegait.models.personalize import PersonalizeConfig, personalize_subjects, time_fraction
@@ -128,8 +128,8 @@ def in_operating_range(frame: pd.DataFrame) -> NDArray[np.bool_]:
     return ((mean >= lo) & (mean <= hi)).to_numpy()
 
 
-def summarize_variants(folds: list[dict[str, Any]], seed: int = 0) -> dict[str, Any]:
-    """Per variant: pooled RMSE, per-subject RMSE and 95 % bootstrap intervals over subjects."""
+def summarize_variants(folds: list[dict[str, Any]], seed: int = 0) -> StrictSummary:
+    """Per row: pooled RMSE, per-subject RMSE and 95 % bootstrap intervals over subjects."""
     frame = pd.concat([f["frame"] for f in folds], ignore_index=True)
     last60 = np.concatenate([f["last60"] for f in folds])
     in_range = in_operating_range(frame)
@@ -145,29 +145,27 @@ def summarize_variants(folds: list[dict[str, Any]], seed: int = 0) -> dict[str, 
         timed = np.concatenate([f["time_based"]["phase_pct"].to_numpy(float) for f in folds])
         valid = frame["stride_valid"].to_numpy(bool)  # as compute_metrics scores rows
         masks["timed"] = masks["last60_range"] & np.isfinite(timed) & valid
-    summary: dict[str, Any] = {}
-    for name, (key, rows) in VARIANT_ROWS.items():
+    rows: dict[str, SubjectSummary] = {}
+    for row in STRICT_ROWS:
+        key, scope = row.prediction, row.scope
         if key in derived:
             pred = derived[key]
         elif all(key in f for f in folds):
             pred = pd.concat([f[key] for f in folds], ignore_index=True)
         else:
             continue
-        if rows not in masks or not masks[rows].any():
+        if scope not in masks or not masks[scope].any():
             continue
-        summary[name] = subject_summary(frame, pred, masks[rows], seed=seed)
-    summary["trials_outside_range"] = _outside_range(frame, in_range)
+        rows[row.id] = subject_scores(frame, pred, masks[scope], seed=seed)
     walls = {s: w for f in folds for s, w in f.get("wall_s", {}).items()}
-    if walls:
-        summary["personalize_wall_s_per_subject"] = walls
-    return summary
+    return StrictSummary(rows, _outside_range(frame, in_range), walls or None)
 
 
-def _outside_range(frame: pd.DataFrame, inside: NDArray[np.bool_]) -> list[dict[str, Any]]:
+def _outside_range(frame: pd.DataFrame, inside: NDArray[np.bool_]) -> list[OutsideTrial]:
     """The trials left out of the in-range rows: subject, trial and mean speed (m/s)."""
     out = frame.loc[~inside].groupby(["subject", "trial"], observed=True)["speed_mps"].mean()
     return [
-        {"subject": str(key[0]), "trial": str(key[1]), "speed_mps": float(v)}
+        OutsideTrial(str(key[0]), str(key[1]), float(v))
         for key, v in zip(out.index, out.to_numpy(float), strict=True)
     ]
 

@@ -21,10 +21,14 @@ from anklegait.evaluation.strict.rows import (
     FLOOR_ROWS,
     FUSED_RANGE_ROW,
     OFFSET_BOUND_ROW,
+    PERSONAL_LAST60_ROW,
     POP_RANGE_ROW,
+    POPULATION_ROW,
     TIMER_FUSED_ROW,
     TIMER_POP_ROW,
     TIMER_ROW,
+    StrictRow,
+    StrictSummary,
 )
 from anklegait.evaluation.strict.stride_floor import MIN_STRIDES
 from anklegait.report.html import Report, Section
@@ -119,7 +123,7 @@ def _results_section(report: Report, ev: GaitEvaluation) -> None:
         _strict_tables(sec, ev.summary["strict"])
 
 
-def _strict_tables(sec: Section, strict: Mapping[str, Any]) -> None:
+def _strict_tables(sec: Section, strict: StrictSummary) -> None:
     """Strict rows with bootstrap intervals over subjects, and per-subject RMSE."""
     sec.table(
         list(STRICT_HEADER),
@@ -127,36 +131,38 @@ def _strict_tables(sec: Section, strict: Mapping[str, Any]) -> None:
         "strict protocol (template re-fitted per fold), outputs after the causal smoother; "
         "RMSE pooled over held-out subjects [95 % bootstrap interval over subjects]",
     )
-    outside = strict.get("trials_outside_range") or []
+    outside = strict.trials_outside_range
     if outside:
-        speeds = [t["speed_mps"] for t in outside]
-        people = sorted({t["subject"] for t in outside})
+        speeds = [t.speed_mps for t in outside]
+        people = sorted({t.subject for t in outside})
         sec.text(
             f"Rows marked {OPERATING_RANGE_TEXT} leave out the {len(outside)} trials outside "
             f"the specified speed range ({min(speeds):.2f}-{max(speeds):.2f} m/s; "
             f"{'subject' if len(people) == 1 else 'subjects'} {', '.join(people)})."
         )
-    floors = [strict[name] for name in FLOOR_ROWS.values() if name in strict]
+    floors = [strict[row] for row in FLOOR_ROWS if row in strict]
     if floors:
         sec.text(
             "The floor rows bracket the stride-to-stride scatter of the ankle around the "
             f"wearer's own mean curve (true phase; trial sides with at least {MIN_STRIDES} "
-            f"scored strides, {floors[0]['n_subjects']} subjects): against the mean of the "
+            f"scored strides, {floors[0].n_subjects} subjects): against the mean of the "
             "other strides (an upper estimate) and of all strides with the scored one (a lower "
             "estimate). An "
             "estimator that knows the true phase and the wearer's mean curve but nothing of "
             "the current stride does not beat the scatter, which lies between the two."
         )
-    if OFFSET_BOUND_ROW in strict:
-        sec.text(_offset_bound_text(strict[OFFSET_BOUND_ROW]["pooled"]))
+    bound = strict.get(OFFSET_BOUND_ROW)
+    if bound is not None:
+        sec.text(_offset_bound_text(bound.pooled))
     if TIMER_ROW in strict:
         sec.text(_event_timing_text(strict))
-    for name in ("population (smoothed)", "personalised fine-tune (smoothed), last 60 %"):
-        if name in strict:
+    for row in (POPULATION_ROW, PERSONAL_LAST60_ROW):
+        scored = strict.get(row)
+        if scored is not None:
             sec.table(
                 ["subject", "n", *(f"{o} ({UNITS[o]})" for o in OUTPUTS)],
-                strict_subject_rows(strict[name]),
-                f"per held-out subject, strict: {name}",
+                strict_subject_rows(scored),
+                f"per held-out subject, strict: {row.label}",
             )
 
 
@@ -174,14 +180,15 @@ def _offset_bound_text(pooled: Mapping[str, float]) -> str:
     )
 
 
-def _event_timing_text(strict: Mapping[str, Any]) -> str:
+def _event_timing_text(strict: StrictSummary) -> str:
     """What the time-based baseline and the fused phase rows say, in one paragraph."""
 
-    def n_scored(name: str) -> int:
-        return sum(r["n"] for r in strict[name]["per_subject"].values())
+    def n_scored(row: StrictRow) -> int:
+        return sum(r.n for r in strict[row].per_subject.values())
 
-    def phase(name: str) -> str:
-        return f"{strict[name]['pooled']['phase_pct']:.2f} %" if name in strict else "n/a"
+    def phase(row: StrictRow) -> str:
+        scored = strict.get(row)
+        return f"{scored.pooled['phase_pct']:.2f} %" if scored is not None else "n/a"
 
     share = n_scored(TIMER_ROW) / max(n_scored(POP_RANGE_ROW), 1) if POP_RANGE_ROW in strict else 0
     return (

@@ -8,9 +8,14 @@ an output an estimator does not give shows "n/a", never zero.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from anklegait.evaluation.metrics import OUTPUTS, UNITS
+
+if TYPE_CHECKING:
+    from anklegait.evaluation.strict.repeated import OverSplits, RowOverSplits
+    from anklegait.evaluation.strict.rows import StrictSummary
+    from anklegait.evaluation.subject_stats import SubjectSummary
 
 #: The seed paper's figures (§III.B RMSE/MAE, §IV.B relative-error shares in %).
 PAPER_RMSE: dict[str, float] = {
@@ -208,32 +213,30 @@ def _digits(out: str) -> int:
     return 3 if out == "speed_mps" else 2
 
 
-def _ci_cell(summary: Mapping[str, Any], out: str) -> str:
-    value = summary["pooled"].get(out)
+def _ci_cell(summary: SubjectSummary, out: str) -> str:
+    value = summary.pooled.get(out)
     if value is None:
         return "n/a"
-    lo, hi = summary["ci"][out]
+    lo, hi = summary.ci[out]
     digits = _digits(out)
     return f"{value:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
 
-def strict_rows(strict: Mapping[str, Any]) -> list[list[Any]]:
-    """One row per strict-protocol variant: pooled RMSE with its bootstrap interval over
-    subjects (``evaluation.strict.folds`` ``strict``)."""
+def strict_rows(strict: StrictSummary) -> list[list[Any]]:
+    """One row per strict-protocol row (its label): pooled RMSE with its bootstrap interval
+    over subjects (``evaluation.strict.folds`` ``strict``)."""
     rows = []
-    for name, summary in strict.items():
-        if not isinstance(summary, Mapping) or "pooled" not in summary:
-            continue
-        cells = [_ci_cell(summary, o) if o in summary["pooled"] else "n/a" for o in OUTPUTS]
-        rows.append([name, *cells, summary["n_subjects"]])
+    for row, summary in strict.items():
+        cells = [_ci_cell(summary, o) if o in summary.pooled else "n/a" for o in OUTPUTS]
+        rows.append([row.label, *cells, summary.n_subjects])
     return rows
 
 
-def strict_subject_rows(summary: Mapping[str, Any]) -> list[list[Any]]:
-    """Per-subject RMSE rows (subject, n, the four outputs) of one strict variant."""
+def strict_subject_rows(summary: SubjectSummary) -> list[list[Any]]:
+    """Per-subject RMSE rows (subject, n, the four outputs) of one strict row."""
     rows = []
-    for subject, r in summary["per_subject"].items():
-        rows.append([subject, r["n"], *(_num(r.get(o), 3) for o in OUTPUTS)])
+    for subject, r in summary.per_subject.items():
+        rows.append([subject, r.n, *(_num(r.rmse.get(o), 3) for o in OUTPUTS)])
     return rows
 
 
@@ -244,28 +247,27 @@ OVER_SPLITS_HEADER: tuple[str, ...] = (
 )
 
 
-def _spread_cell(row: Mapping[str, Any], out: str) -> str:
-    if out not in row["mean"]:
+def _spread_cell(row: RowOverSplits, out: str) -> str:
+    if out not in row.mean:
         return "n/a"
     digits = _digits(out)
-    lo, mean, hi = row["min"][out], row["mean"][out], row["max"][out]
+    lo, mean, hi = row.min[out], row.mean[out], row.max[out]
     return f"{mean:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
 
-def _targets_cell(row: Mapping[str, Any], n_splits: int) -> str:
-    targets = row.get("targets")
-    if not targets:
+def _targets_cell(row: RowOverSplits, n_splits: int) -> str:
+    if not row.targets:
         return ""
-    return ", ".join(f"{o} {t['met_in']}/{n_splits}" for o, t in targets.items())
+    return ", ".join(f"{o} {t.met_in}/{n_splits}" for o, t in row.targets.items())
 
 
-def over_splits_rows(over: Mapping[str, Any]) -> list[list[Any]]:
+def over_splits_rows(over: OverSplits) -> list[list[Any]]:
     """One row per strict row over several fold splits (``evaluation.strict.repeated``): the
     mean and range of its pooled RMSE, and per target how many splits meet it."""
-    n = over["n_splits"]
+    n = over.n_splits
     return [
-        [name, *(_spread_cell(row, o) for o in OUTPUTS), _targets_cell(row, n)]
-        for name, row in over["rows"].items()
+        [row.label, *(_spread_cell(r, o) for o in OUTPUTS), _targets_cell(r, n)]
+        for row, r in over.items()
     ]
 
 
@@ -278,18 +280,18 @@ ORACLE_SPLITS_HEADER: tuple[str, ...] = (
 )
 
 
-def oracle_split_rows(over: Mapping[str, Any]) -> list[list[Any]]:
+def oracle_split_rows(over: OverSplits) -> list[list[Any]]:
     """Per split and scope: population against oracle ankle RMSE and the subject count."""
     scopes = {"last60": "last 60 %, all trials", "last60_range": "last 60 %, 0.5-5 m/s"}
     return [
         [
-            r["seed"],
-            scopes.get(r["scope"], r["scope"]),
-            round(r["population_ankle_deg"], 2),
-            round(r["oracle_ankle_deg"], 2),
-            f"{r['subjects_beating_oracle']} of {r['n_subjects']}",
+            r.seed,
+            scopes.get(r.scope, r.scope),
+            round(r.population_ankle_deg, 2),
+            round(r.oracle_ankle_deg, 2),
+            f"{r.subjects_beating_oracle} of {r.n_subjects}",
         ]
-        for r in over["oracle"]
+        for r in over.oracle
     ]
 
 
