@@ -105,4 +105,4 @@ def test_strict_options_add_personal_clinic_oracle_rows_with_intervals():
     guess = pred[[c for c in pred.columns if c.startswith("pred_")]]
     m = compute_metrics(truth, guess.rename(columns=lambda c: c.removeprefix("pred_")))
     for name in ("phase_pct", "speed_mps", "ankle_angle_deg"):
-        assert np.isclose(m["rmse"][name], pop["pooled"][name], rtol=1e-6), name
+        assert np.isclose(m["rmse"][name], pop.pooled[name], rtol=1e-6), name
