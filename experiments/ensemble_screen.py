@@ -4,7 +4,7 @@ For each cached strict seed-0 fold model of ``personalize_screen.py folds`` (mem
 more networks are trained on the same fold with the same template and cohort and network
 seeds 100 + i and 200 + i (members 1 and 2, cached beside them in FOLDS). Their raw outputs
 are averaged (phase as a circular mean), smoothed as ``evaluate`` smooths, and scored on the
-last 60 % of each trial inside 0.5-5 m/s (``subject_summary`` pooling, as the strict rows),
+last 60 % of each trial inside 0.5-5 m/s (``subject_scores`` pooling, as the strict rows),
 also with the event-timed phase blended in (``phase_fusion``). Ten networks, one heavy job:
 
     PYTHONPATH=src python experiments/personalize_screen.py folds REAL FOLDS
@@ -27,7 +27,7 @@ from anklegait.data.dataset import Dataset, read_datasets
 from anklegait.evaluation.cv import fold_estimator
 from anklegait.evaluation.strict.folds import fold_cohort, real_rows
 from anklegait.evaluation.strict.scoring import in_operating_range
-from anklegait.evaluation.subject_stats import subject_summary
+from anklegait.evaluation.subject_stats import subject_scores
 from anklegait.models.estimator import NetworkEstimator, network_estimator
 from anklegait.models.io import load_model, save_model
 from anklegait.models.personalize import time_fraction
@@ -113,8 +113,12 @@ def main(argv: list[str] | None = None) -> None:
     scored = (time_fraction(frame) >= 0.4) & in_operating_range(frame)
     print("networks | phase % | speed m/s | ankle deg | velocity deg/s | phase % with the blend")
     for name in variants:
-        p = subject_summary(frame, pd.concat(preds[name], ignore_index=True), scored)["pooled"]
-        b = subject_summary(frame, pd.concat(blended[name], ignore_index=True), scored)["pooled"]
+        p = subject_scores(frame, pd.concat(preds[name], ignore_index=True), scored).to_json()[
+            "pooled"
+        ]
+        b = subject_scores(frame, pd.concat(blended[name], ignore_index=True), scored).to_json()[
+            "pooled"
+        ]
         print(
             f"{name:12s} | {p['phase_pct']:.2f} | {p['speed_mps']:.3f} | "
             f"{p['ankle_angle_deg']:.2f} | {p['ankle_velocity_dps']:.1f} | {b['phase_pct']:.2f}",

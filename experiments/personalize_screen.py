@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 from anklegait.data.dataset import Dataset, read_datasets
 from anklegait.evaluation.cv import fold_estimator, make_folds
 from anklegait.evaluation.strict.folds import fold_cohort, real_rows
-from anklegait.evaluation.subject_stats import subject_summary
+from anklegait.evaluation.subject_stats import subject_scores
 from anklegait.models.estimator import NetworkEstimator, network_estimator
 from anklegait.models.io import load_model, save_model
 from anklegait.models.personalize import PersonalizeConfig, personalize, time_fraction
@@ -120,7 +120,7 @@ def screen(real: Dataset, out: Path, name: str, cfg: PersonalizeConfig) -> None:
     frame = pd.concat([p["frame"] for p in parts], ignore_index=True)
     smoothed = [smooth_predictions(p["frame"], p["pred"], SmootherConfig()) for p in parts]
     pred = pd.concat(smoothed, ignore_index=True)
-    s = subject_summary(frame, pred, time_fraction(frame) >= cfg.calib_fraction)
+    s = subject_scores(frame, pred, time_fraction(frame) >= cfg.calib_fraction).to_json()
     p = s["pooled"]
     print(
         f"== {name}: phase {p['phase_pct']:.2f} % / speed {p['speed_mps']:.3f} m/s / ankle "

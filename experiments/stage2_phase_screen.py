@@ -4,7 +4,7 @@
 IMU window. This screen replaces the first stage's phase by (a) the smoothed phase, (b) the
 phase blended with the shank-event timer (``phase_fusion``, fitted on the fold's training
 real subjects) and (c) the **true** phase, re-runs the second stage, and scores the ankle
-angle and velocity on the last 60 % of each trial inside 0.5-5 m/s (``subject_summary``
+angle and velocity on the last 60 % of each trial inside 0.5-5 m/s (``subject_scores``
 pooling, as the strict rows). If even the true phase does not lower the ankle error, the
 population ankle error is not a phase error. A last row takes each subject's mean error on
 the scored rows out of the deployed estimate: what a perfect reading of the wearer's offset
@@ -32,7 +32,7 @@ from anklegait.data.dataset import Dataset, read_datasets
 from anklegait.evaluation.strict.folds import real_rows
 from anklegait.evaluation.strict.offset_bound import offset_removed
 from anklegait.evaluation.strict.scoring import in_operating_range
-from anklegait.evaluation.subject_stats import subject_summary
+from anklegait.evaluation.subject_stats import subject_scores
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.io import load_model
 from anklegait.models.networks import decode
@@ -112,7 +112,7 @@ def main(argv: list[str] | None = None) -> None:
         cells = []
         for col in ("ankle_angle_deg", "ankle_velocity_dps"):
             vals = [
-                subject_summary(frame, pred, scored & sel)["pooled"][col]
+                subject_scores(frame, pred, scored & sel).pooled[col]
                 for sel in (np.ones(len(frame), bool), ~runner, runner)
             ]
             cells.append(" / ".join(f"{v:.2f}" for v in vals))
@@ -124,7 +124,7 @@ def offset_oracle(frame: pd.DataFrame, pred: pd.DataFrame, scored: np.ndarray) -
     """The deployed estimate less each subject's mean error on the scored rows (the strict
     summary's offset bound row, :mod:`anklegait.evaluation.strict.offset_bound`)."""
     bound = offset_removed(frame, pred.reset_index(drop=True), scored)
-    p = subject_summary(frame, bound, scored)["pooled"]
+    p = subject_scores(frame, bound, scored).pooled
     print(
         f"{'deployed - own offset':22s} | {p['ankle_angle_deg']:.2f} (pooled) | "
         f"{p['ankle_velocity_dps']:.2f} (pooled)",

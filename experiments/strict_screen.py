@@ -31,7 +31,7 @@ import pandas as pd
 from anklegait.data.dataset import TRIAL_KEY, Dataset, read_dataset, read_datasets, write_dataset
 from anklegait.data.synth.coupling import shank_offsets_deg
 from anklegait.evaluation.strict.folds import fold_cohort
-from anklegait.evaluation.subject_stats import subject_summary
+from anklegait.evaluation.subject_stats import subject_scores
 from anklegait.models.estimator import network_estimator
 from anklegait.models.networks import default_config
 from anklegait.models.oracle import OracleEstimator
@@ -120,8 +120,8 @@ def main(argv: list[str] | None = None) -> None:
     last60 = time_fraction(frame) >= 0.4
     orc = OracleEstimator().fit(train_real).predict(Dataset(frame))
     res: dict[str, Any] = {
-        "oracle_all": subject_summary(frame, orc)["pooled"],
-        "oracle_last60": subject_summary(frame, orc, last60)["pooled"],
+        "oracle_all": subject_scores(frame, orc).pooled,
+        "oracle_last60": subject_scores(frame, orc, last60).pooled,
     }
     print("oracle", {k: round(v["ankle_angle_deg"], 3) for k, v in res.items()}, flush=True)
     for pairs in split_specs(args.spec):
@@ -138,7 +138,10 @@ def main(argv: list[str] | None = None) -> None:
             warnings.simplefilter("ignore")
             raw = est.predict(Dataset(frame)).reset_index(drop=True)
         sm = smooth_predictions(frame, raw, SmootherConfig())
-        s_all, s_60 = subject_summary(frame, sm), subject_summary(frame, sm, last60)
+        s_all, s_60 = (
+            subject_scores(frame, sm).to_json(),
+            subject_scores(frame, sm, last60).to_json(),
+        )
         res[spec] = {
             "spec": spec,
             "fit_s": t_fit,

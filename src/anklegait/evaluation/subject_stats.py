@@ -5,8 +5,7 @@ samples of one person are correlated. The interval resamples *subjects* with rep
 (each draw pools the drawn subjects' squared errors, a subject drawn twice counting twice)
 and reports the percentile interval of the pooled RMSE.
 
-:func:`subject_scores` returns a :class:`SubjectSummary`; :func:`subject_summary` its JSON
-form (``to_json()``).
+:func:`subject_scores` returns a :class:`SubjectSummary`; ``to_json()`` gives its JSON form.
 """
 
 from __future__ import annotations
@@ -126,17 +125,3 @@ def subject_scores(
         lo, hi = np.percentile(boot, q)
         ci[o] = (float(lo), float(hi))
     return SubjectSummary(per, pooled, ci, level, n_boot, len(sse))
-
-
-def subject_summary(
-    frame: pd.DataFrame,
-    pred: pd.DataFrame,
-    mask: np.ndarray | None = None,
-    n_boot: int = 2000,
-    level: float = 0.95,
-    seed: int = 0,
-) -> dict[str, Any]:
-    """``{"per_subject": {subject: {"n", output: rmse}}, "pooled": {output: rmse},
-    "ci": {output: [lo, hi]}, "level", "n_boot", "n_subjects"}`` over the ``mask`` rows:
-    :func:`subject_scores` as JSON."""
-    return subject_scores(frame, pred, mask, n_boot, level, seed).to_json()
