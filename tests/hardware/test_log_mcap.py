@@ -86,9 +86,9 @@ def test_every_tick_on_every_channel(run_log: Path, tmp_path: Path) -> None:
     assert set(msgs) == {*PER_TICK, "/safety", "/meta"}
     assert s.messages == {t: len(v) for t, v in msgs.items()}
     _check_every_tick(f, msgs, PER_TICK)
-    # NaN ↔ null: the first tick has no IMU sample and no estimate yet
-    assert msgs["/imu"][0][2]["shank_angle_sagittal_deg"] is None
-    assert np.isnan(f["shank_angle_sagittal_deg"].iloc[0])
+    # NaN ↔ null is checked on every row above (_same); whether the first tick already has an
+    # IMU sample depends on the machine's timing, so no row is assumed to be NaN here (the
+    # hand-made log test below holds NaN and inf for certain)
     assert {m["state_name"] for _, _, m in msgs["/loop"]} >= {"run", "safe"}
     # every log column is on a channel
     carried = {k for topic in PER_TICK for k in msgs[topic][0][2]}
@@ -159,12 +159,14 @@ def test_a_small_log_and_its_extra_columns(tmp_path: Path) -> None:
     p = tmp_path / "small.aglog"
     with TickLog(p, ["t_s", "tick", "x", "motor_current_a"], {"note": "test"}) as log:
         for k in range(25):
-            log.append((k * 0.01, k, math.inf if k == 3 else np.sin(k), 1.5))
+            x = math.inf if k == 3 else math.nan if k == 4 else np.sin(k)
+            log.append((k * 0.01, k, x, 1.5))
     s = log_to_mcap(p, tmp_path / "small.mcap")
     assert set(s.messages) == {"/motor", "/loop", "/safety", "/meta"}
     msgs, schemas = _read(tmp_path / "small.mcap")
     _check_every_tick(read_log(p).frame, msgs, ("/motor", "/loop"))
-    assert msgs["/loop"][3][2]["x"] is None and "x" in schemas["/loop"]["properties"]
+    assert msgs["/loop"][3][2]["x"] is None and msgs["/loop"][4][2]["x"] is None  # inf, NaN
+    assert "x" in schemas["/loop"]["properties"]
     assert "/safety" not in msgs and s.messages["/safety"] == 0  # no state column
 
 
