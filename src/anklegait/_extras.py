@@ -1,4 +1,11 @@
-"""Import helpers for optional heavy dependencies (the package's extras)."""
+"""Import helpers for optional heavy dependencies (the package's extras).
+
+``pip install anklegait`` brings numpy, scipy, pandas and friends: data, the streaming
+runtime, control, the prosthesis simulation, the hardware loop and the spring's pure parts.
+torch (training, personalisation, the torch estimators) is the ``train`` extra; a command
+that needs it calls :func:`require_torch` first, so a missing torch is one ``error:`` line
+naming ``pip install 'anklegait[train]'``.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +13,9 @@ import importlib
 from types import ModuleType
 
 from anklegait.errors import AnkleGaitError
+
+#: The extra that brings torch.
+TORCH_EXTRA = "train"
 
 
 class MissingExtraError(AnkleGaitError, ImportError):
@@ -21,3 +31,25 @@ def require(module: str, extra: str) -> ModuleType:
             f"'{module}' is needed for this feature but is not installed; "
             f"install it with: pip install 'anklegait[{extra}]'"
         ) from exc
+
+
+def missing_torch(feature: str) -> MissingExtraError:
+    """The error of ``feature`` (e.g. ``"anklegait train"``) when torch is not installed."""
+    return MissingExtraError(
+        f"{feature} needs torch, which is not installed; "
+        f"install it with: pip install 'anklegait[{TORCH_EXTRA}]'"
+    )
+
+
+def is_torch_import_error(exc: BaseException) -> bool:
+    """True when ``exc`` is the ImportError of torch (or one of its modules) missing."""
+    name = getattr(exc, "name", None) or ""
+    return isinstance(exc, ImportError) and (name == "torch" or name.startswith("torch."))
+
+
+def require_torch(feature: str = "this feature") -> ModuleType:
+    """Import torch, or raise :class:`MissingExtraError` naming the ``train`` extra."""
+    try:
+        return importlib.import_module("torch")
+    except ImportError as exc:
+        raise missing_torch(feature) from exc

@@ -3,6 +3,8 @@
 A bad input (any :class:`anklegait.errors.AnkleGaitError`, or a usage error such as an
 unknown choice) ends as one line ``error: <file or field>: <what is wrong>`` on stderr and
 exit status 2 (usage) or 1 (input); ``--debug`` or ``ANKLEGAIT_DEBUG=1`` shows the traceback.
+A command that needs torch (the ``train`` extra) on an install without it ends the same way,
+naming ``pip install 'anklegait[train]'``.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from typer._click.exceptions import (
 )
 
 from anklegait import __version__
+from anklegait._extras import is_torch_import_error, missing_torch
 from anklegait.cli._common import debugging
 from anklegait.errors import AnkleGaitError
 
@@ -105,6 +108,13 @@ def run(argv: Sequence[str] | None = None) -> int:
         if debugging():
             raise
         typer.echo(f"error: {exc}", err=True)
+        return 1
+    except ImportError as exc:
+        # a torch import that no require_torch() guarded: the same one line
+        if debugging() or not is_torch_import_error(exc):
+            raise
+        name = next((a for a in args if not a.startswith("-")), "this command")
+        typer.echo(f"error: {missing_torch(f'anklegait {name}')}", err=True)
         return 1
     except typer.Abort:
         typer.echo("error: aborted", err=True)

@@ -11,6 +11,7 @@ from typing import Any
 
 import typer
 
+from anklegait._extras import require_torch
 from anklegait.cli._common import backend_option, fail, print_table, write_json
 from anklegait.cli.network_options import NetworkOptions, network_options
 from anklegait.data.dataset import Dataset, read_datasets
@@ -58,6 +59,7 @@ def train(
     network: NetworkOptions = NetworkOptions(),
 ) -> None:
     """Train a network on one or more datasets and save it as a model folder."""
+    require_torch("anklegait train")
     from anklegait.models.io import save_model
     from anklegait.models.phase_fusion import fit_event_phase, save_event_phase
     from anklegait.streaming.event_phase import PhaseFusionConfig
@@ -105,6 +107,7 @@ def evaluate(
     ),
 ) -> None:
     """Evaluate a saved model on labelled data; print a table and write the metrics JSON."""
+    require_torch("anklegait evaluate")
     from anklegait.evaluation.metrics import compute_metrics
     from anklegait.models.base import OutOfRangeWarning
     from anklegait.models.io import load_model
@@ -201,6 +204,7 @@ def cv(
     network: NetworkOptions = NetworkOptions(),
 ) -> None:
     """k-fold cross-validation; pooled and per-fold metrics."""
+    require_torch("anklegait cv")
     from rich.console import Console
 
     from anklegait.evaluation.cv import SPLITS, cross_validate
@@ -351,6 +355,7 @@ def personalize_cmd(
     ),
 ) -> None:
     """Fine-tune a trained model on a calibration recording of one wearer."""
+    require_torch("anklegait personalize")
     from anklegait.models.io import load_model, save_model
     from anklegait.models.personalize import PersonalizeConfig, personalize
 
@@ -399,6 +404,7 @@ def calibrate_cmd(
 ) -> None:
     """Clinic calibration from a short walk at known belt speeds (speed labels only): a
     per-wearer speed line and an ankle offset from the shank's mid-stance inclination."""
+    require_torch("anklegait calibrate")
     from anklegait.models.calibration import (
         fit_clinic_calibration,
         midstance_constant,

@@ -73,7 +73,13 @@ def run_demo(cfg: DemoConfig) -> DemoResult:
     """Run every enabled stage and write ``cfg.out/index.html``.
 
     Each stage is one timed step: its ``run_<stage>`` with the stage's settings for this run
-    (``preset(full=cfg.full, tiny=cfg.tiny)``), then its renderer in ``report.sections``."""
+    (``preset(full=cfg.full, tiny=cfg.tiny)``), then its renderer in ``report.sections``.
+    The gait-recognition and streaming-runtime stages train networks: without torch (the
+    ``train`` extra) they fail before any stage runs."""
+    if cfg.models or cfg.runtime:
+        from anklegait._extras import require_torch
+
+        require_torch("anklegait demo (its gait-recognition and streaming-runtime stages)")
     from anklegait.demo import data
     from anklegait.report.sections import data as data_sec
 

@@ -2,11 +2,12 @@
 
 The public API is importable from here; names load lazily (PEP 562), so
 ``import anklegait.models`` and the baselines and the oracle do not import torch: only a
-network name (``NetworkEstimator``, ``NetConfig``, ``load_model``, ...) does. The
-fine-tuning function is ``anklegait.models.personalize.personalize`` (its module has the
-same name, so it is not re-exported here). Cross-validation, metrics and the strict
-protocol are :mod:`anklegait.evaluation`; the torch-free causal pieces the runtime shares
-(windows, smoother, event timer) are :mod:`anklegait.streaming`.
+network name (``NetworkEstimator``, ``NetConfig``, ``load_model``, ...) does; without torch
+(the ``train`` extra) such a name raises ``MissingExtraError`` naming ``pip install
+'anklegait[train]'``. The fine-tuning function is ``anklegait.models.personalize.personalize``
+(its module has the same name, so it is not re-exported here). Cross-validation, metrics
+and the strict protocol are :mod:`anklegait.evaluation`; the torch-free causal pieces the
+runtime shares (windows, smoother, event timer) are :mod:`anklegait.streaming`.
 """
 
 from __future__ import annotations
@@ -89,7 +90,14 @@ def __getattr__(name: str) -> Any:
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module 'anklegait.models' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
+    try:
+        value = getattr(importlib.import_module(module), name)
+    except ImportError as exc:
+        from anklegait._extras import is_torch_import_error, missing_torch
+
+        if is_torch_import_error(exc):
+            raise missing_torch(f"anklegait.models.{name}") from exc
+        raise
     globals()[name] = value
     return value
 
