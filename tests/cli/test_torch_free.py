@@ -206,3 +206,14 @@ def test_an_unguarded_torch_import_is_one_error_line_too(
         "error: anklegait stream needs torch, which is not installed; "
         "install it with: pip install 'anklegait[train]'"
     ]
+
+
+def test_torch_is_the_train_extra_not_a_dependency() -> None:
+    import tomllib
+
+    project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
+    assert not [d for d in project["dependencies"] if d.startswith("torch")]
+    extras = project["optional-dependencies"]
+    assert extras["train"] == ["torch==2.13.0"]
+    (everything,) = extras["all"]
+    assert "train" in everything.split("[", 1)[1].rstrip("]").split(",")
