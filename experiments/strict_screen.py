@@ -37,6 +37,7 @@ from anklegait.models.networks import default_config
 from anklegait.models.oracle import OracleEstimator
 from anklegait.models.personalize import time_fraction
 from anklegait.streaming.smoothing import SmootherConfig, smooth_predictions
+from personalize_screen import split_specs
 
 TEST = {"subject02", "subject08", "2014019", "2014030"}
 SEED = 0
@@ -80,17 +81,6 @@ def parse_overrides(pairs: list[str]) -> dict[str, Any]:
         ref = getattr(defaults, key)
         kw[key] = val == "1" if isinstance(ref, bool) else type(ref)(val)
     return kw
-
-
-def split_specs(tokens: list[str]) -> list[list[str]]:
-    """``a=1 -- b=2`` -> ``[["a=1"], ["b=2"]]`` (no tokens: one empty spec, the default)."""
-    specs: list[list[str]] = [[]]
-    for token in tokens:
-        if token == "--":
-            specs.append([])
-        else:
-            specs[-1].append(token)
-    return specs
 
 
 def parser() -> argparse.ArgumentParser:

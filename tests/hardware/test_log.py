@@ -111,15 +111,20 @@ def _start_run(tmp_path: Path, *extra: str) -> tuple[subprocess.Popen[bytes], Pa
     return proc, log
 
 
-def test_readable_after_kill_9(tmp_path: Path) -> None:
+def killed_run_log(tmp_path: Path, rows: int = 100) -> Path:
+    """The log of an ``anklegait run --sim`` killed with SIGKILL after ``rows`` ticks."""
     proc, log = _start_run(tmp_path)
     try:
-        _wait_rows(log, 100)
+        _wait_rows(log, rows)
     finally:
         proc.send_signal(signal.SIGKILL)
         proc.wait(10)
     assert proc.returncode == -signal.SIGKILL
-    c = read_log(log)
+    return log
+
+
+def test_readable_after_kill_9(tmp_path: Path) -> None:
+    c = read_log(killed_run_log(tmp_path))
     ticks = c.frame["tick"].to_numpy()
     assert len(ticks) >= 100 and ticks[0] == 0
     # every executed tick is there once, in order (a gap is a slot the busy OS made the loop

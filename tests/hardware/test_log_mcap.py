@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import signal
 import sys
 from pathlib import Path
 from typing import Any
@@ -18,7 +17,7 @@ from anklegait._extras import MissingExtraError
 from anklegait.cli import app
 from anklegait.hardware.log import LogFormatError, TickLog, read_log
 from anklegait.hardware.log_mcap import CHANNELS, log_to_mcap
-from tests.hardware.test_log import _start_run, _wait_rows
+from tests.hardware.test_log import killed_run_log
 
 mcap_reader = pytest.importorskip("mcap.reader")
 
@@ -140,13 +139,7 @@ def test_torn_tail_converts_every_complete_tick(run_log: Path, tmp_path: Path) -
 
 @pytest.mark.slow
 def test_kill_9_log_converts(tmp_path: Path) -> None:
-    proc, log = _start_run(tmp_path)
-    try:
-        _wait_rows(log, 100)
-    finally:
-        proc.send_signal(signal.SIGKILL)
-        proc.wait(10)
-    assert proc.returncode == -signal.SIGKILL
+    log = killed_run_log(tmp_path)
     c = read_log(log)
     assert c.summary is None and len(c.frame) >= 100
     s = log_to_mcap(log, tmp_path / "killed.mcap")
