@@ -195,14 +195,13 @@ def smooth_predictions(
     time order (``frame`` gives the trials and ``time_s``; same rows)."""
     cfg = config or SmootherConfig()
     out = clamp_estimates(pred)
-    pred = out
     order, start, _ = trial_order(frame)
     t = frame["time_s"].to_numpy(dtype=float)[order]
-    has_phase = "phase_pct" in pred.columns
-    has_speed = "speed_mps" in pred.columns
+    has_phase = "phase_pct" in out.columns
+    has_speed = "speed_mps" in out.columns
     n = len(order)
-    phase = pred["phase_pct"].to_numpy(dtype=float)[order] if has_phase else np.full(n, np.nan)
-    speed = pred["speed_mps"].to_numpy(dtype=float)[order] if has_speed else np.full(n, np.nan)
+    phase = out["phase_pct"].to_numpy(dtype=float)[order] if has_phase else np.full(n, np.nan)
+    speed = out["speed_mps"].to_numpy(dtype=float)[order] if has_speed else np.full(n, np.nan)
     sm = CausalSmoother(cfg)
     new_p, new_v = np.empty(n), np.empty(n)
     for i in range(n):
