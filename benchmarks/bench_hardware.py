@@ -65,35 +65,52 @@ def _throughput(parser_cls: Any, data: bytes, chunk: int, repeats: int) -> tuple
     return statistics.median(rates), statistics.median(cpu_rates), frames
 
 
+def _noisy(data: bytes, frame_len: int, junk: int = 20, seed: int = 0) -> bytes:
+    """``data`` (whole frames of ``frame_len``) with ``junk`` bytes before every frame, two
+    thirds of them frame-start bytes (0xAA, 0x02): noise that looks like frames (seeded)."""
+    rng = np.random.default_rng(seed)
+    out = bytearray()
+    for k in range(0, len(data), frame_len):
+        noise = rng.integers(0, 256, junk)
+        starts = rng.random(junk) < 2 / 3
+        noise[starts] = rng.choice([0xAA, 0x02], int(starts.sum()))
+        out += bytes(noise.astype(np.uint8)) + data[k : k + frame_len]
+    return bytes(out)
+
+
+def _entry(fps: float, cpu: float, n: int, line: float) -> dict[str, Any]:
+    return {
+        "frames": n,
+        "frames_per_s": fps,
+        "frames_per_cpu_s": cpu,
+        "line_rate_frames_per_s": line,
+        "x_line_rate": fps / line,
+        "x_line_rate_cpu": cpu / line,
+        "meets_10x": cpu >= 10 * line,
+        "meets_10x_wall": fps >= 10 * line,
+    }
+
+
 def bench_parsers(repeats: int) -> dict[str, Any]:
-    """Frames per second of the WIT and CubeMars parsers (median of ``repeats``)."""
+    """Frames per second of the WIT and CubeMars parsers (median of ``repeats``): 256-byte
+    reads, and for CubeMars also one byte per read, clean and with start-like noise (the
+    line rate of a noisy stream counts its junk bytes too)."""
     wit_data = _wit_stream(60_000)
     cm_data = _values_stream(10_000)
-    wit_fps, wit_cpu, wit_n = _throughput(wit.WitParser, wit_data, 256, repeats)
-    cm_fps, cm_cpu, cm_n = _throughput(cm.CubeMarsParser, cm_data, 256, repeats)
-    wit_line = LINE_BYTES_S / wit.FRAME_LEN
-    cm_line = LINE_BYTES_S / len(cm.values_reply(_dummy()))
+    frame = len(cm.values_reply(_dummy()))
+    noisy = _noisy(cm_data[: 2000 * frame], frame)
+    cm_line = LINE_BYTES_S / frame
+    mixes = {
+        "wit": (wit.WitParser, wit_data, 256, LINE_BYTES_S / wit.FRAME_LEN),
+        "cubemars_values": (cm.CubeMarsParser, cm_data, 256, cm_line),
+        "cubemars_values_bytewise": (cm.CubeMarsParser, cm_data[: 2000 * frame], 1, cm_line),
+        "cubemars_values_noisy_bytewise": (
+            cm.CubeMarsParser, noisy, 1, LINE_BYTES_S / (frame + 20),
+        ),
+    }  # fmt: skip
     return {
-        "wit": {
-            "frames": wit_n,
-            "frames_per_s": wit_fps,
-            "frames_per_cpu_s": wit_cpu,
-            "line_rate_frames_per_s": wit_line,
-            "x_line_rate": wit_fps / wit_line,
-            "x_line_rate_cpu": wit_cpu / wit_line,
-            "meets_10x": wit_cpu >= 10 * wit_line,
-            "meets_10x_wall": wit_fps >= 10 * wit_line,
-        },
-        "cubemars_values": {
-            "frames": cm_n,
-            "frames_per_s": cm_fps,
-            "frames_per_cpu_s": cm_cpu,
-            "line_rate_frames_per_s": cm_line,
-            "x_line_rate": cm_fps / cm_line,
-            "x_line_rate_cpu": cm_cpu / cm_line,
-            "meets_10x": cm_cpu >= 10 * cm_line,
-            "meets_10x_wall": cm_fps >= 10 * cm_line,
-        },
+        name: _entry(*_throughput(cls, data, chunk, repeats), line)
+        for name, (cls, data, chunk, line) in mixes.items()
     }
 
 

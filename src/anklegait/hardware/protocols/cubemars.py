@@ -167,7 +167,7 @@ class CubeMarsParser:
         if n < 1 or n > MAX_LENGTH:
             return -1
         if len(buf) - i >= 3:
-            allowed = known_lengths(buf[i], buf[i + 2])
+            allowed = _LENGTHS.get((buf[i], buf[i + 2]))  # known_lengths, inlined (per frame)
             if allowed is not None and n not in allowed:
                 return -1
         total = n + 5
