@@ -64,3 +64,18 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path: Path) -> 
         write_json(path, circular)
     assert json.loads(path.read_text()) == {"a": 1}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]
+
+
+def test_what_is_written_is_strict_json(tmp_path: Path) -> None:
+    """Issue 25: NaN and infinity are not JSON; they are written as null."""
+
+    def strict(text: str) -> object:
+        def refuse(name: str) -> None:
+            raise ValueError(f"not JSON: {name}")
+
+        return json.loads(text, parse_constant=refuse)
+
+    obj = {"a": float("nan"), "b": [1.5, float("inf")], "c": np.array([np.nan, 2.0]), "d": "x"}
+    path = write_json(tmp_path / "o.json", obj)
+    assert strict(path.read_text()) == {"a": None, "b": [1.5, None], "c": [None, 2.0], "d": "x"}
+    assert strict(write_json(tmp_path / "f.json", {"a": 1.0}).read_text()) == {"a": 1.0}

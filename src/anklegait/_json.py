@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 from importlib import resources
 from pathlib import Path
@@ -35,8 +36,26 @@ def json_default(value: Any) -> Any:
 
 
 def dumps(obj: Any, indent: int | None = 2) -> str:
-    """``obj`` as JSON text (see :func:`json_default`)."""
-    return json.dumps(obj, indent=indent, default=json_default)
+    """``obj`` as strict JSON text (see :func:`json_default`): a NaN or infinite number is
+    written as ``null``, never as the bare ``NaN``/``Infinity`` that JSON does not have."""
+    try:
+        return json.dumps(obj, indent=indent, default=json_default, allow_nan=False)
+    except ValueError as exc:
+        if "JSON compliant" not in str(exc):
+            raise  # a circular reference, not a number
+    plain = json.loads(json.dumps(obj, default=json_default))  # numpy and dataclasses gone
+    return json.dumps(_finite_or_null(plain), indent=indent, allow_nan=False)
+
+
+def _finite_or_null(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by None (lists and dicts walked)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, list):
+        return [_finite_or_null(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _finite_or_null(v) for k, v in value.items()}
+    return value
 
 
 def write_json(path: str | Path, obj: Any, indent: int | None = 2) -> Path:

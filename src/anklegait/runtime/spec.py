@@ -46,6 +46,7 @@ bounds of ``runtime.filter``, stored here so every back end filters alike).
 from __future__ import annotations
 
 import json
+import math
 import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -356,10 +357,7 @@ class RuntimeModel:
                 target_mean=arrays["target_mean"],
                 target_scale=arrays["target_scale"],
                 velocity_mode=meta["velocity_mode"],
-                speed_range_mps=(
-                    float(meta["speed_range_mps"][0]),
-                    float(meta["speed_range_mps"][1]),
-                ),
+                speed_range_mps=_speed_range(meta["speed_range_mps"]),
                 post_filter=meta.get("post_filter"),
                 meta=meta.get("meta", {}),
                 event_phase=meta.get("event_phase"),
@@ -368,6 +366,13 @@ class RuntimeModel:
             raise RuntimeModelError(f"{path}: missing field or array {exc}") from exc
         except (TypeError, ValueError) as exc:
             raise RuntimeModelError(f"{path}: invalid runtime model ({exc})") from exc
+
+
+def _speed_range(value: Any) -> tuple[float, float]:
+    """The stored speed range (m/s); strict JSON writes an unbounded end as null (files of
+    earlier versions hold -Infinity/Infinity, which the reader also takes)."""
+    lo, hi = value
+    return (-math.inf if lo is None else float(lo), math.inf if hi is None else float(hi))
 
 
 def load_runtime_model(path: str | Path) -> RuntimeModel:
