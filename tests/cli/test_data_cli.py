@@ -18,5 +18,5 @@ def test_info_and_plot(tmp_path, tiny_frame):
 
 
 def test_info_on_bad_folder_is_a_clear_error(tmp_path, capsys):
-    assert run(["data", "info", str(tmp_path)]) == 1
+    assert run(["data", "info", str(tmp_path)]) == 2
     assert capsys.readouterr().err == f"error: {tmp_path}: no .parquet files\n"

@@ -153,9 +153,32 @@ def test_the_installed_entry_point(tmp_path: Path) -> None:
     cmd = [sys.executable, "-c", "from anklegait.cli import main; main()"]
     args = ["data", "info", str(tmp_path / "none")]
     plain = subprocess.run([*cmd, *args], capture_output=True, text=True, env=env, check=False)
-    assert plain.returncode == 1
+    assert plain.returncode == 2  # bad input, as every command
     assert plain.stderr == f"error: {tmp_path / 'none'}: not a dataset folder\n"
     debug = subprocess.run(
         [*cmd, "--debug", *args], capture_output=True, text=True, env=env, check=False
     )
     assert debug.returncode != 0 and "Traceback" in debug.stderr
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["data", "info", "/nonexistent"],
+        ["evaluate", "--model", "/nonexistent", "--data", "/nonexistent"],
+        ["stream", "--model", "/nonexistent.npz", "--data", "/nonexistent"],
+        ["export", "--model", "/nonexistent.npz", "--format", "c", "--out", "/tmp/x"],
+        ["spring", "evaluate", "--t-inner-mm", "0.3"],
+        ["cv", "--data", "/nonexistent", "--split", "random"],
+    ],
+    ids=lambda a: a[0],
+)
+def test_bad_input_has_one_exit_status_across_commands(
+    argv: list[str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Issue 25: bad input exited 2 from some commands and 1 from others."""
+    from anklegait.cli._common import BAD_INPUT
+
+    assert run(argv) == BAD_INPUT == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1 and "Traceback" not in err

@@ -50,7 +50,7 @@ def test_stream_command(tmp_path: Path) -> None:
     )
     assert res.exit_code == 0, res.output  # the .npz carries the fitted filter
     res = runner.invoke(app, [*args, "--no-filter", "--inject", "bogus"])
-    assert res.exit_code == 1 and "error: --inject: unknown kind(s) ['bogus']" in res.output
+    assert res.exit_code == 2 and "error: --inject: unknown kind(s) ['bogus']" in res.output
 
 
 def test_stream_with_the_event_timed_phase(tmp_path: Path) -> None:
@@ -75,7 +75,7 @@ def test_stream_with_the_event_timed_phase(tmp_path: Path) -> None:
     assert json.loads(plain.read_text())["event_phase"] is None
     assert metrics["rmse"]["phase_pct"] != json.loads(plain.read_text())["rmse"]["phase_pct"]
     bad = runner.invoke(app, [*base, *event[:2], "--event-phase-weight", "1.5"])
-    assert bad.exit_code == 1 and "weight must be in [0, 1]" in bad.output
+    assert bad.exit_code == 2 and "weight must be in [0, 1]" in bad.output
     c_dir = tmp_path / "c"
     res = runner.invoke(app, ["export", "--model", str(npz), "--out", str(c_dir), "--no-m4f"])
     assert res.exit_code == 0, res.output  # the C runs the timer too (checked against Python)
@@ -95,4 +95,4 @@ def test_stream_speed_time_constant(tmp_path: Path) -> None:
     assert runs["1.5"]["speed_tau_s"] == 1.5 and runs["0"]["speed_tau_s"] == 0.0
     assert runs["1.5"]["rmse"]["speed_mps"] != runs["0"]["rmse"]["speed_mps"]
     bad = runner.invoke(app, [*base, "--speed-tau-s", "-1"])
-    assert bad.exit_code == 1 and "speed_tau_s" in bad.output
+    assert bad.exit_code == 2 and "speed_tau_s" in bad.output

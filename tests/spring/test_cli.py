@@ -30,7 +30,7 @@ def test_evaluate_writes_the_contract(tmp_path: Path) -> None:
 def test_evaluate_rejects_invalid_parameters_with_the_reason(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    assert run(["spring", "evaluate", "--t-inner-mm", "0.3"]) == 1
+    assert run(["spring", "evaluate", "--t-inner-mm", "0.3"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and "inner ring thinner than the fillet" in err
 
@@ -127,7 +127,7 @@ def test_solid_rejects_a_study_without_a_chosen_design(
 ) -> None:
     bad = tmp_path / "study.json"
     bad.write_text(json.dumps({"chosen": None}))
-    assert run(["spring", "solid", "--study", str(bad)]) == 1
+    assert run(["spring", "solid", "--study", str(bad)]) == 2
     err = capsys.readouterr().err
     assert "study.json: chosen: needs a design" in err
 

@@ -24,8 +24,8 @@ from typer._click.exceptions import (
 )
 
 from anklegait import __version__
-from anklegait._extras import is_torch_import_error, missing_torch
-from anklegait.cli._common import debugging
+from anklegait._extras import MissingExtraError, is_torch_import_error, missing_torch
+from anklegait.cli._common import BAD_INPUT, debugging
 from anklegait.errors import AnkleGaitError
 
 app = typer.Typer(
@@ -104,11 +104,16 @@ def run(argv: Sequence[str] | None = None) -> int:
             raise
         typer.echo(f"error: {_usage_message(exc)}", err=True)
         return 2
-    except AnkleGaitError as exc:
+    except MissingExtraError as exc:  # an install to complete, not bad input
         if debugging():
             raise
         typer.echo(f"error: {exc}", err=True)
         return 1
+    except AnkleGaitError as exc:  # bad input: the one status every command gives it
+        if debugging():
+            raise
+        typer.echo(f"error: {exc}", err=True)
+        return BAD_INPUT
     except ImportError as exc:
         # a torch import that no require_torch() guarded: the same one line
         if debugging() or not is_torch_import_error(exc):

@@ -83,7 +83,12 @@ def debugging() -> bool:
     return os.environ.get("ANKLEGAIT_DEBUG", "") not in ("", "0")
 
 
-def fail(exc: BaseException, code: int = 2) -> NoReturn:
+#: The exit status of every command on bad input (a file, field or option at fault), as
+#: click gives a usage error; a missing optional extra exits 1.
+BAD_INPUT = 2
+
+
+def fail(exc: BaseException, code: int = BAD_INPUT) -> NoReturn:
     """End the command on ``exc``: one ``error: <what>`` line on stderr and exit ``code``
     (2: bad input); with ``--debug`` / ``ANKLEGAIT_DEBUG=1`` re-raise it for the traceback."""
     if debugging():

@@ -73,7 +73,7 @@ def export(
         options = StepOptions(rate_hz=rate_hz, speed_tau_s=speed_tau_s)
         _export(model, fmt, out, data, samples, m4f_samples, no_m4f, options, seed)
     except (AnkleGaitError, DataFormatError, ValueError) as exc:
-        fail(exc, 1)
+        fail(exc)
 
 
 def _export(

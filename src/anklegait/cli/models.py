@@ -118,7 +118,7 @@ def evaluate(
     try:
         event = load_event_phase(model) if use_event_phase else None
     except ValueError as exc:
-        fail(exc, 1)
+        fail(exc)
     ds = load_datasets(data)
     smoother = SmootherConfig() if speed_tau_s is None else SmootherConfig(speed_tau_s=speed_tau_s)
     with warnings.catch_warnings(record=True) as caught:

@@ -75,7 +75,7 @@ def stream(
             speed_tau_s,
         )
     except (AnkleGaitError, DataFormatError, ValueError) as exc:
-        fail(exc, 1)
+        fail(exc)
 
 
 def _stream(

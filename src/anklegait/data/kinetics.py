@@ -23,12 +23,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.data.opensim.ankle_strides import KineticStrides, bin_centres
+from anklegait.errors import AnkleGaitError
 from anklegait.sim.ankle_load import CONVENTIONS, FORMAT
 
 Array = NDArray[np.float64]
 
 
-class KineticsFitError(ValueError):
+class KineticsFitError(AnkleGaitError, ValueError):
     """The strides cannot calibrate an ankle-load template."""
 
 

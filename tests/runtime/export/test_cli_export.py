@@ -50,7 +50,7 @@ def test_export_rejects_a_bad_format(tmp_path: Path) -> None:
     res = CliRunner().invoke(
         app, ["export", "--model", str(model), "--format", "vhdl", "--out", str(tmp_path / "o")]
     )
-    assert res.exit_code == 1
+    assert res.exit_code == 2
     assert "error: --format" in res.output
 
 

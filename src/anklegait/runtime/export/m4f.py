@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait._extras import require
+from anklegait.errors import AnkleGaitError
 from anklegait.runtime.export.cgen import HEADER_NAME, OUTPUTS, SOURCE_NAME
 from anklegait.runtime.export.cycles import BlockCost, CycleModel, FlashCache, price_block
 from anklegait.runtime.export.host import time_us
@@ -77,7 +78,7 @@ __attribute__((section(".isr_vector"), used)) void (*const g_vectors[2])(void) =
 """
 
 
-class ElfError(ValueError):
+class ElfError(AnkleGaitError, ValueError):
     """The linked image is not the 32-bit little-endian ELF this module reads."""
 
 
