@@ -64,6 +64,11 @@ def import_opensim(
     mount: str = typer.Option("0,0,0", "--mount", help="IMU mounting Z,X,Y Euler angles (deg)."),
     noise: str = typer.Option("none", "--noise", help="IMU error model: none or typical."),
     seed: int = seed_option("the IMU noise"),
+    allow_outside_root: bool = typer.Option(
+        False,
+        "--allow-outside-root",
+        help="Let MANIFEST.tsv name files outside ROOT (../ or absolute paths; off: refused).",
+    ),
 ) -> None:
     """Import OpenSim IK + model + GRF recordings into a dataset folder."""
     from anklegait.data.opensim.importer import ImportOptions, import_specs
@@ -98,7 +103,7 @@ def import_opensim(
                 )
             ]
         elif root is not None:
-            specs = read_manifest(root)
+            specs = read_manifest(root, allow_outside=allow_outside_root)
         else:
             raise typer.BadParameter("give ROOT (with MANIFEST.tsv) or --ik/--model")
     except DataFormatError as exc:

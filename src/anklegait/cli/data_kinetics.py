@@ -45,6 +45,11 @@ def ankle_moment(
         None, "--trials", help="Only these trial ids (dataset/subject/trial), comma-separated."
     ),
     report: Path | None = typer.Option(None, "--report", help="Also write a JSON report here."),
+    allow_outside_root: bool = typer.Option(
+        False,
+        "--allow-outside-root",
+        help="Let MANIFEST.tsv name files outside ROOT (../ or absolute paths; off: refused).",
+    ),
 ) -> None:
     """Derive the biological ankle moment by inverse dynamics from recordings, fit the
     speed-parameterised template (walk and run) and write it for ``anklegait.sim``."""
@@ -61,7 +66,7 @@ def ankle_moment(
         raise typer.BadParameter(f"--engine must be one of {ENGINES}, got {engine!r}")
     try:
         used = resolve_engine(engine)
-        specs = everything = read_manifest(root)
+        specs = everything = read_manifest(root, allow_outside=allow_outside_root)
         if trials:
             wanted = [t.strip() for t in trials.split(",") if t.strip()]
             unknown = sorted(set(wanted) - {s.trial_id for s in specs})

@@ -297,10 +297,12 @@ def _provenance(
     }
 
 
-def import_manifest(root: str | Path, **kwargs: Unpack[ImportKwargs]) -> ImportResult:
-    """Import every trial of ``root/MANIFEST.tsv`` (see :mod:`.manifest`); the keyword
-    arguments are :func:`import_specs`'."""
-    result = import_specs(read_manifest(root), **kwargs)
+def import_manifest(
+    root: str | Path, *, allow_outside: bool = False, **kwargs: Unpack[ImportKwargs]
+) -> ImportResult:
+    """Import every trial of ``root/MANIFEST.tsv`` (see :mod:`.manifest`; files outside the
+    root only with ``allow_outside``); the other keyword arguments are :func:`import_specs`'."""
+    result = import_specs(read_manifest(root, allow_outside=allow_outside), **kwargs)
     result.dataset.provenance["root"] = str(Path(root).resolve())
     return result
 

@@ -2,7 +2,9 @@
 
 Columns: ``dataset, subject, trial, task, speed_m_per_s, ik, grf, model, grf_right_vy,
 grf_left_vy`` (paths relative to the manifest's folder; more columns are ignored). Empty
-``grf``/``speed`` cells are allowed.
+``grf``/``speed`` cells are allowed. A path that leads outside the manifest's folder (``../``
+or absolute) is refused unless the caller allows it (``allow_outside``): a manifest from
+somewhere else cannot make an import read files the user did not point at.
 """
 
 from __future__ import annotations
@@ -78,8 +80,21 @@ def _speed(path: Path, line: int, text: str) -> float | None:
     return value
 
 
-def read_manifest(root: str | Path) -> list[TrialSpec]:
-    """Trials listed in ``root/MANIFEST.tsv`` (or a manifest file given directly)."""
+def _inside(base: Path, cell: str, where: str, column: str, allow_outside: bool) -> Path:
+    """``base / cell``, refused (naming the manifest, line and column) when it resolves
+    outside ``base`` and ``allow_outside`` is false."""
+    path = base / cell
+    if not allow_outside and not path.resolve().is_relative_to(base.resolve()):
+        raise DataFormatError(
+            f"{where}: '{column}' {cell!r} lies outside {base} (paths are relative to the "
+            "manifest's folder; allow it with --allow-outside-root)"
+        )
+    return path
+
+
+def read_manifest(root: str | Path, *, allow_outside: bool = False) -> list[TrialSpec]:
+    """Trials listed in ``root/MANIFEST.tsv`` (or a manifest file given directly); a file
+    path outside the manifest's folder is an error unless ``allow_outside``."""
     given = Path(root)
     path = given / MANIFEST if given.is_dir() else given
     if not path.is_file():
@@ -96,15 +111,20 @@ def read_manifest(root: str | Path) -> list[TrialSpec]:
             for key in ("subject", "trial", "ik", "model"):
                 if not cell[key]:
                     raise DataFormatError(f"{path}: line {line}: empty '{key}'")
+            where = f"{path}: line {line}"
+            files = {
+                k: _inside(base, cell[k], where, k, allow_outside) if cell[k] else None
+                for k in ("ik", "model", "grf")
+            }
             specs.append(
                 TrialSpec(
                     dataset=cell["dataset"] or base.name,
                     subject=cell["subject"],
                     trial=cell["trial"],
                     task=cell["task"],
-                    ik=base / cell["ik"],
-                    model=base / cell["model"],
-                    grf=base / cell["grf"] if cell["grf"] else None,
+                    ik=files["ik"] or base,
+                    model=files["model"] or base,
+                    grf=files["grf"],
                     speed_mps=_speed(path, line, cell["speed_m_per_s"]),
                     grf_right_vy=cell["grf_right_vy"] or None,
                     grf_left_vy=cell["grf_left_vy"] or None,
