@@ -2,24 +2,10 @@
 
 from __future__ import annotations
 
-import subprocess
 import sys
-from pathlib import Path
 
 import anklegait.evaluation
-
-SRC = Path(__file__).resolve().parents[2] / "src"
-
-
-def _run(code: str) -> str:
-    out = subprocess.run(
-        [sys.executable, "-c", code],
-        capture_output=True,
-        text=True,
-        check=True,
-        env={"PYTHONPATH": str(SRC), "PATH": ""},
-    )
-    return out.stdout.strip()
+from tests._python import run_python
 
 
 def test_import_and_torch_free_names_do_not_load_torch() -> None:
@@ -29,7 +15,7 @@ def test_import_and_torch_free_names_do_not_load_torch() -> None:
         "import anklegait.evaluation.strict.rows, anklegait.evaluation.protocol\n"
         "print('torch' in sys.modules)\n"
     )
-    assert _run(code) == "False"
+    assert run_python(code) == "False"
 
 
 def test_every_export_resolves_to_its_definition() -> None:
@@ -54,4 +40,4 @@ def test_models_never_import_evaluation() -> None:
         "    importlib.import_module(i.name)\n"
         "print(sorted(k for k in sys.modules if k.startswith('anklegait.evaluation')))\n"
     )
-    assert _run(code) == "[]"
+    assert run_python(code) == "[]"

@@ -2,24 +2,10 @@
 
 from __future__ import annotations
 
-import subprocess
 import sys
-from pathlib import Path
 
 import anklegait.models
-
-SRC = Path(__file__).resolve().parents[2] / "src"
-
-
-def _run(code: str) -> str:
-    out = subprocess.run(
-        [sys.executable, "-c", code],
-        capture_output=True,
-        text=True,
-        check=True,
-        env={"PYTHONPATH": str(SRC), "PATH": ""},
-    )
-    return out.stdout.strip()
+from tests._python import run_python
 
 
 def test_import_and_torch_free_names_do_not_load_torch() -> None:
@@ -30,7 +16,7 @@ def test_import_and_torch_free_names_do_not_load_torch() -> None:
         "print('torch' in sys.modules)\n"
         "import importlib.util; print(importlib.util.find_spec('torch') is not None)\n"
     )
-    assert _run(code).split() == ["False", "True"]  # torch is installed, just not loaded
+    assert run_python(code).split() == ["False", "True"]  # torch is installed, just not loaded
 
 
 def test_every_export_resolves_to_its_definition() -> None:

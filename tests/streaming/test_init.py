@@ -2,11 +2,7 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-from pathlib import Path
-
-SRC = Path(__file__).resolve().parents[2] / "src"
+from tests._python import run_python
 
 
 def test_streaming_imports_only_data_and_itself() -> None:
@@ -18,11 +14,4 @@ def test_streaming_imports_only_data_and_itself() -> None:
         "print(sorted(ours - {'data', 'streaming', 'errors', '_json', '_extras', '_blend'}))\n"
         "print('torch' in sys.modules)\n"
     )
-    out = subprocess.run(
-        [sys.executable, "-c", code],
-        capture_output=True,
-        text=True,
-        check=True,
-        env={"PYTHONPATH": str(SRC), "PATH": ""},
-    )
-    assert out.stdout.split("\n")[:2] == ["[]", "False"]
+    assert run_python(code).split("\n")[:2] == ["[]", "False"]
