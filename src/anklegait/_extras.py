@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import importlib
 from types import ModuleType
+from typing import Any
 
 from anklegait.errors import AnkleGaitError
 
@@ -45,6 +46,21 @@ def is_torch_import_error(exc: BaseException) -> bool:
     """True when ``exc`` is the ImportError of torch (or one of its modules) missing."""
     name = getattr(exc, "name", None) or ""
     return isinstance(exc, ImportError) and (name == "torch" or name.startswith("torch."))
+
+
+def lazy_export(package: str, exports: dict[str, str], name: str) -> Any:
+    """The attribute ``name`` of a package's lazy API (PEP 562 ``__getattr__``): imported
+    from ``exports[name]`` on first use. A torch-backed name without torch raises
+    :class:`MissingExtraError` naming the ``train`` extra."""
+    module = exports.get(name)
+    if module is None:
+        raise AttributeError(f"module {package!r} has no attribute {name!r}")
+    try:
+        return getattr(importlib.import_module(module), name)
+    except ImportError as exc:
+        if is_torch_import_error(exc):
+            raise missing_torch(f"{package}.{name}") from exc
+        raise
 
 
 def require_torch(feature: str = "this feature") -> ModuleType:

@@ -217,3 +217,26 @@ def test_torch_is_the_train_extra_not_a_dependency() -> None:
     assert extras["train"] == ["torch==2.13.0"]
     (everything,) = extras["all"]
     assert "train" in everything.split("[", 1)[1].rstrip("]").split(",")
+
+
+@pytest.mark.parametrize(
+    ("package", "name"),
+    [("anklegait.models", "NetworkEstimator"), ("anklegait.evaluation", "refit_template_cv")],
+)
+def test_a_torch_backed_lazy_name_without_torch_names_the_extra(package: str, name: str) -> None:
+    """Both packages' lazy APIs go through ``_extras.lazy_export``: a name whose module needs
+    torch raises the missing-extra error, not a bare ModuleNotFoundError."""
+    code = _LAUNCHER.split("from anklegait.cli import run")[0] + (
+        "import importlib\n"
+        "from anklegait._extras import MissingExtraError\n"
+        f"pkg = importlib.import_module({package!r})\n"
+        "try:\n"
+        f"    getattr(pkg, {name!r})\n"
+        "except MissingExtraError as exc:\n"
+        "    print(exc)\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert res.returncode == 0, res.stderr
+    assert f"{package}.{name} needs torch" in res.stdout
+    assert "pip install 'anklegait[train]'" in res.stdout

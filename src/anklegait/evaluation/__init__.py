@@ -18,8 +18,9 @@ not import torch (the strict protocol's ``refit_template_cv`` does, as fitting a
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING, Any
+
+from anklegait._extras import lazy_export
 
 #: Public name -> the module that defines it.
 _EXPORTS: dict[str, str] = {
@@ -66,10 +67,7 @@ if TYPE_CHECKING:
 
 def __getattr__(name: str) -> Any:
     """Import the module that defines ``name`` on first use (PEP 562)."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'anklegait.evaluation' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
+    value = lazy_export(__name__, _EXPORTS, name)
     globals()[name] = value
     return value
 

@@ -12,8 +12,9 @@ runtime shares (windows, smoother, event timer) are :mod:`anklegait.streaming`.
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING, Any
+
+from anklegait._extras import lazy_export
 
 #: Public name -> the module that defines it.
 _EXPORTS: dict[str, str] = {
@@ -87,17 +88,7 @@ if TYPE_CHECKING:
 
 def __getattr__(name: str) -> Any:
     """Import the module that defines ``name`` on first use (PEP 562)."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'anklegait.models' has no attribute {name!r}")
-    try:
-        value = getattr(importlib.import_module(module), name)
-    except ImportError as exc:
-        from anklegait._extras import is_torch_import_error, missing_torch
-
-        if is_torch_import_error(exc):
-            raise missing_torch(f"anklegait.models.{name}") from exc
-        raise
+    value = lazy_export(__name__, _EXPORTS, name)
     globals()[name] = value
     return value
 
