@@ -7,9 +7,13 @@ second: on a shared machine the wall figures also measure how much of a core the
 the process (the load average is recorded beside them); the CPU figures measure the code.
 The loop runs against the simulated IMU and motor (a child process, real pty framing, the
 prosthesis plant at 1 kHz), so its step times include the serial reads and writes.
+The live view (``anklegait run --view``) must not slow the loop: its p99 step time with
+the view served and a page open (headless Chromium when installed, else a websocket client
+process) is within 10 % of a run without it, runs interleaved off/on so drift hits both.
 Writes benchmarks/results/bench_hardware.json.
 
     PYTHONPATH=src .venv/bin/python benchmarks/bench_hardware.py [--loop-s 20] [--repeats 3]
+        [--view-s 10 --view-repeats 3 | --view-s 0]
 """
 
 from __future__ import annotations
@@ -144,20 +148,112 @@ def bench_loop(seconds: float, rt_priority: int | None = None) -> dict[str, Any]
     }
 
 
+_WS_CLIENT = """
+import json, sys, time
+from websockets.sync.client import connect
+with connect(sys.argv[1]) as ws:
+    end = time.monotonic() + float(sys.argv[2])
+    while time.monotonic() < end:
+        json.loads(ws.recv(timeout=5))
+"""
+
+
+def _page(url: str, seconds: float) -> Any:
+    """A client on the view for ``seconds``: headless Chromium when installed, else a
+    websocket client in its own process (never in the loop's)."""
+    import subprocess
+    import sys
+    import tempfile
+
+    from anklegait.report.browser import find_browser
+
+    browser = find_browser()
+    if browser is None:
+        ws = url.replace("http://", "ws://") + "ws"
+        return subprocess.Popen([sys.executable, "-c", _WS_CLIENT, ws, str(seconds + 5)])
+    profile = tempfile.mkdtemp(prefix="anklegait-bench-view-")
+    return subprocess.Popen(
+        [browser, "--headless", "--no-sandbox", "--disable-gpu", "--window-size=1280,1000",
+         "--remote-debugging-port=0", f"--user-data-dir={profile}", url],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+
+
+def _view_run(seconds: float, view: bool) -> dict[str, Any]:
+    """One simulated run, with or without the live view and a page on it."""
+    from anklegait.hardware.loop import LoopConfig, TickView
+    from anklegait.hardware.session import SessionConfig, run_session
+    from anklegait.integrations.liveview import LiveView
+
+    cfg = SessionConfig(loop=LoopConfig(duration_s=seconds))
+    if not view:
+        t = run_session(cfg).timing_ms
+        return {"p99_step_ms": t["p99_step_ms"], "p99_lag_ms": t["p99_lag_ms"]}
+    cost_us: list[float] = []
+    with LiveView(port=0) as live:
+        page = _page(live.url, seconds)
+        time.sleep(3.0)  # the page loaded and connected before the loop starts
+
+        def on_tick(v: TickView) -> None:
+            t0 = time.perf_counter()
+            live.on_tick(v)
+            cost_us.append((time.perf_counter() - t0) * 1e6)
+
+        t = run_session(cfg, on_tick=on_tick).timing_ms
+        clients = [a for a in live.acks() if a.get("type") == "status"]
+        page.terminate()
+        page.wait(10)
+    return {
+        "p99_step_ms": t["p99_step_ms"],
+        "p99_lag_ms": t["p99_lag_ms"],
+        "p99_publish_us": float(np.percentile(cost_us, 99)),
+        "page_reports": len(clients),
+    }
+
+
+def bench_view(seconds: float, repeats: int) -> dict[str, Any]:
+    """p99 step time without and with the live view, interleaved; the ratio of medians."""
+    off: list[dict[str, Any]] = []
+    on: list[dict[str, Any]] = []
+    for _ in range(repeats):
+        off.append(_view_run(seconds, view=False))
+        on.append(_view_run(seconds, view=True))
+    p_off = statistics.median(r["p99_step_ms"] for r in off)
+    p_on = statistics.median(r["p99_step_ms"] for r in on)
+    from anklegait.report.browser import find_browser
+
+    return {
+        "seconds": seconds,
+        "repeats": repeats,
+        "client": "chromium" if find_browser() else "websocket process",
+        "off": off,
+        "on": on,
+        "p99_step_ms_off": p_off,
+        "p99_step_ms_on": p_on,
+        "ratio_on_off": p_on / p_off,
+        "within_10_percent": p_on <= 1.10 * p_off,
+        "p99_publish_us": statistics.median(r["p99_publish_us"] for r in on),
+    }
+
+
 def main() -> None:
     """Run both benchmarks; print a table; write the JSON result."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--loop-s", type=float, default=20.0)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--rt-priority", type=int, default=None, help="also run under SCHED_FIFO")
+    ap.add_argument("--view-s", type=float, default=10.0, help="live-view runs (0: none)")
+    ap.add_argument("--view-repeats", type=int, default=3)
     args = ap.parse_args()
     parsers = bench_parsers(args.repeats)
     loop = bench_loop(args.loop_s)
     loop_rt = bench_loop(args.loop_s, args.rt_priority) if args.rt_priority else None
+    view = bench_view(args.view_s, args.view_repeats) if args.view_s > 0 else None
     result = {
         "parsers": parsers,
         "loop": loop,
         "loop_rt": loop_rt,
+        "view": view,
         "machine": {"platform": platform.platform(), "cpus": os.cpu_count()},
         "load_average": os.getloadavg(),
     }
@@ -177,6 +273,11 @@ def main() -> None:
         print(f"{'loop_rt realtime':38s} {loop_rt['realtime']!s:>14s}")
         for key in keys:
             print(f"{'loop_rt ' + key:38s} {loop_rt[key]:14.3f}")
+    if view is not None:
+        print(f"{'view client':38s} {view['client']:>14s}")
+        for key in ("p99_step_ms_off", "p99_step_ms_on", "ratio_on_off", "p99_publish_us"):
+            print(f"{'view ' + key:38s} {view[key]:14.3f}")
+        print(f"{'view within 10 %':38s} {view['within_10_percent']!s:>14s}")
     print(f"load average {os.getloadavg()}; wrote {RESULTS}")
 
 

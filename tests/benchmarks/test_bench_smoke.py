@@ -55,3 +55,13 @@ def test_event_phase_benchmark_times_both_runtimes() -> None:
     assert plain.event_phase is None and fused.event_phase is not None
     t, imu = jittered_times(300), sine_imu(300)
     assert bench._per_step_us(plain, t, imu) > 0 and bench._per_step_us(fused, t, imu) > 0
+
+
+def test_view_benchmark_runs_both_arms() -> None:
+    """The live-view benchmark runs the loop without and with a page on the view (a second
+    each: this checks that it runs, not its numbers)."""
+    bench = _load(ROOT / "benchmarks" / "bench_hardware.py")
+    r = bench.bench_view(1.0, 1)
+    assert len(r["off"]) == len(r["on"]) == 1
+    assert r["on"][0]["page_reports"] >= 1  # a page connected and reported
+    assert r["ratio_on_off"] > 0 and r["p99_publish_us"] > 0

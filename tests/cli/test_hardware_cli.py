@@ -69,3 +69,34 @@ def test_run_controller_option(tmp_path: Path) -> None:
     assert json.loads(out.read_text())["ticks"] > 50
     res = runner.invoke(app, ["run", "--sim", "--controller", "cascade", "--no-dashboard"])
     assert res.exit_code == 2 and "1 kHz torque loop" in res.output
+
+
+def test_run_view_serves_the_page_while_it_runs(tmp_path: Path) -> None:
+    """``--view`` prints the page's address and serves it while the loop runs (a real
+    ``anklegait run`` process); a bad port is one error line naming it. The page itself is
+    tested in tests/integrations/liveview."""
+    import re
+    import subprocess
+    import sys
+    import urllib.request
+
+    out = tmp_path / "s.json"
+    main = "from anklegait.cli import main; main()"
+    cmd = [sys.executable, "-c", main, "run", "--sim", "--duration", "4", "--view", "--port",
+           "0", "--no-dashboard", "--json", str(out)]  # fmt: skip
+    with subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True) as proc:
+        assert proc.stdout is not None
+        url = None
+        for line in proc.stdout:
+            if m := re.search(r"live view: (http://127\.0\.0\.1:\d+/)", line):
+                url = m.group(1)
+                break
+        assert url is not None, "no address printed"
+        with urllib.request.urlopen(url, timeout=10) as r:
+            page = r.read().decode()
+        rest = proc.stdout.read()
+        assert proc.wait(60) == 0, rest
+    assert 'id="c-angle"' in page
+    assert json.loads(out.read_text())["ticks"] > 300
+    res = runner.invoke(app, ["run", "--sim", "--view", "--port", "99999", "--no-dashboard"])
+    assert res.exit_code == 2 and "error: --port: 99999" in res.output

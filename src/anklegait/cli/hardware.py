@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
+from contextlib import ExitStack
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -14,6 +16,7 @@ from anklegait.cli._common import MODEL_HELP, fail, model_path, write_json
 from anklegait.errors import AnkleGaitError
 
 if TYPE_CHECKING:
+    from anklegait.hardware.loop import TickView
     from anklegait.hardware.session import SessionSummary
 
 console = Console(stderr=True)
@@ -98,7 +101,20 @@ def run(
     max_rate: float = typer.Option(600.0, "--max-rate", help="Command rate limit (deg/s)."),
     log: Path = typer.Option(None, "--log", help="Tick log path (default: a temp folder)."),
     json_out: Path = typer.Option(None, "--json", help="Write the summary as JSON."),
-    no_dashboard: bool = typer.Option(False, "--no-dashboard", help="No live view."),
+    no_dashboard: bool = typer.Option(False, "--no-dashboard", help="No terminal dashboard."),
+    view: bool = typer.Option(
+        False,
+        "--view",
+        help="Serve a live web page of the run (angle vs reference, phase, speed, torque, "
+        "current, temperature, faults) at http://HOST:PORT/ (the 'view' extra).",
+    ),
+    port: int = typer.Option(8765, "--port", help="Port of the --view page (0: any free)."),
+    view_host: str = typer.Option(
+        "127.0.0.1",
+        "--view-host",
+        help="Address the --view page listens on (0.0.0.0: reachable from a laptop on the "
+        "leg computer's network).",
+    ),
     rt_priority: int = typer.Option(
         None,
         "--rt-priority",
@@ -135,13 +151,19 @@ def run(
 
         # the over-temperature protection is only as right as this reading (issue 25)
         typer.echo(f"motor temperature: {TEMPERATURE_SOURCE}")
-        if no_dashboard or not sys.stdout.isatty():
-            summary = run_session(cfg, est)
-        else:
-            from anklegait.hardware.dashboard import Dashboard
+        with ExitStack() as stack:
+            ticks: list[Callable[[TickView], None]] = []
+            if view:
+                from anklegait.integrations.liveview import LiveView
 
-            with Dashboard(Console()) as dash:
-                summary = run_session(cfg, est, on_tick=dash.on_tick)
+                live = stack.enter_context(LiveView(host=view_host, port=port))
+                typer.echo(f"live view: {live.url}")
+                ticks.append(live.on_tick)
+            if not no_dashboard and sys.stdout.isatty():
+                from anklegait.hardware.dashboard import Dashboard
+
+                ticks.append(stack.enter_context(Dashboard(Console())).on_tick)
+            summary = run_session(cfg, est, on_tick=_fan_out(ticks))
     except (AnkleGaitError, ValueError) as exc:
         fail(exc)
     console.print(_summary_table(summary))
@@ -200,6 +222,20 @@ def plot(
         fail(exc)
     plot_log(c, out, title=str(log))
     typer.echo(f"{len(c.frame)} ticks -> {out}")
+
+
+def _fan_out(calls: list[Callable[[TickView], None]]) -> Callable[[TickView], None] | None:
+    """One ``on_tick`` calling each of ``calls`` (None when there are none)."""
+    if not calls:
+        return None
+    if len(calls) == 1:
+        return calls[0]
+
+    def both(v: TickView) -> None:
+        for c in calls:
+            c(v)
+
+    return both
 
 
 def register(app: typer.Typer) -> None:

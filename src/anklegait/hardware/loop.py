@@ -99,7 +99,8 @@ class LoopConfig:
 
 @dataclass
 class TickView:
-    """The latest tick, for the dashboard (read-only there)."""
+    """The latest tick, for the dashboards (read-only there): deg, deg/s, m/s, A, Nm, °C;
+    ``torque_nm`` is the ankle torque from Iq and Kt; ``motor_fault`` the driver's code."""
 
     t_s: float = 0.0
     phase_pct: float = math.nan
@@ -107,7 +108,9 @@ class TickView:
     desired_deg: float = math.nan
     measured_deg: float = math.nan
     current_a: float = math.nan
+    torque_nm: float = math.nan
     temperature_c: float = math.nan
+    motor_fault: int = 0
     health: str = "stale"
     state: str = "run"
     reason: str = ""
@@ -347,6 +350,7 @@ class ControlLoop:
         v.t_s, v.phase_pct, v.speed_mps = t, est[0], est[1]
         v.desired_deg, v.measured_deg = (cmd if math.isfinite(cmd) else desired), measured_deg
         v.current_a, v.temperature_c = m.motor_current, m.winding_temperature
+        v.torque_nm, v.motor_fault = m.output_torque, m.fault
         v.health, v.state, v.reason, v.overruns = (
             health,
             state.name.lower(),

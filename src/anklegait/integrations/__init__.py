@@ -1,1 +1,2 @@
-"""Adapters that run anklegait inside other projects' frameworks (the Open-Source Leg SDK)."""
+"""anklegait inside other stacks: the Open-Source Leg SDK (``opensourceleg``) and a web
+browser (``liveview``, the live view of ``anklegait run --view``)."""
