@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import statistics
@@ -183,9 +184,12 @@ def _view_run(seconds: float, view: bool) -> dict[str, Any]:
     """One simulated run, with or without the live view and a page on it."""
     from anklegait.hardware.loop import LoopConfig, TickView
     from anklegait.hardware.session import SessionConfig, run_session
+    from anklegait.hardware.simulated.faults import parse_fault
     from anklegait.integrations.liveview import LiveView
 
-    cfg = SessionConfig(loop=LoopConfig(duration_s=seconds))
+    # the same fault in both arms: the page's time to show it is measured with the view
+    fault = parse_fault(f"imu-silence@{seconds / 2:.2f}:0.5")
+    cfg = SessionConfig(loop=LoopConfig(duration_s=seconds), faults=[fault])
     if not view:
         t = run_session(cfg).timing_ms
         return {"p99_step_ms": t["p99_step_ms"], "p99_lag_ms": t["p99_lag_ms"]}
@@ -200,14 +204,20 @@ def _view_run(seconds: float, view: bool) -> dict[str, Any]:
             cost_us.append((time.perf_counter() - t0) * 1e6)
 
         t = run_session(cfg, on_tick=on_tick).timing_ms
-        clients = [a for a in live.acks() if a.get("type") == "status"]
+        time.sleep(1.2)  # the page's last status report
+        acks = live.acks()
         page.terminate()
         page.wait(10)
+    status = [a for a in acks if a.get("type") == "status" and a.get("rows")]
+    shown = [a for a in acks if a.get("type") == "shown" and a.get("state") == "safe"]
+    fps = [a["fps"] for a in status[1:-2]]  # whole seconds of the run
     return {
         "p99_step_ms": t["p99_step_ms"],
         "p99_lag_ms": t["p99_lag_ms"],
         "p99_publish_us": float(np.percentile(cost_us, 99)),
-        "page_reports": len(clients),
+        "page_reports": len(status),
+        "page_fps_median": statistics.median(fps) if fps else None,
+        "fault_shown_ms": (shown[0]["recv_s"] - shown[0]["published_s"]) * 1e3 if shown else None,
     }
 
 
@@ -233,7 +243,14 @@ def bench_view(seconds: float, repeats: int) -> dict[str, Any]:
         "ratio_on_off": p_on / p_off,
         "within_10_percent": p_on <= 1.10 * p_off,
         "p99_publish_us": statistics.median(r["p99_publish_us"] for r in on),
+        "page_fps_median": _median([r["page_fps_median"] for r in on]),
+        "fault_shown_ms_max": max((r["fault_shown_ms"] or math.inf) for r in on),
     }
+
+
+def _median(xs: list[float | None]) -> float | None:
+    ok = [x for x in xs if x is not None]
+    return statistics.median(ok) if ok else None
 
 
 def main() -> None:
@@ -275,8 +292,9 @@ def main() -> None:
             print(f"{'loop_rt ' + key:38s} {loop_rt[key]:14.3f}")
     if view is not None:
         print(f"{'view client':38s} {view['client']:>14s}")
-        for key in ("p99_step_ms_off", "p99_step_ms_on", "ratio_on_off", "p99_publish_us"):
-            print(f"{'view ' + key:38s} {view[key]:14.3f}")
+        for key in ("p99_step_ms_off", "p99_step_ms_on", "ratio_on_off", "p99_publish_us",
+                    "page_fps_median", "fault_shown_ms_max"):  # fmt: skip
+            print(f"{'view ' + key:38s} {view[key] or math.nan:14.3f}")
         print(f"{'view within 10 %':38s} {view['within_10_percent']!s:>14s}")
     print(f"load average {os.getloadavg()}; wrote {RESULTS}")
 

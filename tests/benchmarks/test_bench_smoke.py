@@ -64,4 +64,5 @@ def test_view_benchmark_runs_both_arms() -> None:
     r = bench.bench_view(1.0, 1)
     assert len(r["off"]) == len(r["on"]) == 1
     assert r["on"][0]["page_reports"] >= 1  # a page connected and reported
+    assert r["on"][0]["fault_shown_ms"] is not None  # it showed the injected fault
     assert r["ratio_on_off"] > 0 and r["p99_publish_us"] > 0
