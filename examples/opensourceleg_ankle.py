@@ -29,6 +29,13 @@ def _args() -> argparse.Namespace:
     p.add_argument("--model", type=Path, default=None, help="runtime model (default: replay)")
     p.add_argument("--motor-id", type=int, default=1, help="the AK10-9's CAN id")
     p.add_argument("--seed", type=int, default=0, help="seed of the synthetic trial")
+    p.add_argument(
+        "--imu",
+        choices=("sdk", "wit"),
+        default="sdk",
+        help="with --sim/--offline: an SDK IMU playing the trial, or our CMP10A (WIT) driver "
+        "on a simulated IMU's pseudo-terminal",
+    )
     p.add_argument("--logs", type=Path, default=Path("osl_logs"), help="SDK log folder")
     return p.parse_args()
 
@@ -67,7 +74,7 @@ def main() -> None:
 
     with simulated_leg(
         args.duration, config=cfg, seed=args.seed, offline=args.offline,
-        motor_id=args.motor_id, model=args.model,
+        motor_id=args.motor_id, model=args.model, imu=args.imu,
     ) as leg:  # fmt: skip
         result = leg.controller.run()
     _print(result.summary())

@@ -62,3 +62,63 @@ def test_an_sdk_imu_without_orientation_is_refused() -> None:
 
     with pytest.raises(ImuSourceError, match="roll, pitch, yaw"):
         SdkImuSource(AccelGyroOnly(tag="bno"))
+
+
+def test_wit_source_reads_our_driver_on_a_pseudo_terminal() -> None:
+    """Our CMP10A driver through the adapter's source: the trial's samples (to the int16 step
+    of the WIT frames), in order, stamped on the loop's clock."""
+    import time
+
+    import numpy as np
+
+    from anklegait.hardware.devices.imu import WitImu
+    from anklegait.hardware.simulated.imu import SimulatedImu
+    from anklegait.hardware.transport import SerialTransport
+    from anklegait.integrations.opensourceleg.imu import WitImuSource
+
+    trial = synthetic_trial(1.2, 3.0, seed=2)
+    with (
+        SimulatedImu(trial, time.monotonic) as sim,
+        WitImu(SerialTransport(sim.path), clock=time.monotonic) as driver,
+    ):
+        t0 = time.monotonic()
+        sim.restart(t0)
+        src = WitImuSource(driver, t0_s=t0)
+        got: list[tuple[float, tuple[float, ...]]] = []
+        while time.monotonic() < t0 + 0.6:
+            got += src.read(time.monotonic() - t0)
+            time.sleep(0.005)
+        assert src.link_ok  # the serial link is open
+    assert len(got) >= 35
+    times = np.array([t for t, _ in got])
+    assert np.all(np.diff(times) >= 0) and 0.0 <= times[0] < 0.2 and times[-1] < 0.7
+    six = np.array([s for _, s in got])
+    step = 180.0 / 32768
+    n = len(got)
+    np.testing.assert_allclose(six[:, :3], trial.angles_deg[:n], atol=step)  # from sample 0
+    assert driver.stats.checksum_errors == 0
+
+
+def test_the_simulated_leg_runs_on_our_wit_driver() -> None:
+    """The SDK's loop end to end with the IMU on real WIT framing (our driver, a pty)."""
+    from anklegait.integrations.opensourceleg.sim import simulated_leg
+
+    with simulated_leg(2.0, imu="wit") as leg:
+        res = leg.controller.run()
+        stats = leg.imu.stats
+    assert res.imu_samples >= 170  # 100 Hz for 2 s (the start-up check included)
+    assert stats.checksum_errors == 0 and stats.resyncs == 0
+    assert [e.reason for e in res.events] == ["startup", "shutdown"]
+    assert res.state_seconds()["run"] > 1.6
+    assert res.truth_rmse_deg() < 10.0  # the ankle follows the trial's angle
+
+
+def test_an_unknown_imu_kind_is_refused() -> None:
+    from anklegait.errors import AnkleGaitError
+    from anklegait.integrations.opensourceleg.sim import simulated_leg
+
+    with (
+        pytest.raises(AnkleGaitError, match="imu: 'lord' is not sdk or wit"),
+        simulated_leg(1.0, imu="lord"),
+    ):
+        pass

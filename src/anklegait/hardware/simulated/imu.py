@@ -64,6 +64,7 @@ class SimulatedImu(PtyDevice):
         self._commands = wit.WitCommandParser()
         self.registers: dict[int, int] = {wit.REG_RATE: 0x09, wit.REG_BAUD: 0x09, 0x02: 0x1E}
         self.sent_samples = 0
+        self._restart_at: float | None = None
 
     def on_bytes(self, data: bytes, now_s: float) -> None:
         """Apply register writes; answer read-register commands."""
@@ -104,8 +105,15 @@ class SimulatedImu(PtyDevice):
                 modes.add(f.kind.removeprefix("imu-"))
         return next((m for m in ("link-loss", "silence", "nan", "garbage") if m in modes), None)
 
+    def restart(self, t0_s: float) -> None:
+        """Play the trial again from sample 0 at clock time ``t0_s`` (a loop's start); taken
+        by the device thread at its next tick, so no sample is sent twice or skipped."""
+        self._restart_at = t0_s
+
     def tick(self, now_s: float) -> None:
         """Send every sample that is due by ``now_s``."""
+        if self._restart_at is not None:
+            self.t0_s, self._next, self._restart_at = self._restart_at, 0, None
         if self.t0_s is None:
             self.t0_s = now_s
         due = int((now_s - self.t0_s) * self.trial.rate_hz) + 1

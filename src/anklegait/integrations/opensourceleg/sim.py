@@ -1,5 +1,6 @@
 """The simulated leg: the SDK's CAN manager on python-can's virtual bus, a simulated
-servo-mode AK10-9 on the same bus driven by our plant, a trial played by an SDK IMU, and a
+servo-mode AK10-9 on the same bus driven by our plant, a trial played by an SDK IMU (or, with
+``imu="wit"``, by our simulated CMP10A on a pseudo-terminal read by our WIT driver), and a
 label-replay (or trained streaming) estimator.
 
 The motor's plant is :func:`anklegait.hardware.simulated.prosthesis.prosthesis_sim` (the
@@ -15,15 +16,19 @@ import itertools
 import os
 import time
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from anklegait.control.estimator import GaitEstimator, LabelReplayEstimator
+from anklegait.errors import AnkleGaitError
+from anklegait.hardware.devices.imu import WitImu
+from anklegait.hardware.simulated.imu import SimulatedImu
 from anklegait.hardware.simulated.prosthesis import prosthesis_sim
 from anklegait.hardware.simulated.servo_can_motor import SimulatedServoMotor
 from anklegait.hardware.simulated.trial import ImuTrial, synthetic_trial
+from anklegait.hardware.transport import SerialTransport
 from anklegait.integrations.opensourceleg._sdk import (
     EXTRA,
     install_can_manager,
@@ -35,7 +40,7 @@ from anklegait.integrations.opensourceleg.adapter import (
     OslAnkleController,
     ak10_9,
 )
-from anklegait.integrations.opensourceleg.imu import SdkImuSource
+from anklegait.integrations.opensourceleg.imu import SdkImuSource, WitImuSource
 
 _channels = itertools.count()
 
@@ -71,16 +76,19 @@ def simulated_leg(
     motor_id: int = 1,
     model: Path | None = None,
     load: bool = True,
+    imu: str = "sdk",
 ) -> Iterator[SimulatedLeg]:
-    """Build, start and finally tear down a simulated leg (motor thread, buses, SDK state)."""
+    """Build, start and finally tear down a simulated leg (motor thread, buses, SDK state).
+    ``imu``: "sdk" (the SDK's ``IMUBase`` playing the trial) or "wit" (our CMP10A driver on
+    the simulated IMU's pseudo-terminal: real WIT framing)."""
+    if imu not in ("sdk", "wit"):
+        raise AnkleGaitError(f"imu: '{imu}' is not sdk or wit")
     can = sdk("can")
-    from anklegait.integrations.opensourceleg.trial_imu import TrialImu
-
     cfg = config or OslAnkleConfig(duration_s=duration_s)
     trial = synthetic_trial(speed_mps, duration_s + 1.0, seed=seed)
     ps = prosthesis_sim(trial, load=load)
     t0: list[float] = []
-    imu = TrialImu(trial, clock=time.monotonic)
+    stack = ExitStack()
 
     def load_nm(t_s: float) -> float:
         return float(ps.load_nm[trial.index_at(t_s - t0[0])]) if t0 else 0.0
@@ -97,10 +105,11 @@ def simulated_leg(
         )  # fmt: skip
         motor.start()
     try:
+        source, device, restart = _imu_source(imu, trial, stack)
         actuator = ak10_9(motor_id, offline=offline, config=cfg)
         ctl = OslAnkleController(
             actuator,
-            SdkImuSource(imu),
+            source,
             estimator_for(trial, model, seed),
             cfg,
             truth_deg=lambda t: float(trial.ankle_angle_deg[trial.index_at(t)]),
@@ -108,20 +117,42 @@ def simulated_leg(
 
         def on_start(start_s: float) -> None:
             t0.append(start_s)
-            imu.t0_s = start_s
+            restart(start_s)
 
         ctl.on_start = on_start
-        imu.start()
         with ctl:
-            yield SimulatedLeg(trial, ctl, motor, imu, ps.plant)
+            yield SimulatedLeg(trial, ctl, motor, device, ps.plant)
     finally:
-        imu.stop()
+        stack.close()
         if motor is not None:
             motor.stop()
         if not offline:
             release_can_manager()
         for b in buses:
             b.shutdown()
+
+
+def _imu_source(kind: str, trial: ImuTrial, stack: ExitStack) -> tuple[Any, Any, Any]:
+    """(the adapter's IMU source, the device behind it, ``restart(t0_s)``: play the trial from
+    sample 0 at the loop's start). Both stream from now on; ``stack`` stops them."""
+    if kind == "sdk":
+        from anklegait.integrations.opensourceleg.trial_imu import TrialImu
+
+        sdk_imu = TrialImu(trial, clock=time.monotonic)
+        sdk_imu.start()
+        stack.callback(sdk_imu.stop)
+        return SdkImuSource(sdk_imu), sdk_imu, lambda t: setattr(sdk_imu, "t0_s", t)
+    sim = stack.enter_context(SimulatedImu(trial, time.monotonic))
+    driver = stack.enter_context(
+        WitImu(SerialTransport(sim.path), rate_hz=trial.rate_hz, clock=time.monotonic)
+    )
+    source = WitImuSource(driver)
+
+    def restart(t0_s: float) -> None:
+        sim.restart(t0_s)
+        source.t0_s = t0_s
+
+    return source, driver, restart
 
 
 __all__ = ["EXTRA", "SimulatedLeg", "estimator_for", "simulated_leg"]
