@@ -14,6 +14,8 @@ import dataclasses
 import inspect
 from typing import Any, Self
 
+from anklegait.errors import ParameterError
+
 
 def _is_nested(value: Any) -> bool:
     return dataclasses.is_dataclass(value) and not isinstance(value, type)
@@ -64,7 +66,7 @@ class Parameterised:
                 continue
             owner = self._nested_owner(key)
             if owner is None:
-                raise ValueError(
+                raise ParameterError(
                     f"{type(self).__name__}: unknown parameter {key!r}; "
                     f"valid: {', '.join(sorted(self.get_params()))}"
                 )

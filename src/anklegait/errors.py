@@ -10,3 +10,9 @@ from __future__ import annotations
 
 class AnkleGaitError(Exception):
     """A bad input, reported to the user; the message names the file, field or parameter."""
+
+
+class ParameterError(AnkleGaitError, ValueError):
+    """A parameter, option or array outside what the function accepts (its message names
+    it). A ``ValueError`` too, so callers that catch that keep working; the command line
+    prints it as one ``error:`` line."""

@@ -12,6 +12,7 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Literal, TypeVar
 
 from anklegait._extras import require
+from anklegait.errors import ParameterError
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -39,7 +40,7 @@ def parallel_map(
     without it a local Ray instance is started.
     """
     if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+        raise ParameterError(f"backend must be one of {BACKENDS}, got {backend!r}")
     items = list(items)
     n = workers or default_workers()
     if backend == "serial" or (backend == "process" and (n <= 1 or len(items) <= 1)):

@@ -21,6 +21,7 @@ from anklegait.cli._common import (
     seed_option,
     write_json,
 )
+from anklegait.errors import ParameterError
 from anklegait.spring.criteria import TORQUE_PER
 from anklegait.spring.families import FAMILIES, HAIRPIN, SpringFamily
 from anklegait.spring.params import CONTROL, SpringParams
@@ -396,13 +397,13 @@ def with_bounds(family: SpringFamily, overrides: list[str]) -> SpringFamily:
         name, _, span = item.partition("=")
         lo, _, hi = span.partition(":")
         if name not in family.bounds:
-            raise ValueError(f"--bound {item}: {name!r} is not one of {sorted(family.bounds)}")
+            raise ParameterError(f"--bound {item}: {name!r} is not one of {sorted(family.bounds)}")
         try:
             lo_v, hi_v = float(lo), float(hi)
         except ValueError as exc:
-            raise ValueError(f"--bound {item}: expected NAME=LO:HI with numbers") from exc
+            raise ParameterError(f"--bound {item}: expected NAME=LO:HI with numbers") from exc
         if hi_v < lo_v:
-            raise ValueError(f"--bound {item}: HI must be >= LO")
+            raise ParameterError(f"--bound {item}: HI must be >= LO")
         bounds[name] = (lo_v, hi_v)
     return family.with_bounds(bounds)
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from anklegait.errors import ParameterError
+
 Array = NDArray[np.float64]
 
 
@@ -20,7 +22,7 @@ def rot(axis: str, angle_rad: Array | float) -> Array:
     elif axis == "z":
         rows = [[c, -s, zero], [s, c, zero], [zero, zero, one]]
     else:
-        raise ValueError(f"axis must be 'x', 'y' or 'z', got {axis!r}")
+        raise ParameterError(f"axis must be 'x', 'y' or 'z', got {axis!r}")
     return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
 
 

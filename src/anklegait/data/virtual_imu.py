@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from anklegait.data.rotations import body_angular_velocity, euler_zxy, rot
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.errors import ParameterError
 
 Array = NDArray[np.float64]
 
@@ -46,7 +47,7 @@ class ImuNoise:
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():
             if not np.isfinite(value) or value < 0:
-                raise ValueError(f"ImuNoise.{name} must be finite and >= 0, got {value}")
+                raise ParameterError(f"ImuNoise.{name} must be finite and >= 0, got {value}")
 
     @property
     def is_ideal(self) -> bool:
@@ -106,7 +107,7 @@ class VirtualImu:
             angles[:, 1:] *= -1.0
             rates[:, 1:] *= -1.0
         elif side != "right":
-            raise ValueError(f"side must be 'right' or 'left', got {side!r}")
+            raise ParameterError(f"side must be 'right' or 'left', got {side!r}")
         if not self.noise.is_ideal:
             angles, rates = self._add_noise(angles, rates, np.asarray(time_s, float), rng)
         signals = np.concatenate([angles, rates], axis=1)
@@ -116,7 +117,7 @@ class VirtualImu:
         self, angles: Array, rates: Array, time_s: Array, rng: np.random.Generator | None
     ) -> tuple[Array, Array]:
         if rng is None:
-            raise ValueError("a seeded numpy Generator is required when the noise model is on")
+            raise ParameterError("a seeded numpy Generator is required when the noise model is on")
         nz = self.noise
         n = angles.shape[0]
         angles = (

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
+from anklegait.errors import ParameterError
 from anklegait.evaluation.metrics import OUTPUTS, compute_metrics, merge_fold_metrics
 from anklegait.models.base import BaseEstimator, GaitEstimator
 
@@ -28,7 +29,7 @@ def predictions_of(
         model = est.fit(train) if fit else est
         pred = model.predict(test)
         if len(pred) != len(test.frame):
-            raise ValueError(f"{name}: predicted {len(pred)} rows for {len(test.frame)}")
+            raise ParameterError(f"{name}: predicted {len(pred)} rows for {len(test.frame)}")
         preds[name] = pred.reset_index(drop=True)
     return preds
 

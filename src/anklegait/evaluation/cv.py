@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from anklegait.data.dataset import TRIAL_KEY, Dataset, source_labels
 from anklegait.data.schema import LABEL_COLUMNS, DataFormatError
+from anklegait.errors import ParameterError
 from anklegait.evaluation.metrics import compute_metrics, merge_fold_metrics
 from anklegait.models.base import BaseEstimator, OutOfRangeWarning
 from anklegait.models.features import check_frame
@@ -78,9 +79,9 @@ def make_folds(
 ) -> list[NDArray[np.bool_]]:
     """``k`` disjoint boolean test masks over the eligible rows (seeded)."""
     if split not in SPLITS:
-        raise ValueError(f"split must be one of {SPLITS}, got {split!r}")
+        raise ParameterError(f"split must be one of {SPLITS}, got {split!r}")
     if k < 2:
-        raise ValueError(f"folds must be >= 2, got {k}")
+        raise ParameterError(f"folds must be >= 2, got {k}")
     eligible = eligible_rows(frame, test_source)
     rng = np.random.default_rng(seed)
     if split == "frames":
@@ -194,7 +195,7 @@ def run_fold(job: FoldJob) -> FoldResult:
         pred = est.predict(test)
     if len(pred) != len(test.frame):
         name = type(est).__name__
-        raise ValueError(f"{name}: predicted {len(pred)} rows for {len(test.frame)}")
+        raise ParameterError(f"{name}: predicted {len(pred)} rows for {len(test.frame)}")
     pred = pred.reset_index(drop=True)
     metrics = compute_metrics(test.frame, pred, mask)
     metrics["warnings"] = [str(w.message) for w in caught if w.category is OutOfRangeWarning]

@@ -16,6 +16,7 @@ import pandas as pd
 
 from anklegait._phase import wrap_phase_error_pct
 from anklegait.data.schema import LABEL_COLUMNS, TASKS
+from anklegait.errors import ParameterError
 
 #: Outputs in their canonical order.
 OUTPUTS: tuple[str, ...] = LABEL_COLUMNS
@@ -113,15 +114,15 @@ def _relative_errors(
 
 def _check_inputs(truth: pd.DataFrame, pred: pd.DataFrame, mask: np.ndarray | None) -> None:
     if len(truth) != len(pred):
-        raise ValueError(
+        raise ParameterError(
             f"metrics: truth has {len(truth)} rows but prediction has {len(pred)} "
             "(predictions must keep the dataset's row order)"
         )
     if mask is not None and len(mask) != len(truth):
-        raise ValueError(f"metrics: mask has {len(mask)} entries for {len(truth)} rows")
+        raise ParameterError(f"metrics: mask has {len(mask)} entries for {len(truth)} rows")
     missing = [c for c in pred.columns if c in OUTPUTS and c not in truth.columns]
     if missing:
-        raise ValueError(f"metrics: truth lacks label column(s) {', '.join(missing)}")
+        raise ParameterError(f"metrics: truth lacks label column(s) {', '.join(missing)}")
 
 
 def evaluated_outputs(pred: pd.DataFrame) -> list[str]:
@@ -202,7 +203,7 @@ def pool_metrics(
     """Metrics pooled over all samples of several ``(truth, pred)`` pairs (e.g. subjects)."""
     pairs = list(pairs)
     if not pairs:
-        raise ValueError("pool_metrics: no (truth, prediction) pairs")
+        raise ParameterError("pool_metrics: no (truth, prediction) pairs")
     truth = pd.concat([t for t, _ in pairs], ignore_index=True)
     pred = pd.concat([p for _, p in pairs], ignore_index=True)
     return compute_metrics(truth, pred)
@@ -261,7 +262,7 @@ def _pool_groups(folds: Sequence[Mapping[str, Any]], key: str) -> dict[str, Any]
 def pool_fold_metrics(folds: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """Exact pooled metrics (as if over all samples) from per-fold :func:`compute_metrics`."""
     if not folds:
-        raise ValueError("pool_fold_metrics: no fold metrics")
+        raise ParameterError("pool_fold_metrics: no fold metrics")
     pooled = _pool_block(folds)
     outputs = [n for n in OUTPUTS if n in pooled["mse"]]
     pooled["n_excluded"] = sum(int(f["n_excluded"]) for f in folds)

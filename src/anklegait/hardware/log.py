@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 
 from anklegait._json import dumps
-from anklegait.errors import AnkleGaitError
+from anklegait.errors import AnkleGaitError, ParameterError
 
 if TYPE_CHECKING:
     from anklegait.hardware.session import SessionSummary
@@ -104,7 +104,9 @@ class TickLog:
     def append(self, row: tuple[float, ...] | list[float]) -> None:
         """Add one tick (one value per column)."""
         if len(row) != len(self.columns):
-            raise ValueError(f"{self.path}: row has {len(row)} values, need {len(self.columns)}")
+            raise ParameterError(
+                f"{self.path}: row has {len(row)} values, need {len(self.columns)}"
+            )
         self._rows.append(tuple(row))
         if len(self._rows) >= self.flush_rows:
             self._pack()

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from anklegait.control.estimator import GaitEstimator
+from anklegait.errors import ParameterError
 from anklegait.hardware.devices.base import CONTROL_MODES
 from anklegait.hardware.devices.imu import WitImu
 from anklegait.hardware.devices.motor import CubeMarsActuator
@@ -80,16 +81,16 @@ class LoopConfig:
 
     def __post_init__(self) -> None:
         if self.controller not in RUN_CONTROLLERS:
-            raise ValueError(
+            raise ParameterError(
                 f"LoopConfig.controller: {self.controller!r} cannot run on the motor's serial "
                 f"servo mode (the driver closes the position loop; cascade and impedance need "
                 f"a 1 kHz torque loop: try them in `anklegait simulate`); one of "
                 f"{', '.join(RUN_CONTROLLERS)}"
             )
         if not 10.0 <= self.rate_hz <= 1000.0:
-            raise ValueError(f"LoopConfig.rate_hz: must be 10-1000 Hz, got {self.rate_hz}")
+            raise ParameterError(f"LoopConfig.rate_hz: must be 10-1000 Hz, got {self.rate_hz}")
         if self.duration_s is not None and not self.duration_s > 0:
-            raise ValueError("LoopConfig.duration_s: must be > 0 s")
+            raise ParameterError("LoopConfig.duration_s: must be > 0 s")
 
     @property
     def period_s(self) -> float:

@@ -13,12 +13,14 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 
+from anklegait.errors import ParameterError
+
 
 def set_realtime(priority: int) -> Callable[[], None] | None:
     """SCHED_FIFO at ``priority`` (1-99) for the calling thread; return a restorer, or None
     when the OS refuses (no permission, not Linux)."""
     if not 1 <= priority <= 99:
-        raise ValueError(f"--rt-priority: {priority} is not in 1-99")
+        raise ParameterError(f"--rt-priority: {priority} is not in 1-99")
     try:
         old_policy = os.sched_getscheduler(0)
         old_param = os.sched_getparam(0)

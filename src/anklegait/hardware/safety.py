@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 
 from anklegait._checks import check_positive
+from anklegait.errors import ParameterError
 
 
 class LoopState(Enum):
@@ -79,9 +80,9 @@ class SafetyConfig:
 
     def __post_init__(self) -> None:
         if self.safe_mode not in ("hold", "zero-current"):
-            raise ValueError("SafetyConfig.safe_mode: must be 'hold' or 'zero-current'")
+            raise ParameterError("SafetyConfig.safe_mode: must be 'hold' or 'zero-current'")
         if not 0 < self.imu_stale_s <= 0.05:
-            raise ValueError("SafetyConfig.imu_stale_s: must be in (0, 0.05] s")
+            raise ParameterError("SafetyConfig.imu_stale_s: must be in (0, 0.05] s")
         check_positive(
             self,
             (
@@ -93,7 +94,7 @@ class SafetyConfig:
             ),
         )
         if self.unhealthy_ticks < 1:
-            raise ValueError("SafetyConfig.unhealthy_ticks: must be >= 1")
+            raise ParameterError("SafetyConfig.unhealthy_ticks: must be >= 1")
 
 
 class CommandLimiter:
@@ -110,7 +111,7 @@ class CommandLimiter:
     def __call__(self, desired_deg: float, dt_s: float) -> float:
         """The limited command for a non-NaN ``desired_deg`` (NaN raises: never sent)."""
         if not math.isfinite(desired_deg):
-            raise ValueError(f"CommandLimiter: desired angle must be finite, got {desired_deg}")
+            raise ParameterError(f"CommandLimiter: desired angle must be finite, got {desired_deg}")
         target = max(-self.max_angle_deg, min(self.max_angle_deg, desired_deg))
         if self.last_deg is None:
             self.last_deg = target

@@ -31,6 +31,7 @@ import pandas as pd
 from anklegait._json import write_json
 from anklegait.data.dataset import TRIAL_KEY
 from anklegait.data.schema import DataFormatError
+from anklegait.errors import ParameterError
 
 SHANK = "shank_angle_sagittal_deg"
 
@@ -148,7 +149,7 @@ def load_calibration(path: str | Path) -> ClinicCalibration:
     try:
         doc = json.loads(path.read_text())
         if doc.get("format") != "anklegait-calibration":
-            raise ValueError("not an anklegait-calibration file")
+            raise ParameterError("not an anklegait-calibration file")
         return ClinicCalibration.from_dict(doc)
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise DataFormatError(f"{path}: cannot read the calibration ({exc})") from exc

@@ -21,7 +21,7 @@ from safetensors.torch import load_file, save_file
 
 from anklegait import __version__
 from anklegait._json import write_json
-from anklegait.errors import AnkleGaitError
+from anklegait.errors import AnkleGaitError, ParameterError
 from anklegait.models.checksums import CHECKSUM_FILE, seal, verify
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.features import Normalizer
@@ -175,7 +175,7 @@ def _saved_params(meta: dict[str, Any]) -> dict[str, Any]:
     }
     unknown = set(saved) - set(NetworkEstimator.param_names())
     if unknown:
-        raise ValueError(f"unknown parameter(s) {sorted(unknown)}")
+        raise ParameterError(f"unknown parameter(s) {sorted(unknown)}")
     return {**saved, "config": NetConfig.from_dict(saved["config"])}
 
 

@@ -29,6 +29,7 @@ import torch
 from numpy.typing import NDArray
 from torch import Tensor, nn
 
+from anklegait.errors import ParameterError
 from anklegait.models.archs import ARCHS, DEFAULT_ARCH, SIGNAL_SETS, TARGETS
 from anklegait.models.features import Normalizer, phase_rate_pct_s
 from anklegait.streaming.windows import WindowSpec
@@ -84,30 +85,34 @@ class NetConfig:
 
     def __post_init__(self) -> None:
         if self.arch not in ARCHS:
-            raise ValueError(f"arch must be one of {ARCHS}, got {self.arch!r}")
+            raise ParameterError(f"arch must be one of {ARCHS}, got {self.arch!r}")
         for name in ("width", "depth", "epochs", "batch_size", "epoch_samples"):
             value = getattr(self, name)
             if not isinstance(value, numbers.Integral) or isinstance(value, bool):
-                raise ValueError(f"{name} must be an integer, got {value!r}")
+                raise ParameterError(f"{name} must be an integer, got {value!r}")
         for name in ("width", "depth", "epochs", "batch_size"):
             if getattr(self, name) < 1:
-                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+                raise ParameterError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not 0.0 <= self.val_fraction < 1.0:
-            raise ValueError(f"val_fraction must be in [0, 1), got {self.val_fraction}")
+            raise ParameterError(f"val_fraction must be in [0, 1), got {self.val_fraction}")
         if self.val_group not in ("frame", "trial", "subject"):
-            raise ValueError(f"val_group must be frame|trial|subject, got {self.val_group!r}")
+            raise ParameterError(f"val_group must be frame|trial|subject, got {self.val_group!r}")
         if self.optimizer not in ("adam", "adamw"):
-            raise ValueError(f"optimizer must be adam|adamw, got {self.optimizer!r}")
+            raise ParameterError(f"optimizer must be adam|adamw, got {self.optimizer!r}")
         if self.velocity_mode not in ("direct", "chain", "mean"):
-            raise ValueError(f"velocity_mode must be direct|chain|mean, got {self.velocity_mode!r}")
+            raise ParameterError(
+                f"velocity_mode must be direct|chain|mean, got {self.velocity_mode!r}"
+            )
         if not 0.0 <= self.source_balance <= 1.0:
-            raise ValueError(f"source_balance must be in [0, 1], got {self.source_balance}")
+            raise ParameterError(f"source_balance must be in [0, 1], got {self.source_balance}")
         if self.epoch_samples < 0:
-            raise ValueError(f"epoch_samples must be >= 0, got {self.epoch_samples}")
+            raise ParameterError(f"epoch_samples must be >= 0, got {self.epoch_samples}")
         if self.aug_offset_deg < 0 or self.aug_gain < 0:
-            raise ValueError("aug_offset_deg and aug_gain must be >= 0")
+            raise ParameterError("aug_offset_deg and aug_gain must be >= 0")
         if self.signals not in SIGNAL_SETS:
-            raise ValueError(f"signals must be one of {tuple(SIGNAL_SETS)}, got {self.signals!r}")
+            raise ParameterError(
+                f"signals must be one of {tuple(SIGNAL_SETS)}, got {self.signals!r}"
+            )
         self.window  # noqa: B018 - validates the window
 
     @property
@@ -127,7 +132,7 @@ class NetConfig:
         known = {f.name for f in fields(NetConfig)}
         unknown = set(d) - known
         if unknown:
-            raise ValueError(f"unknown config key(s) {sorted(unknown)}")
+            raise ParameterError(f"unknown config key(s) {sorted(unknown)}")
         return NetConfig(**d)
 
 
@@ -162,7 +167,7 @@ def default_config(arch: str = DEFAULT_ARCH, **overrides: Any) -> NetConfig:
     """The documented defaults of ``arch`` (:data:`ARCH_CONFIGS`) with ``overrides``."""
     base = ARCH_CONFIGS.get(arch)
     if base is None:
-        raise ValueError(f"arch must be one of {ARCHS}, got {arch!r}")
+        raise ParameterError(f"arch must be one of {ARCHS}, got {arch!r}")
     return replace(base, **overrides)
 
 

@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
+from anklegait.errors import ParameterError
 from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import FloatArray, circular_mean_pct, labelled
 
@@ -55,14 +56,14 @@ class OracleEstimator(BaseEstimator):
     def fit(self, dataset: Dataset) -> Self:
         """Mean curves per speed level: ``curves_[target]`` has shape (levels, bins)."""
         if self.n_phase_bins < 2 or self.speed_step_mps <= 0:
-            raise ValueError("need n_phase_bins >= 2 and speed_step_mps > 0")
+            raise ParameterError("need n_phase_bins >= 2 and speed_step_mps > 0")
         phase, speed = labelled(dataset, "phase_pct"), labelled(dataset, "speed_mps")
         values = {t: labelled(dataset, t) for t in TARGETS}
         ok = np.isfinite(phase) & np.isfinite(speed)
         for t in TARGETS:
             ok &= np.isfinite(values[t])
         if not ok.any():
-            raise ValueError("OracleEstimator: no valid labelled samples to fit on")
+            raise ParameterError("OracleEstimator: no valid labelled samples to fit on")
         level = np.round(speed[ok] / self.speed_step_mps) * self.speed_step_mps
         self.speed_levels_mps_ = np.unique(level)
         self.curves_: dict[str, FloatArray] = {}

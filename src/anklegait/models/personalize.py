@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 from torch import Tensor
 
 from anklegait.data.dataset import TRIAL_KEY, Dataset
+from anklegait.errors import ParameterError
 from anklegait.models.base import OutOfRangeWarning
 from anklegait.models.estimator import NetworkEstimator, labelled_rows
 from anklegait.models.features import check_frame
@@ -76,19 +77,19 @@ class PersonalizeConfig:
 
     def __post_init__(self) -> None:
         if self.epochs < 1 or self.batch_size < 1:
-            raise ValueError("epochs and batch_size must be >= 1")
+            raise ParameterError("epochs and batch_size must be >= 1")
         if not 0.0 <= self.val_tail < 1.0:
-            raise ValueError(f"val_tail must be in [0, 1), got {self.val_tail}")
+            raise ParameterError(f"val_tail must be in [0, 1), got {self.val_tail}")
         if not 0.0 <= self.guard_tail < 1.0:
-            raise ValueError(f"guard_tail must be in [0, 1), got {self.guard_tail}")
+            raise ParameterError(f"guard_tail must be in [0, 1), got {self.guard_tail}")
         if self.pseudo_unlabelled not in ("off", "no_angle", "recorded"):
-            raise ValueError(
+            raise ParameterError(
                 f"pseudo_unlabelled must be off|no_angle|recorded, got {self.pseudo_unlabelled!r}"
             )
         if self.layers not in ("all", "heads", "stage2"):
-            raise ValueError(f"layers must be all|heads|stage2, got {self.layers!r}")
+            raise ParameterError(f"layers must be all|heads|stage2, got {self.layers!r}")
         if not 0.0 < self.calib_fraction < 1.0:
-            raise ValueError(f"calib_fraction must be in (0, 1), got {self.calib_fraction}")
+            raise ParameterError(f"calib_fraction must be in (0, 1), got {self.calib_fraction}")
 
 
 def time_fraction(frame: pd.DataFrame) -> NDArray[np.float64]:

@@ -27,7 +27,7 @@ import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
 from anklegait.data.dataset import Dataset, source_labels
-from anklegait.errors import AnkleGaitError
+from anklegait.errors import AnkleGaitError, ParameterError
 from anklegait.models.baselines.time_based import TimeBasedEstimator
 from anklegait.streaming.event_phase import (
     EVENT_PHASE_FILE,
@@ -56,7 +56,7 @@ def fuse_event_phase(
     cfg = config or PhaseFusionConfig()
     timed = np.asarray(timed_phase_pct, float)
     if timed.shape != (len(pred),):
-        raise ValueError(f"timed phase has shape {timed.shape}, predictions {len(pred)} rows")
+        raise ParameterError(f"timed phase has shape {timed.shape}, predictions {len(pred)} rows")
     out = pred.copy()
     net = out["phase_pct"].to_numpy(float)
     has = np.isfinite(timed) & np.isfinite(net)

@@ -58,7 +58,7 @@ from numpy.typing import NDArray
 
 from anklegait._json import dumps
 from anklegait.data.schema import IMU_COLUMNS
-from anklegait.errors import AnkleGaitError
+from anklegait.errors import AnkleGaitError, ParameterError
 from anklegait.models.archs import N_MID, SIGNAL_SETS, TARGETS
 from anklegait.models.checksums import ModelIntegrityError
 from anklegait.runtime.integrity import check_weights, integrity, verify_npz
@@ -599,7 +599,7 @@ def _read_json(path: Path) -> Any:
 
 
 def _reject_constant(name: str) -> Any:
-    raise ValueError(f"{name} is not a JSON number")
+    raise ParameterError(f"{name} is not a JSON number")
 
 
 def _read_object(path: Path) -> dict[str, Any]:

@@ -46,6 +46,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.errors import ParameterError
 from anklegait.runtime.filter import FilterParams, PostFilter
 from anklegait.runtime.health import Health, MotionLimits, SampleFlag, SensorLimits
 from anklegait.runtime.spec import RuntimeModel
@@ -190,12 +191,12 @@ class StreamingEstimator:
         pinned_ticks: int = PINNED_TICKS,
     ) -> None:
         if pinned_ticks < 1:
-            raise ValueError(f"pinned_ticks: need >= 1, got {pinned_ticks}")
+            raise ParameterError(f"pinned_ticks: need >= 1, got {pinned_ticks}")
         self.pinned_ticks = int(pinned_ticks)
         if not (math.isfinite(rate_hz) and rate_hz > 0):
-            raise ValueError(f"rate_hz: need > 0, got {rate_hz}")
+            raise ParameterError(f"rate_hz: need > 0, got {rate_hz}")
         if not stale_after_s > 0:
-            raise ValueError(f"stale_after_s: need > 0, got {stale_after_s}")
+            raise ParameterError(f"stale_after_s: need > 0, got {stale_after_s}")
         self.model = model
         self.rate_hz = float(rate_hz)
         self.limits = limits or MotionLimits()

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from anklegait.errors import ParameterError
 from anklegait.spring.material import MARAGING_300, Material
 
 #: The seed's total SEA stiffness, made by stacking springs (Nm/°).
@@ -52,7 +53,7 @@ def fatigue_check(max_stress_mpa: float, material: Material = MARAGING_300) -> d
 def fatigue_factor(f: dict[str, Any], cases: str) -> float:
     """The fatigue factor a design must bring to >= 1: both load cases or 0-to-peak only."""
     if cases not in FATIGUE_CASES:
-        raise ValueError(f"fatigue_cases: must be one of {FATIGUE_CASES}, got {cases!r}")
+        raise ParameterError(f"fatigue_cases: must be one of {FATIGUE_CASES}, got {cases!r}")
     return float(f["goodman_factor"] if cases == "both" else f["goodman_factor_pulsating"])
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from anklegait.errors import ParameterError
+
 
 @dataclass(frozen=True)
 class Material:
@@ -22,11 +24,11 @@ class Material:
 
     def __post_init__(self) -> None:
         if not self.youngs_mpa > 0:
-            raise ValueError(f"Material.youngs_mpa must be > 0, got {self.youngs_mpa}")
+            raise ParameterError(f"Material.youngs_mpa must be > 0, got {self.youngs_mpa}")
         if not 0.0 <= self.poisson < 0.5:
-            raise ValueError(f"Material.poisson must be in [0, 0.5), got {self.poisson}")
+            raise ParameterError(f"Material.poisson must be in [0, 0.5), got {self.poisson}")
         if not 0 < self.endurance_mpa <= self.yield_mpa <= self.ultimate_mpa:
-            raise ValueError(
+            raise ParameterError(
                 "Material needs 0 < endurance_mpa <= yield_mpa <= ultimate_mpa, got "
                 f"{self.endurance_mpa}, {self.yield_mpa}, {self.ultimate_mpa}"
             )

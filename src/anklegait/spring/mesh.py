@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from anklegait._extras import require
+from anklegait.errors import ParameterError
 from anklegait.spring.geometry import Layout, Sector, layout
 from anklegait.spring.params import SpringParams
 from anklegait.spring.spiral import (
@@ -263,7 +264,7 @@ def mesh_spring(
     """Mesh the spring ``p`` with nominal size ``mesh_mm`` (finer near the root fillets);
     ``order`` 2 gives curved 6-node triangles, 1 straight 3-node ones."""
     if not mesh_mm > 0:
-        raise ValueError(f"mesh_mm must be > 0, got {mesh_mm}")
+        raise ParameterError(f"mesh_mm must be > 0, got {mesh_mm}")
     t0 = time.perf_counter()
     lay = layout(p)
     with gmsh_session("spring") as gmsh:
@@ -306,7 +307,7 @@ def mesh_spiral(
     mid-lines, nodes matched across the cuts) for a cyclic-symmetric solve, n_arms× smaller.
     The caller chooses ``mesh_mm``; :func:`spiral_mesh_mm` caps it by the arm width."""
     if not mesh_mm > 0:
-        raise ValueError(f"mesh_mm must be > 0, got {mesh_mm}")
+        raise ParameterError(f"mesh_mm must be > 0, got {mesh_mm}")
     t0 = time.perf_counter()
     p.validate()
     corners = root_corners(p)
@@ -423,7 +424,7 @@ def mesh_design(
 def mesh_annulus(inner_mm: float, outer_mm: float, mesh_mm: float, order: int = 2) -> SpringMesh:
     """Mesh a plain annulus (the verification case with an exact solution)."""
     if not 0 < inner_mm < outer_mm:
-        raise ValueError(f"annulus needs 0 < inner_mm < outer_mm, got {inner_mm}, {outer_mm}")
+        raise ParameterError(f"annulus needs 0 < inner_mm < outer_mm, got {inner_mm}, {outer_mm}")
     t0 = time.perf_counter()
     with gmsh_session("annulus") as gmsh:
         (surface,) = [t for _, t in _annulus(gmsh.model.occ, inner_mm, outer_mm)]

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from anklegait._extras import require
+from anklegait.errors import ParameterError
 from anklegait.spring.material import MARAGING_300, Material
 from anklegait.spring.mesh import SpringMesh, mesh_design
 from anklegait.spring.solve import (
@@ -81,7 +82,7 @@ def solve_solid_mesh(
     skfem = require("skfem", "spring")
 
     if layers < 1:
-        raise ValueError(f"layers must be >= 1, got {layers}")
+        raise ParameterError(f"layers must be >= 1, got {layers}")
     t0 = time.perf_counter()
     plane = solve_mesh(sm, thickness_mm, torque_nm, material).result
     t_2d = time.perf_counter() - t0

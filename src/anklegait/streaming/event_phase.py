@@ -15,6 +15,7 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from anklegait.errors import ParameterError
 from anklegait.streaming.event_timer import EventKind, FittedEventTimer, StreamingEventTimer
 
 _PCT_TO_RAD = 2.0 * math.pi / 100.0
@@ -30,7 +31,7 @@ class PhaseFusionConfig:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.weight) and 0.0 <= self.weight <= 1.0):
-            raise ValueError(f"weight must be in [0, 1], got {self.weight}")
+            raise ParameterError(f"weight must be in [0, 1], got {self.weight}")
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form."""
@@ -114,7 +115,7 @@ def event_phase_params(
 ) -> dict[str, Any]:
     """JSON form of a fitted timer and the blend weight: what a runtime needs to fuse."""
     if not hasattr(timer, "event_kind_"):
-        raise ValueError("event_phase_params needs a fitted TimeBasedEstimator")
+        raise ParameterError("event_phase_params needs a fitted TimeBasedEstimator")
     cfg = config or PhaseFusionConfig()
     return {
         "weight": cfg.weight,
@@ -134,9 +135,9 @@ def streaming_fusion(params: dict[str, Any], rate_hz: float = 100.0) -> Streamin
     or invalid field raises ``ValueError`` naming it."""
     missing = [f for f in EVENT_PHASE_FIELDS if f not in params]
     if missing:
-        raise ValueError(f"event phase parameters: missing field(s) {', '.join(missing)}")
+        raise ParameterError(f"event phase parameters: missing field(s) {', '.join(missing)}")
     if params["event_kind"] not in ("max", "min"):
-        raise ValueError(f"event phase field 'event_kind' is {params['event_kind']!r}")
+        raise ParameterError(f"event phase field 'event_kind' is {params['event_kind']!r}")
     timer = EventTimerParams(
         n_strides=int(params["n_strides"]),
         min_stride_s=float(params["min_stride_s"]),

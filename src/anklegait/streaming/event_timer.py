@@ -23,6 +23,8 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Literal, Protocol
 
+from anklegait.errors import ParameterError
+
 EventKind = Literal["max", "min"]
 
 #: Allowance (s) in the refractory test: two events exactly ``min_stride_s`` apart on a
@@ -102,9 +104,9 @@ class StreamingEventTimer:
 
     def __init__(self, timer: FittedEventTimer, rate_hz: float = 100.0) -> None:
         if not hasattr(timer, "event_kind_"):
-            raise ValueError("StreamingEventTimer needs a fitted TimeBasedEstimator")
+            raise ParameterError("StreamingEventTimer needs a fitted TimeBasedEstimator")
         if not (math.isfinite(rate_hz) and rate_hz > 0):
-            raise ValueError(f"rate_hz must be > 0, got {rate_hz}")
+            raise ParameterError(f"rate_hz must be > 0, got {rate_hz}")
         self.timer = timer
         self.detector = EventDetectorConfig(
             timer.event_kind_, timer.min_stride_s, timer.hysteresis, timer.depth

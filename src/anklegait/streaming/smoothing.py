@@ -26,6 +26,7 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.schema import ESTIMATE_RANGES
+from anklegait.errors import ParameterError
 from anklegait.streaming.windows import trial_order
 
 
@@ -49,13 +50,13 @@ class SmootherConfig:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.speed_tau_s) and self.speed_tau_s >= 0):
-            raise ValueError(f"speed_tau_s must be finite and >= 0, got {self.speed_tau_s}")
+            raise ParameterError(f"speed_tau_s must be finite and >= 0, got {self.speed_tau_s}")
         if not 0.0 < self.phase_gain <= 1.0:
-            raise ValueError(f"phase_gain must be in (0, 1], got {self.phase_gain}")
+            raise ParameterError(f"phase_gain must be in (0, 1], got {self.phase_gain}")
         if not 0.0 <= self.phase_rate_gain < 2.0:
-            raise ValueError(f"phase_rate_gain must be in [0, 2), got {self.phase_rate_gain}")
+            raise ParameterError(f"phase_rate_gain must be in [0, 2), got {self.phase_rate_gain}")
         if self.warmup_s < 0:
-            raise ValueError(f"warmup_s must be >= 0, got {self.warmup_s}")
+            raise ParameterError(f"warmup_s must be >= 0, got {self.warmup_s}")
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form."""

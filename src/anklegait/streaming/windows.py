@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from anklegait.data.dataset import TRIAL_KEY
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.errors import ParameterError
 
 F32 = NDArray[np.float32]
 I64 = NDArray[np.int64]
@@ -42,14 +43,16 @@ class WindowSpec:
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.history_s) and self.history_s >= 0):
-            raise ValueError(f"history_s must be >= 0, got {self.history_s}")
+            raise ParameterError(f"history_s must be >= 0, got {self.history_s}")
         if not (np.isfinite(self.step_s) and self.step_s > 0):
-            raise ValueError(f"step_s must be > 0, got {self.step_s}")
+            raise ParameterError(f"step_s must be > 0, got {self.step_s}")
         unknown = [c for c in self.signals if c not in IMU_COLUMNS]
         if unknown or not self.signals:
-            raise ValueError(f"signals must be a non-empty subset of {IMU_COLUMNS}, got {unknown}")
+            raise ParameterError(
+                f"signals must be a non-empty subset of {IMU_COLUMNS}, got {unknown}"
+            )
         if not (np.isfinite(self.mean_tau_s) and self.mean_tau_s >= 0):
-            raise ValueError(f"mean_tau_s must be >= 0, got {self.mean_tau_s}")
+            raise ParameterError(f"mean_tau_s must be >= 0, got {self.mean_tau_s}")
 
     @property
     def lags_s(self) -> NDArray[np.float64]:

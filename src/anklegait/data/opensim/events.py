@@ -29,6 +29,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import find_peaks
 
+from anklegait.errors import ParameterError
+
 Array = NDArray[np.float64]
 
 
@@ -43,9 +45,9 @@ class GrfThresholds:
 
     def __post_init__(self) -> None:
         if not (0.0 < self.off_n < self.on_n):
-            raise ValueError(f"need 0 < off_n < on_n, got off={self.off_n}, on={self.on_n}")
+            raise ParameterError(f"need 0 < off_n < on_n, got off={self.off_n}, on={self.on_n}")
         if self.min_contact_s < 0 or self.min_swing_s < 0:
-            raise ValueError("minimum durations must be >= 0")
+            raise ParameterError("minimum durations must be >= 0")
 
 
 @dataclass(frozen=True)
@@ -61,7 +63,7 @@ class KinematicEventParams:
 
     def __post_init__(self) -> None:
         if self.method not in ("heel_landing", "heel_forward"):
-            raise ValueError(
+            raise ParameterError(
                 f"method must be 'heel_landing' or 'heel_forward', got {self.method!r}"
             )
 

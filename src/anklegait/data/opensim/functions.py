@@ -14,6 +14,8 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from anklegait.errors import ParameterError
+
 Array = NDArray[np.float64]
 
 
@@ -91,7 +93,7 @@ def simm_spline(x: Array, y: Array) -> CubicSpline:
     y = np.asarray(y, dtype=float)
     n = x.size
     if n < 2 or y.size != n or not (np.diff(x) > 0).all():
-        raise ValueError("a spline needs >= 2 points with strictly increasing x")
+        raise ParameterError("a spline needs >= 2 points with strictly increasing x")
     if n < 4:
         return _linear_spline(x, y)
     b, c, d = np.zeros(n), np.zeros(n), np.zeros(n)

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from anklegait._extras import require
 from anklegait.data.opensim.model import OsimModel, load_model
 from anklegait.data.schema import DataFormatError
+from anklegait.errors import ParameterError
 
 Array = NDArray[np.float64]
 Engine = Literal["auto", "opensim", "builtin"]
@@ -47,7 +48,7 @@ def resolve_engine(engine: str) -> Literal["opensim", "builtin"]:
         return "opensim"
     if engine == "builtin":
         return "builtin"
-    raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
+    raise ParameterError(f"engine must be one of {ENGINES}, got {engine!r}")
 
 
 def poses_builtin(

@@ -8,6 +8,7 @@ import numpy as np
 
 from anklegait.data.opensim import events as ev
 from anklegait.data.opensim.kinematics import ENGINES
+from anklegait.errors import ParameterError
 
 
 @dataclass(frozen=True)
@@ -27,9 +28,11 @@ class ImportOptions:
 
     def __post_init__(self) -> None:
         if self.engine not in ENGINES:
-            raise ValueError(f"engine must be one of {ENGINES}, got {self.engine!r}")
+            raise ParameterError(f"engine must be one of {ENGINES}, got {self.engine!r}")
         if not (np.isfinite(self.rate_hz) and self.rate_hz > 0):
-            raise ValueError(f"rate_hz must be > 0, got {self.rate_hz}")
+            raise ParameterError(f"rate_hz must be > 0, got {self.rate_hz}")
         bad = [s for s in self.sides if s not in ("right", "left")]
         if bad or not self.sides:
-            raise ValueError(f"sides must be a non-empty subset of ('right', 'left'), got {bad}")
+            raise ParameterError(
+                f"sides must be a non-empty subset of ('right', 'left'), got {bad}"
+            )

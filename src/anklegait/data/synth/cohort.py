@@ -31,6 +31,7 @@ from anklegait.data.synth.variation import (
     stride_blend,
 )
 from anklegait.data.virtual_imu import VirtualImu
+from anklegait.errors import ParameterError
 
 Array = NDArray[np.float64]
 FloatArray = NDArray[np.floating[Any]]
@@ -158,14 +159,14 @@ def _phase(
     knots = np.concatenate([np.zeros((n_trials, 1)), np.cumsum(scale, axis=1)], axis=1)
     offs = np.arange(n_trials)[:, None] * _KNOT_OFFSET
     if np.any(phi0 - d.start_phase[plan.trial_of] > _KNOT_OFFSET / 2):
-        raise ValueError("trial too long for the synthesis (more than 5000 strides)")
+        raise ParameterError("trial too long for the synthesis (more than 5000 strides)")
     xp = (knots + offs).ravel()
     fp = (np.arange(n_knots + 1)[None, :] + offs).ravel().astype(float)
     toff = offs[plan.trial_of, 0]
     phi = np.interp(phi0 + toff, xp, fp) - toff
     k = np.floor(phi).astype(np.int64)
     if np.any(k >= n_knots - 1):
-        raise ValueError("internal: too few stride knots for the trial length")
+        raise ParameterError("internal: too few stride knots for the trial length")
     rate = f_hz / scale[plan.trial_of, k]
     return phi, rate, plan.trial_of * n_knots + k
 
@@ -301,16 +302,16 @@ def synthesize_cohort(
     (:func:`~anklegait.data.synth.coupling.couple_ankle_to_shank`).
     """
     if n_subjects < 1:
-        raise ValueError("n_subjects must be >= 1")
+        raise ParameterError("n_subjects must be >= 1")
     if not 10.0 <= rate_hz <= 2000.0:
-        raise ValueError(f"rate_hz must be 10-2000 Hz, got {rate_hz}")
+        raise ParameterError(f"rate_hz must be 10-2000 Hz, got {rate_hz}")
     if duration_s is not None and duration_s <= 1.0:
-        raise ValueError(f"duration_s must be > 1 s, got {duration_s}")
+        raise ParameterError(f"duration_s must be > 1 s, got {duration_s}")
     tpl = template if template is not None else load_template()
     imu = imu if imu is not None else VirtualImu()
     profiles = _profiles(tpl, speeds_mps, ramps, duration_s)
     if not profiles:
-        raise ValueError("nothing to synthesise: no speeds and no ramps")
+        raise ParameterError("nothing to synthesise: no speeds and no ramps")
     plan = _plan(n_subjects, profiles, rate_hz)
     max_cycles = max(p.duration_s for p in profiles) * float(tpl.cadence_spm(np.array([8.0]))[0])
     n_knots = int(np.ceil(max(max_cycles, 60.0) / 60.0 * 1.5)) + 4
@@ -429,7 +430,7 @@ def _profiles(
     out = []
     for s in speeds:
         if not 0.1 <= float(s) <= 8.0:
-            raise ValueError(f"speed {s} m/s outside 0.1-8 m/s")
+            raise ParameterError(f"speed {s} m/s outside 0.1-8 m/s")
         if duration_s is None:
             spm = float(tpl.cadence_spm(np.array([float(s)]))[0])
             dur = max(np.ceil(DEFAULT_STRIDES_PER_TRIAL * 60.0 / spm * 10) / 10, MIN_TRIAL_S)

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.synth.template import GaitTemplate
+from anklegait.errors import ParameterError
 
 SHANK = "shank_angle_sagittal_deg"
 
@@ -40,7 +41,7 @@ def couple_ankle_to_shank(
     """A copy of a synthetic cohort's ``frame`` with ``ankle_angle_deg`` shifted by
     ``k_deg_per_deg`` x the subject's shank offset x the walking weight of the row's speed."""
     if not np.isfinite(k_deg_per_deg):
-        raise ValueError(f"ankle_shank_coupling must be finite, got {k_deg_per_deg}")
+        raise ParameterError(f"ankle_shank_coupling must be finite, got {k_deg_per_deg}")
     run, _ = template.run_weight(frame["speed_mps"].to_numpy(dtype=float))
     out = frame.copy()
     shift = k_deg_per_deg * shank_offsets_deg(frame).to_numpy() * (1.0 - run)

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.data.rotations import rot
+from anklegait.errors import ParameterError
 
 Array = NDArray[np.float64]
 
@@ -80,7 +81,7 @@ def tibia_orientation(
     or per sample (N, 3)."""
     q = np.asarray(chain_deg, dtype=float)
     if q.ndim != 2 or q.shape[1] != 7:
-        raise ValueError(f"chain angles must have shape (N, 7), got {q.shape}")
+        raise ParameterError(f"chain angles must have shape (N, 7), got {q.shape}")
     off = np.deg2rad(np.asarray(offset_zxy_deg, dtype=float))
     if not off.any():
         return _chain(np.deg2rad(q), 7)

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from anklegait.errors import ParameterError
+
 Array = NDArray[np.float64]
 
 #: The seed paper's 14 speeds (m/s).
@@ -34,14 +36,14 @@ class SpeedProfile:
     def __post_init__(self) -> None:
         t, v = np.asarray(self.times_s, float), np.asarray(self.speeds_mps, float)
         if t.size < 1 or t.size != v.size:
-            raise ValueError(f"profile '{self.name}': need as many times as speeds (>= 1)")
+            raise ParameterError(f"profile '{self.name}': need as many times as speeds (>= 1)")
         if t[0] != 0.0 or np.any(np.diff(t) <= 0):
-            raise ValueError(f"profile '{self.name}': times must start at 0 and increase")
+            raise ParameterError(f"profile '{self.name}': times must start at 0 and increase")
         if np.any(v <= 0) or np.any(v > 8):
-            raise ValueError(f"profile '{self.name}': speeds must be in (0, 8] m/s")
+            raise ParameterError(f"profile '{self.name}': speeds must be in (0, 8] m/s")
         smooth = self.smooth or (False,) * max(t.size - 1, 0)
         if len(smooth) != max(t.size - 1, 0):
-            raise ValueError(f"profile '{self.name}': need one 'smooth' flag per segment")
+            raise ParameterError(f"profile '{self.name}': need one 'smooth' flag per segment")
         object.__setattr__(self, "smooth", tuple(bool(s) for s in smooth))
 
     @property

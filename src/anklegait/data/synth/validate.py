@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 from anklegait.data.dataset import Dataset
 from anklegait.data.strides import StrideCurves, stride_curves
 from anklegait.data.synth.template import GaitTemplate
+from anklegait.errors import ParameterError
 
 Array = NDArray[np.float64]
 
@@ -226,7 +227,7 @@ def validate_against(
     stats)."""
     real_stats = bin_stats(stride_curves(real.frame, VALIDATED))
     if not real_stats:
-        raise ValueError("the real dataset has no complete steady strides")
+        raise ParameterError("the real dataset has no complete steady strides")
     synth_curves = synthesize_matched(real_stats, template, n_subjects, seed)
     synth_stats = matched_stats(synth_curves, real_stats)
     return compare(real_stats, synth_stats), real_stats, synth_stats

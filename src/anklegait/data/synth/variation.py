@@ -18,6 +18,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from anklegait.errors import ParameterError
+
 Array = NDArray[np.float64]
 FloatArray = NDArray[np.floating[Any]]
 
@@ -55,7 +57,7 @@ _NOT_SCALED = {
 def _channel_tuple(value: Any, name: str) -> tuple[float, ...]:
     vals = tuple(float(v) for v in value)
     if len(vals) != len(CHANNELS):
-        raise ValueError(f"VariationModel.{name} needs {len(CHANNELS)} values ({CHANNELS})")
+        raise ParameterError(f"VariationModel.{name} needs {len(CHANNELS)} values ({CHANNELS})")
     return vals
 
 
@@ -88,18 +90,22 @@ class VariationModel:
         for name in _PER_CHANNEL:
             vals = _channel_tuple(getattr(self, name), name)
             if any(not np.isfinite(v) or v < 0 for v in vals):
-                raise ValueError(f"VariationModel.{name} must be finite and >= 0")
+                raise ParameterError(f"VariationModel.{name} must be finite and >= 0")
             object.__setattr__(self, name, vals)
         for f in fields(self):
             if f.name in _PER_CHANNEL:
                 continue
             value = float(getattr(self, f.name))
             if not np.isfinite(value) or value < 0:
-                raise ValueError(f"VariationModel.{f.name} must be finite and >= 0, got {value}")
+                raise ParameterError(
+                    f"VariationModel.{f.name} must be finite and >= 0, got {value}"
+                )
         if self.leg_length_mean_m <= 0.3:
-            raise ValueError("VariationModel.leg_length_mean_m must be > 0.3 m")
+            raise ParameterError("VariationModel.leg_length_mean_m must be > 0.3 m")
         if self.stride_duration_cv > 0.2 or self.subject_cadence_cv > 0.3:
-            raise ValueError("VariationModel: cadence/duration variation must be small (< 20 %)")
+            raise ParameterError(
+                "VariationModel: cadence/duration variation must be small (< 20 %)"
+            )
 
     def stride_multiplier(self, speed_mps: Array) -> Array:
         """Factor on the stride-to-stride sds: ``1 + g_slow * max(0, 1 - v / v_slow)
@@ -135,7 +141,7 @@ class VariationModel:
         known = {f.name for f in fields(VariationModel)}
         unknown = set(data) - known
         if unknown:
-            raise ValueError(f"{where}: unknown variation field(s) {sorted(unknown)}")
+            raise ParameterError(f"{where}: unknown variation field(s) {sorted(unknown)}")
         kwargs: dict[str, Any] = {
             k: tuple(v) if k in _PER_CHANNEL else float(v) for k, v in data.items()
         }

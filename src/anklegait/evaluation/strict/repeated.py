@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from anklegait.data.dataset import Dataset
+from anklegait.errors import ParameterError
 from anklegait.evaluation.protocol import TARGETS
 from anklegait.evaluation.strict.folds import StrictOptions, refit_template_cv
 from anklegait.evaluation.strict.rows import (
@@ -139,7 +140,7 @@ class RepeatedResult:
 def split_seeds(seed: int, repeats: int) -> list[int]:
     """The seeds of ``repeats`` fold splits starting at ``seed``: ``seed, seed+1, ...``."""
     if repeats < 1:
-        raise ValueError(f"repeats must be >= 1, got {repeats}")
+        raise ParameterError(f"repeats must be >= 1, got {repeats}")
     return [seed + i for i in range(repeats)]
 
 
@@ -237,7 +238,7 @@ def summarize_over_splits(stricts: Sequence[StrictSummary], seeds: Sequence[int]
     the number of subjects whose population ankle beats their oracle's.
     """
     if len(stricts) != len(seeds) or not stricts:
-        raise ValueError(f"{len(stricts)} strict results for {len(seeds)} seeds")
+        raise ParameterError(f"{len(stricts)} strict results for {len(seeds)} seeds")
     names = [n for n in stricts[0].rows if all(n in s.rows for s in stricts)]
     return OverSplits(
         n_splits=len(stricts),

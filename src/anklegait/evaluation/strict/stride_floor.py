@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
+from anklegait.errors import ParameterError
 from anklegait.models.oracle import TARGETS, phase_bin_means
 
 #: Fewest complete strides per trial and side for a floor: with fewer, a stride's own mean
@@ -43,9 +44,9 @@ def stride_floor(
     ``mask`` rows of ``frame`` (labels: ``phase_pct``, ``stride_index``, ``stride_valid``),
     and the rows they cover (trial sides with ``>= min_strides`` strides; NaN elsewhere)."""
     if min_strides < 2:
-        raise ValueError(f"min_strides must be >= 2, got {min_strides}")
+        raise ParameterError(f"min_strides must be >= 2, got {min_strides}")
     if mode not in MODES:
-        raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+        raise ParameterError(f"mode must be one of {MODES}, got {mode!r}")
     frame = frame.reset_index(drop=True)
     out = pd.DataFrame({t: np.full(len(frame), np.nan) for t in TARGETS})
     covered = np.zeros(len(frame), bool)

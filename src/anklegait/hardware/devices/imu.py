@@ -16,6 +16,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from anklegait.errors import ParameterError
 from anklegait.hardware.devices.base import LinkedDevice
 from anklegait.hardware.protocols import wit
 from anklegait.hardware.protocols.stats import ParserStats
@@ -36,7 +37,7 @@ class ImuMounting:
 
     def __post_init__(self) -> None:
         if sorted(self.axes) != [0, 1, 2] or any(abs(s) != 1 for s in self.signs):
-            raise ValueError("ImuMounting: axes must permute (0, 1, 2) and signs be ±1")
+            raise ParameterError("ImuMounting: axes must permute (0, 1, 2) and signs be ±1")
 
     def apply(self, v: tuple[float, float, float]) -> tuple[float, float, float]:
         """(sagittal, coronal, transverse) from sensor-axis values."""

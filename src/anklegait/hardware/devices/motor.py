@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from anklegait.errors import ParameterError
 from anklegait.hardware.devices.base import CONTROL_MODES, ControlModeError, LinkedDevice
 from anklegait.hardware.protocols import cubemars as cm
 from anklegait.hardware.protocols.stats import ParserStats
@@ -33,7 +34,7 @@ class MotorConstants:
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():
             if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"MotorConstants.{name} must be finite and > 0, got {value}")
+                raise ParameterError(f"MotorConstants.{name} must be finite and > 0, got {value}")
 
     @property
     def output_nm_per_a(self) -> float:
@@ -138,7 +139,7 @@ class CubeMarsActuator(LinkedDevice):
 
     def _finite(self, method: str, value: float) -> None:
         if not math.isfinite(value):
-            raise ValueError(f"{self.tag}.{method}: value must be finite, got {value}")
+            raise ParameterError(f"{self.tag}.{method}: value must be finite, got {value}")
 
     def _command(self, method: str, value: float, frame: bytes) -> bool:
         self.last_command = (method, value)

@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 
 from anklegait._checks import check_positive
-from anklegait.errors import AnkleGaitError
+from anklegait.errors import AnkleGaitError, ParameterError
 
 
 class CommandValueError(AnkleGaitError, ValueError):
@@ -51,9 +51,11 @@ class MitLimits:
     def __post_init__(self) -> None:
         offset = self.temperature_offset_c
         if not 0.0 <= offset <= 255.0:
-            raise ValueError(f"MitLimits.temperature_offset_c: must be in [0, 255], got {offset}")
+            raise ParameterError(
+                f"MitLimits.temperature_offset_c: must be in [0, 255], got {offset}"
+            )
         if self.full_scale not in ("pow2", "pow2_minus_1"):
-            raise ValueError("MitLimits.full_scale must be 'pow2' or 'pow2_minus_1'")
+            raise ParameterError("MitLimits.full_scale must be 'pow2' or 'pow2_minus_1'")
         check_positive(self, ("position_rad", "velocity_rad_s", "torque_nm", "kp_max", "kd_max"))
 
 
@@ -161,7 +163,7 @@ def pack_command(cmd: MitCommand, limits: MitLimits = AK10_9, v3: bool = False) 
 def unpack_command(data: bytes, limits: MitLimits = AK10_9, v3: bool = False) -> MitCommand:
     """Inverse of :func:`pack_command` (to the quantisation step)."""
     if len(data) != 8:
-        raise ValueError(f"data: an MIT command has 8 bytes, got {len(data)}")
+        raise ParameterError(f"data: an MIT command has 8 bytes, got {len(data)}")
     d = data
     if v3:
         kp = (d[0] << 4) | (d[1] >> 4)

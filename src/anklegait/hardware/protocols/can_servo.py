@@ -28,6 +28,7 @@ import math
 from dataclasses import dataclass
 from enum import IntEnum
 
+from anklegait.errors import ParameterError
 from anklegait.hardware.protocols.can_mit import CommandValueError
 
 
@@ -61,7 +62,7 @@ _INT32 = (-(1 << 31), (1 << 31) - 1)
 def arbitration_id(packet: int, motor_id: int) -> int:
     """The extended id ``(packet << 8) | motor_id``."""
     if not 0 <= motor_id <= 0xFF:
-        raise ValueError(f"motor_id: must be 0-255, got {motor_id}")
+        raise ParameterError(f"motor_id: must be 0-255, got {motor_id}")
     return (int(packet) << 8) | motor_id
 
 

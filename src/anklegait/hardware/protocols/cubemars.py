@@ -15,7 +15,7 @@ import struct
 from dataclasses import dataclass, fields
 from enum import Enum, IntEnum
 
-from anklegait.errors import AnkleGaitError
+from anklegait.errors import AnkleGaitError, ParameterError
 from anklegait.hardware.protocols.stats import ParserStats, SyncTracker
 
 
@@ -67,7 +67,7 @@ def command_id(name: str, framing: Framing) -> int:
     old, v3 = COMMANDS[name]
     cid = v3 if framing is Framing.V3 else old
     if cid is None:
-        raise ValueError(f"command '{name}' does not exist in the {framing.name} framing")
+        raise ParameterError(f"command '{name}' does not exist in the {framing.name} framing")
     return cid
 
 
@@ -126,7 +126,7 @@ def encode_frame(command: int, payload: bytes, framing: Framing) -> bytes:
     """The wire bytes of one frame."""
     body = bytes([command]) + payload
     if len(body) > MAX_LENGTH:
-        raise ValueError(f"payload: {len(payload)} bytes is longer than a frame allows")
+        raise ParameterError(f"payload: {len(payload)} bytes is longer than a frame allows")
     crc = crc16(body)
     return bytes([framing.start, len(body)]) + body + bytes([crc >> 8, crc & 0xFF, framing.end])
 

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from anklegait.errors import ParameterError
 from anklegait.hardware.protocols.stats import ParserStats, SyncTracker
 
 
@@ -34,13 +35,13 @@ class LoadCellFormat:
 
     def __post_init__(self) -> None:
         if self.checksum not in CHECKSUMS:
-            raise ValueError(f"LoadCellFormat.checksum: must be one of {sorted(CHECKSUMS)}")
+            raise ParameterError(f"LoadCellFormat.checksum: must be one of {sorted(CHECKSUMS)}")
         if not self.header:
-            raise ValueError("LoadCellFormat.header must not be empty")
+            raise ParameterError("LoadCellFormat.header must not be empty")
         if self.channels < 1 or not 1 <= self.bytes_per_channel <= 4:
-            raise ValueError("LoadCellFormat: channels >= 1 and 1..4 bytes per channel")
+            raise ParameterError("LoadCellFormat: channels >= 1 and 1..4 bytes per channel")
         if self.byteorder not in ("big", "little"):
-            raise ValueError("LoadCellFormat.byteorder must be 'big' or 'little'")
+            raise ParameterError("LoadCellFormat.byteorder must be 'big' or 'little'")
 
     @property
     def frame_len(self) -> int:
@@ -74,7 +75,7 @@ class LoadCellFrame:
 def encode_frame(frame: LoadCellFrame, fmt: LoadCellFormat = LoadCellFormat()) -> bytes:
     """The wire bytes of ``frame`` (the simulated load cell and the tests use it)."""
     if len(frame.counts) != fmt.channels:
-        raise ValueError(f"counts: expected {fmt.channels} channels, got {len(frame.counts)}")
+        raise ParameterError(f"counts: expected {fmt.channels} channels, got {len(frame.counts)}")
     body = bytes([frame.sequence & 0xFF])
     for c in frame.counts:
         body += int(c).to_bytes(fmt.bytes_per_channel, fmt.byteorder, signed=fmt.signed)  # type: ignore[arg-type]
@@ -208,7 +209,7 @@ class LoadCellCalibration:
     def __post_init__(self) -> None:
         m = np.asarray(self.matrix_n_per_count, dtype=float)
         if m.ndim != 2 or m.shape[1] != len(self.offset_counts) or not np.isfinite(m).all():
-            raise ValueError("LoadCellCalibration: matrix must be finite, channels columns")
+            raise ParameterError("LoadCellCalibration: matrix must be finite, channels columns")
         object.__setattr__(self, "matrix_n_per_count", m)
 
     def forces_n(self, counts: tuple[int, ...] | NDArray[np.float64]) -> NDArray[np.float64]:
@@ -219,6 +220,6 @@ class LoadCellCalibration:
     def tared(self, samples: list[tuple[int, ...]]) -> LoadCellCalibration:
         """A copy whose offset is the mean of ``samples`` (the unloaded cell reads zero)."""
         if not samples:
-            raise ValueError("samples: tare needs at least one unloaded frame")
+            raise ParameterError("samples: tare needs at least one unloaded frame")
         mean = np.mean(np.asarray(samples, dtype=float), axis=0)
         return LoadCellCalibration(self.matrix_n_per_count, tuple(float(x) for x in mean))

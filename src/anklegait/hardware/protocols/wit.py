@@ -12,6 +12,7 @@ from __future__ import annotations
 import struct
 from typing import TYPE_CHECKING, NamedTuple
 
+from anklegait.errors import ParameterError
 from anklegait.hardware.protocols.stats import ParserStats, SyncTracker
 
 if TYPE_CHECKING:
@@ -377,7 +378,7 @@ BAUD_CODES: dict[int, int] = {
 def write_register(register: int, value: int) -> bytes:
     """``FF AA reg lo hi``: write a 16-bit register."""
     if not 0 <= register <= 0xFF or not 0 <= value <= 0xFFFF:
-        raise ValueError(f"register 0x{register:X} / value {value}: out of range")
+        raise ParameterError(f"register 0x{register:X} / value {value}: out of range")
     return bytes([0xFF, 0xAA, register, value & 0xFF, value >> 8])
 
 
@@ -394,14 +395,14 @@ def save() -> bytes:
 def set_rate(rate_hz: float) -> bytes:
     """Write the output rate register (``rate_hz`` one of :data:`RATE_CODES`)."""
     if float(rate_hz) not in RATE_CODES:
-        raise ValueError(f"rate_hz: {rate_hz} not one of {sorted(RATE_CODES)}")
+        raise ParameterError(f"rate_hz: {rate_hz} not one of {sorted(RATE_CODES)}")
     return write_register(REG_RATE, RATE_CODES[float(rate_hz)])
 
 
 def set_baud(baud: int) -> bytes:
     """Write the baud register (``baud`` one of :data:`BAUD_CODES`)."""
     if baud not in BAUD_CODES:
-        raise ValueError(f"baud: {baud} not one of {sorted(BAUD_CODES)}")
+        raise ParameterError(f"baud: {baud} not one of {sorted(BAUD_CODES)}")
     return write_register(REG_BAUD, BAUD_CODES[baud])
 
 
@@ -410,7 +411,7 @@ def content_mask(types: list[int] | tuple[int, ...]) -> int:
     mask = 0
     for t in types:
         if not 0x50 <= t <= 0x5A:
-            raise ValueError(f"types: 0x{t:X} cannot be selected (0x50..0x5A)")
+            raise ParameterError(f"types: 0x{t:X} cannot be selected (0x50..0x5A)")
         mask |= 1 << (t - 0x50)
     return mask
 

@@ -40,6 +40,7 @@ import math
 from dataclasses import dataclass, replace
 
 from anklegait._checks import check_positive
+from anklegait.errors import ParameterError
 from anklegait.hardware.protocols.wit import (
     ACCEL_FULL_SCALE_G,
     ANGLE_FULL_SCALE_DEG,
@@ -69,14 +70,14 @@ class WitGateConfig:
         check_positive(self)
         lo, hi = self.temperature_range_c
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise ValueError("WitGateConfig.temperature_range_c: must be finite, low < high")
+            raise ParameterError("WitGateConfig.temperature_range_c: must be finite, low < high")
 
     @classmethod
     def for_rate(cls, rate_hz: float) -> WitGateConfig:
         """The defaults for an IMU streaming at ``rate_hz``: the motion bounds grow by
         100 / ``rate_hz`` below 100 Hz (a period is longer), and stay above it."""
         if not (math.isfinite(rate_hz) and rate_hz > 0):
-            raise ValueError(f"rate_hz: must be finite and > 0, got {rate_hz}")
+            raise ParameterError(f"rate_hz: must be finite and > 0, got {rate_hz}")
         k = max(1.0, 100.0 / rate_hz)
         d = cls()
         return replace(

@@ -29,6 +29,7 @@ from collections import deque
 from collections.abc import Callable
 from typing import Any
 
+from anklegait.errors import ParameterError
 from anklegait.hardware.protocols import can_servo as servo
 from anklegait.hardware.simulated.motor import BELT_RATIO, DRIVER_DT_S, GEAR_RATIO
 from anklegait.hardware.simulated.plant_api import PidLike, PlantLike, advance_plant
@@ -55,7 +56,7 @@ class SimulatedServoMotor:
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
         if not status_rate_hz > 0:
-            raise ValueError(f"status_rate_hz: must be > 0, got {status_rate_hz}")
+            raise ParameterError(f"status_rate_hz: must be > 0, got {status_rate_hz}")
         self.bus, self.plant, self.pid = bus, plant, pid
         self.motor_id = motor_id
         self.load_torque_nm = load_torque_nm or (lambda t: 0.0)

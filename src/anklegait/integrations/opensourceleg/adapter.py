@@ -33,6 +33,7 @@ import numpy as np
 
 from anklegait.control.estimator import GaitEstimator
 from anklegait.control.midlevel import MidLevel
+from anklegait.errors import ParameterError
 from anklegait.hardware.protocols import can_servo as servo
 from anklegait.hardware.safety import (
     REASONS,
@@ -73,9 +74,9 @@ class OslAnkleConfig:
 
     def __post_init__(self) -> None:
         if not 10.0 <= self.rate_hz <= 1000.0:
-            raise ValueError(f"OslAnkleConfig.rate_hz: must be 10-1000 Hz, got {self.rate_hz}")
+            raise ParameterError(f"OslAnkleConfig.rate_hz: must be 10-1000 Hz, got {self.rate_hz}")
         if self.duration_s is not None and not self.duration_s > 0:
-            raise ValueError("OslAnkleConfig.duration_s: must be > 0 s")
+            raise ParameterError("OslAnkleConfig.duration_s: must be > 0 s")
 
 
 def ak10_9(

@@ -142,7 +142,8 @@ def _imu_source(kind: str, trial: ImuTrial, stack: ExitStack) -> tuple[Any, Any,
         sdk_imu.start()
         stack.callback(sdk_imu.stop)
         return SdkImuSource(sdk_imu), sdk_imu, lambda t: setattr(sdk_imu, "t0_s", t)
-    sim = stack.enter_context(SimulatedImu(trial, time.monotonic))
+    sim = SimulatedImu(trial, time.monotonic)
+    stack.enter_context(sim)
     driver = stack.enter_context(
         WitImu(SerialTransport(sim.path), rate_hz=trial.rate_hz, clock=time.monotonic)
     )

@@ -12,6 +12,7 @@ from numpy.typing import NDArray
 from anklegait._phase import wrap_phase_error_pct
 from anklegait.data.dataset import TRIAL_KEY, Dataset
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.errors import ParameterError
 
 #: The two shank signals the baselines use: sagittal angle (deg) and rate (deg/s).
 ANGLE = IMU_COLUMNS[0]
@@ -38,7 +39,7 @@ def sample_rate_hz(time_s: FloatArray) -> float:
         return 100.0
     step = float(np.median(np.diff(time_s)))
     if not step > 0:
-        raise ValueError("time_s must increase within a trial")
+        raise ParameterError("time_s must increase within a trial")
     return 1.0 / step
 
 
@@ -119,6 +120,6 @@ def require_columns(dataset: Dataset, columns: tuple[str, ...], who: str) -> Non
     """Raise a clear error when ``dataset`` lacks a column ``who`` needs."""
     missing = [c for c in columns if c not in dataset.frame.columns]
     if missing:
-        raise ValueError(f"{who}: dataset lacks column(s) {', '.join(missing)}")
+        raise ParameterError(f"{who}: dataset lacks column(s) {', '.join(missing)}")
     if len(dataset.frame) == 0:
-        raise ValueError(f"{who}: empty dataset")
+        raise ParameterError(f"{who}: empty dataset")

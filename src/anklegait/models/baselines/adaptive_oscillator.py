@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
+from anklegait.errors import ParameterError
 from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import (
     ANGLE,
@@ -134,7 +135,7 @@ class AdaptiveOscillatorEstimator(BaseEstimator):
     def fit(self, dataset: Dataset) -> Self:
         """Start frequency from the labelled strides; learn the phase map after lock-in."""
         if self.calibrate not in ("shift", "map"):
-            raise ValueError(f"calibrate must be 'shift' or 'map', got {self.calibrate!r}")
+            raise ParameterError(f"calibrate must be 'shift' or 'map', got {self.calibrate!r}")
         require_columns(dataset, ("time_s", ANGLE, "phase_pct"), type(self).__name__)
         self.omega0_rps_ = TWO_PI / _median_stride_s(dataset)
         angle = dataset.frame[ANGLE].to_numpy(dtype=float)

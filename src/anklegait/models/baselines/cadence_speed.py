@@ -21,6 +21,7 @@ import pandas as pd
 
 from anklegait.data.dataset import Dataset
 from anklegait.data.schema import TASKS
+from anklegait.errors import ParameterError
 from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import (
     ANGLE,
@@ -110,9 +111,11 @@ class CadenceSpeedEstimator(BaseEstimator):
     def fit(self, dataset: Dataset) -> Self:
         """Detect strides, then fit the discriminant and one line per regime."""
         if self.features not in ("cadence", "cadence_range"):
-            raise ValueError(f"features must be 'cadence' or 'cadence_range': {self.features!r}")
+            raise ParameterError(
+                f"features must be 'cadence' or 'cadence_range': {self.features!r}"
+            )
         if self.regime not in ("auto", "task", "none"):
-            raise ValueError(f"regime must be 'auto', 'task' or 'none', got {self.regime!r}")
+            raise ParameterError(f"regime must be 'auto', 'task' or 'none', got {self.regime!r}")
         require_columns(dataset, ("time_s", ANGLE, RATE, "speed_mps", "task"), "CadenceSpeed")
         phase_fit = TimeBasedEstimator(
             event="auto",
@@ -133,7 +136,7 @@ class CadenceSpeedEstimator(BaseEstimator):
             run.append((task[rows[ev]][ok] == "run").astype(float))
         X, y, is_run = np.vstack(feats), np.concatenate(v), np.concatenate(run)
         if X.shape[0] < 3:
-            raise ValueError("CadenceSpeedEstimator: fewer than 3 timed strides in training")
+            raise ParameterError("CadenceSpeedEstimator: fewer than 3 timed strides in training")
         self.discriminant_ = _lda(X, is_run)
         regime = is_run if self.regime == "task" else self._regime_of(X, "")
         self.coef_: dict[str, FloatArray] = {}

@@ -14,6 +14,7 @@ import pandas as pd
 from scipy.signal import lfilter
 
 from anklegait.data.dataset import Dataset
+from anklegait.errors import ParameterError
 from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import (
     ANGLE,
@@ -68,11 +69,11 @@ class PhasePortraitEstimator(BaseEstimator):
 
     def _check(self) -> None:
         if self.second not in ("rate", "integral"):
-            raise ValueError(f"second must be 'rate' or 'integral', got {self.second!r}")
+            raise ParameterError(f"second must be 'rate' or 'integral', got {self.second!r}")
         if self.calibrate not in ("shift", "map"):
-            raise ValueError(f"calibrate must be 'shift' or 'map', got {self.calibrate!r}")
+            raise ParameterError(f"calibrate must be 'shift' or 'map', got {self.calibrate!r}")
         if not 0 < self.startup_s <= self.window_s:
-            raise ValueError("need 0 < startup_s <= window_s")
+            raise ParameterError("need 0 < startup_s <= window_s")
 
     def raw_phase(self, time_s: FloatArray, angle: FloatArray, rate: FloatArray) -> FloatArray:
         """Uncalibrated portrait phase (%) of one trial, causal; NaN during start-up."""

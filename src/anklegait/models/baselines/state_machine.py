@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
+from anklegait.errors import ParameterError
 from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import (
     ANGLE,
@@ -121,7 +122,7 @@ class StateMachineEstimator(BaseEstimator):
         values = [np.concatenate(a) if a else np.zeros(0) for a in at]
         values = [v[np.isfinite(v)] for v in values]
         if min(v.size for v in values) == 0:
-            raise ValueError("StateMachineEstimator: no gait events found in the training data")
+            raise ParameterError("StateMachineEstimator: no gait events found in the training data")
         self.event_phase_pct_ = (circular_mean_pct(values[0]), circular_mean_pct(values[1]))
         return self
 

@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from anklegait.data.dataset import Dataset
+from anklegait.errors import ParameterError
 from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import (
     ANGLE,
@@ -150,7 +151,7 @@ class TimeBasedEstimator(BaseEstimator):
     def fit(self, dataset: Dataset) -> Self:
         """Choose the event, learn its labelled phase and the prior stride time."""
         if self.event not in ("auto", "max", "min"):
-            raise ValueError(f"event must be 'auto', 'max' or 'min', got {self.event!r}")
+            raise ParameterError(f"event must be 'auto', 'max' or 'min', got {self.event!r}")
         kinds: list[EventKind] = ["max", "min"] if self.event == "auto" else [self.event]
         phase = labelled(dataset, "phase_pct")
         time = dataset.frame["time_s"].to_numpy(dtype=float)
@@ -165,7 +166,7 @@ class TimeBasedEstimator(BaseEstimator):
                 prior = float(np.median(durations)) if durations.size else 1.0
                 best = (spread, kind, circular_mean_pct(at_event), prior)
         if best is None or not np.isfinite(best[0]):
-            raise ValueError("TimeBasedEstimator: no gait events found in the training data")
+            raise ParameterError("TimeBasedEstimator: no gait events found in the training data")
         self.event_spread_pct_, self.event_kind_, self.event_phase_pct_, self.prior_stride_s_ = best
         return self
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 
 from anklegait.data.schema import IMU_COLUMNS
+from anklegait.errors import ParameterError
 from anklegait.runtime.export.cevents import event_source, event_state_fields
 from anklegait.runtime.export.kernels import c_float
 from anklegait.runtime.filter import FilterParams
@@ -109,7 +110,7 @@ static const float ag_f_horizon_s = {c_float(params.horizon_s)};
 def _speed_defs(speed_tau_s: float) -> str:
     """The speed average's constants (``AG_SPEED_AVG`` 0 when ``speed_tau_s`` is 0)."""
     if not (math.isfinite(speed_tau_s) and speed_tau_s >= 0):
-        raise ValueError(f"speed_tau_s must be finite and >= 0, got {speed_tau_s}")
+        raise ParameterError(f"speed_tau_s must be finite and >= 0, got {speed_tau_s}")
     if speed_tau_s == 0:
         return "#define AG_SPEED_AVG 0\n"
     warmup_us = round(SmootherConfig().warmup_s * 1e6)

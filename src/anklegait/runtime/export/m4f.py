@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait._extras import require
-from anklegait.errors import AnkleGaitError
+from anklegait.errors import AnkleGaitError, ParameterError
 from anklegait.runtime.export.cgen import HEADER_NAME, OUTPUTS, SOURCE_NAME
 from anklegait.runtime.export.cycles import BlockCost, CycleModel, FlashCache, price_block
 from anklegait.runtime.export.host import time_us
@@ -220,7 +220,7 @@ def stack_bound(
 
     def depth(fn: str, seen: frozenset[str]) -> int:
         if fn in seen:
-            raise ValueError(f"stack_bound: recursion through {fn}")
+            raise ParameterError(f"stack_bound: recursion through {fn}")
         below = [depth(c, seen | {fn}) for c in edges.get(fn, ())]
         return frames.get(fn, 0) + max(below, default=0)
 

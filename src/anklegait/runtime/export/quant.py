@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from anklegait.errors import ParameterError
 from anklegait.runtime.spec import Dense, RuntimeModel
 
 I64 = NDArray[np.int64]
@@ -279,7 +280,7 @@ def _stage(layers: tuple[QLayer, ...], x: F32, fmt: Q15Format) -> F32:
             return to_float(y[: la.n_out], e_y)
         nxt = layers[i + 1]
         xq, e = requantize(y, la.n_out, nxt.n_in_pad, e_y, nxt.e_cap, fmt)
-    raise ValueError("empty stage")
+    raise ParameterError("empty stage")
 
 
 def forward_targets(net: QNetwork, xn: F32) -> F32:
