@@ -38,6 +38,7 @@ DEVICE_FILES: tuple[str, ...] = (
     "normalization.json",
     "post_filter.json",
     "event_phase.json",
+    "normative.json",
 )
 
 

@@ -38,8 +38,9 @@ FILES: tuple[str, ...] = (
     "provenance.json",
 )
 
-#: Optional files other commands add to a folder (the post-filter, the event timer).
-EXTRA_FILES: tuple[str, ...] = ("post_filter.json", "event_phase.json")
+#: Optional files other commands add to a folder (the post-filter, the event timer, the
+#: normative table).
+EXTRA_FILES: tuple[str, ...] = ("post_filter.json", "event_phase.json", "normative.json")
 
 
 class ModelFormatError(AnkleGaitError, ValueError):
@@ -48,8 +49,8 @@ class ModelFormatError(AnkleGaitError, ValueError):
 
 def save_model(est: NetworkEstimator, directory: str | Path) -> Path:
     """Write a fitted estimator to ``directory`` (created) and return it, sealed with its
-    checksum manifest. A ``post_filter.json`` / ``event_phase.json`` left there by an
-    earlier model is removed first (it belongs to other weights; the manifest must not
+    checksum manifest. A ``post_filter.json`` / ``event_phase.json`` / ``normative.json`` left
+    there by an earlier model is removed first (it belongs to other weights; the manifest must not
     bless it)."""
     if not hasattr(est, "net_"):
         raise RuntimeError("save_model: the estimator is not fitted")

@@ -18,25 +18,11 @@ import pandas as pd
 from anklegait.data.dataset import Dataset
 from anklegait.models.base import BaseEstimator
 from anklegait.models.baselines._common import FloatArray, circular_mean_pct, labelled
+from anklegait.models.curves import phase_bin_means, read_curves
 
 TARGETS: tuple[str, ...] = ("ankle_angle_deg", "ankle_velocity_dps")
 
-
-def phase_bin_means(
-    phase_pct: FloatArray, values: FloatArray, n_bins: int
-) -> tuple[FloatArray, FloatArray]:
-    """Bin centres (%) and the mean of ``values`` per phase bin; empty bins are filled by
-    periodic interpolation from the others."""
-    edges = np.linspace(0.0, 100.0, n_bins + 1)
-    centres = (edges[:-1] + edges[1:]) / 2.0
-    which = np.clip(np.digitize(phase_pct, edges) - 1, 0, n_bins - 1)
-    sums = np.bincount(which, weights=values, minlength=n_bins)
-    counts = np.bincount(which, minlength=n_bins)
-    means = np.divide(sums, counts, out=np.full(n_bins, np.nan), where=counts > 0)
-    filled = counts > 0
-    if filled.any() and not filled.all():
-        means[~filled] = np.interp(centres[~filled], centres[filled], means[filled], period=100.0)
-    return centres, means
+__all__ = ["TARGETS", "OracleEstimator", "phase_bin_means"]
 
 
 class OracleEstimator(BaseEstimator):
@@ -80,18 +66,7 @@ class OracleEstimator(BaseEstimator):
         return self
 
     def _read(self, curves: FloatArray, phase: FloatArray, speed: FloatArray) -> FloatArray:
-        levels = self.speed_levels_mps_
-        per_level = np.vstack(
-            [np.interp(phase, self.phase_centres_pct_, c, period=100.0) for c in curves]
-        )  # (levels, n)
-        if levels.size == 1:
-            return per_level[0]
-        v = np.clip(speed, levels[0], levels[-1])
-        hi = np.clip(np.searchsorted(levels, v, side="right"), 1, levels.size - 1)
-        lo = hi - 1
-        w = (v - levels[lo]) / (levels[hi] - levels[lo])
-        cols = np.arange(phase.size)
-        return (1 - w) * per_level[lo, cols] + w * per_level[hi, cols]
+        return read_curves(self.phase_centres_pct_, self.speed_levels_mps_, curves, phase, speed)
 
     def read(self, phase_pct: FloatArray, speed_mps: FloatArray) -> pd.DataFrame:
         """The mean curves read at any phase (%) and speed (m/s), e.g. a stage 1's

@@ -4,8 +4,8 @@ This is the one description of a trained model that every runtime back end execu
 numpy streaming estimator here, the ONNX export, the generated C of ``runtime/export``).
 It is built from a fitted ``NetworkEstimator`` (:meth:`RuntimeModel.from_estimator`), from a
 model folder (:meth:`RuntimeModel.from_model_dir`, reads ``weights.safetensors`` and the JSON
-files with numpy only, and the optional ``post_filter.json``), or from its own single-file
-form (:meth:`save` / :meth:`load`, an ``.npz`` holding the arrays and one JSON string ``meta``).
+files with numpy only, and the optional ``post_filter.json``, ``event_phase.json`` and
+``normative.json``), or from its own single-file form (:meth:`save` / :meth:`load`, an ``.npz`` holding the arrays and one JSON string ``meta``).
 
 The computation of one sample, in order (``x`` has ``n_inputs = len(lags) * len(signals)``):
 
@@ -62,6 +62,7 @@ from anklegait.errors import AnkleGaitError
 from anklegait.models.archs import N_MID, SIGNAL_SETS, TARGETS
 from anklegait.models.checksums import ModelIntegrityError
 from anklegait.runtime.integrity import check_weights, integrity, verify_npz
+from anklegait.runtime.normative import NORMATIVE_FILE, NormativeTable
 from anklegait.streaming.event_phase import EVENT_PHASE_FILE
 
 F32 = NDArray[np.float32]
@@ -123,6 +124,8 @@ class RuntimeModel:
     post_filter: dict[str, Any] | None = None
     meta: dict[str, Any] = field(default_factory=dict)
     event_phase: dict[str, Any] | None = None
+    #: the normative stage 2's table (``runtime.normative``; used only when asked for)
+    normative: NormativeTable | None = None
 
     def __post_init__(self) -> None:
         check_model(self)
@@ -279,7 +282,9 @@ class RuntimeModel:
         extra = path / POST_FILTER_FILE
         model = model.with_post_filter(_read_object(extra)) if extra.is_file() else model
         event = path / EVENT_PHASE_FILE
-        return model.with_event_phase(_read_object(event)) if event.is_file() else model
+        model = model.with_event_phase(_read_object(event)) if event.is_file() else model
+        table = path / NORMATIVE_FILE
+        return model.with_normative(NormativeTable.load(table)) if table.is_file() else model
 
     def with_post_filter(self, params: dict[str, Any] | None) -> RuntimeModel:
         """A copy carrying the post-filter parameters (``runtime.filter``'s JSON form)."""
@@ -289,6 +294,10 @@ class RuntimeModel:
         """A copy whose streaming phase is blended with the time since the last shank event
         (``streaming.event_phase.event_phase_params``' JSON form; ``None``: the network's)."""
         return replace(self, event_phase=params)
+
+    def with_normative(self, table: NormativeTable | None) -> RuntimeModel:
+        """A copy carrying the normative stage 2's table (``None``: none)."""
+        return replace(self, normative=table)
 
     # ------------------------------------------------------------------ single-file form
     def save(self, file: str | Path) -> Path:
@@ -322,6 +331,8 @@ class RuntimeModel:
             "event_phase": self.event_phase,
             "meta": self.meta,
         }
+        if self.normative is not None:  # only then: files without one keep their bytes
+            meta["normative"] = self.normative.to_dict()
         with out.open("wb") as fh:
             savez: Any = np.savez
             meta["integrity"] = integrity(meta, arrays)
@@ -371,6 +382,11 @@ class RuntimeModel:
                 post_filter=meta.get("post_filter"),
                 meta=meta.get("meta", {}),
                 event_phase=meta.get("event_phase"),
+                normative=(
+                    NormativeTable.from_dict(meta["normative"], f"{path}: field 'normative'")
+                    if meta.get("normative")
+                    else None
+                ),
             )
         except KeyError as exc:
             raise RuntimeModelError(f"{path}: missing field or array {exc}") from exc

@@ -30,6 +30,15 @@ shank's last forward peak (``streaming.event_phase``; the timer sees the raw sag
 and rate, and only advances in time on a bad sample); the post-filter's own state stays the
 network's. The generated C stream does the same (``runtime.export.cevents``).
 
+With ``stage2="normative"`` (opt-in; the default ``"network"`` is what the strict folds
+chose, ``docs/models.md``) the ankle angle and velocity come from the model's
+:class:`~anklegait.runtime.normative.NormativeTable` read at the output phase and speed:
+everything above (the implausibility gate, the post-filter, the health, the phase and the
+speed) still runs on the network's own outputs, so flags and health are the network
+stream's; then the table's ankle replaces the network's (clamped to :class:`MotionLimits`
+without a flag; the outputs stay 0 before the first accepted estimate). The generated C
+does the same (``anklegait export --stage2 normative``).
+
 Outputs are clamped to :class:`MotionLimits`. :class:`Health` says whether a controller can
 use the estimate (``ok``), should be careful (``degraded``: the estimate is held/extrapolated
 or the history holds filled-in samples), or must not use it (``stale``: nothing accepted for
@@ -48,6 +57,13 @@ from numpy.typing import NDArray
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.runtime.filter import FilterParams, PostFilter
 from anklegait.runtime.health import Health, MotionLimits, SampleFlag, SensorLimits
+from anklegait.runtime.normative import (
+    NORMATIVE_FILE,
+    NormativeTable,
+    NormativeTableError,
+    check_stage2,
+    missing_message,
+)
 from anklegait.runtime.spec import RuntimeModel
 from anklegait.streaming.event_phase import streaming_fusion
 from anklegait.streaming.smoothing import SmootherConfig, SpeedAverage
@@ -172,6 +188,9 @@ class StreamingEstimator:
     accepted for this long (default 0.05 s, five samples at 100 Hz). ``speed_tau_s``: time
     constant (s) of the output speed's average (:class:`SpeedAverage`; 0: off).
     ``pinned_ticks``: estimates in a row at a clamp bound that make the output implausible.
+    ``stage2``: ``"network"`` (default) or ``"normative"``: the ankle from the model's
+    normative table at the output phase and speed (:class:`NormativeTableError` when the
+    model has none).
     """
 
     #: What the field test and the loops call this estimator (``GaitEstimator.name``).
@@ -188,7 +207,10 @@ class StreamingEstimator:
         stale_after_s: float = 0.05,
         speed_tau_s: float = SmootherConfig().speed_tau_s,
         pinned_ticks: int = PINNED_TICKS,
+        stage2: str = "network",
     ) -> None:
+        self.stage2 = check_stage2(stage2)
+        self._table = normative_table(model) if stage2 == "normative" else None
         if pinned_ticks < 1:
             raise ValueError(f"pinned_ticks: need >= 1, got {pinned_ticks}")
         self.pinned_ticks = int(pinned_ticks)
@@ -446,11 +468,21 @@ class StreamingEstimator:
             e.values[0] = self._fusion.blend(self._timed, e.values[0])
         if self._clamp(e.values):
             flags |= _CLAMPED
+        if self._table is not None and not math.isnan(self._last_good_t):
+            self._read_table(e.values)
         e.time_s = t
         e.flags = _FLAGS[flags]
         e.phase_rate_pct_s = self.filter.phase_rate_pct_s() if self.filter else self._rate
         e.health = self.health_at(t, flags)
         return e
+
+    def _read_table(self, values: NDArray[np.float64]) -> None:
+        """The normative stage 2: the ankle from the table at ``values``' phase and speed,
+        clamped (no flag: the health is the network's)."""
+        angle, velocity = self._table.read_one(values[0], values[1])  # type: ignore[union-attr]
+        for k, v in ((2, angle), (3, velocity)):
+            lo, hi = self._lims[k]
+            values[k] = lo if v < lo else hi if v > hi else v
 
     def _average_speed(self, t: float, ran: bool) -> float:
         """The output speed (m/s) after this sample: the average of the speeds the
@@ -486,4 +518,16 @@ class StreamingEstimator:
             timed = self._fusion.events.phase_at(now_s) if math.isfinite(now_s) else math.nan
             out[0] = self._fusion.blend(timed, out[0])
         self._clamp(out)
+        if self._table is not None and not math.isnan(self._last_good_t):
+            self._read_table(out)
         return out, self.health_at(now_s, _GAP)
+
+
+def normative_table(model: RuntimeModel) -> NormativeTable:
+    """The model's normative table, or an error naming the file and the command that
+    writes it."""
+    if model.normative is None:
+        source = model.meta.get("source")
+        where = f"{source}/{NORMATIVE_FILE}" if source else NORMATIVE_FILE
+        raise NormativeTableError(missing_message(where))
+    return model.normative
