@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.errors import AnkleGaitError
 from anklegait.runtime.export.cevents import event_header_defines
-from anklegait.runtime.export.cstream import state_fields, step_source
+from anklegait.runtime.export.cstream import normative_table_bytes, state_fields, step_source
 from anklegait.runtime.export.kernels import (
     COL_PAD,
     DENSE_C,
@@ -52,8 +52,9 @@ from anklegait.runtime.export.qkernels import (
 )
 from anklegait.runtime.export.quant import PaddedShape, QLayer, QNetwork, quantize_model
 from anklegait.runtime.health import MotionLimits, SensorLimits
+from anklegait.runtime.normative import check_stage2
 from anklegait.runtime.spec import RuntimeModel
-from anklegait.runtime.stream import PINNED_TICKS
+from anklegait.runtime.stream import PINNED_TICKS, normative_table
 from anklegait.streaming.smoothing import SmootherConfig
 
 #: The values ``ag_step`` writes, in order.
@@ -182,6 +183,8 @@ class CSource:
     asm_frames: dict[str, int] = field(default_factory=dict)
     #: weight bytes in RAM (SRAM or CCM; copied from flash at start-up)
     ram_weight_bytes: int = 0
+    #: flash bytes of the normative stage 2's table (0: the network's stage 2)
+    normative_table_bytes: int = 0
 
 
 @dataclass(frozen=True)
@@ -196,6 +199,11 @@ class StepOptions:
     speed_tau_s: float = SmootherConfig().speed_tau_s
     #: estimates in a row with the angle at a clamp bound that make it implausible
     pinned_ticks: int = PINNED_TICKS
+    #: ``network`` (default) or ``normative``: the ankle from the model's normative table
+    stage2: str = "network"
+
+    def __post_init__(self) -> None:
+        check_stage2(self.stage2)
 
 
 def generate_c(
@@ -229,6 +237,7 @@ def generate_c(
         ]
     )
     macs = sum(la.n_in * la.n_out for la in model.layers)
+    table = normative_table(model) if options.stage2 == "normative" else None
     return CSource(
         header,
         source,
@@ -240,6 +249,7 @@ def generate_c(
         weights.placed_in,
         net.asm_frames,
         net.ram_weight_bytes,
+        normative_table_bytes(table),
     )
 
 
@@ -593,5 +603,6 @@ void ag_forward_window(const float x[AG_N_INPUTS], float out[AG_N_OUT])
         options.sensor,
         options.speed_tau_s,
         options.pinned_ticks,
+        options.stage2,
     )
     return run + stream

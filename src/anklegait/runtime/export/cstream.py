@@ -13,19 +13,28 @@ at its rate while coasting), the output speed's average (``streaming.smoothing.S
 warm-up, running mean, exponential average; ``1 - exp(-x)`` by a series with halving, since
 the image has no libm) and the health status (0 ok, 1 degraded, 2 stale, 3 warming). The flags use
 ``SampleFlag``'s bit values.
+
+With ``stage2="normative"`` (:func:`normative_source`) the model's
+:class:`~anklegait.runtime.normative.NormativeTable` is emitted as one ``static const``
+float32 array (flash), angle and velocity interleaved per cell, and ``ag_nt_read`` replaces
+the ankle outputs after everything else ran on the network's (``NormativeTable.read_one``'s
+arithmetic, in float32); without it ``AG_NORMATIVE`` is 0 and the step is unchanged.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.runtime.export.cevents import event_source, event_state_fields
 from anklegait.runtime.export.kernels import c_float
 from anklegait.runtime.filter import FilterParams
 from anklegait.runtime.health import MotionLimits, SampleFlag, SensorLimits
+from anklegait.runtime.normative import NormativeTable, check_stage2
 from anklegait.runtime.spec import RuntimeModel
-from anklegait.runtime.stream import PINNED_TICKS
+from anklegait.runtime.stream import PINNED_TICKS, normative_table
 from anklegait.streaming.smoothing import SmootherConfig
 
 
@@ -70,8 +79,12 @@ def step_source(
     sensor: SensorLimits,
     speed_tau_s: float = SmootherConfig().speed_tau_s,
     pinned_ticks: int = PINNED_TICKS,
+    stage2: str = "network",
 ) -> str:
-    """``ag_init`` and ``ag_step`` (and the filter and speed average) for ``model``."""
+    """``ag_init`` and ``ag_step`` (and the filter and speed average) for ``model``;
+    ``stage2="normative"``: the ankle from the model's normative table."""
+    check_stage2(stage2)
+    table = normative_table(model) if stage2 == "normative" else None
     params = FilterParams.from_dict(model.post_filter) if model.post_filter else None
     bounds = [float(sensor.bound(c)) for c in IMU_COLUMNS]
     lo = [-math.inf, limits.speed_mps[0], limits.ankle_angle_deg[0], limits.ankle_velocity_dps[0]]
@@ -103,7 +116,34 @@ static const float ag_f_horizon_s = {c_float(params.horizon_s)};
     defs = "\n".join(f"#define AG_FLAG_{k} {v}" for k, v in flags.items() if v)
     events = event_source(model.event_phase, rate_hz)
     step = STEP_C.replace("/* @EVENTS@ */\n", events)
-    return "\n".join([defs, lims, filt, _speed_defs(speed_tau_s), step])
+    return "\n".join([defs, lims, filt, _speed_defs(speed_tau_s), normative_source(table), step])
+
+
+def normative_table_bytes(table: NormativeTable | None) -> int:
+    """Flash bytes of :func:`normative_source`'s arrays (float32 grid and levels)."""
+    return 0 if table is None else 4 * (table.n_values + table.n_levels)
+
+
+def normative_source(table: NormativeTable | None) -> str:
+    """The table's constants (``AG_NORMATIVE`` 0 without one)."""
+    if table is None:
+        return "#define AG_NORMATIVE 0\n"
+    cells = np.stack([table.angle_deg, table.velocity_dps], axis=-1).ravel()
+    if not (np.all(np.isfinite(cells)) and np.all(np.abs(cells) < 3.0e38)):
+        raise ValueError("normative table: a value is not a finite float32")
+    body = ",\n    ".join(
+        ", ".join(c_float(float(v)) for v in cells[i : i + 8]) for i in range(0, cells.size, 8)
+    )
+    return f"""#define AG_NORMATIVE 1
+#define AG_NT_BINS {table.n_bins}
+#define AG_NT_LEVELS {table.n_levels}
+static const float ag_nt_bins_per_pct = {c_float(table.n_bins / 100.0)};
+static const float ag_nt_levels[AG_NT_LEVELS] = {_list(table.speed_levels_mps.tolist())};
+/* [level][bin][angle deg, velocity deg/s]: the normative stage 2 (runtime.normative) */
+static const float ag_nt[AG_NT_LEVELS * AG_NT_BINS * 2] = {{
+    {body}
+}};
+"""
 
 
 def _speed_defs(speed_tau_s: float) -> str:
@@ -274,6 +314,42 @@ static void ag_speed_step(ag_state_t *s, uint32_t t_us, float z)
 }
 #endif
 
+#if AG_NORMATIVE
+/* NormativeTable.read_one: the ankle at phase p (%) and speed v (m/s), bilinear (the phase
+   periodic between the bin centres, the speed clamped to the levels); clamped, no flag. */
+static void ag_nt_read(float p, float v, float out[4])
+{
+    float u, f, w = 0.0f, at_lo, at_hi;
+    int32_t i0, i1, lo = 0, hi = 0, k;
+    if (!ag_is_finite(p) || !ag_is_finite(v)) {
+        out[2] = out[3] = 0.0f / 0.0f;
+        return;
+    }
+    u = ag_wrap100(p) * ag_nt_bins_per_pct - 0.5f; /* in [-0.5, AG_NT_BINS - 0.5] */
+    i0 = (int32_t)(u + 1.0f) - 1;                /* floor: u + 1 > 0 */
+    f = u - (float)i0;
+    if (i0 < 0) { i0 += AG_NT_BINS; }
+    if (i0 >= AG_NT_BINS) { i0 -= AG_NT_BINS; }
+    i1 = i0 + 1 < AG_NT_BINS ? i0 + 1 : 0;
+#if AG_NT_LEVELS > 1
+    if (v < ag_nt_levels[0]) { v = ag_nt_levels[0]; }
+    if (v > ag_nt_levels[AG_NT_LEVELS - 1]) { v = ag_nt_levels[AG_NT_LEVELS - 1]; }
+    hi = 1;
+    while (hi < AG_NT_LEVELS - 1 && ag_nt_levels[hi] <= v) { hi += 1; }
+    lo = hi - 1;
+    w = (v - ag_nt_levels[lo]) / (ag_nt_levels[hi] - ag_nt_levels[lo]);
+#endif
+    for (k = 0; k < 2; ++k) {
+        const float *a = ag_nt + lo * AG_NT_BINS * 2 + k;
+        const float *b = ag_nt + hi * AG_NT_BINS * 2 + k;
+        at_lo = a[2 * i0] + f * (a[2 * i1] - a[2 * i0]);
+        at_hi = b[2 * i0] + f * (b[2 * i1] - b[2 * i0]);
+        u = at_lo + w * (at_hi - at_lo);
+        out[2 + k] = u < ag_lo[2 + k] ? ag_lo[2 + k] : u > ag_hi[2 + k] ? ag_hi[2 + k] : u;
+    }
+}
+#endif
+
 /* @EVENTS@ */
 
 void ag_init(ag_state_t *s)
@@ -357,6 +433,9 @@ static int32_t ag_finish(ag_state_t *s, int32_t have_t, uint32_t t_us, int32_t f
     if (s->have_last_good) { out[0] = ag_ev_blend(s->ev_timed, out[0]); }
 #endif
     if (ag_clamp(out)) { flags |= AG_FLAG_CLAMPED; }
+#if AG_NORMATIVE
+    if (s->have_last_good) { ag_nt_read(out[0], out[1], out); } /* after the health's inputs */
+#endif
     s->flags = flags;
     if (!s->have_last_good || !have_t || (int32_t)(t_us - s->last_good_t_us) > ag_stale_us) {
         return 2;

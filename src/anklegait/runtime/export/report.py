@@ -45,8 +45,9 @@ N_VALUES = 4  # phase, speed, angle, velocity: the outputs the check compares
 class Budget:
     """What the board leaves the estimator (STM32F427, 180 MHz, 100 Hz loop); the limits of
     issue 24 (part 1): one step <= 1.0 ms at 180 MHz with the post-filter and the event
-    timer inside, the weights <= 256 KB of flash, RAM <= 32 KB (``ram_bytes``: ``.bss``,
-    initialised ``.data``/``.ccmdata`` such as weights placed in RAM, and the stack bound)."""
+    timer inside, the weights (and a normative stage 2's table) <= 256 KB of flash, RAM
+    <= 32 KB (``ram_bytes``: ``.bss``, initialised ``.data``/``.ccmdata`` such as weights
+    placed in RAM, and the stack bound)."""
 
     weight_bytes: int = 256 * 1024
     ram_bytes: int = 32 * 1024
@@ -55,8 +56,9 @@ class Budget:
     def fits(self, report: dict[str, Any]) -> dict[str, bool]:
         """Per-item verdicts for a report (missing M4F numbers do not fit)."""
         step = report.get("m4f_step_ms")
+        flash = report["weight_bytes"] + report.get("normative_table_bytes", 0)
         return {
-            "weight_bytes": report["weight_bytes"] <= self.weight_bytes,
+            "weight_bytes": flash <= self.weight_bytes,
             "ram_bytes": report["ram_bytes"] <= self.ram_bytes,
             "step_ms": step is not None and step <= self.step_ms,
         }
@@ -81,6 +83,7 @@ def python_reference(
         sensor=options.sensor,
         speed_tau_s=options.speed_tau_s,
         pinned_ticks=options.pinned_ticks,
+        stage2=options.stage2,
     )
     codes = HEALTH_CODES
     out = np.empty((len(time_s), len(OUTPUTS)))
@@ -168,6 +171,8 @@ def export_c(
         "weights_in": src.weights_in,
         "weight_bytes": src.weight_bytes,
         "ram_weight_bytes": src.ram_weight_bytes,
+        "stage2": options.stage2,
+        "normative_table_bytes": src.normative_table_bytes,
         "macs_per_step": src.macs_per_step,
         "padded_macs_per_step": src.padded_macs_per_step,
         "check_source": check_source,
