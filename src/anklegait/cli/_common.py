@@ -47,6 +47,38 @@ def choice_option(flag: str, choices: Sequence[str], default: str, help: str) ->
     return typer.Option(default, flag, callback=check, help=f"{help} One of: {', '.join(names)}.")
 
 
+#: ``--stage2`` choices (``runtime.normative.STAGE2_CHOICES``; kept here so that --help does
+#: not import the runtime).
+STAGE2_CHOICES: tuple[str, ...] = ("network", "normative")
+
+
+def stage2_option() -> Any:
+    """``--stage2 network|normative`` (default network): where the ankle comes from."""
+    return choice_option(
+        "--stage2",
+        STAGE2_CHOICES,
+        "network",
+        "Where the ankle angle and velocity come from: network (the trained stage 2, the "
+        "default) or normative (the model folder's normative.json, the training people's "
+        "mean curves read at the network's phase and speed; health, phase and speed stay "
+        "the network's; docs/models.md).",
+    )
+
+
+def require_stage2_table(model: Any, stage2: str, path: Path | None) -> None:
+    """With ``--stage2 normative``, refuse a model without a normative table: the error
+    names the file and the command that writes it."""
+    if stage2 != "normative" or model.normative is not None:
+        return
+    from anklegait.runtime.normative import NORMATIVE_FILE, NormativeTableError, missing_message
+
+    if path is None or Path(path).is_dir():
+        where: Any = Path(path or ".") / NORMATIVE_FILE
+    else:
+        where = f"{path} (a runtime model file without a table; use the model folder)"
+    raise NormativeTableError(missing_message(where))
+
+
 def backend_option(default: str = "process") -> Any:
     """``--backend``: where independent jobs run, one of :data:`anklegait.parallel.BACKENDS`."""
     return choice_option("--backend", BACKENDS, default, "Where independent jobs run.")

@@ -9,7 +9,14 @@ from typing import TYPE_CHECKING, Any
 
 import typer
 
-from anklegait.cli._common import MODEL_HELP, fail, model_path, write_json
+from anklegait.cli._common import (
+    MODEL_HELP,
+    fail,
+    model_path,
+    require_stage2_table,
+    stage2_option,
+    write_json,
+)
 from anklegait.errors import AnkleGaitError
 
 if TYPE_CHECKING:
@@ -88,6 +95,7 @@ def export(
         "start-up code copies from flash; they skip the flash wait states and count in "
         "ram_bytes. One of: auto, flash, sram, ccm.",
     ),
+    stage2: str = stage2_option(),
 ) -> None:
     """Export a model: C (header, source, report.json with flash/RAM/cycles) or ONNX."""
     from anklegait.data.schema import DataFormatError
@@ -95,7 +103,7 @@ def export(
     try:
         from anklegait.runtime.export.cgen import StepOptions
 
-        options = StepOptions(rate_hz=rate_hz, speed_tau_s=speed_tau_s)
+        options = StepOptions(rate_hz=rate_hz, speed_tau_s=speed_tau_s, stage2=stage2)
         if weight_format not in WEIGHT_FORMATS:
             raise ExportError(
                 f"--weight-format: must be one of {', '.join(WEIGHT_FORMATS)}, "
@@ -130,6 +138,9 @@ def _export(
     if samples < 1 or m4f_samples < 1:
         raise ExportError("--samples/--m4f-samples: need >= 1")
     rm = load_runtime_model(model)
+    if fmt == "onnx" and options.stage2 != "network":
+        raise ExportError("--stage2 normative: the ONNX export has the network's stage 2 only")
+    require_stage2_table(rm, options.stage2, model)
     out.mkdir(parents=True, exist_ok=True)
     if fmt == "onnx":
         _export_onnx(rm, out)
@@ -203,6 +214,15 @@ def _print_report(r: dict[str, Any], out: Path) -> None:
     if r.get("m4f_targets_equal_host") is not None:
         note = "bit-exact" if q15 else "not expected: two FPUs' float32 rounding"
         rows.append(("M4F network = host C", str(r["m4f_targets_equal_host"]), note))
+    if r.get("stage2") == "normative":
+        rows.insert(
+            3,
+            (
+                "stage 2",
+                f"normative, {r['normative_table_bytes'] / 1024:.1f} KiB",
+                "table in flash (counts in the flash budget)",
+            ),
+        )
     for name, value, target in rows:
         typer.echo(f"{name:<24} {value:>14}  {target}")
     if "fits_board" in r:

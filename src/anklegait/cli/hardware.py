@@ -10,7 +10,14 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from anklegait.cli._common import MODEL_HELP, fail, model_path, write_json
+from anklegait.cli._common import (
+    MODEL_HELP,
+    fail,
+    model_path,
+    require_stage2_table,
+    stage2_option,
+    write_json,
+)
 from anklegait.errors import AnkleGaitError
 
 if TYPE_CHECKING:
@@ -20,11 +27,13 @@ console = Console(stderr=True)
 log_app = typer.Typer(help="Tick logs of 'anklegait run': convert and plot.", no_args_is_help=True)
 
 
-def _load_estimator(model: Path, rate_hz: float, stale_s: float) -> Any:
+def _load_estimator(model: Path, rate_hz: float, stale_s: float, stage2: str = "network") -> Any:
     from anklegait.runtime.spec import load_runtime_model
     from anklegait.runtime.stream import StreamingEstimator
 
-    return StreamingEstimator(load_runtime_model(model), rate_hz=rate_hz, stale_after_s=stale_s)
+    rm = load_runtime_model(model)
+    require_stage2_table(rm, stage2, model)
+    return StreamingEstimator(rm, rate_hz=rate_hz, stale_after_s=stale_s, stage2=stage2)
 
 
 def _recorded(folder: Path) -> Any:
@@ -104,6 +113,7 @@ def run(
         "--rt-priority",
         help="Run the loop under Linux SCHED_FIFO at this priority (1-99; needs CAP_SYS_NICE).",
     ),
+    stage2: str = stage2_option(),
 ) -> None:
     """Run the 100 Hz loop: IMU → estimator → desired angle → motor, with the safety layer."""
     from anklegait.hardware.loop import LoopConfig
@@ -130,7 +140,9 @@ def run(
             loop=loop_cfg, faults=faults, log_path=log, trial=_recorded(trial) if trial else None,
             rt_priority=rt_priority,
         )  # fmt: skip
-        est = _load_estimator(model, rate, safety.imu_stale_s) if model else None
+        if stage2 != "network" and not model:
+            raise AnkleGaitError("--stage2 normative: needs --model (the network's estimator)")
+        est = _load_estimator(model, rate, safety.imu_stale_s, stage2) if model else None
         from anklegait.hardware.protocols.cubemars import TEMPERATURE_SOURCE
 
         # the over-temperature protection is only as right as this reading (issue 25)

@@ -73,7 +73,8 @@ def train(
     network: NetworkOptions = NetworkOptions(),
 ) -> None:
     """Train a network on one or more datasets and save it as a model folder: the weights,
-    the post-filter the device runs and, with --event-phase, the shank-event timer."""
+    the post-filter the device runs, the normative table (normative.json, for --stage2
+    normative) and, with --event-phase, the shank-event timer."""
     require_torch("anklegait train")
     from anklegait.models.io import save_model
     from anklegait.models.phase_fusion import fit_event_phase, save_event_phase
@@ -90,6 +91,7 @@ def train(
     )
     if post_filter:
         _save_training_filter(est, ds, out)
+    _save_normative(ds, data, out)
     if fusion is not None:
         params = fit_event_phase(ds, fusion)
         path = save_event_phase(out, params)
@@ -119,6 +121,47 @@ def _save_training_filter(est: Any, ds: Dataset, out: Path) -> None:
         f"{100 * (params.false_rejection_rate or 0.0):.2f} % of the training samples; "
         f"wrote {path}"
     )
+
+
+def _save_normative(ds: Dataset, data: list[Path], out: Path) -> None:
+    """The normative table of ``ds`` (the training data) into the model folder ``out``."""
+    from anklegait.runtime.normative import NormativeTable
+
+    try:
+        table = NormativeTable.from_dataset(ds, provenance={"data": [str(d) for d in data]})
+    except ValueError as exc:  # no labelled samples
+        typer.echo(f"normative table: not written ({exc})")
+        return
+    path = table.save(out)
+    lv = table.speed_levels_mps
+    typer.echo(
+        f"normative table: {table.n_bins} phase bins x {table.n_levels} speed levels "
+        f"({lv[0]:.1f}-{lv[-1]:.1f} m/s) of the training data's mean ankle (used with "
+        f"--stage2 normative); wrote {path}"
+    )
+
+
+def normative_cmd(
+    model: Path = typer.Option(
+        ..., "--model", help="Model folder to add normative.json to (sealed again)."
+    ),
+    data: list[Path] = _DATA,
+) -> None:
+    """Add the normative table (normative.json) to an existing model folder without
+    retraining: the mean ankle angle and velocity of DATA (the model's training data, as
+    train writes it) on 50 phase bins x 0.1 m/s speed levels, which stream, export,
+    simulate and run read with --stage2 normative."""
+    from anklegait.data.schema import DataFormatError
+    from anklegait.errors import AnkleGaitError
+    from anklegait.runtime.spec import RuntimeModel
+
+    try:
+        if not model.is_dir():
+            raise AnkleGaitError(f"--model: {model} is not a model folder")
+        RuntimeModel.from_model_dir(model)  # a model folder that verifies
+        _save_normative(load_datasets(data), data, model)
+    except (AnkleGaitError, DataFormatError, ValueError) as exc:
+        fail(exc)
 
 
 def evaluate(
@@ -530,3 +573,4 @@ def register(app: typer.Typer) -> None:
     app.command("personalize")(personalize_cmd)
     app.command("calibrate")(calibrate_cmd)
     app.command("seal-model")(seal_model_cmd)
+    app.command("normative")(normative_cmd)

@@ -10,7 +10,14 @@ from typing import Any
 
 import typer
 
-from anklegait.cli._common import MODEL_HELP, fail, model_path, write_json
+from anklegait.cli._common import (
+    MODEL_HELP,
+    fail,
+    model_path,
+    require_stage2_table,
+    stage2_option,
+    write_json,
+)
 
 
 def stream(
@@ -58,6 +65,7 @@ def stream(
         "--speed-tau-s",
         help="Time constant (s) of the output speed's average, as evaluate's (0: off).",
     ),
+    stage2: str = stage2_option(),
 ) -> None:
     """Replay datasets sample by sample through the streaming estimator; print the metrics,
     the rejected sample count and the worst-case step time."""
@@ -78,6 +86,7 @@ def stream(
             save_runtime,
             event,
             speed_tau_s,
+            stage2,
         )
     except (AnkleGaitError, DataFormatError, ValueError) as exc:
         fail(exc)
@@ -95,6 +104,7 @@ def _stream(
     save_runtime: Path | None,
     event_phase: tuple[list[Path], float] | None = None,
     speed_tau_s: float = 1.5,
+    stage2: str = "network",
 ) -> None:
     from anklegait.cli.models import load_datasets, print_metrics
     from anklegait.evaluation.metrics import compute_metrics
@@ -105,6 +115,7 @@ def _stream(
 
     injection = Injection.parse(inject)
     rm = load_runtime_model(model)
+    require_stage2_table(rm, stage2, model)
     if fit_filter:
         rm = rm.with_post_filter(fit_filter_params(rm, load_datasets(fit_filter)).to_dict())
     if use_filter and rm.post_filter is None:
@@ -128,6 +139,7 @@ def _stream(
         seed=seed,
         stale_after_s=stale_after_s,
         speed_tau_s=speed_tau_s,
+        stage2=stage2,
     )
     metrics: dict[str, Any] = compute_metrics(ds.frame, res.pred)
     metrics.update(res.summary())
@@ -136,6 +148,7 @@ def _stream(
             "model": str(model),
             "filter": bool(params),
             "speed_tau_s": speed_tau_s,
+            "stage2": stage2,
             "event_phase": rm.event_phase,
             "inject": list(injection.kinds),
             "seed": seed,

@@ -10,7 +10,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from anklegait.cli._common import MODEL_HELP, fail, model_path, write_json
+from anklegait.cli._common import MODEL_HELP, fail, model_path, stage2_option, write_json
 from anklegait.errors import AnkleGaitError
 
 console = Console()
@@ -153,6 +153,7 @@ def simulate(
     ),
     body_mass: float = BODY_MASS,
     kt: float | None = KT,
+    stage2: str = stage2_option(),
 ) -> None:
     """Run the seed's field test on the plant model (one speed, one actuator)."""
     from anklegait.control.fieldtest import PAPER_FIGURES, FieldTestConfig, run_field_test
@@ -163,7 +164,7 @@ def simulate(
             body_mass_kg=body_mass, stiffness_nm_per_deg=stiffness, kt_nm_per_a=kt,
             controller=controller, estimator=estimator or "network",
             model_path=_model_for(estimator, model),
-            sea_feedback=sea_feedback,
+            sea_feedback=sea_feedback, stage2=stage2,
         )  # fmt: skip
         res = run_field_test(cfg)
     except AnkleGaitError as exc:

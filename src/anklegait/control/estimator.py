@@ -61,10 +61,12 @@ class GaitEstimator(Protocol):
         ...
 
 
-def load_streaming_estimator(model: Any, rate_hz: float = 100.0) -> StreamingEstimator:
+def load_streaming_estimator(
+    model: Any, rate_hz: float = 100.0, stage2: str = "network"
+) -> StreamingEstimator:
     """The runtime's streaming estimator of ``model``: a ``RuntimeModel``, a model folder or
-    a ``.npz`` runtime model (with the post-filter and event timer it carries); ``"default"``
-    is the shipped model."""
+    a ``.npz`` runtime model (with the post-filter, event timer and normative table it
+    carries); ``"default"`` is the shipped model. ``stage2``: as ``StreamingEstimator``'s."""
     from anklegait.models.pretrained import resolve_model
     from anklegait.runtime.spec import RuntimeModel, load_runtime_model
 
@@ -73,7 +75,7 @@ def load_streaming_estimator(model: Any, rate_hz: float = 100.0) -> StreamingEst
         if not path.exists():
             raise EstimatorError(f"{path}: no such model folder or runtime model file")
         model = RuntimeModel.from_model_dir(path) if path.is_dir() else load_runtime_model(path)
-    return StreamingEstimator(model, rate_hz=rate_hz)
+    return StreamingEstimator(model, rate_hz=rate_hz, stage2=stage2)
 
 
 class LabelReplayEstimator:

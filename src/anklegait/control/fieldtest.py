@@ -99,6 +99,9 @@ class FieldTestConfig:
     model_path: str | None = None
     #: SEA position loop: "output" (ankle = encoder − deflection) or "motor" (encoder only).
     sea_feedback: str = "output"
+    #: The network estimator's stage 2: "network" (default) or "normative" (the model
+    #: folder's normative table at the network's phase and speed, ``runtime.normative``).
+    stage2: str = "network"
 
     def __post_init__(self) -> None:
         if not 0.3 <= self.speed_mps <= 6.0:
@@ -131,6 +134,10 @@ class FieldTestConfig:
             raise FieldTestError(f"estimator: must be one of {ESTIMATORS}, got {self.estimator!r}")
         if self.estimator == "network" and self.model_path is None:
             raise FieldTestError("estimator: 'network' needs a model (--model PATH)")
+        if self.stage2 not in ("network", "normative"):
+            raise FieldTestError(f"stage2: must be network or normative, got {self.stage2!r}")
+        if self.stage2 != "network" and self.estimator != "network":
+            raise FieldTestError("stage2: 'normative' needs the network estimator (--model)")
         if self.seed in TRAINING_SEEDS:
             raise FieldTestError(
                 f"seed: {self.seed} is reserved for the controllers' training strides "
@@ -203,7 +210,7 @@ def _estimator(cfg: FieldTestConfig, trial: Trial, given: GaitEstimator | None) 
     if given is not None:
         return given
     if cfg.estimator == "network":
-        return load_streaming_estimator(cfg.model_path)
+        return load_streaming_estimator(cfg.model_path, stage2=cfg.stage2)
     return replay_estimator(trial, cfg.estimator_delay_s)
 
 

@@ -84,6 +84,7 @@ def replay(
     seed: int = 0,
     stale_after_s: float = 0.05,
     speed_tau_s: float = SmootherConfig().speed_tau_s,
+    stage2: str = "network",
 ) -> ReplayResult:
     """Stream every trial of ``dataset`` through a :class:`StreamingEstimator` (its
     keyword arguments as there)."""
@@ -110,6 +111,7 @@ def replay(
                 post_filter=post_filter,
                 stale_after_s=stale_after_s,
                 speed_tau_s=speed_tau_s,
+                stage2=stage2,
             )
         est = estimators[rate]
         est.reset()
