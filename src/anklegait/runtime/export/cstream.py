@@ -338,6 +338,8 @@ static void ag_nt_read(float p, float v, float out[4])
     while (hi < AG_NT_LEVELS - 1 && ag_nt_levels[hi] <= v) { hi += 1; }
     lo = hi - 1;
     w = (v - ag_nt_levels[lo]) / (ag_nt_levels[hi] - ag_nt_levels[lo]);
+#else
+    (void)ag_nt_levels; /* one level: the speed does not matter */
 #endif
     for (k = 0; k < 2; ++k) {
         const float *a = ag_nt + lo * AG_NT_BINS * 2 + k;
