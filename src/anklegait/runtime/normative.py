@@ -82,9 +82,7 @@ class NormativeTable:
     velocity_dps: F64
     provenance: dict[str, Any] = field(default_factory=dict)
     #: the levels and both curves as Python lists (the scalar read's)
-    _lists: tuple[list[float], list[list[float]], list[list[float]]] = field(
-        init=False, repr=False
-    )
+    _lists: tuple[list[float], list[list[float]], list[list[float]]] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         put = object.__setattr__
@@ -110,7 +108,11 @@ class NormativeTable:
                     f"normative table: '{name}' must have shape (levels, bins) = ({m}, {n})"
                 )
         put(self, "provenance", dict(self.provenance))
-        lists = (self.speed_levels_mps.tolist(), self.angle_deg.tolist(), self.velocity_dps.tolist())
+        lists = (
+            self.speed_levels_mps.tolist(),
+            self.angle_deg.tolist(),
+            self.velocity_dps.tolist(),
+        )
         put(self, "_lists", lists)
 
     @property
@@ -279,7 +281,7 @@ def missing_message(file: str | Path) -> str:
 def _describe(dataset: Dataset) -> dict[str, Any]:
     """Which data the table was fitted on: sources, subjects and samples."""
     frame = dataset.frame
-    out: dict[str, Any] = {"n_samples": int(len(frame))}
+    out: dict[str, Any] = {"n_samples": len(frame)}
     if "stride_valid" in frame:
         out["n_valid_samples"] = int(frame["stride_valid"].astype(bool).sum())
     if "source" in frame:

@@ -5,7 +5,8 @@ numpy streaming estimator here, the ONNX export, the generated C of ``runtime/ex
 It is built from a fitted ``NetworkEstimator`` (:meth:`RuntimeModel.from_estimator`), from a
 model folder (:meth:`RuntimeModel.from_model_dir`, reads ``weights.safetensors`` and the JSON
 files with numpy only, and the optional ``post_filter.json``, ``event_phase.json`` and
-``normative.json``), or from its own single-file form (:meth:`save` / :meth:`load`, an ``.npz`` holding the arrays and one JSON string ``meta``).
+``normative.json``), or from its own single-file form (:meth:`save` / :meth:`load`, an
+``.npz`` holding the arrays and one JSON string ``meta``).
 
 The computation of one sample, in order (``x`` has ``n_inputs = len(lags) * len(signals)``):
 

@@ -77,7 +77,7 @@ def test_host_c_reads_the_table_as_python(
 
 
 def test_the_c_export_needs_the_table(tmp_path: Path) -> None:
-    with pytest.raises(NormativeTableError, match="normative.json"):
+    with pytest.raises(NormativeTableError, match=r"normative\.json"):
         generate_c(random_model(8), NORMATIVE)
     with pytest.raises(NormativeTableError, match="stage2 must be one of"):
         StepOptions(stage2="oracle")
