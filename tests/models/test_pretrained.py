@@ -22,6 +22,7 @@ FOLDER_FILES = (
     "history.json",
     "provenance.json",
     "post_filter.json",
+    "normative.json",
     "training.json",
     "checksums.json",
 )
@@ -63,6 +64,20 @@ def test_carries_todays_post_filter() -> None:
     assert rm.post_filter is not None
     p = FilterParams.from_dict(rm.post_filter)
     assert p.jitter_scale == JITTER_SCALE and p.min_gain == MIN_GAIN
+
+
+def test_carries_the_normative_table_of_its_training_data() -> None:
+    """``normative.json`` as ``anklegait train`` writes it (added with ``anklegait normative
+    --model MODEL --data SYN --data REAL`` from the folder the rebuild script trains in):
+    50 phase bins x 0.1 m/s levels of the synthetic cohort and the 13 shared people."""
+    rm = load_runtime_model(DEFAULT_MODEL)
+    table = rm.normative
+    assert table is not None and (table.n_bins, table.n_levels) == (50, 48)
+    prov = table.provenance
+    assert prov["data"] == ["SYN", "REAL"] and prov["n_phase_bins"] == 50
+    assert prov["sources"] == ["HamnerDelp2013", "SchreiberMoissenet2019", "synthetic"]
+    assert table.speed_levels_mps[0] == pytest.approx(0.3)
+    assert table.speed_levels_mps[-1] == pytest.approx(5.0)
 
 
 def test_estimates_unseen_synthetic_people() -> None:
