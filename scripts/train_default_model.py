@@ -2,9 +2,9 @@
 
 Runs, in a temporary folder, the three commands a user would: ``anklegait data synth --out SYN
 --seed 0``, ``anklegait data import-opensim SHARED --out REAL`` and ``anklegait train --data SYN
---data REAL --out MODEL --seed 0`` (train's defaults: the post-filter inside), then writes
-``MODEL/training.json`` (the commands, versions, git revision, the SHA-256 of the recordings'
-MANIFEST) and re-seals the folder. About a minute of training on the project's 2-core
+--data REAL --out MODEL --seed 0`` (train's defaults: the post-filter and the normative table
+inside), then writes ``MODEL/training.json`` (the commands, versions, git revision, the SHA-256
+of the recordings' MANIFEST) and re-seals the folder. About a minute of training on the project's 2-core
 machine. Run from the repository root::
 
     .venv/bin/python scripts/train_default_model.py [--shared ../shared/data/opensim]
