@@ -131,7 +131,7 @@ def normative_source(table: NormativeTable | None) -> str:
         return "#define AG_NORMATIVE 0\n"
     cells = np.stack([table.angle_deg, table.velocity_dps], axis=-1).ravel()
     if not (np.all(np.isfinite(cells)) and np.all(np.abs(cells) < 3.0e38)):
-        raise ValueError("normative table: a value is not a finite float32")
+        raise ParameterError("normative table: a value is not a finite float32")
     body = ",\n    ".join(
         ", ".join(c_float(float(v)) for v in cells[i : i + 8]) for i in range(0, cells.size, 8)
     )
