@@ -288,3 +288,46 @@ def test_an_empty_read_is_nothing() -> None:
     assert parser.stats.dropped_bytes == 1
     assert parser.feed(b"\xaa") == [] and parser.feed(b"") == []
     assert len(parser.feed(cm.set_current(1.0)[1:])) == 1 and parser.feed(b"") == []
+
+
+def _unknown_ids(start: int) -> list[int]:
+    return [c for c in range(256) if cm.known_lengths(start, c) is None and c not in (0x02, 0xAA)]
+
+
+_FILLER = [b for b in range(256) if b not in (0x02, 0xAA)]
+false_starts = st.lists(
+    st.one_of(
+        st.tuples(st.sampled_from([0xAA, 0x02]), st.integers(1, cm.MAX_LENGTH)).flatmap(
+            lambda sn: st.sampled_from(_unknown_ids(sn[0])).map(lambda c: bytes([*sn, c]))
+        ),
+        st.binary(min_size=1, max_size=5).map(
+            lambda b: bytes(_FILLER[x % len(_FILLER)] for x in b)
+        ),
+    ),
+    max_size=12,
+).map(b"".join)
+
+
+@PROPS
+@given(false_starts, st.integers(0, 6), st.integers(1, 3))
+def test_a_reply_behind_false_starts_comes_out_with_its_last_byte(
+    junk: bytes, fault: int, chunk: int
+) -> None:
+    """Behind start bytes of unknown commands whose lengths run past it (read in small
+    chunks), a reply is returned by the very read that completes it: the look-ahead never
+    sleeps through a frame that ends (the fast path watches for new start bytes)."""
+    reply = cm.values_reply(_values(fault=fault))
+    stream = junk + reply + bytes([0x11]) * 120
+    end = len(junk) + len(reply)  # the reply is complete once this many bytes are in
+    parser = cm.CubeMarsParser()
+    fed, at = 0, None
+    for i in range(0, len(stream), chunk):
+        part = stream[i : i + chunk]
+        fed += len(part)
+        if any(
+            cm.encode_frame(f.command, f.payload, f.framing) == reply for f in parser.feed(part)
+        ):
+            at = fed
+            break
+    assert at is not None, "the reply was lost"
+    assert at == min(len(stream), -(-end // chunk) * chunk)  # the read holding its last byte

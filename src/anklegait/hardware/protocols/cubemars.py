@@ -166,6 +166,9 @@ class CubeMarsParser:
         self._cand = -1
         self._pending: list[int] = []
         self._scanned = 0
+        # while waiting on the look-ahead: no frame can complete before a start byte arrives
+        # (then 6 bytes after it at the earliest), so the fast path watches for one
+        self._watch = False
 
     def _check(self, i: int) -> int:
         """At ``i``: frame length if valid, 0 if incomplete, -1 if bad, -2 if bad checksum."""
@@ -227,13 +230,14 @@ class CubeMarsParser:
     def _wake(self, i: int) -> int:
         """The buffer length before which no byte can change what the look-ahead from the
         incomplete candidate at ``i`` decides: the candidate's length and command bytes, its
-        end, the end of each later start still incomplete, and 6 bytes (the shortest frame)
-        past the buffer for a start not yet arrived. Until then a read only appends (one
-        byte per read through start-like noise costs a call, not a scan)."""
+        end and the end of each later start still incomplete. A start not yet arrived ends
+        6 bytes (the shortest frame) after it at the earliest: ``feed`` watches the new bytes
+        for one (``_watch``) and brings the wake forward when it comes. Until then a read
+        only appends (one byte per read through start-like noise costs a call, not a scan;
+        the payload of a real frame behind a false start costs no scan at all)."""
         buf, base = self._buf, self._base
         have = len(buf) - i
         wake = i + (2 if have < 2 else 3 if have < 3 else buf[i + 1] + 5)
-        wake = min(wake, len(buf) + 6)
         for a in self._pending:
             r = a - base
             wake = min(wake, r + (buf[r + 1] + 5 if len(buf) - r >= 2 else 6))
@@ -284,10 +288,20 @@ class CubeMarsParser:
         buf += data
         nb = len(buf)
         if nb < self._need:  # nothing can be decided before the buffer holds _need bytes
-            return []
+            if self._watch and (0x02 in data or 0xAA in data):
+                a, b = data.find(0x02), data.find(0xAA)
+                first = nb - len(data) + (b if a < 0 else a if b < 0 else min(a, b))
+                self._watch = False  # a later start cannot end before this one
+                if first + 6 < self._need:
+                    self._need = first + 6
+                if nb < self._need:
+                    return []
+            else:
+                return []
         if 0 < nb <= 3 and self._short(nb):
             return []
         self._need = 0
+        self._watch = False
         out: list[Frame] = []
         i = 0
         while True:
@@ -306,6 +320,7 @@ class CubeMarsParser:
                 later = self._complete_after(i)
                 if later < 0:
                     self._need = self._wake(i) - i  # relative to the buffer kept below
+                    self._watch = True
                     break
                 self._sync.drop(later - i)
                 i = later
