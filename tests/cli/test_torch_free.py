@@ -70,6 +70,7 @@ TORCH_FREE_PACKAGES = (
     "anklegait.sim",
     "anklegait.hardware",
     "anklegait.spring",
+    "anklegait.integrations.liveview",
 )
 
 
