@@ -94,13 +94,13 @@ def test_the_temperature_byte_offset_is_a_parameter() -> None:
     from anklegait.hardware.protocols.can_mit import MitLimits, MitReply, pack_reply, unpack_reply
 
     reply = MitReply(1, 0.0, 0.0, 0.0, temperature_c=35.0, error_code=0)
-    assert pack_reply(reply)[6] == 75  # default: the byte is °C + 40
-    raw = MitLimits(temperature_offset_c=0.0)
-    assert pack_reply(reply, raw)[6] == 35
-    got = unpack_reply(pack_reply(reply, raw), raw)
+    assert pack_reply(reply)[6] == 35  # default, the manual's: the byte is °C as it is
+    plus40 = MitLimits(temperature_offset_c=40.0)
+    assert pack_reply(reply, plus40)[6] == 75
+    got = unpack_reply(pack_reply(reply, plus40), plus40)
     assert got is not None and got.temperature_c == 35.0
-    wrong = unpack_reply(pack_reply(reply, raw))  # a raw byte read with the +40 default
-    assert wrong is not None and wrong.temperature_c == -5.0  # the 40 °C error the issue names
+    wrong = unpack_reply(pack_reply(reply, plus40))  # a +40 byte read raw: reads high (safe)
+    assert wrong is not None and wrong.temperature_c == 75.0
 
 
 def test_a_non_finite_reply_value_names_its_field() -> None:
@@ -120,8 +120,8 @@ def test_a_non_finite_reply_value_names_its_field() -> None:
 def test_each_temperature_offset_names_its_source() -> None:
     from anklegait.hardware.protocols.can_mit import MitLimits, temperature_source
 
-    assert "+ 40" in temperature_source(MitLimits()) and "known temperature" in temperature_source(
-        MitLimits()
-    )
-    assert "raw" in temperature_source(MitLimits(temperature_offset_c=0.0))
+    default = temperature_source(MitLimits())
+    assert "offset 0 degC" in default and "Manual V1.0.8" in default
+    plus40 = temperature_source(MitLimits(temperature_offset_c=40.0))
+    assert "+ 40" in plus40 and "known temperature" in plus40
     assert "set by the user" in temperature_source(MitLimits(temperature_offset_c=10.0))

@@ -33,11 +33,13 @@ class MitLimits:
     """Ranges of the MIT-mode fields (AK10-9 defaults): rad, rad/s, Nm, Nm/rad, Nm·s/rad.
 
     ``temperature_offset_c``: what the reply's temperature byte carries above the winding
-    temperature (°C). Sources disagree by firmware: 40 (byte = °C + 40, what this module has
-    assumed; the over-temperature protection reads 40 °C high if the firmware sends it raw)
-    or 0 (the byte read raw, as the widely used public AK-series CAN driver does). Check a
-    reply against a known temperature on your firmware and set it; 40 is kept as the default
-    until the manual for the AK10-9's firmware confirms one or the other.
+    temperature (°C). Default 0, the manufacturer's: the AK Series Actuator Driver Manual
+    V1.0.8 (whose MIT layout this module implements and whose module table lists the AK10-9)
+    defines the 6-byte MIT reply's DATA[6] as "motor temperature" with no offset, and its
+    CAN receive routine reads ``motor_temp = Data[6]`` as it is. It is also the fail-safe
+    choice: should a firmware send °C + 40, a raw reading is 40 °C high and the
+    over-temperature stop comes early, never late. 40 (byte = °C + 40) remains for firmware
+    documented that way; check a reply against a known temperature on yours.
     """
 
     position_rad: float = 12.5
@@ -46,7 +48,7 @@ class MitLimits:
     kp_max: float = 500.0
     kd_max: float = 5.0
     full_scale: str = "pow2"
-    temperature_offset_c: float = 40.0
+    temperature_offset_c: float = 0.0
 
     def __post_init__(self) -> None:
         offset = self.temperature_offset_c
@@ -61,12 +63,15 @@ class MitLimits:
 
 #: The MIT reply's temperature offsets and their sources, by firmware (docs/hardware.md).
 TEMPERATURE_OFFSET_SOURCES: dict[float, str] = {
-    40.0: (
-        "byte = degC + 40: this module's reading of the reply layout in public driver code; "
-        "the AK-series manuals differ between firmware versions and the one for this "
-        "AK10-9's firmware was not at hand: check a reply at a known temperature"
+    0.0: (
+        "byte = degC raw: the AK Series Actuator Driver Manual V1.0.8, MIT reply DATA[6] "
+        "'motor temperature' (no offset) and its receive routine (Data[6] as it is); the "
+        "widely used public AK-series CAN driver reads it so too"
     ),
-    0.0: "byte = degC raw: the widely used public AK-series CAN driver",
+    40.0: (
+        "byte = degC + 40: a layout some public driver code assumes for other firmware; "
+        "check a reply at a known temperature before relying on it"
+    ),
 }
 
 
