@@ -141,6 +141,7 @@ _LENGTHS: dict[tuple[int, int], frozenset[int]] = {
 
 
 _STARTS = frozenset(f.start for f in Framing)
+_ENDS = {f.start: f.end for f in Framing}  # end byte by start byte (the parser asks per frame)
 
 
 class CubeMarsParser:
@@ -164,7 +165,7 @@ class CubeMarsParser:
         # the look-ahead's state, in stream offsets: the candidate it serves, the later
         # starts still incomplete, and how far starts have been enumerated
         self._cand = -1
-        self._pending: list[int] = []
+        self._pending: list[tuple[int, int]] = []  # (stream offset, earliest end)
         self._scanned = 0
         # while waiting on the look-ahead: no frame can complete before a start byte arrives
         # (then 6 bytes after it at the earliest), so the fast path watches for one
@@ -173,21 +174,22 @@ class CubeMarsParser:
     def _check(self, i: int) -> int:
         """At ``i``: frame length if valid, 0 if incomplete, -1 if bad, -2 if bad checksum."""
         buf = self._buf
-        if len(buf) - i < 2:
+        have = len(buf) - i
+        if have < 2:
             return 0
         n = buf[i + 1]
         if n < 1 or n > MAX_LENGTH:
             return -1
-        if len(buf) - i >= 3:
+        if have >= 3:
             allowed = _LENGTHS.get((buf[i], buf[i + 2]))  # known_lengths, inlined (per frame)
             if allowed is not None and n not in allowed:
                 return -1
         total = n + 5
-        if len(buf) - i < total:
+        if have < total:
             return 0
         body = bytes(buf[i + 2 : i + 2 + n])
         crc = (buf[i + 2 + n] << 8) | buf[i + 3 + n]
-        if buf[i + 4 + n] != _BY_START[buf[i]].end or crc16(body) != crc:
+        if buf[i + 4 + n] != _ENDS[buf[i]] or crc16(body) != crc:
             return -2
         return total
 
@@ -202,18 +204,23 @@ class CubeMarsParser:
         """Start of the first complete valid frame after ``i`` (-1 if none).
 
         Incremental: a start found invalid stays invalid (its bytes do not change), so each
-        read re-checks only the later starts still incomplete and the new bytes' starts.
+        read re-checks only the later starts still incomplete whose earliest end has
+        arrived, and the new bytes' starts.
         """
         base = self._base
         if self._cand != base + i:
             self._cand, self._pending, self._scanned = base + i, [], base + i + 1
+        end = base + len(self._buf)
         still = []
-        for a in self._pending:
+        for a, due in self._pending:
+            if end < due:  # it cannot have completed yet
+                still.append((a, due))
+                continue
             size = self._check(a - base)
             if size > 0:
                 return a - base
             if size == 0:
-                still.append(a)
+                still.append((a, self._due(a - base)))
         self._pending = still
         j = self._next_start(self._scanned - base)
         while j >= 0:
@@ -222,25 +229,30 @@ class CubeMarsParser:
                 self._scanned = base + j + 1
                 return j
             if size == 0:
-                self._pending.append(base + j)
+                self._pending.append((base + j, self._due(j)))
             j = self._next_start(j + 1)
-        self._scanned = base + len(self._buf)
+        self._scanned = end
         return -1
+
+    def _due(self, r: int) -> int:
+        """Stream offset at which the incomplete start at buffer index ``r`` can end at the
+        earliest: its announced length once that has arrived, else the shortest frame."""
+        buf = self._buf
+        return self._base + r + (buf[r + 1] + 5 if len(buf) - r >= 2 else 6)
 
     def _wake(self, i: int) -> int:
         """The buffer length before which no byte can change what the look-ahead from the
         incomplete candidate at ``i`` decides: the candidate's length and command bytes, its
-        end and the end of each later start still incomplete. A start not yet arrived ends
-        6 bytes (the shortest frame) after it at the earliest: ``feed`` watches the new bytes
-        for one (``_watch``) and brings the wake forward when it comes. Until then a read
-        only appends (one byte per read through start-like noise costs a call, not a scan;
-        the payload of a real frame behind a false start costs no scan at all)."""
+        end and the earliest end of each later start still incomplete. A start not yet
+        arrived ends 6 bytes (the shortest frame) after it at the earliest: ``feed`` watches
+        the new bytes for one (``_watch``) and brings the wake forward when it comes. Until
+        then a read only appends (one byte per read through start-like noise costs a call,
+        not a scan; the payload of a real frame behind a false start costs no scan at all)."""
         buf, base = self._buf, self._base
         have = len(buf) - i
         wake = i + (2 if have < 2 else 3 if have < 3 else buf[i + 1] + 5)
-        for a in self._pending:
-            r = a - base
-            wake = min(wake, r + (buf[r + 1] + 5 if len(buf) - r >= 2 else 6))
+        for _, due in self._pending:
+            wake = min(wake, due - base)
         return wake
 
     def _short(self, nb: int) -> bool:
@@ -310,8 +322,9 @@ class CubeMarsParser:
                 self._sync.drop(len(buf) - i)
                 i = len(buf)
                 break
-            self._sync.drop(j - i)
-            i = j
+            if j > i:
+                self._sync.drop(j - i)
+                i = j
             size = self._check(i)
             if size == 0:
                 if len(buf) - i >= 3 and known_lengths(buf[i], buf[i + 2]) is not None:
