@@ -159,9 +159,10 @@ with connect(sys.argv[1]) as ws:
 """
 
 
-def _page(url: str, seconds: float) -> Any:
-    """A client on the view for ``seconds``: headless Chromium when installed, else a
-    websocket client in its own process (never in the loop's)."""
+def _page(url: str, seconds: float, client: str) -> Any:
+    """A client on the view for ``seconds``: "chromium" (headless, on this machine) or
+    "remote" (a websocket client in its own process: what a browser on the tuner's laptop
+    costs the leg's computer)."""
     import subprocess
     import sys
     import tempfile
@@ -169,7 +170,7 @@ def _page(url: str, seconds: float) -> Any:
     from anklegait.report.browser import find_browser
 
     browser = find_browser()
-    if browser is None:
+    if client == "remote" or browser is None:
         ws = url.replace("http://", "ws://") + "ws"
         return subprocess.Popen([sys.executable, "-c", _WS_CLIENT, ws, str(seconds + 5)])
     profile = tempfile.mkdtemp(prefix="anklegait-bench-view-")
@@ -180,8 +181,8 @@ def _page(url: str, seconds: float) -> Any:
     )  # fmt: skip
 
 
-def _view_run(seconds: float, view: bool) -> dict[str, Any]:
-    """One simulated run, with or without the live view and a page on it."""
+def _view_run(seconds: float, view: bool, client: str = "remote") -> dict[str, Any]:
+    """One simulated run, with or without the live view and a ``client`` on it."""
     from anklegait.hardware.loop import LoopConfig, TickView
     from anklegait.hardware.session import SessionConfig, run_session
     from anklegait.hardware.simulated.faults import parse_fault
@@ -195,7 +196,7 @@ def _view_run(seconds: float, view: bool) -> dict[str, Any]:
         return {"p99_step_ms": t["p99_step_ms"], "p99_lag_ms": t["p99_lag_ms"]}
     cost_us: list[float] = []
     with LiveView(port=0) as live:
-        page = _page(live.url, seconds)
+        page = _page(live.url, seconds, client)
         time.sleep(3.0)  # the page loaded and connected before the loop starts
 
         def on_tick(v: TickView) -> None:
@@ -222,30 +223,31 @@ def _view_run(seconds: float, view: bool) -> dict[str, Any]:
 
 
 def bench_view(seconds: float, repeats: int) -> dict[str, Any]:
-    """p99 step time without and with the live view, interleaved; the ratio of medians."""
-    off: list[dict[str, Any]] = []
-    on: list[dict[str, Any]] = []
-    for _ in range(repeats):
-        off.append(_view_run(seconds, view=False))
-        on.append(_view_run(seconds, view=True))
-    p_off = statistics.median(r["p99_step_ms"] for r in off)
-    p_on = statistics.median(r["p99_step_ms"] for r in on)
+    """p99 step time without the live view, with it and a remote page (a websocket client
+    process: the tuner's laptop), and with it and headless Chromium on this machine (when
+    installed), interleaved; ratios of the medians to the run without."""
     from anklegait.report.browser import find_browser
 
-    return {
-        "seconds": seconds,
-        "repeats": repeats,
-        "client": "chromium" if find_browser() else "websocket process",
-        "off": off,
-        "on": on,
-        "p99_step_ms_off": p_off,
-        "p99_step_ms_on": p_on,
-        "ratio_on_off": p_on / p_off,
-        "within_10_percent": p_on <= 1.10 * p_off,
-        "p99_publish_us": statistics.median(r["p99_publish_us"] for r in on),
-        "page_fps_median": _median([r["page_fps_median"] for r in on]),
-        "fault_shown_ms_max": max((r["fault_shown_ms"] or math.inf) for r in on),
-    }
+    clients = ["remote", *(["chromium"] if find_browser() else [])]
+    runs: dict[str, list[dict[str, Any]]] = {"off": [], **{c: [] for c in clients}}
+    for _ in range(repeats):
+        runs["off"].append(_view_run(seconds, view=False))
+        for c in clients:
+            runs[c].append(_view_run(seconds, view=True, client=c))
+    p_off = statistics.median(r["p99_step_ms"] for r in runs["off"])
+    out: dict[str, Any] = {"seconds": seconds, "repeats": repeats, "runs": runs,
+                           "p99_step_ms_off": p_off}  # fmt: skip
+    for c in clients:
+        p_on = statistics.median(r["p99_step_ms"] for r in runs[c])
+        out[c] = {
+            "p99_step_ms": p_on,
+            "ratio_to_off": p_on / p_off,
+            "within_10_percent": p_on <= 1.10 * p_off,
+            "p99_publish_us": statistics.median(r["p99_publish_us"] for r in runs[c]),
+            "page_fps_median": _median([r["page_fps_median"] for r in runs[c]]),
+            "fault_shown_ms_max": max((r["fault_shown_ms"] or math.inf) for r in runs[c]),
+        }
+    return out
 
 
 def _median(xs: list[float | None]) -> float | None:
@@ -291,11 +293,14 @@ def main() -> None:
         for key in keys:
             print(f"{'loop_rt ' + key:38s} {loop_rt[key]:14.3f}")
     if view is not None:
-        print(f"{'view client':38s} {view['client']:>14s}")
-        for key in ("p99_step_ms_off", "p99_step_ms_on", "ratio_on_off", "p99_publish_us",
-                    "page_fps_median", "fault_shown_ms_max"):  # fmt: skip
-            print(f"{'view ' + key:38s} {view[key] or math.nan:14.3f}")
-        print(f"{'view within 10 %':38s} {view['within_10_percent']!s:>14s}")
+        print(f"{'view p99_step_ms without the view':38s} {view['p99_step_ms_off']:14.3f}")
+        for c in ("remote", "chromium"):
+            if c not in view:
+                continue
+            for key in ("p99_step_ms", "ratio_to_off", "p99_publish_us", "page_fps_median",
+                        "fault_shown_ms_max"):  # fmt: skip
+                print(f"{'view ' + c + ' ' + key:38s} {view[c][key] or math.nan:14.3f}")
+            print(f"{'view ' + c + ' within 10 %':38s} {view[c]['within_10_percent']!s:>14s}")
     print(f"load average {os.getloadavg()}; wrote {RESULTS}")
 
 

@@ -57,12 +57,16 @@ def test_event_phase_benchmark_times_both_runtimes() -> None:
     assert bench._per_step_us(plain, t, imu) > 0 and bench._per_step_us(fused, t, imu) > 0
 
 
-def test_view_benchmark_runs_both_arms() -> None:
-    """The live-view benchmark runs the loop without and with a page on the view (a second
-    each: this checks that it runs, not its numbers)."""
+def test_view_benchmark_runs_every_arm() -> None:
+    """The live-view benchmark runs the loop without the view and with it and a page on it
+    (a second each: this checks that it runs, not its numbers)."""
     bench = _load(ROOT / "benchmarks" / "bench_hardware.py")
     r = bench.bench_view(1.0, 1)
-    assert len(r["off"]) == len(r["on"]) == 1
-    assert r["on"][0]["page_reports"] >= 1  # a page connected and reported
-    assert r["on"][0]["fault_shown_ms"] is not None  # it showed the injected fault
-    assert r["ratio_on_off"] > 0 and r["p99_publish_us"] > 0
+    assert len(r["runs"]["off"]) == len(r["runs"]["remote"]) == 1
+    remote = r["runs"]["remote"][0]
+    assert remote["fault_shown_ms"] is None  # a websocket client reports nothing back
+    assert r["remote"]["ratio_to_off"] > 0 and r["remote"]["p99_publish_us"] > 0
+    if "chromium" in r:
+        page = r["runs"]["chromium"][0]
+        assert page["page_reports"] >= 1  # the page connected and reported
+        assert page["fault_shown_ms"] is not None  # it showed the injected fault

@@ -87,25 +87,16 @@ class TickFeed:
         self._head, self._ring = _view(self._shm.buf, rows)
         self._head[:] = 0.0
         self._n = 0
-        self._row = np.zeros(len(COLUMNS))
         self._reasons = {r: i for i, r in enumerate(REASONS)}
 
     def on_tick(self, v: TickView) -> None:
         """Write the tick into the ring (no lock: the row first, then the counter)."""
-        r = self._row
-        r[0], r[1], r[2], r[3], r[4] = (
-            v.t_s,
-            v.phase_pct,
-            v.speed_mps,
-            v.desired_deg,
-            v.measured_deg,
-        )
-        r[5], r[6], r[7] = v.torque_nm, v.current_a, v.temperature_c
-        r[8] = HEALTH_CODES.get(v.health, 2)
-        r[9] = STATE_CODES.get(v.state, 2)
-        r[10] = self._reasons.get(v.reason, -1)
-        r[11], r[12], r[13] = v.motor_fault, v.overruns, time.monotonic()
-        self._ring[self._n % self.spec.rows] = r
+        self._ring[self._n % self.spec.rows] = (
+            v.t_s, v.phase_pct, v.speed_mps, v.desired_deg, v.measured_deg, v.torque_nm,
+            v.current_a, v.temperature_c, HEALTH_CODES.get(v.health, 2),
+            STATE_CODES.get(v.state, 2), self._reasons.get(v.reason, -1), v.motor_fault,
+            v.overruns, time.monotonic(),
+        )  # fmt: skip
         self._n += 1
         self._head[0] = self._n
 

@@ -10,7 +10,9 @@ clock the loop stamps its rows with, so a test can time a fault from the loop to
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
+import os
 import time
 from importlib import resources
 from typing import Any
@@ -27,6 +29,8 @@ from anklegait.integrations.liveview.feed import (
 MAX_ROWS_PER_PUSH = 400
 #: Page reports kept for ``/acks``.
 MAX_ACKS = 10_000
+#: The server's niceness (Linux): below the loop and the devices' process in the scheduler.
+VIEW_NICENESS = 10
 
 
 def page_html() -> str:
@@ -112,6 +116,8 @@ def serve(spec: FeedSpec, host: str, port: int, push_hz: float, title: str) -> N
     import socket
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C stops the loop; the loop stops us
+    with contextlib.suppress(OSError):  # the view yields the CPU to the loop and the devices
+        os.nice(VIEW_NICENESS)
     try:
         import uvicorn
 
