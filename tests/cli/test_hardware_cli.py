@@ -99,4 +99,4 @@ def test_run_view_serves_the_page_while_it_runs(tmp_path: Path) -> None:
     assert 'id="c-angle"' in page
     assert json.loads(out.read_text())["ticks"] > 300
     res = runner.invoke(app, ["run", "--sim", "--view", "--port", "99999", "--no-dashboard"])
-    assert res.exit_code == 2 and "error: --port: 99999" in res.output
+    assert res.exit_code == 2 and "error: --port:" in res.output and "99999" in res.output

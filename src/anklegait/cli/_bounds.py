@@ -77,6 +77,7 @@ BOUNDS: dict[str, Bound] = {
     "--springs": _count(1, 64),
     "--baud": _count(1200, 12_000_000),
     "--rt-priority": _count(1, 99),
+    "--port": _count(0, 65535),  # TCP (0: any free port)
     # times and rates
     "--rate-hz": _pos(100_000.0),
     "data synth --rate-hz": Bound(10.0, 2000.0),
