@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from anklegait.control.fieldtest import run_field_test
+from anklegait.design.criteria import SpringEnvelope
 from anklegait.design.sea import SeaDesignError, SeaDesignSettings, run_sea_design
 from anklegait.design.spring_choice import SpringBudget
 from anklegait.report import Report
@@ -28,13 +29,25 @@ def test_the_flow_writes_the_issue_keys_and_its_loop_reproduces(tmp_path: Path) 
     d = run_sea_design(TINY)
     j = d.to_json()
     for key in ("stack_stiffness_nm_per_deg", "springs", "placement", "spring", "load",
-                "field_test", "seed", "mass"):  # fmt: skip
+                "field_test", "seed", "mass", "stiffness_search", "envelope"):  # fmt: skip
         assert key in j
-    assert j["stiffness"]["chosen_nm_per_deg"] in (22.5, 60.0)
+    ss = j["stiffness_search"]
+    assert ss["energy_optimal_nm_per_deg"] in (22.5, 60.0)
+    assert ss["tries"][0]["stack_stiffness_nm_per_deg"] == ss["energy_optimal_nm_per_deg"]
+    assert all(not t["passed"] for t in ss["tries"][:-1])  # it stops at the first pass
+    if ss["passed"]:
+        assert ss["tries"][-1]["passed"] and j["spring"] is not None
+        assert j["spring"]["verdict"]["meets_all"]
+        assert j["spring"]["thickness_mm"] <= 60.0 / 3 and j["spring"]["outer_diameter_mm"] <= 60
+        # step 4 ran with the finally chosen stack
+        assert j["field_test_stack_nm_per_deg"] == j["stack_stiffness_nm_per_deg"]
+        assert j["stack_stiffness_nm_per_deg"] == ss["built_stack_nm_per_deg"]
+    else:
+        assert j["spring"] is None and j["stack_stiffness_nm_per_deg"] is None
     assert set(j["load"]["1.2"]) >= {"peak_torque_per_spring_nm", "cycles_per_stride"}
     assert j["seed"]["fails"] == j["seed"]["spring"]["fails"]
     # the loop with the built stack, run again from the seed, gives the same metrics
-    cfg = replace(TINY.base(), speed_mps=1.2, stiffness_nm_per_deg=j["stack_stiffness_nm_per_deg"])
+    cfg = replace(TINY.base(), speed_mps=1.2, stiffness_nm_per_deg=j["field_test_stack_nm_per_deg"])
     again = run_field_test(cfg).metrics
     for k in ("energy_per_stride_j", "angle_rms_error_deg", "peak_deflection_deg"):
         assert again[k] == j["field_test"]["1.2"][k]
@@ -45,6 +58,28 @@ def test_the_flow_writes_the_issue_keys_and_its_loop_reproduces(tmp_path: Path) 
     assert "seed (3 × Table 3)" in page and "ideal-bending limit" in page
 
 
+def test_nothing_passing_within_the_sweep_is_said_and_nothing_is_chosen(tmp_path: Path) -> None:
+    # one spring in 0.35 mm on the axis: no spring of the searched families is thin enough
+    s = replace(TINY, springs=1, envelope=SpringEnvelope(max_stack_axial_mm=0.35))
+    j = run_sea_design(s).to_json()
+    ss = j["stiffness_search"]
+    assert not ss["passed"] and ss["chosen_nm_per_deg"] is None
+    assert [t["stack_stiffness_nm_per_deg"] for t in ss["tries"]] == [
+        ss["energy_optimal_nm_per_deg"], *[k for k in (22.5, 60.0)
+                                           if k != ss["energy_optimal_nm_per_deg"]]]  # fmt: skip
+    assert all(not t["passed"] and t["fails"] for t in ss["tries"])
+    assert j["spring"] is None and j["stack_stiffness_nm_per_deg"] is None
+    assert "NO spring meets every criterion" in j["no_spring_passes"]
+    assert j["field_test_stack_nm_per_deg"] == ss["energy_optimal_nm_per_deg"]
+    closest = j["closest_spring"]
+    assert closest is None or (closest["chosen"] is False and closest["thickness_mm"] <= 0.35)
+    report = Report(tmp_path)
+    add_sea_section(report, j)
+    assert "NO spring meets every criterion" in report.write().read_text()
+
+
 def test_bad_settings_name_the_option() -> None:
     with pytest.raises(SeaDesignError, match="springs"):
         SeaDesignSettings(springs=0)
+    with pytest.raises(SeaDesignError, match="max-tries"):
+        SeaDesignSettings(max_tries=0)

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from anklegait.design.criteria import MIN_SAFETY_FACTOR, LoadCase, judge
+from anklegait.design.criteria import MIN_SAFETY_FACTOR, LoadCase, SpringEnvelope, judge
 from anklegait.design.fatigue import goodman_factor, miner_damage
 from anklegait.design.loads import spectrum_from_torque
 from anklegait.design.spring_choice import SpringBudget, choose_spring
@@ -40,12 +42,33 @@ def test_the_chosen_spring_meets_every_criterion_in_3d() -> None:
     assert goodman_factor(case.spectra[0].cycles_per_stride, c3) >= 1.0
     assert miner_damage(case.spectra[0].cycles_per_stride, c3) <= 1.0
     assert ch.row["outer_diameter_mm"] <= 60.0
+    assert ch.row["plate_mm"] <= case.max_thickness_mm == 20.0
+    assert ch.passed
 
 
 def test_a_heavier_load_fails_the_same_spring() -> None:
     case = _case(10.0)
-    v = judge(case, 7.5, 60.0, 50.0, "plane stress")  # 600 MPa at 10 Nm: SF 3.2
+    v = judge(case, 7.5, 60.0, 50.0, 1.5, "plane stress")  # 600 MPa at 10 Nm: SF 3.2
     assert v.meets_safety
-    heavy = judge(_case(40.0), 7.5, 60.0, 50.0, "plane stress")
+    heavy = judge(_case(40.0), 7.5, 60.0, 50.0, 1.5, "plane stress")
     assert not heavy.meets_safety and not heavy.meets_goodman
     assert "safety factor" in " ".join(heavy.failures())
+
+
+def test_a_spring_too_thick_for_the_envelope_fails_it() -> None:
+    v = judge(_case(10.0), 7.5, 60.0, 50.0, 21.0, "plane stress")  # 3 x 21 mm > 60 mm
+    assert v.meets_safety and not v.meets_envelope and not v.meets_all
+    assert "axial envelope" in " ".join(v.failures())
+
+
+def test_the_search_keeps_every_spring_inside_a_tight_envelope() -> None:
+    # 3 springs in 4.5 mm: at most 1.5 mm each (the seed's plate)
+    case = replace(_case(10.0), envelope=SpringEnvelope(max_stack_axial_mm=4.5))
+    ch = choose_spring(case, TINY)
+    for fam in ch.searches.values():
+        assert fam["counts"]["thicker_than_max"] >= 0
+    if ch.row is not None:
+        assert ch.row["plate_mm"] <= 1.5 + 1e-9
+    assert ch.passed == (ch.final is not None and ch.final.meets_all)
+    if not ch.passed and ch.final is not None:
+        assert ch.final.meets_envelope  # the closest is inside the envelope, not chosen

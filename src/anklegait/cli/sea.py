@@ -51,12 +51,29 @@ def design(
     samples: int = typer.Option(24, "--samples", help="Spring search: LHS designs per family."),
     refine: int = typer.Option(8, "--refine", help="Spring search: refinement designs per family."),
     workers: int = typer.Option(1, "--workers", help="Processes for the FEA (1: serial)."),
+    max_tries: int | None = typer.Option(
+        None, "--max-tries", help="Stiffnesses of the sweep the spring search may try (all)."
+    ),
+    max_outer_diameter_mm: float = typer.Option(
+        60.0, "--max-outer-diameter-mm", help="Envelope: spring outer diameter (mm)."
+    ),
+    max_stack_axial_mm: float = typer.Option(
+        60.0, "--max-stack-axial-mm", help="Envelope: the whole stack on the ankle axis (mm)."
+    ),
 ) -> None:
     """Stiffness, load spectrum, spring (both families, 3-D) and the loop with the built stack."""
+    from anklegait.design.criteria import SpringEnvelope
     from anklegait.design.sea import SeaDesignSettings, run_sea_design
     from anklegait.design.spring_choice import SpringBudget
     from anklegait.report import Report
-    from anklegait.report.sections.sea import add_sea_section, design_rows, load_rows, mass_text
+    from anklegait.report.sections.sea import (
+        SEARCH_HEADERS,
+        add_sea_section,
+        design_rows,
+        load_rows,
+        mass_text,
+        search_rows,
+    )
 
     t0 = time.perf_counter()
     try:
@@ -66,6 +83,9 @@ def design(
             cycles=cycles, seed=seed, controller=controller,
             time_share=_floats(time_share, "--time-share"),
             budget=SpringBudget(n_samples=samples, n_refine=refine, seed=seed, workers=workers),
+            envelope=SpringEnvelope(max_outer_diameter_mm=max_outer_diameter_mm,
+                                    max_stack_axial_mm=max_stack_axial_mm),
+            max_tries=max_tries,
         )  # fmt: skip
         d = run_sea_design(
             s, progress=lambda m: console.print(f"[{time.perf_counter() - t0:6.1f} s] {m}")
@@ -77,10 +97,22 @@ def design(
     report = Report(out / "report", title="anklegait SEA design")
     add_sea_section(report, j)
     report.write()
+    ss = j["stiffness_search"]
+    print_table(SEARCH_HEADERS, search_rows(j), "Stiffness search", console)
     print_table(["", "this design", "seed"], design_rows(j), "SEA design", console)
     print_table(["speed", "peak T/spring (Nm)", "cycles/stride", "E/stride (J)", "angle RMS",
-                 "delay %"], load_rows(j), "Built stack in the loop", console)  # fmt: skip
+                 "delay %"], load_rows(j),
+                f"In the loop at {j['field_test_stack_nm_per_deg']:.2f} Nm/°", console)  # fmt: skip
     console.print(mass_text(j))
+    if ss["passed"]:
+        cost = ss["energy_cost"]
+        console.print(
+            f"Energy optimum {ss['energy_optimal_nm_per_deg']:g} Nm/°; chosen (first passing) "
+            f"{ss['chosen_nm_per_deg']:g} Nm/°: +{cost['objective_pct']:.1f} % objective, "
+            f"{cost['time_weighted_energy_per_stride_j']:+.2f} J/stride (time-weighted)."
+        )
+    else:
+        console.print(f"[bold red]{j['no_spring_passes']}[/bold red]")
     console.print(f"design.json and report/ in {out} ({time.perf_counter() - t0:.0f} s)")
 
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from anklegait.design.fatigue import (
@@ -18,6 +18,7 @@ from anklegait.design.fatigue import (
     miner_damage,
 )
 from anklegait.design.loads import LoadSpectrum
+from anklegait.errors import AnkleGaitError
 from anklegait.spring.criteria import ideal_bending_mass_g, stored_energy_nmm
 from anklegait.spring.material import MARAGING_300, Material
 
@@ -25,17 +26,81 @@ from anklegait.spring.material import MARAGING_300, Material
 MIN_SAFETY_FACTOR = 1.5
 
 
+class EnvelopeError(AnkleGaitError, ValueError):
+    """A spring-envelope bound out of range (the message starts with ``SpringEnvelope.field``)."""
+
+
+@dataclass(frozen=True)
+class SpringEnvelope:
+    """What a machinist makes and the SEA's housing takes (mm): the bounds every searched
+    spring must keep, and outside which no spring is ever reported as chosen.
+
+    * ``max_outer_diameter_mm``: ASSUMPTION 60 mm. The seed gives no housing size; its Table 3
+      spring is ⌀ 50.2 mm in our reading (docs/spring.md, "Envelope"), +20 % is about the
+      width of a human ankle.
+    * ``max_stack_axial_mm``: ASSUMPTION 60 mm for the whole stack (all springs, all plates,
+      on the ankle axis). The seed gives none (its stack is 3 × Table 3 plates, 4.5 mm at our
+      1.5 mm plate); the stack sits on the ankle axis between the prosthesis's side plates, so
+      it cannot be wider than the ankle, the same 60 mm as the diameter. Each spring may be at
+      most ``max_stack_axial_mm / springs`` thick.
+    * ``max_plate_mm``: the thickest single plate (6 mm, as the spring study): a thicker spring
+      is several identical plates, each cut (wire EDM or waterjet) from maraging plate stock.
+    * ``min_plate_mm``: the thinnest practical plate (0.3 mm, as the spring study).
+    * ``plate_step_mm``: plates come in multiples of this (0.05 mm).
+    """
+
+    max_outer_diameter_mm: float = 60.0
+    max_stack_axial_mm: float = 60.0
+    max_plate_mm: float = 6.0
+    min_plate_mm: float = 0.3
+    plate_step_mm: float = 0.05
+
+    def __post_init__(self) -> None:
+        for name in ("max_outer_diameter_mm", "max_stack_axial_mm", "max_plate_mm",
+                     "min_plate_mm", "plate_step_mm"):  # fmt: skip
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise EnvelopeError(f"SpringEnvelope.{name}: must be a finite number > 0, "
+                                    f"got {value!r}")  # fmt: skip
+        if self.min_plate_mm > self.max_plate_mm:
+            raise EnvelopeError(
+                f"SpringEnvelope.min_plate_mm: must be <= max_plate_mm={self.max_plate_mm}, "
+                f"got {self.min_plate_mm}"
+            )
+        if self.min_plate_mm > self.max_stack_axial_mm:
+            raise EnvelopeError(
+                f"SpringEnvelope.max_stack_axial_mm: must be >= min_plate_mm={self.min_plate_mm}"
+                f", got {self.max_stack_axial_mm}"
+            )
+
+    def max_spring_thickness_mm(self, springs: int) -> float:
+        """The thickest one spring of a stack of ``springs`` may be (mm)."""
+        return self.max_stack_axial_mm / springs
+
+
 @dataclass(frozen=True)
 class LoadCase:
     """What one spring must carry: the measured spectra, the stride share of each speed and
-    the worst torque (Nm) the drive train can put through it, with the target stiffness."""
+    the worst torque (Nm) the drive train can put through it, with the target stiffness; the
+    envelope it must fit, shared by ``springs`` springs on the axis."""
 
     spectra: tuple[LoadSpectrum, ...]
     stride_shares: tuple[float, ...]
     worst_torque_nm: float
     target_k_nm_per_deg: float
     stiffness_tolerance: float = 0.05
-    max_outer_diameter_mm: float = 60.0
+    envelope: SpringEnvelope = field(default_factory=SpringEnvelope)
+    springs: int = 3
+
+    @property
+    def max_outer_diameter_mm(self) -> float:
+        """The envelope's outer diameter (mm)."""
+        return self.envelope.max_outer_diameter_mm
+
+    @property
+    def max_thickness_mm(self) -> float:
+        """The thickest one spring may be (mm): its share of the stack's axial length."""
+        return self.envelope.max_spring_thickness_mm(self.springs)
 
 
 @dataclass(frozen=True)
@@ -45,6 +110,10 @@ class SpringVerdict:
     basis: str
     stiffness_nm_per_deg: float
     mpa_per_nm: float
+    outer_diameter_mm: float
+    thickness_mm: float
+    max_outer_diameter_mm: float
+    max_thickness_mm: float
     max_von_mises_at_peak_mpa: float
     safety_factor_at_peak: float
     goodman_factor: float
@@ -72,8 +141,12 @@ class SpringVerdict:
             out.append(f"Goodman factor {self.goodman_factor:.2f} < 1")
         if not self.meets_miner:
             out.append(f"Miner damage {self.miner_damage_1e7:.3g} > 1 at 1e7 strides")
-        if not self.meets_envelope:
-            out.append("outer diameter over the envelope")
+        if self.outer_diameter_mm > self.max_outer_diameter_mm + 1e-9:
+            out.append(f"outer diameter {self.outer_diameter_mm:.1f} mm over the "
+                       f"{self.max_outer_diameter_mm:g} mm envelope")  # fmt: skip
+        if self.thickness_mm > self.max_thickness_mm + 1e-9:
+            out.append(f"thickness {self.thickness_mm:.1f} mm over the {self.max_thickness_mm:.3g}"
+                       " mm a spring may take of the stack's axial envelope")  # fmt: skip
         return out
 
     def to_json(self) -> dict[str, Any]:
@@ -86,11 +159,13 @@ def judge(
     stiffness_nm_per_deg: float,
     mpa_per_nm: float,
     outer_diameter_mm: float,
+    thickness_mm: float,
     basis: str,
     m: Material = MARAGING_300,
     sn: SnCurve = MARAGING_300_SN,
 ) -> SpringVerdict:
-    """The verdict of a spring of this stiffness and stress per Nm (MPa/Nm) on ``case``."""
+    """The verdict of a spring of this stiffness, stress per Nm (MPa/Nm), outer diameter and
+    thickness (mm, all its plates) on ``case``: the envelope holds when both fit."""
     peak = mpa_per_nm * case.worst_torque_nm
     sf = m.yield_mpa / peak
     good = min(goodman_factor(s.cycles_per_stride, mpa_per_nm, sn) for s in case.spectra)
@@ -104,6 +179,10 @@ def judge(
         basis=basis,
         stiffness_nm_per_deg=stiffness_nm_per_deg,
         mpa_per_nm=mpa_per_nm,
+        outer_diameter_mm=outer_diameter_mm,
+        thickness_mm=thickness_mm,
+        max_outer_diameter_mm=case.max_outer_diameter_mm,
+        max_thickness_mm=case.max_thickness_mm,
         max_von_mises_at_peak_mpa=peak,
         safety_factor_at_peak=sf,
         goodman_factor=good,
@@ -113,7 +192,10 @@ def judge(
         meets_safety=bool(sf >= MIN_SAFETY_FACTOR),
         meets_goodman=bool(good >= 1.0),
         meets_miner=bool(miner <= 1.0),
-        meets_envelope=bool(outer_diameter_mm <= case.max_outer_diameter_mm + 1e-9),
+        meets_envelope=bool(
+            outer_diameter_mm <= case.max_outer_diameter_mm + 1e-9
+            and thickness_mm <= case.max_thickness_mm + 1e-9
+        ),
     )
 
 

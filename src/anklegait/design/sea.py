@@ -4,22 +4,29 @@ machine and how long it lasts, in one flow.
 1. Stiffness: the stack stiffness of least objective (:mod:`.stiffness`) on seeded field tests.
 2. Load spectrum at that stiffness, per spring at the placement (:mod:`.loads`).
 3. Spring: the search of both families for the stiffness per spring, judged on the spectrum and
-   the worst torque the motor can put through it, checked in 3-D (:mod:`.spring_choice`).
+   the worst torque the motor can put through it, inside the envelope
+   (:class:`~.criteria.SpringEnvelope`), checked in 3-D (:mod:`.spring_choice`).
 4. Back into the loop: the stack's 3-D stiffness in the field test again; its loads re-judge
    the spring, so what ``design.json`` reports is the spring in the loop it will run in.
+   When no spring passes 3 and 4 at a stiffness, the flow steps the stiffness
+   (:func:`stiffness_order`: the sweep's other points, cheapest in objective first) and repeats
+   2-4; the first that passes is chosen. If none of the sweep passes, no spring is chosen and
+   ``design.json`` says so (``spring`` null, ``stiffness_search.passed`` false).
 5. The seed's choice (3 × Table 3 at the ankle) on its own loop's loads beside ours.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
-from typing import Any
+from typing import Any, Protocol, TypeVar
 
 from anklegait.control.fieldtest import DEFAULT_BODY_MASS_KG, PAPER_SPEEDS, FieldTestConfig
 from anklegait.design.criteria import (
     LoadCase,
+    SpringEnvelope,
+    SpringVerdict,
     ideal_mass_limit_g,
     judge,
     max_mpa_per_nm,
@@ -33,7 +40,7 @@ from anklegait.design.loads import (
     motor_peak_per_spring_nm,
     stiffness_factor,
 )
-from anklegait.design.spring_choice import SpringBudget, SpringChoice, choose_spring
+from anklegait.design.spring_choice import SpringBudget, SpringChoice, choose_spring, margin
 from anklegait.design.stiffness import (
     STIFFNESS_GRID,
     CurvePoint,
@@ -65,7 +72,8 @@ class SeaDesignSettings:
     """One design: speeds (m/s), body mass (kg), stack count and placement, the field test's
     cycles, seed and controller (default the SEA cascade of :mod:`anklegait.control.controllers`;
     "pid" = the seed's), the objective's time
-    shares and stiffness grid (Nm/°), the tracking targets and the spring budget."""
+    shares and stiffness grid (Nm/°), the tracking targets, the spring budget, the envelope
+    every spring must fit and how many stiffnesses of the grid the search may try (None: all)."""
 
     speeds_mps: tuple[float, ...] = PAPER_SPEEDS
     body_mass_kg: float = DEFAULT_BODY_MASS_KG
@@ -78,9 +86,13 @@ class SeaDesignSettings:
     grid_nm_per_deg: tuple[float, ...] = STIFFNESS_GRID
     targets: TrackingTargets = field(default_factory=TrackingTargets)
     budget: SpringBudget = field(default_factory=SpringBudget)
+    envelope: SpringEnvelope = field(default_factory=SpringEnvelope)
+    max_tries: int | None = None
 
     def __post_init__(self) -> None:
         check_placement(self.placement)
+        if self.max_tries is not None and self.max_tries < 1:
+            raise SeaDesignError(f"max-tries: must be >= 1, got {self.max_tries}")
         if not 1 <= self.springs <= 12:
             raise SeaDesignError(f"springs: must be 1-12, got {self.springs}")
         if not self.speeds_mps or not self.grid_nm_per_deg:
@@ -97,22 +109,60 @@ class SeaDesignSettings:
 
 
 @dataclass
+class StiffnessTry:
+    """One stack stiffness of the search (:func:`search_stiffness`): the loads there, the
+    spring search's outcome and, when a spring passed, the loop closed on its built stack and
+    the spring judged again on that loop's loads (``rejudged``)."""
+
+    point: CurvePoint
+    loads: list[LoadSpectrum]
+    metrics: dict[str, dict[str, float]]
+    case: LoadCase
+    choice: SpringChoice
+    built_k_nm_per_deg: float | None = None
+    final_loads: list[LoadSpectrum] | None = None
+    field_test: dict[str, dict[str, float]] | None = None
+    final_case: LoadCase | None = None
+    rejudged: SpringVerdict | None = None
+
+    @property
+    def stiffness_nm_per_deg(self) -> float:
+        """The tried stack stiffness (Nm/°, ankle side)."""
+        return self.point.stiffness_nm_per_deg
+
+    @property
+    def passed(self) -> bool:
+        """A spring meets every criterion here, and again in the loop with its built stack."""
+        return self.choice.passed and self.rejudged is not None and self.rejudged.meets_all
+
+
+@dataclass
 class SeaDesign:
-    """The flow's result; :meth:`to_json` is ``design.json``."""
+    """The flow's result; :meth:`to_json` is ``design.json``. ``chosen`` indexes ``tries``
+    (the first that passed) or is None when no stiffness of the sweep gives a passing spring;
+    the loop's ``field_test`` and ``final_loads`` are then the energy-optimal stiffness's."""
 
     settings: SeaDesignSettings
     curve: list[CurvePoint]
-    chosen_k_nm_per_deg: float
+    optimum_k_nm_per_deg: float
     meets_tracking: bool
-    choice: SpringChoice
-    built_k_nm_per_deg: float
-    loads: list[LoadSpectrum]
+    tries: list[StiffnessTry]
+    chosen: int | None
     field_test: dict[str, dict[str, float]]
     final_loads: list[LoadSpectrum]
-    final: dict[str, Any]
     seed: dict[str, Any]
     mass: dict[str, Any]
     seconds: float
+
+    @property
+    def chosen_try(self) -> StiffnessTry | None:
+        """The try whose spring is built (None: nothing passes)."""
+        return None if self.chosen is None else self.tries[self.chosen]
+
+    @property
+    def reported_try(self) -> StiffnessTry:
+        """The chosen try, else the energy-optimal one (the first)."""
+        return self.chosen_try or self.tries[0]
 
     def to_json(self) -> dict[str, Any]:
         """``design.json`` (the issue's keys first)."""
@@ -136,14 +186,15 @@ def load_case(
     s: SeaDesignSettings, loads: list[LoadSpectrum], metrics: dict[str, dict[str, float]],
     k_spring: float, n: int, placement: str,
 ) -> LoadCase:  # fmt: skip
-    """The load case of one spring: spectra, stride shares, worst torque, target stiffness."""
+    """The load case of one spring: spectra, stride shares, worst torque, target stiffness and
+    the envelope it shares with the stack's other springs."""
     p = default_prosthesis("sea")
     worst = max(max(x.peak_torque_per_spring_nm for x in loads),
                 motor_peak_per_spring_nm(p, n, placement))  # fmt: skip
     shares = time_shares(s.speeds_mps, s.time_share)
     strides = stride_shares(s.speeds_mps, shares,
                             [metrics[f"{v:g}"]["stride_time_s"] for v in s.speeds_mps])  # fmt: skip
-    return LoadCase(tuple(loads), strides, worst, k_spring)
+    return LoadCase(tuple(loads), strides, worst, k_spring, envelope=s.envelope, springs=n)
 
 
 def seed_choice(s: SeaDesignSettings) -> dict[str, Any]:
@@ -155,7 +206,8 @@ def seed_choice(s: SeaDesignSettings) -> dict[str, Any]:
     if "failed" in row:
         raise SeaDesignError(f"seed spring: its FEA failed: {row['failed']}")
     v = judge(case, row["stiffness_nm_per_deg"], row["max_von_mises_mpa"] / 20.0,
-              2.0 * SEED_TABLE3.outer_radius_mm, "plane stress")  # fmt: skip
+              2.0 * SEED_TABLE3.outer_radius_mm, SEED_TABLE3.thickness_mm,
+              "plane stress")  # fmt: skip
     mass = row["area_mm2"] * SEED_TABLE3.thickness_mm * MARAGING_300.density_g_cm3 / 1000.0
     return {
         "springs": SEED_SPRINGS, "placement": "ankle",
@@ -169,39 +221,131 @@ def seed_choice(s: SeaDesignSettings) -> dict[str, Any]:
     }  # fmt: skip
 
 
-def mass_report(d: SeaDesign, case: LoadCase) -> dict[str, Any]:
-    """Stack mass against the ideal-bending limit and the aim of ≤ 2 × the seed's stack."""
+def mass_report(d: SeaDesign) -> dict[str, Any]:
+    """Stack mass against the ideal-bending limit and the aim of ≤ 2 × the seed's stack, at
+    the chosen try's loads in its built loop (the energy-optimal try's when nothing passes)."""
+    tr = d.reported_try
+    case = tr.final_case or tr.case
     n = d.settings.springs
     seed_stack = d.seed["springs"] * d.seed["spring"]["mass_g"]
     lim = ideal_mass_limit_g(case)
     ideal_stack = n * lim["ideal_mass_g"]
-    row = d.choice.row
+    row = tr.choice.row if d.chosen is not None else None
     stack = n * row["built_mass_g"] if row is not None else None
     aim = 2.0 * seed_stack
     return {
+        "at_stack_nm_per_deg": tr.stiffness_nm_per_deg,
         "seed_spring_mass_g": d.seed["spring"]["mass_g"], "seed_stack_mass_g": seed_stack,
         "aim_stack_mass_g": aim, "stack_mass_g": stack,
         "ideal_stack_mass_g": ideal_stack, **{f"ideal_{k}": v for k, v in lim.items()},
         "meets_aim": None if stack is None else bool(stack <= aim),
         "physics_forbids_aim": bool(ideal_stack > aim),
         "utilisation": None if stack is None else ideal_stack / stack,
-        **feasible_stiffness(d, case),
+        **feasible_stiffness(d.settings, tr.choice, case),
     }  # fmt: skip
 
 
-def feasible_stiffness(d: SeaDesign, case: LoadCase) -> dict[str, Any]:
+def feasible_stiffness(
+    s: SeaDesignSettings, choice: SpringChoice, case: LoadCase
+) -> dict[str, Any]:
     """The least stack stiffness (Nm/°, ankle side) at which the searches' lowest stress per
-    degree of rotation would meet safety, Goodman and Miner: σ = (σ/°)·T/k ≤ c_max·T."""
-    spd = [f["lowest_stress_per_deg_mpa"] for f in d.choice.searches.values()]
+    degree of rotation would meet safety, Goodman and Miner: σ = (σ/°)·T/k ≤ c_max·T. (Stress
+    only: the thickness grows with k, see ``stiffness_window`` of each search.)"""
+    spd = [f["lowest_stress_per_deg_mpa"] for f in choice.searches.values()]
     spd = [x for x in spd if x is not None]
     if not spd:
         return {"lowest_stress_per_deg_mpa": None, "least_feasible_stack_nm_per_deg": None}
-    fac = stiffness_factor(d.settings.placement, default_prosthesis("sea"))
+    fac = stiffness_factor(s.placement, default_prosthesis("sea"))
     k_spring = min(spd) / max_mpa_per_nm(case)
     return {
         "lowest_stress_per_deg_mpa": min(spd),
-        "least_feasible_stack_nm_per_deg": d.settings.springs * k_spring / fac,
+        "least_feasible_stack_nm_per_deg": s.springs * k_spring / fac,
     }
+
+
+class _Passes(Protocol):
+    @property
+    def passed(self) -> bool: ...
+
+
+T = TypeVar("T", bound=_Passes)
+
+#: The stiffness search's rule, as ``design.json`` states it.
+STIFFNESS_RULE = (
+    "the energy-optimal stack stiffness of the sweep first; while no spring meets every "
+    "criterion (in the loop with its built stack too), the sweep's next stiffness in order of "
+    "increasing objective (among those meeting the walking tracking targets when any does): the "
+    "first that passes is chosen, i.e. the least energy cost on the sweep's grid"
+)
+
+
+def stiffness_order(curve: Sequence[CurvePoint]) -> list[CurvePoint]:
+    """The order the stiffness search tries the sweep's points (:data:`STIFFNESS_RULE`)."""
+    best, ok = best_point(curve)
+    pool = [c for c in curve if c.meets_tracking] if ok else list(curve)
+    rest = sorted((c for c in pool if c is not best),
+                  key=lambda c: (c.objective_w, c.stiffness_nm_per_deg))  # fmt: skip
+    return [best, *rest]
+
+
+def search_stiffness(
+    order: Sequence[CurvePoint], try_one: Callable[[CurvePoint], T], max_tries: int | None = None
+) -> tuple[list[T], int | None]:
+    """Try ``order``'s points (at most ``max_tries``) until one passes: every try and the index
+    of the passing one (None: none of them passes)."""
+    tries: list[T] = []
+    for point in order[:max_tries]:
+        tries.append(try_one(point))
+        if tries[-1].passed:
+            return tries, len(tries) - 1
+    return tries, None
+
+
+def energy_cost(point: CurvePoint, best: CurvePoint, shares: Sequence[float]) -> dict[str, Any]:
+    """What moving the stack from the optimum ``best`` to ``point`` costs on the sweep's curve:
+    the objective (W, %) and the energy per stride per speed (J, %) and time-weighted (J)."""
+    d = {f"{v:g}": point.energy_per_stride_j[v] - e for v, e in best.energy_per_stride_j.items()}
+    pct = {f"{v:g}": 100.0 * (point.energy_per_stride_j[v] / e - 1.0)
+           for v, e in best.energy_per_stride_j.items()}  # fmt: skip
+    return {
+        "objective_w": point.objective_w - best.objective_w,
+        "objective_pct": 100.0 * (point.objective_w / best.objective_w - 1.0),
+        "energy_per_stride_j": d,
+        "energy_per_stride_pct": pct,
+        "time_weighted_energy_per_stride_j": sum(
+            w * x for w, x in zip(shares, d.values(), strict=True)
+        ),
+    }
+
+
+def try_stiffness(
+    s: SeaDesignSettings, point: CurvePoint, say: Callable[[str], None]
+) -> StiffnessTry:
+    """Steps 2-4 at one stack stiffness: loads, the spring search and, when a spring passes,
+    the loop with its built stack and the spring judged again on that loop's loads."""
+    n, place = s.springs, s.placement
+    fac = stiffness_factor(place, default_prosthesis("sea"))
+    k = point.stiffness_nm_per_deg
+    loads, metrics = _spectra(s, k, n, place)
+    case = load_case(s, loads, metrics, k * fac / n, n, place)
+    say(f"stack {k:g} Nm/°: spring {case.target_k_nm_per_deg:.3g} Nm/° at "
+        f"{case.worst_torque_nm:.1f} Nm, at most {case.max_thickness_mm:.3g} mm thick")  # fmt: skip
+    choice = choose_spring(case, s.budget, say)
+    tr = StiffnessTry(point, loads, metrics, case, choice)
+    fin, row = choice.final, choice.row
+    if not choice.passed or fin is None or row is None:
+        fails = "; ".join(fin.failures()) if fin else "no verified design inside the envelope"
+        say(f"stack {k:g} Nm/°: no spring meets every criterion ({fails})")
+        return tr
+    tr.built_k_nm_per_deg = n * fin.stiffness_nm_per_deg / fac
+    say(f"back into the loop with the built stack: {tr.built_k_nm_per_deg:.2f} Nm/°")
+    tr.final_loads, tr.field_test = _spectra(s, tr.built_k_nm_per_deg, n, place)
+    tr.final_case = load_case(s, tr.final_loads, tr.field_test, case.target_k_nm_per_deg, n, place)
+    tr.rejudged = judge(tr.final_case, fin.stiffness_nm_per_deg, fin.mpa_per_nm,
+                        row["outer_diameter_mm"], row["plate_mm"], fin.basis)  # fmt: skip
+    if not tr.rejudged.meets_all:
+        say(f"stack {k:g} Nm/°: in the built loop it fails {'; '.join(tr.rejudged.failures())}")
+    return tr
 
 
 def run_sea_design(
@@ -211,81 +355,180 @@ def run_sea_design(
     s = s or SeaDesignSettings()
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()
-    n, place = s.springs, s.placement
     shares = time_shares(s.speeds_mps, s.time_share)
     say(f"stiffness curve: {len(s.grid_nm_per_deg)} stiffnesses x {len(s.speeds_mps)} speeds")
     curve = stiffness_curve(s.base(), s.speeds_mps, shares, s.grid_nm_per_deg, s.targets)
     best, tracking_ok = best_point(curve)
-    k = best.stiffness_nm_per_deg
-    fac = stiffness_factor(place, default_prosthesis("sea"))
-    loads, metrics = _spectra(s, k, n, place)
-    case = load_case(s, loads, metrics, k * fac / n, n, place)
-    say(f"stack {k:g} Nm/°: spring {case.target_k_nm_per_deg:.3g} Nm/° at "
-        f"{case.worst_torque_nm:.1f} Nm")  # fmt: skip
-    choice = choose_spring(case, s.budget, say)
-    fin = choice.final
-    built = n * fin.stiffness_nm_per_deg / fac if fin is not None else k
-    say(f"back into the loop with the built stack: {built:.2f} Nm/°")
-    final_loads, field_test = _spectra(s, built, n, place)
-    final_case = load_case(s, final_loads, field_test, case.target_k_nm_per_deg, n, place)
-    final: dict[str, Any] = {}
-    if fin is not None:
-        v = judge(final_case, fin.stiffness_nm_per_deg, fin.mpa_per_nm,
-                  choice.row["outer_diameter_mm"] if choice.row else 0.0, fin.basis)  # fmt: skip
-        final = {**v.to_json(), "worst_torque_per_spring_nm": final_case.worst_torque_nm}
+    tries, chosen = search_stiffness(
+        stiffness_order(curve), lambda pt: try_stiffness(s, pt, say), s.max_tries
+    )
+    ch = None if chosen is None else tries[chosen]
+    if ch is None or ch.field_test is None or ch.final_loads is None:
+        say(f"NO spring meets every criterion at any of the {len(tries)} stiffnesses tried")
+        field_test, final_loads = tries[0].metrics, tries[0].loads
+    else:
+        field_test, final_loads = ch.field_test, ch.final_loads
     say("the seed's stack on its own loads")
     seed = seed_choice(s)
-    d = SeaDesign(s, curve, k, tracking_ok, choice, built, loads, field_test, final_loads,
-                  final, seed, {}, 0.0)  # fmt: skip
-    d.mass = mass_report(d, final_case)
+    d = SeaDesign(s, curve, best.stiffness_nm_per_deg, tracking_ok, tries, chosen, field_test,
+                  final_loads, seed, {}, 0.0)  # fmt: skip
+    d.mass = mass_report(d)
     d.seconds = time.perf_counter() - t0
     return d
 
 
-def _spring_json(d: SeaDesign) -> dict[str, Any] | None:
-    row = d.choice.row
-    if row is None:
+def _spring_json(tr: StiffnessTry, springs: int, e: SpringEnvelope) -> dict[str, Any] | None:
+    """The issue's ``spring`` keys of a try's spring (the built-loop verdict when it ran)."""
+    row, fin = tr.choice.row, tr.rejudged or tr.choice.final
+    if row is None or fin is None:
         return None
-    f = d.final
+    f = fin.to_json()
     return {
         "stiffness_nm_per_deg": f["stiffness_nm_per_deg"], "mass_g": row["built_mass_g"],
         "outer_diameter_mm": row["outer_diameter_mm"], "thickness_mm": row["plate_mm"],
         "safety_factor_at_peak": f["safety_factor_at_peak"],
         "goodman_factor": f["goodman_factor"], "miner_damage_1e7": f["miner_damage_1e7"],
         "family": row["family"], "params": row["params"], "basis": f["basis"],
-        "plates": plates_per_spring(row["plate_mm"], 6.0), "verdict": f,
-        "plane_stress": d.choice.plane.to_json() if d.choice.plane else None,
+        "plates": plates_per_spring(row["plate_mm"], e.max_plate_mm),
+        "stack_axial_mm": springs * row["plate_mm"], "verdict": f,
+        "plane_stress": tr.choice.plane.to_json() if tr.choice.plane else None,
+    }  # fmt: skip
+
+
+def _try_json(tr: StiffnessTry, best: CurvePoint, s: SeaDesignSettings) -> dict[str, Any]:
+    """One try of the stiffness search: its cost on the curve and every criterion's value."""
+    v = tr.rejudged or tr.choice.final
+    shares = time_shares(s.speeds_mps, s.time_share)
+    return {
+        "stack_stiffness_nm_per_deg": tr.stiffness_nm_per_deg,
+        "objective_w": tr.point.objective_w,
+        "meets_tracking": tr.point.meets_tracking,
+        "energy_cost": energy_cost(tr.point, best, shares),
+        "spring_target_nm_per_deg": tr.case.target_k_nm_per_deg,
+        "worst_torque_per_spring_nm": tr.case.worst_torque_nm,
+        "max_spring_thickness_mm": tr.case.max_thickness_mm,
+        "peak_torque_per_spring_nm": {
+            f"{x.speed_mps:g}": x.peak_torque_per_spring_nm for x in tr.loads
+        },
+        "candidates_verified": tr.choice.candidates,
+        "meeting_plane_stress": tr.choice.meeting_plane,
+        "stiffness_windows": {k: f.get("stiffness_window") for k, f in tr.choice.searches.items()},
+        "spring": _spring_json(tr, s.springs, s.envelope),
+        "basis": None if v is None else v.basis,
+        "criteria": None
+        if v is None
+        else {
+            "stiffness_nm_per_deg": v.stiffness_nm_per_deg,
+            "safety_factor_at_peak": v.safety_factor_at_peak,
+            "goodman_factor": v.goodman_factor,
+            "miner_damage_1e7": v.miner_damage_1e7,
+            "outer_diameter_mm": v.outer_diameter_mm,
+            "thickness_mm": v.thickness_mm,
+            **{
+                k: getattr(v, k)
+                for k in (
+                    "meets_stiffness",
+                    "meets_safety",
+                    "meets_goodman",
+                    "meets_miner",
+                    "meets_envelope",
+                )
+            },
+        },
+        "built_stack_nm_per_deg": tr.built_k_nm_per_deg,
+        "judged_in_built_loop": tr.rejudged is not None,
+        "passed": tr.passed,
+        "fails": v.failures() if v is not None else ["no verified design inside the envelope"],
+    }
+
+
+def stiffness_search_json(d: SeaDesign) -> dict[str, Any]:
+    """``design.json``'s ``stiffness_search``: the rule, the optimum, the chosen stiffness, what
+    the move cost and every try."""
+    s = d.settings
+    best, _ = best_point(d.curve)
+    ch = d.chosen_try
+    tried = [t.stiffness_nm_per_deg for t in d.tries]
+    if ch is None:
+        msg = (f"NO spring meets every criterion at any stack stiffness tried ({len(tried)} of the "
+               f"sweep's {len(d.curve)}: {', '.join(f'{k:g}' for k in tried)} Nm/°); no spring is "
+               "chosen")  # fmt: skip
+    else:
+        msg = (
+            f"a spring passes first at {ch.stiffness_nm_per_deg:g} Nm/° (try {len(tried)}); "
+            f"the energy optimum is {best.stiffness_nm_per_deg:g} Nm/°"
+        )
+    return {
+        "rule": STIFFNESS_RULE,
+        "energy_optimal_nm_per_deg": best.stiffness_nm_per_deg,
+        "chosen_nm_per_deg": None if ch is None else ch.stiffness_nm_per_deg,
+        "built_stack_nm_per_deg": None if ch is None else ch.built_k_nm_per_deg,
+        "passed": ch is not None,
+        "message": msg,
+        "energy_cost": None if ch is None else energy_cost(
+            ch.point, best, time_shares(s.speeds_mps, s.time_share)),
+        "sweep_range_nm_per_deg": [min(s.grid_nm_per_deg), max(s.grid_nm_per_deg)],
+        "max_tries": s.max_tries,
+        "tries": [_try_json(t, best, s) for t in d.tries],
     }  # fmt: skip
 
 
 def design_json(d: SeaDesign) -> dict[str, Any]:
-    """``design.json``: the issue's keys, then how they were found."""
+    """``design.json``: the issue's keys, then how they were found. With no passing spring,
+    ``stack_stiffness_nm_per_deg`` and ``spring`` are null, ``no_spring_passes`` says so and
+    ``closest_spring`` (inside the envelope, or null) shows what the best one fails."""
     s = d.settings
     best, _ = best_point(d.curve)
+    ch = d.chosen_try
+    tr = d.reported_try
+    search = stiffness_search_json(d)
     return {
-        "stack_stiffness_nm_per_deg": d.built_k_nm_per_deg,
+        "stack_stiffness_nm_per_deg": None if ch is None else ch.built_k_nm_per_deg,
         "springs": s.springs,
         "placement": s.placement,
-        "spring": _spring_json(d),
+        "spring": None if ch is None else _spring_json(ch, s.springs, s.envelope),
         "load": {f"{x.speed_mps:g}": x.to_json() for x in d.final_loads},
         "field_test": d.field_test,
+        "field_test_stack_nm_per_deg": (
+            d.optimum_k_nm_per_deg if ch is None else ch.built_k_nm_per_deg),
+        "field_test_basis": ("the energy-optimal stack stiffness (no spring passes: an ideal "
+                             "spring, not one to build)" if ch is None
+                             else "the built stack's 3-D stiffness"),
+        "no_spring_passes": None if ch is not None else search["message"],
+        "closest_spring": None if ch is not None else _closest(d),
         "seed": d.seed,
+        "envelope": asdict(s.envelope),
+        "stiffness_search": search,
         "stiffness": {
             "objective": "sum over speeds of time share x energy per stride / stride time (W)",
             "time_shares": dict(zip([f"{v:g}" for v in s.speeds_mps],
                                     time_shares(s.speeds_mps, s.time_share), strict=True)),
-            "chosen_nm_per_deg": d.chosen_k_nm_per_deg, "meets_tracking": d.meets_tracking,
+            "energy_optimal_nm_per_deg": d.optimum_k_nm_per_deg,
+            "chosen_nm_per_deg": None if ch is None else ch.stiffness_nm_per_deg,
+            "meets_tracking": d.meets_tracking,
             "targets": asdict(s.targets), "curve": [asdict(c) for c in d.curve],
             "seed": seed_standing(d.curve, SEED_SPRINGS * SEED_SPRING_NM_PER_DEG),
             "best_objective_w": best.objective_w,
         },
-        "load_at_chosen_stiffness": {f"{x.speed_mps:g}": x.to_json() for x in d.loads},
+        "load_at_chosen_stiffness": {f"{x.speed_mps:g}": x.to_json() for x in tr.loads},
         "mass": d.mass,
         "sn_curve": {**asdict(MARAGING_300_SN), "exponent": MARAGING_300_SN.exponent,
                      "coefficient_mpa": MARAGING_300_SN.coefficient_mpa},
-        "search": {"candidates_verified": d.choice.candidates,
-                   "meeting_plane_stress": d.choice.meeting_plane,
-                   "families": d.choice.searches, "solid": d.choice.solid_solve},
+        "search": {"candidates_verified": tr.choice.candidates,
+                   "meeting_plane_stress": tr.choice.meeting_plane,
+                   "families": tr.choice.searches, "solid": tr.choice.solid_solve},
         "settings": {**asdict(s), "budget": asdict(s.budget)},
         "seconds": d.seconds,
     }  # fmt: skip
+
+
+def _closest(d: SeaDesign) -> dict[str, Any] | None:
+    """The try whose best spring inside the envelope comes closest to passing (not chosen)."""
+    cands = [(t, v) for t in d.tries if t.choice.row is not None
+             for v in [t.rejudged or t.choice.final] if v is not None]  # fmt: skip
+    if not cands:
+        return None
+    tr = max(cands, key=lambda x: margin(x[1]))[0]
+    out = _spring_json(tr, d.settings.springs, d.settings.envelope)
+    return None if out is None else {"at_stack_nm_per_deg": tr.stiffness_nm_per_deg, **out,
+                                     "chosen": False}  # fmt: skip

@@ -9,7 +9,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from anklegait.design.criteria import LoadCase, SpringVerdict, judge
+from anklegait.design.criteria import LoadCase, SpringVerdict, judge, max_mpa_per_nm
 from anklegait.spring.families import HAIRPIN, KNOWN_SPIRAL_START, SPIRAL
 from anklegait.spring.scaling import Row, plates_per_spring
 from anklegait.spring.search import FeasibilityResult, run_feasibility
@@ -62,15 +62,25 @@ class SpringChoice:
         """The verdict that counts: 3-D when it ran, else plane stress."""
         return self.solid or self.plane
 
+    @property
+    def passed(self) -> bool:
+        """Whether ``row`` meets every criterion (envelope included) on the verdict that counts;
+        when False, ``row`` is at most the closest design inside the envelope, never a choice."""
+        return self.final is not None and self.final.meets_all
+
 
 def search_targets(case: LoadCase) -> FeasibilityTargets:
     """Search targets: the stiffness per spring at the worst torque, 1.5 against yield and
-    Goodman on 0-to-peak (the measured cycles are judged afterwards)."""
+    Goodman on 0-to-peak (the measured cycles are judged afterwards), inside the case's
+    envelope (outer diameter, the spring's share of the stack's axial length, plates)."""
+    e = case.envelope
     return FeasibilityTargets(
         target_k_nm_per_deg=case.target_k_nm_per_deg, stiffness_tolerance=case.stiffness_tolerance,
         torque_nm=case.worst_torque_nm, max_stress_fraction=1.0 / 1.5, min_safety_factor=1.5,
-        fatigue_cases="pulsating", max_outer_diameter_mm=case.max_outer_diameter_mm,
-        total_k_nm_per_deg=case.target_k_nm_per_deg,
+        fatigue_cases="pulsating", max_outer_diameter_mm=e.max_outer_diameter_mm,
+        total_k_nm_per_deg=case.target_k_nm_per_deg, plate_step_mm=e.plate_step_mm,
+        max_plate_mm=e.max_plate_mm, min_thickness_mm=e.min_plate_mm,
+        max_spring_thickness_mm=max(case.max_thickness_mm, e.min_plate_mm, e.plate_step_mm),
     )  # fmt: skip
 
 
@@ -78,7 +88,7 @@ def judge_row(case: LoadCase, row: Row, torque_nm: float) -> SpringVerdict:
     """A verified row on its built plate, judged in plane stress."""
     mpa_per_nm = row["built_max_von_mises_mpa"] / torque_nm
     k, od = row["built_stiffness_nm_per_deg"], row["outer_diameter_mm"]
-    return judge(case, k, mpa_per_nm, od, "plane stress")
+    return judge(case, k, mpa_per_nm, od, row["plate_mm"], "plane stress")
 
 
 def solid_verdict(
@@ -89,12 +99,13 @@ def solid_verdict(
     from anklegait.spring.solid import solve_solid
 
     p = design_from_dict(row["params"], row["family"]).with_(thickness_mm=row["plate_mm"])
-    plates = plates_per_spring(p.thickness_mm, 6.0)
+    plates = plates_per_spring(p.thickness_mm, case.envelope.max_plate_mm)
     one = p.with_(thickness_mm=p.thickness_mm / plates)
     out = solve_solid(one, b.solid_mesh_mm, b.solid_layers, case.worst_torque_nm / plates)
     k3 = plane.stiffness_nm_per_deg * out["stiffness_ratio_3d_2d"]
     c3 = plane.mpa_per_nm * out["stress_ratio_3d_2d"]
-    return judge(case, k3, c3, row["outer_diameter_mm"], "3-D"), {"plates": plates, **out}
+    v = judge(case, k3, c3, row["outer_diameter_mm"], row["plate_mm"], "3-D")
+    return v, {"plates": plates, **out}
 
 
 def run_searches(
@@ -113,14 +124,17 @@ def run_searches(
 def choose_spring(
     case: LoadCase, b: SpringBudget, say: Callable[[str], None] = lambda _m: None
 ) -> SpringChoice:
-    """Search, judge every verified design, 3-D check the lightest that meet it all."""
+    """Search, judge every verified design, 3-D check the lightest that meet it all. When none
+    does, ``row`` is the verified design inside the envelope closest to passing (or None) and
+    :attr:`SpringChoice.passed` is False: it is reported, never chosen."""
     results = run_searches(case, b, say)
     rows = [v for r in results for v in r.verification if "failed" not in v]
     judged = [(r, judge_row(case, r, case.worst_torque_nm)) for r in rows]
     ok = sorted((x for x in judged if x[1].meets_all), key=lambda x: x[0]["built_mass_g"])
-    summary = {r.family: _summary(r) for r in results}
+    summary = {r.family: _summary(r, case) for r in results}
     if not ok:
-        best = max(judged, key=lambda x: _margin(x[1]), default=None)
+        inside = [x for x in judged if x[1].meets_envelope]
+        best = max(inside, key=lambda x: margin(x[1]), default=None)
         row, plane = best if best else (None, None)
         return SpringChoice(row, plane, None, {}, len(rows), 0, summary)
     last: tuple[Row, SpringVerdict, SpringVerdict, dict[str, Any]] | None = None
@@ -134,14 +148,37 @@ def choose_spring(
     return SpringChoice(last[0], last[1], last[2], last[3], len(rows), len(ok), summary)
 
 
-def _margin(v: SpringVerdict) -> float:
-    """How close a verdict comes to passing (≥ 1 passes safety, Goodman and Miner)."""
+def margin(v: SpringVerdict) -> float:
+    """How close a verdict comes to passing (≥ 1 passes safety, Goodman and Miner; the
+    envelope is judged apart)."""
     return min(
         v.safety_factor_at_peak / 1.5, v.goodman_factor, 1.0 / max(v.miner_damage_1e7, 1e-12)
     )
 
 
-def _summary(r: FeasibilityResult) -> dict[str, Any]:
+def stiffness_window(rows: list[Row], case: LoadCase) -> dict[str, Any] | None:
+    """The spring stiffnesses (Nm/°) at which an in-plane shape of ``rows`` (inside the outer
+    diameter) could pass: stress σ = (σ/°)·T/k ≤ c_max·T needs k ≥ (σ/°)/c_max; the plate
+    t = k/(k per mm) ≤ the envelope's thickness needs k ≤ (k per mm)·t_max. The shape with the
+    widest window (``ratio`` = k_max/k_min; < 1: no stiffness works for it), on the search
+    mesh at this case's loads. None when no row fits the diameter."""
+    c = max_mpa_per_nm(case)
+    fits = [x for x in rows if x["outer_diameter_mm"] <= case.max_outer_diameter_mm + 1e-9]
+    if not fits or c <= 0:
+        return None
+    ratio = {id(x): x["k_per_mm_nm_per_deg"] * case.max_thickness_mm * c / x["stress_per_deg_mpa"]
+             for x in fits}  # fmt: skip
+    x = max(fits, key=lambda r: ratio[id(r)])
+    lo, hi = x["stress_per_deg_mpa"] / c, x["k_per_mm_nm_per_deg"] * case.max_thickness_mm
+    return {
+        "k_min_nm_per_deg": lo, "k_max_nm_per_deg": hi, "ratio": ratio[id(x)],
+        "target_nm_per_deg": case.target_k_nm_per_deg,
+        "target_in_window": bool(lo <= case.target_k_nm_per_deg <= hi),
+        "outer_diameter_mm": x["outer_diameter_mm"], "stage": x.get("stage"),
+    }  # fmt: skip
+
+
+def _summary(r: FeasibilityResult, case: LoadCase) -> dict[str, Any]:
     """What ``design.json`` keeps of one search."""
     return {
         "counts": r.to_json()["counts"],
@@ -149,5 +186,6 @@ def _summary(r: FeasibilityResult) -> dict[str, Any]:
         "lowest_stress_per_deg_mpa": min(
             (x["stress_per_deg_mpa"] for x in r.designs), default=None
         ),
+        "stiffness_window": stiffness_window(r.designs, case),
         "seconds": r.seconds,
     }

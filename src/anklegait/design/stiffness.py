@@ -130,7 +130,7 @@ def seed_standing(curve: Sequence[CurvePoint], seed_k: float) -> dict[str, Any]:
     return {
         "stiffness_nm_per_deg": near.stiffness_nm_per_deg,
         "objective_w": near.objective_w,
-        "excess_over_chosen_pct": 100.0 * (near.objective_w / best.objective_w - 1.0),
+        "excess_over_optimum_pct": 100.0 * (near.objective_w / best.objective_w - 1.0),
         "rank_of": [rank, len(curve)],
         "meets_tracking": near.meets_tracking,
     }

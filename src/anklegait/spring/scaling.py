@@ -130,7 +130,10 @@ def at_target(row: Row, targets: FeasibilityTargets, m: Material = MARAGING_300)
         "meets_fatigue": bool(fatigue["safe_pulsating"]),
         "plates_per_spring": plates_per_spring(t_star, targets.max_plate_mm),
         "stack_axial_mm": stack["springs"] * t_star,
-        "thickness_ok": bool(t_star >= targets.min_thickness_mm),
+        "thickness_ok": targets.thickness_in_bounds(t_star),
+        "thicker_than_max": bool(
+            targets.max_spring_thickness_mm is not None and t_star > targets.max_spring_thickness_mm
+        ),
         **built_plate(row, t, outer_diameter_mm, targets, m),
     }
 
@@ -144,7 +147,8 @@ def built_plate(
 ) -> Row:
     """The design (solved on ``solved_mm``) on a plate rounded to ``plate_step_mm``: stiffness,
     stress at the torque (∝ 1/plate), safety factor, both fatigue cases, mass and whether every
-    criterion holds."""
+    criterion holds (the plate within ``min_thickness_mm`` and ``max_spring_thickness_mm``
+    among them)."""
     k = row["stiffness_nm_per_deg"]
     k_target = targets.target_k_nm_per_deg
     plate = rounded_plate_mm(thickness_at_target_mm(solved_mm, k, k_target), targets.plate_step_mm)
@@ -153,12 +157,14 @@ def built_plate(
         row["max_von_mises_mpa"], torque_ratio(row, targets), solved_mm, plate
     )
     f = fatigue_check(stress, m)
+    top = targets.max_spring_thickness_mm
     checks = {
         "meets_stiffness": abs(k_built / k_target - 1.0) <= targets.stiffness_tolerance,
         "meets_safety": m.yield_mpa / stress >= targets.min_safety_factor,
         "meets_goodman": fatigue_factor(f, targets.fatigue_cases) >= 1.0,
         "meets_envelope": outer_diameter_mm <= targets.max_outer_diameter_mm + 1e-9,
         "meets_min_plate": plate >= targets.min_thickness_mm,
+        "meets_max_thickness": top is None or plate <= top + 1e-9,
     }
     return {
         "plate_mm": plate,

@@ -4,8 +4,10 @@ the lightest design that meets every criterion (stiffness ± 5 %, safety factor,
 
 Each in-plane shape is solved once (at its sampled thickness) and scaled exactly to the target
 stiffness and the built plate (:mod:`.scaling`), so a search explores the in-plane shape only;
-the cost of a low stress shows up as outer diameter, plate thickness and mass. Only a
-thickness at the target below ``min_thickness_mm`` is excluded from the fronts as impractical.
+the cost of a low stress shows up as outer diameter, plate thickness and mass. A thickness at
+the target below ``min_thickness_mm`` (impractical) or above ``max_spring_thickness_mm`` (when
+set: more than the housing takes) is excluded from the fronts, the refinement and the
+verification, and a built plate outside them fails ``meets_all``.
 
 Search: a scrambled Latin hypercube (``scipy.stats.qmc``, seeded) over the family's unit cube,
 then a seeded local refinement around the Pareto fronts, then a re-evaluation of the best
@@ -109,7 +111,8 @@ def search_criteria(
 @dataclass(frozen=True)
 class SearchCounts:
     """Candidates of a search and what became of them (rejected by validation, failed to mesh
-    or solve, evaluated; evaluated but thinner than ``min_thickness_mm`` at the target)."""
+    or solve, evaluated; evaluated but thinner than ``min_thickness_mm`` or thicker than
+    ``max_spring_thickness_mm`` at the target)."""
 
     candidates: int
     evaluated: int
@@ -118,6 +121,7 @@ class SearchCounts:
     failed: int
     failed_reasons: list[str]
     thinner_than_min: int
+    thicker_than_max: int
 
 
 @dataclass(frozen=True)
@@ -301,7 +305,8 @@ class _Search:
             )
 
     def usable(self) -> list[int]:
-        """Indices of the rows not thinner than ``min_thickness_mm`` at the target."""
+        """Indices of the rows whose thickness at the target is within the targets' bounds
+        (not thinner than ``min_thickness_mm``, not thicker than ``max_spring_thickness_mm``)."""
         return [i for i, r in enumerate(self.rows) if r["thickness_ok"]]
 
     def refine(self) -> np.ndarray:
@@ -327,7 +332,10 @@ class _Search:
             rejected_reasons=dict(sorted(self.rejected.items())),
             failed=len(self.failed),
             failed_reasons=[f["failed"] for f in self.failed],
-            thinner_than_min=len(self.rows) - usable,
+            thinner_than_min=sum(
+                1 for r in self.rows if not r["thickness_ok"] and not r["thicker_than_max"]
+            ),
+            thicker_than_max=sum(1 for r in self.rows if r["thicker_than_max"]),
         )
 
 
@@ -361,6 +369,7 @@ def verify_picks(
             r["built_max_von_mises_mpa"] <= 1.1 * t.allowable_mpa
             and r["meets_envelope"]
             and r["meets_min_plate"]
+            and r["meets_max_thickness"]
         )
     ]
     ok_all = sorted((r for r in rows if r["meets_all"]), key=lambda r: r["built_mass_g"])

@@ -52,6 +52,10 @@ class FeasibilityTargets:
     #: practical one (mm; designs below it are left out of the fronts).
     max_plate_mm: float = 6.0
     min_thickness_mm: float = 0.3
+    #: Thickest whole spring (mm, all its plates) the housing takes, or None for no bound (the
+    #: spring study's default). A design thicker than this at the target is left out of the
+    #: fronts, the refinement and the verification, and its built plate fails ``meets_all``.
+    max_spring_thickness_mm: float | None = None
 
     def __post_init__(self) -> None:
         where = "FeasibilityTargets."
@@ -75,6 +79,19 @@ class FeasibilityTargets:
             _require(getattr(self, name) > 0, where + name, "> 0", getattr(self, name))
         for name in ("stiffness_tolerance", "min_thickness_mm"):
             _require(getattr(self, name) >= 0, where + name, ">= 0", getattr(self, name))
+        top = self.max_spring_thickness_mm
+        _require(
+            top is None or top >= max(self.min_thickness_mm, self.plate_step_mm),
+            where + "max_spring_thickness_mm",
+            "None or >= min_thickness_mm and plate_step_mm",
+            top,
+        )
+
+    def thickness_in_bounds(self, thickness_mm: float) -> bool:
+        """Whether a spring of ``thickness_mm`` is neither thinner than ``min_thickness_mm``
+        nor thicker than ``max_spring_thickness_mm`` (when set)."""
+        top = self.max_spring_thickness_mm
+        return bool(thickness_mm >= self.min_thickness_mm and (top is None or thickness_mm <= top))
 
     @property
     def allowable_mpa(self) -> float:

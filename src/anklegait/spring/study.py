@@ -586,7 +586,11 @@ def choose_design(verification: Iterable[Row]) -> Row | None:
     ok = [v for v in verified if v["meets_all"]]
     if ok:
         return min(ok, key=lambda v: v["built_mass_g"])
-    usable = [v for v in verified if v["meets_envelope"] and v["meets_min_plate"]]
+    usable = [
+        v
+        for v in verified
+        if v["meets_envelope"] and v["meets_min_plate"] and v.get("meets_max_thickness", True)
+    ]
     if not usable:
         return None
     return max(usable, key=lambda v: min(v["built_safety_factor"] / 1.5, v["built_goodman_factor"]))

@@ -23,6 +23,9 @@ def design_rows(j: Mapping[str, Any]) -> Rows:
     """Ours beside the seed's: stack, spring and each criterion."""
     ours, seed = j.get("spring"), j["seed"]["spring"]
     v = _v(ours, "verdict") or {}
+    ours_fails = (
+        "; ".join(v.get("fails", [])) or "none" if ours else "NO SPRING PASSES (none chosen)"
+    )
     rows: Rows = [
         ["stack stiffness (Nm/°, ankle side)", j["stack_stiffness_nm_per_deg"],
          j["seed"]["stack_stiffness_nm_per_deg"]],
@@ -39,8 +42,30 @@ def design_rows(j: Mapping[str, Any]) -> Rows:
     ):
         rows.append([label, _v(ours, key), _v(seed, key)])
     rows.append(["basis", _v(ours, "basis"), seed["basis"]])
-    rows.append(["fails", "; ".join(v.get("fails", [])) or "none", "; ".join(seed["fails"])])
+    rows.append(["fails", ours_fails, "; ".join(seed["fails"])])
     return rows
+
+
+def search_rows(j: Mapping[str, Any]) -> Rows:
+    """The stiffness search, one row per tried stack stiffness: its cost on the sweep's curve
+    and the values of every criterion of its best spring inside the envelope."""
+    out: Rows = []
+    for t in j["stiffness_search"]["tries"]:
+        c = t["criteria"] or {}
+        sp = t["spring"] or {}
+        out.append([
+            t["stack_stiffness_nm_per_deg"], t["energy_cost"]["objective_pct"],
+            t["energy_cost"]["time_weighted_energy_per_stride_j"], sp.get("family"),
+            sp.get("mass_g"), c.get("outer_diameter_mm"), c.get("thickness_mm"),
+            c.get("safety_factor_at_peak"), c.get("goodman_factor"), c.get("miner_damage_1e7"),
+            "PASSES" if t["passed"] else "; ".join(t["fails"]),
+        ])  # fmt: skip
+    return out
+
+
+SEARCH_HEADERS = ["stack (Nm/°)", "objective cost (%)", "ΔE/stride (J, time-weighted)", "family",
+                  "mass (g)", "⌀ (mm)", "thickness (mm)", "SF", "Goodman", "Miner 1e7",
+                  "verdict"]  # fmt: skip
 
 
 def curve_rows(j: Mapping[str, Any]) -> Rows:
@@ -67,6 +92,7 @@ def mass_text(j: Mapping[str, Any]) -> str:
     m = j["mass"]
     stack = m["stack_mass_g"]
     head = "no spring met every criterion" if stack is None else f"stack {stack:.1f} g"
+    head += f" (loads at {m['at_stack_nm_per_deg']:g} Nm/°)"
     verdict = (
         "the physics forbids the aim at these loads"
         if m["physics_forbids_aim"]
@@ -91,25 +117,36 @@ def mass_text(j: Mapping[str, Any]) -> str:
 def add_sea_section(report: Report, j: Mapping[str, Any]) -> None:
     """Add the section of a ``design.json`` (:func:`anklegait.design.sea.design_json`)."""
     sec = report.section("SEA: the stack to machine, in the loop it runs in")
-    st = j["stiffness"]
+    st, ss = j["stiffness"], j["stiffness_search"]
     sec.text(
-        f"Objective: {st['objective']}; chosen {st['chosen_nm_per_deg']:g} Nm/° (tracking "
-        f"targets met: {st['meets_tracking']}); the seed's {st['seed']['stiffness_nm_per_deg']:g}"
-        f" Nm/° is {st['seed']['excess_over_chosen_pct']:+.1f} % on the objective (rank "
+        f"Objective: {st['objective']}; energy optimum {st['energy_optimal_nm_per_deg']:g} Nm/° "
+        f"(tracking targets met: {st['meets_tracking']}); the seed's "
+        f"{st['seed']['stiffness_nm_per_deg']:g} Nm/° is "
+        f"{st['seed']['excess_over_optimum_pct']:+.1f} % on the objective (rank "
         f"{st['seed']['rank_of'][0]} of {st['seed']['rank_of'][1]}, tracking met: "
         f"{st['seed']['meets_tracking']})."
     )
+    e = j["envelope"]
+    sec.text(
+        f"Envelope: outer diameter ≤ {e['max_outer_diameter_mm']:g} mm, stack ≤ "
+        f"{e['max_stack_axial_mm']:g} mm on the axis, plates {e['min_plate_mm']:g}-"
+        f"{e['max_plate_mm']:g} mm. Stiffness search: {ss['rule']}. {ss['message']}."
+    )
+    if not ss["passed"]:
+        sec.warning(j["no_spring_passes"])
     sec.table(["", "this design", "seed (3 × Table 3)"], design_rows(j), "Ours and the seed's")
+    sec.table(SEARCH_HEADERS, search_rows(j), "Stiffness search: every try")
     sec.table(
         ["stack (Nm/°)", "objective (W)", "walking delay (% cycle)", "walking angle RMS (°)",
          "tracking met"], curve_rows(j), "Stiffness curve",
     )  # fmt: skip
     sec.table(
         ["speed (m/s)", "peak T per spring (Nm)", "cycles / stride", "energy / stride (J)",
-         "angle RMS (°)", "delay (% cycle)"], load_rows(j), "Built stack in the loop",
+         "angle RMS (°)", "delay (% cycle)"], load_rows(j),
+        f"In the loop at {j['field_test_stack_nm_per_deg']:.2f} Nm/° ({j['field_test_basis']})",
     )  # fmt: skip
     sec.text(mass_text(j))
     sn = j["sn_curve"]
     sec.text(f"S-N data: {sn['name']} ({sn['source']}); b = {sn['exponent']:.3f}.")
-    if j.get("spring") is None or not j["spring"]["verdict"].get("meets_all", False):
-        sec.warning("No spring of the searched families meets every criterion at these loads.")
+    if j.get("spring") is not None and not j["spring"]["verdict"].get("meets_all", False):
+        sec.warning("The chosen spring fails a criterion in its built loop.")
