@@ -170,11 +170,20 @@ def stiffness_window(rows: list[Row], case: LoadCase) -> dict[str, Any] | None:
              for x in fits}  # fmt: skip
     x = max(fits, key=lambda r: ratio[id(r)])
     lo, hi = x["stress_per_deg_mpa"] / c, x["k_per_mm_nm_per_deg"] * case.max_thickness_mm
+    k = case.target_k_nm_per_deg
+    least = min(fits, key=lambda r: r["stress_per_deg_mpa"])
     return {
         "k_min_nm_per_deg": lo, "k_max_nm_per_deg": hi, "ratio": ratio[id(x)],
-        "target_nm_per_deg": case.target_k_nm_per_deg,
-        "target_in_window": bool(lo <= case.target_k_nm_per_deg <= hi),
+        "target_nm_per_deg": k, "target_in_window": bool(lo <= k <= hi),
         "outer_diameter_mm": x["outer_diameter_mm"], "stage": x.get("stage"),
+        # the shape of least stress per degree: the lowest k_min of all, and its k_max
+        "least_k_min_nm_per_deg": least["stress_per_deg_mpa"] / c,
+        "least_k_min_shape_k_max_nm_per_deg": least["k_per_mm_nm_per_deg"] * case.max_thickness_mm,
+        "shapes": len(fits),
+        "shapes_with_target_in_window": sum(
+            1 for r in fits
+            if r["stress_per_deg_mpa"] / c <= k <= r["k_per_mm_nm_per_deg"] * case.max_thickness_mm
+        ),
     }  # fmt: skip
 
 
