@@ -118,6 +118,8 @@ BOUNDS: dict[str, Bound] = {
     "--root-mm": MM,
     "--min-safety-factor": _pos(100.0),
     "--max-outer-diameter-mm": MM,
+    "--max-stack-axial-mm": MM,
+    "--max-tries": _count(1, 1000),
     "--target-k-nm-per-deg": _pos(1000.0),
     "--max-stress-fraction": Bound(0.0, 1.0, lo_inclusive=False),
 }
