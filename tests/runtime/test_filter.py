@@ -98,7 +98,11 @@ def test_a_spike_is_rejected_and_the_output_coasts() -> None:
     raw[100, 0] = np.mod(raw[100, 0] + 40.0, 100.0)
     out, rejected = PostFilter(p, RATE).run(t, raw, phase_rate_pct_s=np.full(n, 120.0))
     assert rejected[100] and rejected.sum() == 1
-    assert abs(out[100, 2] - 5.0 * np.sin(2 * np.pi * t[100])) < 1.0
+    # the rejected angle is clipped to the test's band: its influence is bounded by the band
+    band = p.lipschitz[2] / RATE + p.z_crit * p.jump_sd[2]
+    assert abs(out[100, 2] - 5.0 * np.sin(2 * np.pi * t[100])) < band + 0.5
+    after = np.abs(out[103:110, 2] - 5.0 * np.sin(2 * np.pi * t[103:110]))
+    assert after.max() < 1.0  # and gone a few samples on
     assert abs(np.mod(out[100, 0] - 120.0 * t[100] + 50.0, 100.0) - 50.0) < 1.0
 
 
@@ -176,3 +180,60 @@ def test_fit_needs_labelled_pairs() -> None:
     frame = toy_cohort(n_subjects=1).frame.iloc[:5]
     with pytest.raises(FilterParamsError, match="pairs"):
         PostFilterFit().fit(frame, pd.DataFrame(frame))
+
+
+def _steady_after_a_dropout(n_gap: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """A velocity ramping at 20,000 deg/s² (the tracker's rate state, were it one, large),
+    then ``n_gap`` samples missing, then a steady 100 deg/s; the other outputs steady."""
+    n0, n1 = 60, 40
+    t = np.concatenate([np.arange(n0), np.arange(n0 + n_gap, n0 + n_gap + n1)]) / RATE
+    raw = np.zeros((len(t), 4))
+    raw[:, 0] = np.mod(100.0 * t, 100.0)
+    raw[:, 1] = 1.2
+    raw[:n0, 3] = -200.0 + 20_000.0 * t[:n0] / 10.0  # +20 deg/s per sample
+    raw[n0:, 3] = 100.0
+    return t, raw, n0
+
+
+@pytest.mark.parametrize("n_gap", [2, 8, 30])
+def test_after_a_dropout_the_velocity_reaches_the_signal_within_two_samples(n_gap: int) -> None:
+    """The velocity tracker holds through the dropout and re-seeds at the first estimate after
+    it (it used to extrapolate the ramp's rate across the gap and then settle for 10+
+    samples): within two samples of the gap's end the output is the steady signal."""
+    t, raw, n0 = _steady_after_a_dropout(n_gap)
+    pf = PostFilter(params(lipschitz=(150.0, 0.5, 400.0, 30_000.0)), RATE)
+    out, rejected = pf.run(t, raw)
+    assert not rejected.any()
+    assert np.all(np.abs(out[n0 + 1 :, 3] - 100.0) < 1.0), out[n0 : n0 + 5, 3]
+    # while coasting through the gap the velocity holds its last value (no rate state)
+    pf.reset()
+    for i in range(n0):
+        pf.step(float(t[i]), raw[i])
+    held = pf.value[3]
+    assert pf.coast(float(t[n0 - 1]) + 0.5 * n_gap / RATE)[3] == held
+
+
+def test_on_clean_uniform_data_the_filter_is_the_fixed_gain_tracker() -> None:
+    """Gap-free, nothing rejected (fixed seed): the gap rule and the clipping never act, the
+    output is the fixed-gain alpha-beta / exponential recursion of ``FilterParams.gains``."""
+    p = params()
+    rng = np.random.default_rng(7)
+    n = 400
+    t = np.arange(n) / RATE
+    raw = np.zeros((n, 4))
+    raw[:, 0] = np.mod(90.0 * t + rng.normal(0, 0.2, n), 100.0)
+    raw[:, 1] = 1.3 + rng.normal(0, 0.005, n)
+    raw[:, 2] = 10.0 * np.sin(2 * np.pi * t) + rng.normal(0, 0.2, n)
+    raw[:, 3] = 60.0 * np.cos(2 * np.pi * t) + rng.normal(0, 3.0, n)
+    out, rejected = PostFilter(p, RATE).run(t, raw)
+    assert not rejected.any()
+    dt = 1.0 / RATE
+    for k, (g, h) in zip((1, 2, 3), p.gains(dt)[1:], strict=True):
+        h = h if k == 2 else 0.0  # speed and velocity: level only
+        x, v, ref = raw[0, k], 0.0, [raw[0, k]]
+        for i in range(1, n):
+            pred = x + v * dt
+            r = raw[i, k] - pred
+            x, v = pred + g * r, v + h * r / dt
+            ref.append(x)
+        np.testing.assert_allclose(out[:, k], ref, rtol=0, atol=1e-9)

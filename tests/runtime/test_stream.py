@@ -255,7 +255,8 @@ def test_garbage_never_raises(ours_est: Any) -> None:
 
 def test_output_speed_is_the_average_of_the_accepted_speeds(ours_est: Any, toy: Any) -> None:
     """With a post-filter: the output speed is SpeedAverage over the raw speeds the filter
-    accepted (held otherwise); speed_tau_s=0 gives the filter's own speed tracker."""
+    accepted and the rejected ones clipped to its band (held otherwise); speed_tau_s=0 gives
+    the filter's own speed tracker."""
     from anklegait.runtime.filter import PostFilterFit
     from anklegait.streaming.smoothing import SpeedAverage
 
@@ -270,9 +271,15 @@ def test_output_speed_is_the_average_of_the_accepted_speeds(ours_est: Any, toy: 
     n_rejected = 0
     for t, x in zip(g["time_s"], imu, strict=True):
         e = avg_est.step(t, x)
-        accepted = not avg_est.filter.rejected[1]  # type: ignore[union-attr]
+        f = avg_est.filter
+        accepted = not f.rejected[1]  # type: ignore[union-attr]
         n_rejected += not accepted
-        expect = avg.step(float(t), float(e.raw[1]) if accepted else math.nan)
+        used = f.used[1]  # type: ignore[union-attr]
+        if accepted:
+            assert used == e.raw[1]
+        elif math.isfinite(used):  # rejected: clipped to the band around the reference
+            assert abs(used - f._ref[1]) <= abs(e.raw[1] - f._ref[1])  # type: ignore[union-attr]
+        expect = avg.step(float(t), float(used))
         assert e.speed_mps == pytest.approx(expect, abs=1e-12)
         p = plain.step(t, x)
         assert p.speed_mps == pytest.approx(plain.filter.value[1], abs=1e-12)  # type: ignore[union-attr]

@@ -20,19 +20,37 @@ the false-rejection rate by ``alpha / 4`` per output and (Bonferroni) ``alpha`` 
 (default 0.001). The bound holds for the jitter; true changes above the ``quantile`` add
 at most ``1 - quantile`` per output. The rate measured on the fit data is stored as
 ``false_rejection_rate`` (heavier tails than Gaussian make it larger than ``alpha``). A
-rejected output is not used: its smoother coasts. After ``reacquire_s`` without an accepted
+rejected phase is not used: its tracker coasts at its rate. A rejected speed, ankle angle or
+velocity is clipped to the test's band, ``ŷ_ref ± (L_k (t - t_ref) + z_crit sigma_k)``, and
+the tracker (and the speed average) takes the clipped value; the reference stays (a bounded
+influence, as a Huber M-estimator: on the strict folds ignoring them cost the ankle 0.9 % and
+the speed 1.9 % under sensor noise, where most rejections are the wearer's larger jitter,
+not corrupt estimates). After ``reacquire_s`` without an accepted
 value the next estimate is accepted again (it becomes the new reference and updates the
 smoother), so a real change is never locked out. While the estimator's history is still
 filling after a reset (``warmup``), estimates pass untested and restart the smoothers.
 
-**Smoothing.** Each output runs an alpha-beta tracker (value and rate; speed: value only, i.e.
-exponential smoothing with gain ``g``, as it changes slowly); the phase tracker
+**Smoothing.** Each output runs an alpha-beta tracker (value and rate; speed and ankle
+velocity: value only (:data:`LEVEL_ONLY`), i.e. exponential smoothing with gain ``g``: the
+speed changes slowly, and the velocity's rate is the ankle's angular acceleration, which
+the differences of its estimate give too noisily to extrapolate; measured, extrapolating it
+through a dropout cost 3 % on the velocity); the phase tracker
 works on the circle, so the phase stays continuous across 100 % → 0 % and, while estimates
 are rejected or missing, advances at the estimated phase rate. The gains are the steady-state
 Kalman gains of a constant-rate model (Kalata's tracking index ``λ = σ_w T² / σ_v``) with
 ``σ_v`` = ``sigma_k / √2`` (white estimate noise) and ``σ_w`` = the RMS second difference of
 the labels / T² (the signal's acceleration), floored at ``min_gain`` (:data:`MIN_GAIN`).
 Non-phase outputs extrapolate at most ``horizon_s`` when coasting, then hold.
+
+**Gaps.** The steady-state gains weigh one interval's prediction; across a gap of ``n``
+missing samples the prediction's variance grows with ``n`` (the process noise over the gap),
+so the Kalman gain of the first estimate after it tends to 1. The trackers of the fast outputs
+(:data:`GAP_RESEED`: the ankle angle and velocity) take that limit: an update more than
+:data:`GAP_SAMPLES` (1.5) intervals after the previous one re-seeds the value at the estimate
+(accepted or clipped) and keeps the rate; the phase keeps advancing at its rate and the speed
+changes too slowly for a gap to matter. Before (a constant-rate prediction over the whole gap
+and the one-interval gain), the velocity under dropouts was 3 % worse with the filter than
+without.
 
 :class:`PostFilter` runs sample by sample (:meth:`PostFilter.step`) or offline over arrays
 (:meth:`PostFilter.run`), so the evaluation can apply exactly the runtime's filter.
@@ -60,14 +78,30 @@ N_OUT = len(OUTPUTS)
 
 #: Smallest smoother gain per output: phase 0.3 (its estimate errors are slow, not white, so
 #: heavier smoothing only adds lag; on the strict folds 0.3 and 0.6 cost the clean phase
-#: alike and 0.3 does better under noise, spikes and drops: docs/runtime.md), the others 0.05.
-MIN_GAIN: tuple[float, ...] = (0.3, 0.05, 0.05, 0.05)
+#: alike and 0.3 does better under noise, spikes and drops: docs/runtime.md), speed 0.05,
+#: ankle angle and velocity 0.9: their errors on people the network never saw are slow too
+#: (the fitted gains, 0.66 and 0.79, cost the clean angle 0.6 % in lag and gained nothing
+#: under dropouts; at 0.9 the filter costs the clean angle 0.1 % and gains on the velocity).
+MIN_GAIN: tuple[float, ...] = (0.3, 0.05, 0.9, 0.9)
 
 #: The test's jitter over the jitter measured on the training rows: on people the network
 #: never saw its estimates jump about 3 times as much (a held-out split of the shared
 #: recordings: at 1 x, 5.3 % of their clean samples were rejected; at 3 x, none), so the
 #: test is set by the wearer's jitter, not the training fit's (docs/runtime.md).
 JITTER_SCALE = 3.0
+
+
+#: Outputs smoothed without a rate state (exponential smoothing, coasting by holding).
+LEVEL_ONLY: tuple[str, ...] = ("speed_mps", "ankle_velocity_dps")
+
+#: A tracker update more than this many nominal sample intervals after the previous one
+#: follows a gap (at least one missing sample): the :data:`GAP_RESEED` trackers re-seed
+#: their value at the estimate.
+GAP_SAMPLES = 1.5
+
+#: Outputs whose tracker re-seeds after a gap: the fast ones (the ankle), whose change over
+#: the gap is far beyond the tracker's uncertainty of one interval.
+GAP_RESEED: tuple[str, ...] = ("ankle_angle_deg", "ankle_velocity_dps")
 
 
 class FilterParamsError(AnkleGaitError):
@@ -268,9 +302,13 @@ class PostFilter:
         self._lip = params.lipschitz
         self._sd = params.jump_sd
         self._z = params.z_crit
-        #: Outputs smoothed without a rate state (exponential smoothing): speed changes slowly
-        #: and a rate state makes it overshoot after a start or a change.
-        self.level_only = frozenset({OUTPUTS.index("speed_mps")})
+        #: Outputs smoothed without a rate state (:data:`LEVEL_ONLY`): speed changes slowly
+        #: and a rate state makes it overshoot after a start or a change; see the module.
+        self.level_only = frozenset(OUTPUTS.index(c) for c in LEVEL_ONLY)
+        #: Outputs whose tracker re-seeds its value after a gap (an update further than
+        #: ``GAP_SAMPLES`` intervals from the last one).
+        self.reseed = frozenset(OUTPUTS.index(c) for c in GAP_RESEED)
+        self._gap_s = GAP_SAMPLES / self.rate_hz
         self.value = np.zeros(N_OUT)
         self.reset()
 
@@ -282,6 +320,7 @@ class PostFilter:
         self._ref = [math.nan] * N_OUT  # last accepted raw estimate
         self._t_ref = [math.nan] * N_OUT
         self.rejected = [False] * N_OUT
+        self.used = [math.nan] * N_OUT
         self.value[:] = math.nan
 
     @property
@@ -301,13 +340,15 @@ class PostFilter:
         warmup: bool = False,
     ) -> bool:
         """Test and smooth one estimate (``raw``: the four outputs); ``self.value`` holds the
-        result. Returns whether any output was rejected. ``phase_rate_pct_s`` (the network's,
-        if it has one) starts the phase tracker's rate. ``warmup``: the estimator's history
-        is not yet full (after a reset): the estimate passes untested and the smoothers
-        restart at it."""
+        result and ``self.used`` what each tracker took (the estimate, its clipped value when
+        rejected, NaN when none). Returns whether any output was rejected.
+        ``phase_rate_pct_s`` (the network's, if it has one) starts the phase tracker's rate.
+        ``warmup``: the estimator's history is not yet full (after a reset): the estimate
+        passes untested and the smoothers restart at it."""
         any_rej = False
         for k in range(N_OUT):
             z = float(raw[k])
+            self.used[k] = z
             if warmup and math.isfinite(z):
                 self._x[k] = math.nan
                 self._update(k, time_s, z, phase_rate_pct_s)
@@ -319,8 +360,22 @@ class PostFilter:
             else:
                 self.rejected[k] = True
                 any_rej = True
+                self.used[k] = self._clipped(k, time_s, z)
+                if not math.isnan(self.used[k]):
+                    ref, t_ref = self._ref[k], self._t_ref[k]
+                    self._update(k, time_s, self.used[k], phase_rate_pct_s)
+                    self._ref[k], self._t_ref[k] = ref, t_ref  # the reference stays
             self.value[k] = self._predict(k, time_s)
         return any_rej
+
+    def _clipped(self, k: int, t: float, z: float) -> float:
+        """A rejected estimate of a non-phase output clipped to the test's band around the
+        reference (NaN for the phase, a non-finite estimate or a tracker not started)."""
+        if k == 0 or not math.isfinite(z) or math.isnan(self._x[k]):
+            return math.nan
+        ref = self._ref[k]
+        band = self._lip[k] * (t - self._t_ref[k]) + self._z * self._sd[k]
+        return ref - band if z < ref - band else ref + band if z > ref + band else z
 
     def coast(self, time_s: float) -> NDArray[np.float64]:
         """The smoothed outputs extrapolated to ``time_s`` (no new estimate; state unchanged)."""
@@ -352,6 +407,9 @@ class PostFilter:
             return
         dt = t - self._t[k]
         if dt <= 0:
+            return
+        if k in self.reseed and dt > self._gap_s:  # after a gap: re-seed, keep the rate
+            self._x[k], self._t[k] = z, t
             return
         g, h = self._gains[k]
         if k in self.level_only:

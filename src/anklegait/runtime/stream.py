@@ -487,9 +487,13 @@ class StreamingEstimator:
 
     def _average_speed(self, t: float, ran: bool) -> float:
         """The output speed (m/s) after this sample: the average of the speeds the
-        post-filter accepted (held on a sample without one; 0 before the first)."""
-        accepted = ran and (self.filter is None or not self.filter.rejected[1])
-        v = self._speed.step(t, self.estimate.raw[1] if accepted else math.nan)
+        post-filter took (accepted, or clipped to its band when rejected; held on a sample
+        without one; 0 before the first)."""
+        if not ran:
+            z = math.nan
+        else:
+            z = self.estimate.raw[1] if self.filter is None else self.filter.used[1]
+        v = self._speed.step(t, z)
         if math.isfinite(v):
             self._speed_out = v
         return self._speed_out

@@ -13,6 +13,7 @@ from anklegait.runtime.export.host import HostModel, build_host, write_sources
 from anklegait.runtime.export.report import python_reference
 from anklegait.runtime.filter import PostFilterFit
 from anklegait.runtime.spec import RuntimeModel
+from anklegait.runtime.stream import StreamingEstimator
 from tests._float import STREAM_ULPS, by_name, ulps_by_name
 from tests.runtime.export.export_models import (
     inject_faults,
@@ -104,3 +105,33 @@ def test_c_speed_average_across_long_gaps(
     # after a gap longer than the 0.4 s history the estimator is warming again (code 3);
     # after a shorter one only degraded (1); both ok (0) once the history is real again
     assert res["health"][200] == (3 if gap_s > 0.4 else 1) and res["health"][-1] == 0
+
+
+@pytest.mark.float_compare
+def test_c_filter_reseeds_after_dropouts_and_clips_as_python(
+    trained: RuntimeModel, tmp_path: Path
+) -> None:
+    """Dropouts of 2, 4 and 8 samples (the ankle trackers re-seed after each) and spikes the
+    filter rejects (the angle, velocity and speed then take the clipped estimate): the C's
+    outputs and health are Python's."""
+    n = 600
+    t = jittered_times(n, seed=5)
+    imu = sine_imu(n, seed=5)
+    imu[[150, 320, 470], 3] += 400.0
+    imu[[151, 321], 0] -= 40.0
+    keep = np.ones(n, bool)
+    for start, length in ((200, 2), (300, 4), (400, 8)):
+        keep[start : start + length] = False
+    res = _compare(trained, t[keep], imu[keep], tmp_path)
+    assert max(res["ulps"].values()) <= STREAM_ULPS, res["ulps"]
+    np.testing.assert_array_equal(res["health"], res["ref_health"])
+    assert res["finite"]
+    est = StreamingEstimator(trained)  # the paths ran: clipped estimates were taken
+    clipped = 0
+    for when, x in zip(t[keep], imu[keep], strict=True):
+        e = est.step(when, x)
+        f = est.filter
+        assert f is not None
+        clipped += sum(f.rejected[k] and np.isfinite(f.used[k]) for k in (1, 2, 3))
+        assert np.isfinite(e.values).all()
+    assert clipped >= 1

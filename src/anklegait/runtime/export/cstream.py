@@ -31,7 +31,7 @@ from anklegait.data.schema import IMU_COLUMNS
 from anklegait.errors import ParameterError
 from anklegait.runtime.export.cevents import event_source, event_state_fields
 from anklegait.runtime.export.kernels import c_float
-from anklegait.runtime.filter import FilterParams
+from anklegait.runtime.filter import GAP_RESEED, GAP_SAMPLES, LEVEL_ONLY, OUTPUTS, FilterParams
 from anklegait.runtime.health import MotionLimits, SampleFlag, SensorLimits
 from anklegait.runtime.normative import NormativeTable, check_stage2
 from anklegait.runtime.spec import RuntimeModel
@@ -64,7 +64,7 @@ _STATE = """    int32_t n_seen;
     float raw[4];            /* clamped network estimate of the last step (NaN if none) */
     /* post-filter (runtime.filter.PostFilter) */
     int32_t fx_ok[4], fref_ok[4], rejected[4];
-    float fx[4], fv[4], fref[4], fvalue[4];
+    float fx[4], fv[4], fref[4], fvalue[4], fused[4];
     uint32_t ft_us[4], fref_t_us[4];
     /* speed average (streaming.smoothing.SpeedAverage) */
     int32_t sp_have_t0, sp_have_t, sp_have, sp_n;
@@ -99,6 +99,9 @@ static const float ag_f_g[4] = {_list([g for g, _ in gains])};
 static const float ag_f_h[4] = {_list([h for _, h in gains])};
 static const int32_t ag_f_reacquire_us = {round(params.reacquire_s * 1e6)};
 static const float ag_f_horizon_s = {c_float(params.horizon_s)};
+static const int32_t ag_f_has_rate[4] = {{{", ".join(str(int(c not in LEVEL_ONLY)) for c in OUTPUTS)}}};
+static const int32_t ag_f_reseed[4] = {{{", ".join(str(int(c in GAP_RESEED)) for c in OUTPUTS)}}};
+static const float ag_f_gap_s = {c_float(GAP_SAMPLES / rate_hz)};
 """
     else:
         filt = "#define AG_HAS_FILTER 0\n"
@@ -243,13 +246,29 @@ static void ag_f_update(ag_state_t *s, int32_t k, uint32_t t_us, float z, float 
     }
     dt = ag_sec(t_us, s->ft_us[k]);
     if (!(dt > 0.0f)) { return; }
+    if (ag_f_reseed[k] && dt > ag_f_gap_s) { /* after a gap: re-seed the value, keep the rate */
+        s->fx[k] = z;
+        s->ft_us[k] = t_us;
+        return;
+    }
     pred = s->fx[k] + s->fv[k] * dt;
     r = z - pred;
     if (k == 0) { r = ag_wrap50(r); }
     x = pred + ag_f_g[k] * r;
     s->fx[k] = k == 0 ? ag_wrap100(x) : x;
-    if (k != 1) { s->fv[k] += ag_f_h[k] * r / dt; } /* speed: level only (no rate state) */
+    if (ag_f_has_rate[k]) { s->fv[k] += ag_f_h[k] * r / dt; } /* else level only */
     s->ft_us[k] = t_us;
+}
+
+/* PostFilter._clipped: a rejected non-phase estimate clipped to the test's band around the
+   reference (NaN for the phase, a non-finite estimate or a tracker not started). */
+static float ag_f_clipped(const ag_state_t *s, int32_t k, uint32_t t_us, float z)
+{
+    float ref, band;
+    if (k == 0 || !ag_is_finite(z) || !s->fx_ok[k]) { return 0.0f / 0.0f; }
+    ref = s->fref[k];
+    band = ag_f_lip[k] * ag_sec(t_us, s->fref_t_us[k]) + ag_f_thr[k];
+    return z < ref - band ? ref - band : z > ref + band ? ref + band : z;
 }
 
 static int32_t ag_f_step(ag_state_t *s, uint32_t t_us, const float raw[4], float rate0,
@@ -257,6 +276,7 @@ static int32_t ag_f_step(ag_state_t *s, uint32_t t_us, const float raw[4], float
 {
     int32_t k, any = 0;
     for (k = 0; k < 4; ++k) {
+        s->fused[k] = raw[k];
         if (warmup && ag_is_finite(raw[k])) {
             s->fx_ok[k] = 0; /* history not full yet: pass untested, restart the smoother */
             ag_f_update(s, k, t_us, raw[k], rate0);
@@ -268,6 +288,14 @@ static int32_t ag_f_step(ag_state_t *s, uint32_t t_us, const float raw[4], float
         } else {
             s->rejected[k] = 1;
             any = 1;
+            s->fused[k] = ag_f_clipped(s, k, t_us, raw[k]);
+            if (ag_is_finite(s->fused[k])) { /* the tracker takes it; the reference stays */
+                const float ref = s->fref[k];
+                const uint32_t ref_t = s->fref_t_us[k];
+                ag_f_update(s, k, t_us, s->fused[k], rate0);
+                s->fref[k] = ref;
+                s->fref_t_us[k] = ref_t;
+            }
         }
         s->fvalue[k] = s->fx_ok[k] ? ag_f_predict(s, k, t_us) : s->fvalue[k];
     }
@@ -423,11 +451,11 @@ static int32_t ag_finish(ag_state_t *s, int32_t have_t, uint32_t t_us, int32_t f
 #if AG_SPEED_AVG
     if (!(flags & AG_FLAG_TIME_BACKWARDS)) {
 #if AG_HAS_FILTER
-        const int32_t speed_ok = ran && !s->rejected[1];
+        const float speed_z = ran ? s->fused[1] : 0.0f / 0.0f; /* accepted or clipped */
 #else
-        const int32_t speed_ok = ran;
+        const float speed_z = ran ? s->raw[1] : 0.0f / 0.0f;
 #endif
-        ag_speed_step(s, t_us, speed_ok ? s->raw[1] : 0.0f / 0.0f);
+        ag_speed_step(s, t_us, speed_z);
         s->held[1] = s->sp_out;
     }
 #endif
