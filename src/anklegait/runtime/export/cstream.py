@@ -92,6 +92,8 @@ def step_source(
     hi = [math.inf, limits.speed_mps[1], limits.ankle_angle_deg[1], limits.ankle_velocity_dps[1]]
     if params is not None:
         gains = params.gains(1.0 / rate_hz)
+        has_rate = ", ".join(str(int(c not in LEVEL_ONLY)) for c in OUTPUTS)
+        reseed = ", ".join(str(int(c in GAP_RESEED)) for c in OUTPUTS)
         filt = f"""#define AG_HAS_FILTER 1
 static const float ag_f_lip[4] = {_list(list(params.lipschitz))};
 static const float ag_f_thr[4] = {_list([params.z_crit * s for s in params.jump_sd])};
@@ -99,8 +101,8 @@ static const float ag_f_g[4] = {_list([g for g, _ in gains])};
 static const float ag_f_h[4] = {_list([h for _, h in gains])};
 static const int32_t ag_f_reacquire_us = {round(params.reacquire_s * 1e6)};
 static const float ag_f_horizon_s = {c_float(params.horizon_s)};
-static const int32_t ag_f_has_rate[4] = {{{", ".join(str(int(c not in LEVEL_ONLY)) for c in OUTPUTS)}}};
-static const int32_t ag_f_reseed[4] = {{{", ".join(str(int(c in GAP_RESEED)) for c in OUTPUTS)}}};
+static const int32_t ag_f_has_rate[4] = {{{has_rate}}};
+static const int32_t ag_f_reseed[4] = {{{reseed}}};
 static const float ag_f_gap_s = {c_float(GAP_SAMPLES / rate_hz)};
 """
     else:
