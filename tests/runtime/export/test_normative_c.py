@@ -104,11 +104,40 @@ def test_m4f_runs_the_table_as_the_host_and_its_cost(
     h_out, h_health = HostModel(build_host(tmp_path / "normative")).run(t, imu)
     assert_ulps(by_name(out, OUTPUTS), by_name(h_out, OUTPUTS), C_ULPS)
     np.testing.assert_array_equal(health, h_health)
-    assert src.normative_table_bytes == 4 * (table.n_values + table.n_levels)
+    # q15 weights: the table's cells are int16 (and two float32 steps)
+    assert src.normative_table_format == "int16"
+    assert src.normative_table_bytes == 2 * table.n_values + 4 * table.n_levels + 8
     net_src, net_build, _o, _h, net_cycles = runs["network"]
-    assert net_src.normative_table_bytes == 0
+    assert net_src.normative_table_bytes == 0 and net_src.normative_table_format is None
     grown = build.rodata_bytes - net_build.rodata_bytes
-    assert 4 * table.n_values <= grown <= src.normative_table_bytes + 64  # in flash
+    assert 2 * table.n_values <= grown <= src.normative_table_bytes + 64  # in flash
     assert build.bss_bytes + build.data_bytes == net_build.bss_bytes + net_build.data_bytes
     print(f"normative stage 2: {cycles - net_cycles:.0f} more cycles per step (worst)")
     assert 0 < cycles - net_cycles < 600, (cycles, net_cycles)
+
+
+@pytest.mark.float_compare
+def test_the_int16_table_reads_within_half_a_step(table: NormativeTable, tmp_path: Path) -> None:
+    """q15 weights: the table is int16 codes and a step per quantity; the C's ankle is the
+    exact (float) Python table's read at the C's phase and speed to half a step plus the
+    float32 read's rounding, and the bytes are half the float32 table's."""
+    from anklegait.runtime.export.cstream import normative_steps
+
+    model = random_model(24, seed=3).with_normative(table)
+    src = generate_c(model, NORMATIVE, WeightOptions("q15", "flash"))
+    f32 = generate_c(model, NORMATIVE)
+    assert (src.normative_table_format, f32.normative_table_format) == ("int16", "f32")
+    assert src.normative_table_bytes < 0.55 * f32.normative_table_bytes
+    step_deg, step_dps = normative_steps(table)
+    assert (src.normative_quant_step_deg, src.normative_quant_step_dps) == (step_deg, step_dps)
+    assert np.abs(table.angle_deg).max() / step_deg <= 30000.5
+    write_sources(src, tmp_path)
+    t, imu = inject_faults(jittered_times(400, seed=2), sine_imu(400, seed=2))
+    out, health = HostModel(build_host(tmp_path)).run(t, imu)
+    started = np.cumsum(health != 2) > 0
+    angle, velocity = table.read(out[:, 0].astype(float), out[:, 1].astype(float))
+    for got, want, step in ((out[:, 2], angle, step_deg), (out[:, 3], velocity, step_dps)):
+        err = np.abs(got[started] - want[started])
+        bound = 0.5 * step + READ_SCALED * np.maximum(1.0, np.abs(want[started]))
+        assert np.all(err <= bound), float((err - bound).max())
+        assert err.max() > 1e-6  # the codes are used, not the float table

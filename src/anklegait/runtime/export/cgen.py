@@ -33,7 +33,13 @@ from numpy.typing import NDArray
 from anklegait.data.schema import IMU_COLUMNS
 from anklegait.errors import AnkleGaitError
 from anklegait.runtime.export.cevents import event_header_defines
-from anklegait.runtime.export.cstream import normative_table_bytes, state_fields, step_source
+from anklegait.runtime.export.cstream import (
+    normative_steps,
+    normative_table_bytes,
+    state_fields,
+    step_source,
+    table_format,
+)
 from anklegait.runtime.export.kernels import (
     COL_PAD,
     DENSE_C,
@@ -185,6 +191,11 @@ class CSource:
     ram_weight_bytes: int = 0
     #: flash bytes of the normative stage 2's table (0: the network's stage 2)
     normative_table_bytes: int = 0
+    #: the table's cells: ``f32`` or ``int16`` (None: the network's stage 2)
+    normative_table_format: str | None = None
+    #: the int16 table's steps (deg, deg/s per code; a read is off by at most half a step)
+    normative_quant_step_deg: float | None = None
+    normative_quant_step_dps: float | None = None
 
 
 @dataclass(frozen=True)
@@ -233,11 +244,13 @@ def generate_c(
             net.text,
             PHASE_C,
             _decode(model),
-            _step(model, lags, options),
+            _step(model, lags, options, table_format(weights.format)),
         ]
     )
     macs = sum(la.n_in * la.n_out for la in model.layers)
     table = normative_table(model) if options.stage2 == "normative" else None
+    fmt = table_format(weights.format) if table is not None else None
+    steps = normative_steps(table) if table is not None and fmt == "int16" else (None, None)
     return CSource(
         header,
         source,
@@ -249,7 +262,9 @@ def generate_c(
         weights.placed_in,
         net.asm_frames,
         net.ram_weight_bytes,
-        normative_table_bytes(table),
+        normative_table_bytes(table, fmt or "f32"),
+        fmt,
+        *steps,
     )
 
 
@@ -566,7 +581,7 @@ def _decode(model: RuntimeModel) -> str:
     return "\n".join([*head, *body, *unused, "}"]) + "\n"
 
 
-def _step(model: RuntimeModel, lags: list[int], options: StepOptions) -> str:
+def _step(model: RuntimeModel, lags: list[int], options: StepOptions, table_fmt: str) -> str:
     n_in = model.n_inputs
     n_in_pad = _pad(n_in, COL_PAD)
     sig = ", ".join(str(IMU_COLUMNS.index(s)) for s in model.signals)
@@ -604,5 +619,6 @@ void ag_forward_window(const float x[AG_N_INPUTS], float out[AG_N_OUT])
         options.speed_tau_s,
         options.pinned_ticks,
         options.stage2,
+        table_fmt,
     )
     return run + stream

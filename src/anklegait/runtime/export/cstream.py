@@ -16,7 +16,9 @@ the image has no libm) and the health status (0 ok, 1 degraded, 2 stale, 3 warmi
 
 With ``stage2="normative"`` (:func:`normative_source`) the model's
 :class:`~anklegait.runtime.normative.NormativeTable` is emitted as one ``static const``
-float32 array (flash), angle and velocity interleaved per cell, and ``ag_nt_read`` replaces
+array (flash), angle and velocity interleaved per cell: float32 with float32 weights, int16
+codes with a float32 step per quantity with q15 weights (half the bytes; a read is off by at
+most half a step, :func:`normative_steps`), and ``ag_nt_read`` replaces
 the ankle outputs after everything else ran on the network's (``NormativeTable.read_one``'s
 arithmetic, in float32); without it ``AG_NORMATIVE`` is 0 and the step is unchanged.
 """
@@ -81,9 +83,11 @@ def step_source(
     speed_tau_s: float = SmootherConfig().speed_tau_s,
     pinned_ticks: int = PINNED_TICKS,
     stage2: str = "network",
+    table_fmt: str = "f32",
 ) -> str:
     """``ag_init`` and ``ag_step`` (and the filter and speed average) for ``model``;
-    ``stage2="normative"``: the ankle from the model's normative table."""
+    ``stage2="normative"``: the ankle from the model's normative table (cells in
+    ``table_fmt``, :data:`TABLE_FORMATS`)."""
     check_stage2(stage2)
     table = normative_table(model) if stage2 == "normative" else None
     params = FilterParams.from_dict(model.post_filter) if model.post_filter else None
@@ -122,34 +126,80 @@ static const float ag_f_gap_s = {c_float(GAP_SAMPLES / rate_hz)};
     defs = "\n".join(f"#define AG_FLAG_{k} {v}" for k, v in flags.items() if v)
     events = event_source(model.event_phase, rate_hz)
     step = STEP_C.replace("/* @EVENTS@ */\n", events)
-    return "\n".join([defs, lims, filt, _speed_defs(speed_tau_s), normative_source(table), step])
+    nt = normative_source(table, table_fmt)
+    return "\n".join([defs, lims, filt, _speed_defs(speed_tau_s), nt, step])
 
 
-def normative_table_bytes(table: NormativeTable | None) -> int:
-    """Flash bytes of :func:`normative_source`'s arrays (float32 grid and levels)."""
-    return 0 if table is None else 4 * (table.n_values + table.n_levels)
+#: The table's cell formats: ``f32`` (float32) and ``int16`` (a step per quantity).
+TABLE_FORMATS: tuple[str, ...] = ("f32", "int16")
+
+#: The int16 table's largest code: max |value| maps to it (a 9 % margin below 32767).
+TABLE_CODE_MAX = 30000
 
 
-def normative_source(table: NormativeTable | None) -> str:
-    """The table's constants (``AG_NORMATIVE`` 0 without one)."""
+def table_format(weight_format: str) -> str:
+    """The normative table's cell format for a weight format: float32 with ``f32`` weights,
+    int16 with the quantised ones (q15)."""
+    return "f32" if weight_format == "f32" else "int16"
+
+
+def normative_steps(table: NormativeTable) -> tuple[float, float]:
+    """The int16 table's steps (deg, deg/s per code; float32 values): max |value| /
+    :data:`TABLE_CODE_MAX` per quantity (1 for an all-zero curve). A cell is off by at most
+    half a step, and so is the bilinear read (a convex combination of four cells)."""
+    steps = []
+    for curve in (table.angle_deg, table.velocity_dps):
+        top = float(np.max(np.abs(curve)))
+        steps.append(float(np.float32(top / TABLE_CODE_MAX)) if top > 0 else 1.0)
+    return steps[0], steps[1]
+
+
+def normative_table_bytes(table: NormativeTable | None, fmt: str = "f32") -> int:
+    """Flash bytes of :func:`normative_source`'s arrays: the grid (float32, or int16 and the
+    two float32 steps) and the float32 speed levels."""
+    if table is None:
+        return 0
+    if fmt == "int16":
+        return 2 * table.n_values + 4 * table.n_levels + 8
+    return 4 * (table.n_values + table.n_levels)
+
+
+def normative_source(table: NormativeTable | None, fmt: str = "f32") -> str:
+    """The table's constants (``AG_NORMATIVE`` 0 without one); ``fmt`` in
+    :data:`TABLE_FORMATS` (``int16``: codes and a float32 step per quantity, see
+    :func:`normative_steps`)."""
     if table is None:
         return "#define AG_NORMATIVE 0\n"
+    if fmt not in TABLE_FORMATS:
+        raise ParameterError(f"normative table format must be one of {TABLE_FORMATS}: {fmt!r}")
     cells = np.stack([table.angle_deg, table.velocity_dps], axis=-1).ravel()
     if not (np.all(np.isfinite(cells)) and np.all(np.abs(cells) < 3.0e38)):
         raise ParameterError("normative table: a value is not a finite float32")
-    body = ",\n    ".join(
-        ", ".join(c_float(float(v)) for v in cells[i : i + 8]) for i in range(0, cells.size, 8)
-    )
+    if fmt == "int16":
+        steps = normative_steps(table)
+        codes = np.rint(cells / np.tile(np.asarray(steps), cells.size // 2)).astype(np.int64)
+        text = [str(int(v)) for v in codes]
+        ctype, scale = (
+            "int16_t",
+            f"""/* deg and deg/s per code: a cell is off by <= half a step */
+static const float ag_nt_step[2] = {_list(list(steps))};
+#define AG_NT_AT(i, k) ((float)ag_nt[(i)] * ag_nt_step[(k)])
+""",
+        )
+    else:
+        text = [c_float(float(v)) for v in cells]
+        ctype, scale = "float", "#define AG_NT_AT(i, k) (ag_nt[(i)])\n"
+    body = ",\n    ".join(", ".join(text[i : i + 8]) for i in range(0, len(text), 8))
     return f"""#define AG_NORMATIVE 1
 #define AG_NT_BINS {table.n_bins}
 #define AG_NT_LEVELS {table.n_levels}
 static const float ag_nt_bins_per_pct = {c_float(table.n_bins / 100.0)};
 static const float ag_nt_levels[AG_NT_LEVELS] = {_list(table.speed_levels_mps.tolist())};
 /* [level][bin][angle deg, velocity deg/s]: the normative stage 2 (runtime.normative) */
-static const float ag_nt[AG_NT_LEVELS * AG_NT_BINS * 2] = {{
+static const {ctype} ag_nt[AG_NT_LEVELS * AG_NT_BINS * 2] = {{
     {body}
 }};
-"""
+{scale}"""
 
 
 def _speed_defs(speed_tau_s: float) -> str:
@@ -373,10 +423,11 @@ static void ag_nt_read(float p, float v, float out[4])
     (void)ag_nt_levels; /* one level: the speed does not matter */
 #endif
     for (k = 0; k < 2; ++k) {
-        const float *a = ag_nt + lo * AG_NT_BINS * 2 + k;
-        const float *b = ag_nt + hi * AG_NT_BINS * 2 + k;
-        at_lo = a[2 * i0] + f * (a[2 * i1] - a[2 * i0]);
-        at_hi = b[2 * i0] + f * (b[2 * i1] - b[2 * i0]);
+        const int32_t a = lo * AG_NT_BINS * 2 + k, b = hi * AG_NT_BINS * 2 + k;
+        const float a0 = AG_NT_AT(a + 2 * i0, k), a1 = AG_NT_AT(a + 2 * i1, k);
+        const float b0 = AG_NT_AT(b + 2 * i0, k), b1 = AG_NT_AT(b + 2 * i1, k);
+        at_lo = a0 + f * (a1 - a0);
+        at_hi = b0 + f * (b1 - b0);
         u = at_lo + w * (at_hi - at_lo);
         out[2 + k] = u < ag_lo[2 + k] ? ag_lo[2 + k] : u > ag_hi[2 + k] ? ag_hi[2 + k] : u;
     }

@@ -173,6 +173,14 @@ def export_c(
         "ram_weight_bytes": src.ram_weight_bytes,
         "stage2": options.stage2,
         "normative_table_bytes": src.normative_table_bytes,
+        "normative_table_format": src.normative_table_format,
+        "normative_quant_step_deg": src.normative_quant_step_deg,
+        "normative_quant_step_dps": src.normative_quant_step_dps,
+        "normative_quant_bound": (
+            "a read is off by at most half a step (plus float32 rounding)"
+            if src.normative_table_format == "int16"
+            else None
+        ),
         "macs_per_step": src.macs_per_step,
         "padded_macs_per_step": src.padded_macs_per_step,
         "check_source": check_source,
