@@ -16,7 +16,9 @@ the image has no libm) and the health status (0 ok, 1 degraded, 2 stale, 3 warmi
 
 With ``stage2="normative"`` (:func:`normative_source`) the model's
 :class:`~anklegait.runtime.normative.NormativeTable` is emitted as one ``static const``
-float32 array (flash), angle and velocity interleaved per cell, and ``ag_nt_read`` replaces
+array (flash), angle and velocity interleaved per cell: float32 with float32 weights, int16
+codes with a float32 step per quantity with q15 weights (half the bytes; a read is off by at
+most half a step, :func:`normative_steps`), and ``ag_nt_read`` replaces
 the ankle outputs after everything else ran on the network's (``NormativeTable.read_one``'s
 arithmetic, in float32); without it ``AG_NORMATIVE`` is 0 and the step is unchanged.
 """
@@ -31,7 +33,7 @@ from anklegait.data.schema import IMU_COLUMNS
 from anklegait.errors import ParameterError
 from anklegait.runtime.export.cevents import event_source, event_state_fields
 from anklegait.runtime.export.kernels import c_float
-from anklegait.runtime.filter import FilterParams
+from anklegait.runtime.filter import GAP_RESEED, GAP_SAMPLES, LEVEL_ONLY, OUTPUTS, FilterParams
 from anklegait.runtime.health import MotionLimits, SampleFlag, SensorLimits
 from anklegait.runtime.normative import NormativeTable, check_stage2
 from anklegait.runtime.spec import RuntimeModel
@@ -64,7 +66,7 @@ _STATE = """    int32_t n_seen;
     float raw[4];            /* clamped network estimate of the last step (NaN if none) */
     /* post-filter (runtime.filter.PostFilter) */
     int32_t fx_ok[4], fref_ok[4], rejected[4];
-    float fx[4], fv[4], fref[4], fvalue[4];
+    float fx[4], fv[4], fref[4], fvalue[4], fused[4];
     uint32_t ft_us[4], fref_t_us[4];
     /* speed average (streaming.smoothing.SpeedAverage) */
     int32_t sp_have_t0, sp_have_t, sp_have, sp_n;
@@ -81,9 +83,11 @@ def step_source(
     speed_tau_s: float = SmootherConfig().speed_tau_s,
     pinned_ticks: int = PINNED_TICKS,
     stage2: str = "network",
+    table_fmt: str = "f32",
 ) -> str:
     """``ag_init`` and ``ag_step`` (and the filter and speed average) for ``model``;
-    ``stage2="normative"``: the ankle from the model's normative table."""
+    ``stage2="normative"``: the ankle from the model's normative table (cells in
+    ``table_fmt``, :data:`TABLE_FORMATS`)."""
     check_stage2(stage2)
     table = normative_table(model) if stage2 == "normative" else None
     params = FilterParams.from_dict(model.post_filter) if model.post_filter else None
@@ -92,6 +96,8 @@ def step_source(
     hi = [math.inf, limits.speed_mps[1], limits.ankle_angle_deg[1], limits.ankle_velocity_dps[1]]
     if params is not None:
         gains = params.gains(1.0 / rate_hz)
+        has_rate = ", ".join(str(int(c not in LEVEL_ONLY)) for c in OUTPUTS)
+        reseed = ", ".join(str(int(c in GAP_RESEED)) for c in OUTPUTS)
         filt = f"""#define AG_HAS_FILTER 1
 static const float ag_f_lip[4] = {_list(list(params.lipschitz))};
 static const float ag_f_thr[4] = {_list([params.z_crit * s for s in params.jump_sd])};
@@ -99,6 +105,9 @@ static const float ag_f_g[4] = {_list([g for g, _ in gains])};
 static const float ag_f_h[4] = {_list([h for _, h in gains])};
 static const int32_t ag_f_reacquire_us = {round(params.reacquire_s * 1e6)};
 static const float ag_f_horizon_s = {c_float(params.horizon_s)};
+static const int32_t ag_f_has_rate[4] = {{{has_rate}}};
+static const int32_t ag_f_reseed[4] = {{{reseed}}};
+static const float ag_f_gap_s = {c_float(GAP_SAMPLES / rate_hz)};
 """
     else:
         filt = "#define AG_HAS_FILTER 0\n"
@@ -117,34 +126,80 @@ static const float ag_f_horizon_s = {c_float(params.horizon_s)};
     defs = "\n".join(f"#define AG_FLAG_{k} {v}" for k, v in flags.items() if v)
     events = event_source(model.event_phase, rate_hz)
     step = STEP_C.replace("/* @EVENTS@ */\n", events)
-    return "\n".join([defs, lims, filt, _speed_defs(speed_tau_s), normative_source(table), step])
+    nt = normative_source(table, table_fmt)
+    return "\n".join([defs, lims, filt, _speed_defs(speed_tau_s), nt, step])
 
 
-def normative_table_bytes(table: NormativeTable | None) -> int:
-    """Flash bytes of :func:`normative_source`'s arrays (float32 grid and levels)."""
-    return 0 if table is None else 4 * (table.n_values + table.n_levels)
+#: The table's cell formats: ``f32`` (float32) and ``int16`` (a step per quantity).
+TABLE_FORMATS: tuple[str, ...] = ("f32", "int16")
+
+#: The int16 table's largest code: max |value| maps to it (a 9 % margin below 32767).
+TABLE_CODE_MAX = 30000
 
 
-def normative_source(table: NormativeTable | None) -> str:
-    """The table's constants (``AG_NORMATIVE`` 0 without one)."""
+def table_format(weight_format: str) -> str:
+    """The normative table's cell format for a weight format: float32 with ``f32`` weights,
+    int16 with the quantised ones (q15)."""
+    return "f32" if weight_format == "f32" else "int16"
+
+
+def normative_steps(table: NormativeTable) -> tuple[float, float]:
+    """The int16 table's steps (deg, deg/s per code; float32 values): max |value| /
+    :data:`TABLE_CODE_MAX` per quantity (1 for an all-zero curve). A cell is off by at most
+    half a step, and so is the bilinear read (a convex combination of four cells)."""
+    steps = []
+    for curve in (table.angle_deg, table.velocity_dps):
+        top = float(np.max(np.abs(curve)))
+        steps.append(float(np.float32(top / TABLE_CODE_MAX)) if top > 0 else 1.0)
+    return steps[0], steps[1]
+
+
+def normative_table_bytes(table: NormativeTable | None, fmt: str = "f32") -> int:
+    """Flash bytes of :func:`normative_source`'s arrays: the grid (float32, or int16 and the
+    two float32 steps) and the float32 speed levels."""
+    if table is None:
+        return 0
+    if fmt == "int16":
+        return 2 * table.n_values + 4 * table.n_levels + 8
+    return 4 * (table.n_values + table.n_levels)
+
+
+def normative_source(table: NormativeTable | None, fmt: str = "f32") -> str:
+    """The table's constants (``AG_NORMATIVE`` 0 without one); ``fmt`` in
+    :data:`TABLE_FORMATS` (``int16``: codes and a float32 step per quantity, see
+    :func:`normative_steps`)."""
     if table is None:
         return "#define AG_NORMATIVE 0\n"
+    if fmt not in TABLE_FORMATS:
+        raise ParameterError(f"normative table format must be one of {TABLE_FORMATS}: {fmt!r}")
     cells = np.stack([table.angle_deg, table.velocity_dps], axis=-1).ravel()
     if not (np.all(np.isfinite(cells)) and np.all(np.abs(cells) < 3.0e38)):
         raise ParameterError("normative table: a value is not a finite float32")
-    body = ",\n    ".join(
-        ", ".join(c_float(float(v)) for v in cells[i : i + 8]) for i in range(0, cells.size, 8)
-    )
+    if fmt == "int16":
+        steps = normative_steps(table)
+        codes = np.rint(cells / np.tile(np.asarray(steps), cells.size // 2)).astype(np.int64)
+        text = [str(int(v)) for v in codes]
+        ctype, scale = (
+            "int16_t",
+            f"""/* deg and deg/s per code: a cell is off by <= half a step */
+static const float ag_nt_step[2] = {_list(list(steps))};
+#define AG_NT_AT(i, k) ((float)ag_nt[(i)] * ag_nt_step[(k)])
+""",
+        )
+    else:
+        text = [c_float(float(v)) for v in cells]
+        ctype, scale = "float", "#define AG_NT_AT(i, k) (ag_nt[(i)])\n"
+    body = ",\n    ".join(", ".join(text[i : i + 8]) for i in range(0, len(text), 8))
     return f"""#define AG_NORMATIVE 1
 #define AG_NT_BINS {table.n_bins}
 #define AG_NT_LEVELS {table.n_levels}
 static const float ag_nt_bins_per_pct = {c_float(table.n_bins / 100.0)};
 static const float ag_nt_levels[AG_NT_LEVELS] = {_list(table.speed_levels_mps.tolist())};
 /* [level][bin][angle deg, velocity deg/s]: the normative stage 2 (runtime.normative) */
-static const float ag_nt[AG_NT_LEVELS * AG_NT_BINS * 2] = {{
+static const {ctype} ag_nt[AG_NT_LEVELS * AG_NT_BINS * 2] = {{
     {body}
 }};
-"""
+{scale}"""
 
 
 def _speed_defs(speed_tau_s: float) -> str:
@@ -243,13 +298,29 @@ static void ag_f_update(ag_state_t *s, int32_t k, uint32_t t_us, float z, float 
     }
     dt = ag_sec(t_us, s->ft_us[k]);
     if (!(dt > 0.0f)) { return; }
+    if (ag_f_reseed[k] && dt > ag_f_gap_s) { /* after a gap: re-seed the value, keep the rate */
+        s->fx[k] = z;
+        s->ft_us[k] = t_us;
+        return;
+    }
     pred = s->fx[k] + s->fv[k] * dt;
     r = z - pred;
     if (k == 0) { r = ag_wrap50(r); }
     x = pred + ag_f_g[k] * r;
     s->fx[k] = k == 0 ? ag_wrap100(x) : x;
-    if (k != 1) { s->fv[k] += ag_f_h[k] * r / dt; } /* speed: level only (no rate state) */
+    if (ag_f_has_rate[k]) { s->fv[k] += ag_f_h[k] * r / dt; } /* else level only */
     s->ft_us[k] = t_us;
+}
+
+/* PostFilter._clipped: a rejected non-phase estimate clipped to the test's band around the
+   reference (NaN for the phase, a non-finite estimate or a tracker not started). */
+static float ag_f_clipped(const ag_state_t *s, int32_t k, uint32_t t_us, float z)
+{
+    float ref, band;
+    if (k == 0 || !ag_is_finite(z) || !s->fx_ok[k]) { return 0.0f / 0.0f; }
+    ref = s->fref[k];
+    band = ag_f_lip[k] * ag_sec(t_us, s->fref_t_us[k]) + ag_f_thr[k];
+    return z < ref - band ? ref - band : z > ref + band ? ref + band : z;
 }
 
 static int32_t ag_f_step(ag_state_t *s, uint32_t t_us, const float raw[4], float rate0,
@@ -257,6 +328,7 @@ static int32_t ag_f_step(ag_state_t *s, uint32_t t_us, const float raw[4], float
 {
     int32_t k, any = 0;
     for (k = 0; k < 4; ++k) {
+        s->fused[k] = raw[k];
         if (warmup && ag_is_finite(raw[k])) {
             s->fx_ok[k] = 0; /* history not full yet: pass untested, restart the smoother */
             ag_f_update(s, k, t_us, raw[k], rate0);
@@ -268,6 +340,14 @@ static int32_t ag_f_step(ag_state_t *s, uint32_t t_us, const float raw[4], float
         } else {
             s->rejected[k] = 1;
             any = 1;
+            s->fused[k] = ag_f_clipped(s, k, t_us, raw[k]);
+            if (ag_is_finite(s->fused[k])) { /* the tracker takes it; the reference stays */
+                const float ref = s->fref[k];
+                const uint32_t ref_t = s->fref_t_us[k];
+                ag_f_update(s, k, t_us, s->fused[k], rate0);
+                s->fref[k] = ref;
+                s->fref_t_us[k] = ref_t;
+            }
         }
         s->fvalue[k] = s->fx_ok[k] ? ag_f_predict(s, k, t_us) : s->fvalue[k];
     }
@@ -343,10 +423,11 @@ static void ag_nt_read(float p, float v, float out[4])
     (void)ag_nt_levels; /* one level: the speed does not matter */
 #endif
     for (k = 0; k < 2; ++k) {
-        const float *a = ag_nt + lo * AG_NT_BINS * 2 + k;
-        const float *b = ag_nt + hi * AG_NT_BINS * 2 + k;
-        at_lo = a[2 * i0] + f * (a[2 * i1] - a[2 * i0]);
-        at_hi = b[2 * i0] + f * (b[2 * i1] - b[2 * i0]);
+        const int32_t a = lo * AG_NT_BINS * 2 + k, b = hi * AG_NT_BINS * 2 + k;
+        const float a0 = AG_NT_AT(a + 2 * i0, k), a1 = AG_NT_AT(a + 2 * i1, k);
+        const float b0 = AG_NT_AT(b + 2 * i0, k), b1 = AG_NT_AT(b + 2 * i1, k);
+        at_lo = a0 + f * (a1 - a0);
+        at_hi = b0 + f * (b1 - b0);
         u = at_lo + w * (at_hi - at_lo);
         out[2 + k] = u < ag_lo[2 + k] ? ag_lo[2 + k] : u > ag_hi[2 + k] ? ag_hi[2 + k] : u;
     }
@@ -423,11 +504,11 @@ static int32_t ag_finish(ag_state_t *s, int32_t have_t, uint32_t t_us, int32_t f
 #if AG_SPEED_AVG
     if (!(flags & AG_FLAG_TIME_BACKWARDS)) {
 #if AG_HAS_FILTER
-        const int32_t speed_ok = ran && !s->rejected[1];
+        const float speed_z = ran ? s->fused[1] : 0.0f / 0.0f; /* accepted or clipped */
 #else
-        const int32_t speed_ok = ran;
+        const float speed_z = ran ? s->raw[1] : 0.0f / 0.0f;
 #endif
-        ag_speed_step(s, t_us, speed_ok ? s->raw[1] : 0.0f / 0.0f);
+        ag_speed_step(s, t_us, speed_z);
         s->held[1] = s->sp_out;
     }
 #endif
