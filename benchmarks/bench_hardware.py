@@ -160,9 +160,9 @@ with connect(sys.argv[1]) as ws:
 
 
 def _page(url: str, seconds: float, client: str) -> Any:
-    """A client on the view for ``seconds``: "chromium" (headless, on this machine) or
-    "remote" (a websocket client in its own process: what a browser on the tuner's laptop
-    costs the leg's computer)."""
+    """A client on the view for ``seconds``: "chromium" (headless, on this machine),
+    "chromium-nice" (the same at niceness 10) or "remote" (a websocket client in its own
+    process: what a browser on the tuner's laptop costs the leg's computer)."""
     import subprocess
     import sys
     import tempfile
@@ -174,8 +174,9 @@ def _page(url: str, seconds: float, client: str) -> Any:
         ws = url.replace("http://", "ws://") + "ws"
         return subprocess.Popen([sys.executable, "-c", _WS_CLIENT, ws, str(seconds + 5)])
     profile = tempfile.mkdtemp(prefix="anklegait-bench-view-")
+    nice = ["nice", "-n", "10"] if client == "chromium-nice" else []
     return subprocess.Popen(
-        [browser, "--headless", "--no-sandbox", "--disable-gpu", "--window-size=1280,1000",
+        [*nice, browser, "--headless", "--no-sandbox", "--disable-gpu", "--window-size=1280,1000",
          "--remote-debugging-port=0", f"--user-data-dir={profile}", url],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )  # fmt: skip
@@ -228,7 +229,7 @@ def bench_view(seconds: float, repeats: int) -> dict[str, Any]:
     installed), interleaved; ratios of the medians to the run without."""
     from anklegait.report.browser import find_browser
 
-    clients = ["remote", *(["chromium"] if find_browser() else [])]
+    clients = ["remote", *(["chromium", "chromium-nice"] if find_browser() else [])]
     runs: dict[str, list[dict[str, Any]]] = {"off": [], **{c: [] for c in clients}}
     for _ in range(repeats):
         runs["off"].append(_view_run(seconds, view=False))
@@ -294,7 +295,7 @@ def main() -> None:
             print(f"{'loop_rt ' + key:38s} {loop_rt[key]:14.3f}")
     if view is not None:
         print(f"{'view p99_step_ms without the view':38s} {view['p99_step_ms_off']:14.3f}")
-        for c in ("remote", "chromium"):
+        for c in ("remote", "chromium", "chromium-nice"):
             if c not in view:
                 continue
             for key in ("p99_step_ms", "ratio_to_off", "p99_publish_us", "page_fps_median",
