@@ -42,3 +42,12 @@ def test_a_library_parameter_error_reaches_the_caller_as_both() -> None:
 
     with pytest.raises(AnkleGaitError, match="folds must be >= 2"):
         make_folds(pd.DataFrame(), 1)
+
+
+def test_the_shared_field_check_raises_a_parameter_error() -> None:
+    """``check_positive`` (every validated constant's check) raises the package's error by
+    default, not a bare ``ValueError``, which the scan above cannot see (it is a variable)."""
+    from anklegait.hardware.safety import SafetyConfig
+
+    with pytest.raises(ParameterError, match=r"SafetyConfig\.max_rate_dps"):
+        SafetyConfig(max_rate_dps=-1.0)

@@ -3,7 +3,8 @@
 Every validated constant of the package (drive-train components, PID gains, safety limits,
 protocol ranges) checks its fields through :func:`check_positive`, so a bad value always
 gives the same message, naming the class and the field: ``SafetyConfig.max_rate_dps: must
-be finite and > 0, got -1.0``.
+be finite and > 0, got -1.0``; by default a :class:`~anklegait.errors.ParameterError` (a
+``ValueError`` too), so the command line prints it as one ``error:`` line.
 """
 
 from __future__ import annotations
@@ -12,13 +13,15 @@ import math
 from collections.abc import Iterable
 from dataclasses import fields
 
+from anklegait.errors import ParameterError
+
 
 def check_positive(
     obj: object,
     names: Iterable[str] | None = None,
     *,
     allow_zero: Iterable[str] = (),
-    error: type[Exception] = ValueError,
+    error: type[Exception] = ParameterError,
 ) -> None:
     """Raise ``error`` when a field of the dataclass ``obj`` is not finite and > 0 (>= 0
     for the fields in ``allow_zero``). ``names``: the fields to check (default: every int
