@@ -300,6 +300,8 @@ class CubeMarsParser:
         buf += data
         nb = len(buf)
         if nb < self._need:  # nothing can be decided before the buffer holds _need bytes
+            # _next_start over the new bytes, inlined: this runs once per byte read (a method
+            # call here cost the noisy byte-by-byte mix 15 %)
             if self._watch and (0x02 in data or 0xAA in data):
                 a, b = data.find(0x02), data.find(0xAA)
                 first = nb - len(data) + (b if a < 0 else a if b < 0 else min(a, b))
