@@ -6,7 +6,10 @@ against the biological angle and moment and against the estimator's own referenc
 training strides (never these). Prints one markdown table per speed group and writes JSON.
 
 Run: ``PYTHONPATH=src python experiments/controller_table.py OUT.json [--cycles 30]
-[--seed 1] [--walk 0.8,1.2,1.5] [--run 3.2,3.9,4.5] [--model MODEL]``
+[--seed 1] [--walk 0.8,1.2,1.5] [--run 3.2,3.9,4.5] [--model MODEL] [--replay-noise DEG]``
+
+``--replay-noise 0`` isolates the actuator entirely (the replay's default 1° of smooth noise
+is an estimator's error, a floor under the angle RMS error).
 """
 
 from __future__ import annotations
@@ -19,7 +22,8 @@ from anklegait.control.controllers import CONTROLLERS
 from anklegait.control.fieldtest import FieldTestConfig, run_field_test
 
 KEYS = ("delay_pct_cycle", "peak_angle_error_pct", "angle_rms_error_deg",
-        "torque_rms_error_pct", "spring_torque_rms_error_pct", "work_fraction_delivered",
+        "torque_rms_error_pct", "torque_rms_error_pct_constant_idle",
+        "spring_torque_rms_error_pct", "work_fraction_delivered",
         "governor_min_scale", "energy_per_stride_j")  # fmt: skip
 PAIRS = [
     (a, c) for c in CONTROLLERS for a in ("rigid", "sea") if not (c == "cascade" and a == "rigid")
@@ -30,13 +34,15 @@ def _speeds(text: str) -> list[float]:
     return [float(x) for x in text.split(",") if x.strip()]
 
 
-def run(speeds: list[float], cycles: int, seed: int, model: str | None) -> list[dict[str, object]]:
+def run(speeds: list[float], cycles: int, seed: int, model: str | None,
+        noise_deg: float = 1.0) -> list[dict[str, object]]:  # fmt: skip
     """One row per (speed, actuator, controller)."""
     rows: list[dict[str, object]] = []
     for v in speeds:
         for act, ctrl in PAIRS:
             cfg = FieldTestConfig(speed_mps=v, actuator=act, cycles=cycles, seed=seed,  # type: ignore[arg-type]
-                                  controller=ctrl, model_path=model)  # fmt: skip
+                                  controller=ctrl, model_path=model,
+                                  replay_noise_deg=noise_deg)  # fmt: skip
             m = run_field_test(cfg).metrics
             row: dict[str, object] = {"speed_mps": v, "actuator": act, "controller": ctrl}
             row.update({k: m.get(k) for k in KEYS})
@@ -65,8 +71,9 @@ def main() -> None:
     ap.add_argument("--walk", default="0.8,1.2,1.5")
     ap.add_argument("--run", default="3.2,3.9,4.5")
     ap.add_argument("--model", default=None, help="a trained model: the network in the loop")
+    ap.add_argument("--replay-noise", type=float, default=1.0, help="replay angle noise (deg)")
     a = ap.parse_args()
-    rows = run(_speeds(a.walk) + _speeds(a.run), a.cycles, a.seed, a.model)
+    rows = run(_speeds(a.walk) + _speeds(a.run), a.cycles, a.seed, a.model, a.replay_noise)
     a.out.write_text(json.dumps(rows, indent=1))
     print(markdown(rows))
 

@@ -75,3 +75,19 @@ def test_simulate_bad_speed_is_one_line_error() -> None:
     res = runner.invoke(app, ["simulate", "--speed", "12"])
     assert res.exit_code == 2
     assert "error: speed" in res.output
+
+
+def test_simulate_replay_noise_reaches_the_replay(tmp_path: Path) -> None:
+    rms = {}
+    for noise in ("0", "4"):
+        out = tmp_path / f"n{noise}.json"
+        res = runner.invoke(app, ["simulate", "--cycles", "3", "--seed", "1", "--estimator",
+                                  "replay", "--replay-noise", noise, "--json", str(out)])  # fmt: skip
+        assert res.exit_code == 0, res.output
+        data = json.loads(out.read_text())
+        assert data["config"]["replay_noise_deg"] == float(noise)
+        rms[noise] = data["angle_rms_error_deg"]
+    assert rms["4"] > rms["0"] + 1.0
+    assert "idle current: calibrated without load" in res.output
+    bad = runner.invoke(app, ["simulate", "--estimator", "replay", "--replay-noise", "-1"])
+    assert bad.exit_code != 0 and "replay noise" in bad.output

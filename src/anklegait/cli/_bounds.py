@@ -94,6 +94,7 @@ BOUNDS: dict[str, Bound] = {
     "--speed": _pos(12.0),
     "--body-mass": _pos(300.0),
     "--kt": _pos(10.0),
+    "--replay-noise": Bound(0.0, 20.0),
     "--stiffness": _pos(1e6),
     "--max-angle": _pos(90.0),
     "--max-rate": _pos(5000.0),

@@ -140,7 +140,14 @@ def simulate(
         None,
         "--estimator",
         help="network (--model, default the shipped model, through the streaming runtime: "
-        "the default) | replay (the labels 20 ms late + 1 deg noise: the actuator isolated).",
+        "the default) | replay (the labels 20 ms late + --replay-noise: the actuator "
+        "isolated).",
+    ),
+    replay_noise: float = typer.Option(
+        1.0,
+        "--replay-noise",
+        help="The replay's smooth angle noise (deg sd, 0-20; velocity 10 deg/s per deg): 1 "
+        "stands for a good estimator, 0 isolates the actuator entirely.",
     ),
     sea_feedback: str = typer.Option(
         "output", "--sea-feedback", help="SEA loop: output (encoder − deflection) | motor."
@@ -164,7 +171,7 @@ def simulate(
             body_mass_kg=body_mass, stiffness_nm_per_deg=stiffness, kt_nm_per_a=kt,
             controller=controller, estimator=estimator or "network",
             model_path=_model_for(estimator, model),
-            sea_feedback=sea_feedback, stage2=stage2,
+            sea_feedback=sea_feedback, stage2=stage2, replay_noise_deg=replay_noise,
         )  # fmt: skip
         res = run_field_test(cfg)
     except AnkleGaitError as exc:
@@ -178,13 +185,19 @@ def simulate(
     console.print(
         f"Kt {u['torque_constant_nm_per_a']:.4f} Nm/A "
         f"(measurement {u['measurement_kt_nm_per_a']:.4f}),"
-        f" idle current {u['idle_current_a']:.2f} A, estimator: {u['estimator_name']} "
+        f" idle current: calibrated without load ({_idle_text(u['idle_model'])}; the "
+        f"seed's constant {u['idle_current_a']:.2f} A), estimator: {u['estimator_name']} "
         f"(latency {u['estimator_latency_s'] * 1e3:.0f} ms), controller: {u['controller']}; "
         f"PID loop: {u['feedback']}, crossover {res.tuning.crossover_rad_s:.0f} rad/s, "
         f"PM {res.tuning.phase_margin_deg:.0f}°."
     )
     if json_out is not None:
         _json(json_out, simulate_json(res))
+
+
+def _idle_text(m: dict[str, float]) -> str:
+    return (f"{m['inertia_a_per_rad_s2']:.3f} A per rad/s², {m['viscous_a_per_rad_s']:.3f} A "
+            f"per rad/s, {m['coulomb_a']:.2f} A Coulomb")  # fmt: skip
 
 
 def register(root: typer.Typer) -> None:

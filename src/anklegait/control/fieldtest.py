@@ -6,15 +6,18 @@ high-level estimator (100 Hz: the trained network through the runtime, or the la
 controllers; the middle level's rate limit and ±50° inside it) → the 1 kHz driver loop →
 the plant, loaded in stance by the biological ankle moment × body mass (swing: only
 the foot's inertia, which the plant carries). Measured as the paper did: angle from the
-encoder, torque from (motor current − idle current) × Kt × ratio (and, with the SEA, from the
-spring deflection), power = torque × encoder speed; compared with the biological reference
-(angle: the trial's labels; torque: the moment template at the true phase and speed), and
-the angle also against the estimator's own reference (``vs_reference.*``: the seed's
-definition, its "Bio" curve being the network's output).
+encoder, torque from (motor current − idle current) × Kt × ratio (the idle current calibrated
+without load as a function of motion, :mod:`anklegait.control.torquemeter`; the seed's
+constant idle current beside it; with the SEA also from the spring deflection), power =
+torque × encoder speed; compared with the biological reference (angle: the trial's labels;
+torque: the moment template at the true phase and speed), and the angle also against the
+estimator's own reference (``vs_reference.*``: the seed's definition, its "Bio" curve being
+the network's output).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import itertools
 import math
@@ -31,6 +34,7 @@ from anklegait.control.controllers.plans import rate_limit_rad_s
 from anklegait.control.estimator import GaitEstimator, load_streaming_estimator
 from anklegait.control.midlevel import MidLevel
 from anklegait.control.servo import ServoTrace, hold, run_servo
+from anklegait.control.torquemeter import constant_idle_torque_nm, current_torque_nm, fit_idle_model
 from anklegait.control.trial import (
     DRIVER_RATE_HZ,
     WARMUP_CYCLES,
@@ -90,6 +94,9 @@ class FieldTestConfig:
     measurement_kt_nm_per_a: float | None = None
     #: The label replay's delay (s), the latency it states to the controller.
     estimator_delay_s: float = 0.02
+    #: The label replay's smooth angle noise (deg, sd; its velocity noise is 10 °/s per °):
+    #: 1° stands for a good estimator, 0 isolates the actuator.
+    replay_noise_deg: float = 1.0
     #: The controller, by name (:data:`anklegait.control.controllers.CONTROLLERS`).
     controller: str = "pid"
     #: "replay" (the label-replay stand-in) or "network" (``model_path`` through the
@@ -118,6 +125,8 @@ class FieldTestConfig:
             raise FieldTestError(f"body mass: must be 20-200 kg, got {self.body_mass_kg}")
         if self.belt_driven_teeth is not None and not 18 <= self.belt_driven_teeth <= 400:
             raise FieldTestError(f"belt driven teeth: must be 18-400, got {self.belt_driven_teeth}")
+        if not 0.0 <= self.replay_noise_deg <= 20.0:
+            raise FieldTestError(f"replay noise: must be 0-20 deg, got {self.replay_noise_deg}")
         if self.bus_voltage_v is not None and not 6.0 <= self.bus_voltage_v <= 100.0:
             raise FieldTestError(f"bus voltage: must be 6-100 V, got {self.bus_voltage_v}")
         self._check_choices()
@@ -211,7 +220,7 @@ def _estimator(cfg: FieldTestConfig, trial: Trial, given: GaitEstimator | None) 
         return given
     if cfg.estimator == "network":
         return load_streaming_estimator(cfg.model_path, stage2=cfg.stage2)
-    return replay_estimator(trial, cfg.estimator_delay_s)
+    return replay_estimator(trial, cfg.estimator_delay_s, cfg.replay_noise_deg)
 
 
 def fitted_controller(cfg: FieldTestConfig) -> Controller:
@@ -258,6 +267,7 @@ def run_field_test(
         "torque_constant_nm_per_a": p.motor.torque_constant_nm_per_a,
         "measurement_kt_nm_per_a": kt_meas,
         "idle_current_a": i_idle,
+        "idle_model": dataclasses.asdict(fit_idle_model(p)),
         "ratio": p.ratio,
         "stiffness_nm_per_deg": None
         if p.spring.rigid
@@ -343,7 +353,8 @@ def _evaluate(
     ang = np.rad2deg(tr.measured_ankle_rad[sl])
     bio = trial.bio_angle_deg[sl]
     bio_torque = trial.bio_torque_nm
-    torque_cur = -kt_meas * p.ratio * (tr.current_a - i_idle * np.sign(tr.motor_velocity_rad_s))
+    torque_cur = current_torque_nm(tr, p, kt_meas)
+    torque_const = constant_idle_torque_nm(tr, p, kt_meas, i_idle)
     torque_spr = -p.spring.stiffness_nm_per_rad * tr.deflection_rad if not p.spring.rigid else None
     w_meas = np.gradient(tr.measured_ankle_rad, dt)
     w_meas = np.convolve(w_meas, np.ones(5) / 5, mode="same")
@@ -357,6 +368,7 @@ def _evaluate(
         "stride_time_s": stride_mean,
         **_tracking(ang, bio, rel, stride_s, stride_mean, dt),
         "torque_rms_error_pct": _rms_pct(torque_cur[sl], bio_torque[sl]),
+        "torque_rms_error_pct_constant_idle": _rms_pct(torque_const[sl], bio_torque[sl]),
         "torque_peak_error_pct": _peak_err(torque_cur[sl], bio_torque[sl], rel, absolute=False),
         "power_rms_error_pct": _rms_pct(pw[sl], bio_pw[sl]),
         "power_peak_error_pct": _peak_err(pw[sl], bio_pw[sl], rel, absolute=False),

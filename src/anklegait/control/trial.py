@@ -104,9 +104,15 @@ def estimator_latency_s(est: GaitEstimator) -> float:
     return float(getattr(est, "latency_s", 0.0))
 
 
-def replay_estimator(trial: Trial, delay_s: float = 0.02) -> LabelReplayEstimator:
-    """The label-replay stand-in of a trial (seeded by the trial's seed)."""
-    return LabelReplayEstimator(trial.labels, delay_s=delay_s, seed=trial.seed)
+def replay_estimator(
+    trial: Trial, delay_s: float = 0.02, noise_deg: float = 1.0
+) -> LabelReplayEstimator:
+    """The label-replay stand-in of a trial (seeded by the trial's seed): ``noise_deg`` of
+    smooth angle noise (sd) and 10 °/s of velocity noise per degree."""
+    return LabelReplayEstimator(
+        trial.labels, delay_s=delay_s, seed=trial.seed, angle_noise_deg=noise_deg,
+        velocity_noise_dps=10.0 * noise_deg,
+    )  # fmt: skip
 
 
 def walk(

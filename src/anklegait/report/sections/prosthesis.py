@@ -21,8 +21,9 @@ if TYPE_CHECKING:
     from anklegait.demo.prosthesis import ProsthesisResult, SpecResult
 
 FIELD_KEYS = ("delay_pct_cycle", "peak_angle_error_pct", "angle_rms_error_deg",
-              "torque_rms_error_pct", "torque_peak_error_pct", "power_rms_error_pct",
-              "power_peak_error_pct", "peak_current_a", "winding_temp_10min_c",
+              "torque_rms_error_pct", "torque_rms_error_pct_constant_idle",
+              "torque_peak_error_pct", "power_rms_error_pct", "power_peak_error_pct",
+              "peak_current_a", "winding_temp_10min_c",
               "energy_per_stride_j", "battery_time_h", "battery_distance_km",
               "work_fraction_delivered", "governor_min_scale",
               "estimator_angle_rms_error_deg", "realtime_factor")  # fmt: skip
@@ -117,7 +118,9 @@ def add_field_test_section(
     ]
     sec.text(
         f"Kt {u['torque_constant_nm_per_a']:.4f} Nm/A (torque measured with "
-        f"{u['measurement_kt_nm_per_a']:.4f}), idle current {u['idle_current_a']:.2f} A, "
+        f"{u['measurement_kt_nm_per_a']:.4f}), idle current calibrated without load "
+        f"(inertia, viscous and Coulomb terms; the seed's constant {u['idle_current_a']:.2f} A "
+        "gives the torque_rms_error_pct_constant_idle row), "
         f"estimator: {u['estimator_name']}, body mass {u['body_mass_kg']:g} kg. Controllers "
         "per column (pid = the seed's; pid-ff = + model feed-forward, preview, governor; "
         "cascade = SEA torque loop + observer). Loops: " + "; ".join(loops)
