@@ -81,8 +81,9 @@ def test_simulate_replay_noise_reaches_the_replay(tmp_path: Path) -> None:
     rms = {}
     for noise in ("0", "4"):
         out = tmp_path / f"n{noise}.json"
-        res = runner.invoke(app, ["simulate", "--cycles", "3", "--seed", "1", "--estimator",
-                                  "replay", "--replay-noise", noise, "--json", str(out)])  # fmt: skip
+        args = ["simulate", "--cycles", "3", "--seed", "1", "--estimator", "replay",
+                "--replay-noise", noise, "--json", str(out)]  # fmt: skip
+        res = runner.invoke(app, args)
         assert res.exit_code == 0, res.output
         data = json.loads(out.read_text())
         assert data["config"]["replay_noise_deg"] == float(noise)

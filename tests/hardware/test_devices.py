@@ -11,6 +11,7 @@ import pytest
 from anklegait.hardware.devices import CONTROL_MODES, ControlModeError, CubeMarsActuator, WitImu
 from anklegait.hardware.devices.base import DeviceNotStartedError
 from anklegait.hardware.devices.loadcell import SerialLoadcell
+from anklegait.hardware.protocols import cubemars as cm
 from anklegait.hardware.protocols import wit
 from anklegait.hardware.simulated.imu import SimulatedImu
 from anklegait.hardware.simulated.loadcell import SimulatedLoadcell
@@ -135,3 +136,38 @@ def test_loadcell_tare_and_force(trial: ImuTrial) -> None:
         assert math.isnan(cell.mx)
         peak = max(cell.calibration.forces_n(x.counts)[2] for x in frames)
         assert peak == pytest.approx(700.0, rel=0.02)  # the simulated body-weight peak
+
+
+def test_motor_impedance_goes_as_mit_and_settles_at_the_equilibrium() -> None:
+    """The ankle's impedance reaches the driver as the MIT frame with the gains referred
+    through the belt; the unloaded ankle settles at the equilibrium; the wrong mode, a
+    negative gain or a NaN raise and send nothing."""
+    with _motor_sim() as sim, CubeMarsActuator(SerialTransport(sim.path)) as motor:
+        with pytest.raises(ControlModeError, match=r"set_output_impedance.*IDLE"):
+            motor.set_output_impedance(0.1, 0.0, 300.0, 10.0)
+        motor.set_control_mode(CONTROL_MODES.IMPEDANCE)
+        with pytest.raises(ValueError, match="finite"):
+            motor.set_output_impedance(math.nan, 0.0, 300.0, 10.0)
+        with pytest.raises(ValueError, match="kp and kd"):
+            motor.set_output_impedance(0.1, 0.0, -1.0, 10.0)
+        target = math.radians(8.0)
+
+        def tick() -> None:
+            motor.update()
+            motor.set_output_impedance(target, 0.0, 600.0, 20.0, 0.0)
+
+        _spin(tick, 1.0)
+        mits = [c.value for _, c in sim.received if c.name == "mit"]
+        assert mits, "no MIT frame reached the driver"
+        p, v, i_ff, kp, kd = mits[0]  # type: ignore[misc]
+        n = BELT_RATIO
+        assert p == pytest.approx(target * n, abs=1e-3)  # output-shaft rad, × 1000 on the wire
+        assert kp == pytest.approx(600.0 / n**2, abs=1e-3)
+        assert kd == pytest.approx(20.0 / n**2, abs=1e-3)
+        assert v == 0.0 and i_ff == 0.0
+        assert math.degrees(motor.output_position) == pytest.approx(8.0, abs=0.5)
+    old = CubeMarsActuator(SerialTransport("/dev/null"), framing=cm.Framing.OLD)
+    old._started = True  # the framing check comes before anything is written
+    old.set_control_mode(CONTROL_MODES.IMPEDANCE)
+    with pytest.raises(ControlModeError, match="V3"):
+        old.set_output_impedance(0.0, 0.0, 1.0, 1.0)

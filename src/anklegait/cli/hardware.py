@@ -95,8 +95,16 @@ def run(
         "pid",
         "--controller",
         help="pid: send the estimated angle (the driver's PID tracks it); pid-ff: send it "
-        "previewed by the estimator's latency + one tick along the load model. cascade and "
-        "impedance need a 1 kHz torque loop (simulate only).",
+        "previewed by the estimator's latency + one tick along the load model; impedance: "
+        "the phase region's stiffness, damping, equilibrium and feed-forward each tick, "
+        "closed by the driver's MIT mode (V3 framing; the gains are fitted at start, a few "
+        "seconds). cascade needs the spring's deflection in a 1 kHz loop (simulate only).",
+    ),
+    body_mass: float = typer.Option(
+        75.0,
+        "--body-mass",
+        help="Wearer's body mass (kg): the simulated load and the "
+        "impedance controller's feed-forward and fit.",
     ),
     inject: list[str] = typer.Option(
         [],
@@ -141,6 +149,8 @@ def run(
     try:
         if framing not in ("v3", "old"):
             raise AnkleGaitError(f"--framing: '{framing}' is not v3 or old")
+        if controller == "impedance" and framing != "v3":
+            raise AnkleGaitError("--controller impedance: MIT mode over UART needs --framing v3")
         faults = [parse_fault(s) for s in inject]
         if faults and not sim:
             raise AnkleGaitError("--inject: faults can only be injected into simulated devices")
@@ -149,12 +159,12 @@ def run(
             safe_mode=safe_mode,
         )  # fmt: skip
         loop_cfg = LoopConfig(rate_hz=rate, duration_s=duration, dry_run=dry_run, safety=safety,
-                              controller=controller)  # fmt: skip
+                              controller=controller, body_mass_kg=body_mass)  # fmt: skip
         cfg = SessionConfig(
             sim=sim, imu_port=imu, motor_port=motor, baud=baud,
             framing=Framing.V3 if framing == "v3" else Framing.OLD, speed_mps=speed, seed=seed,
             loop=loop_cfg, faults=faults, log_path=log, trial=_recorded(trial) if trial else None,
-            rt_priority=rt_priority,
+            rt_priority=rt_priority, body_mass_kg=body_mass,
         )  # fmt: skip
         if stage2 != "network" and not model:
             raise AnkleGaitError("--stage2 normative: needs --model (the network's estimator)")

@@ -61,9 +61,12 @@ LOG_COLUMNS: tuple[str, ...] = (
 )  # fmt: skip
 
 
-#: Controllers ``run`` can carry out: the motor's driver closes the position loop itself
-#: (servo mode over serial), so the host shapes the reference only.
-RUN_CONTROLLERS = ("pid", "pid-ff")
+#: Controllers ``run`` can carry out. The motor's driver closes the loop itself at its own
+#: rate: the position PID (servo mode) for "pid"/"pid-ff", MIT mode for "impedance" (the
+#: host sends the phase region's stiffness, damping, equilibrium and feed-forward each
+#: tick). "cascade" needs the spring's deflection in a 1 kHz torque loop, which neither the
+#: driver nor this 100 Hz host loop has: simulate only.
+RUN_CONTROLLERS = ("pid", "pid-ff", "impedance")
 
 
 @dataclass(frozen=True)
@@ -71,21 +74,31 @@ class LoopConfig:
     """Loop rate (Hz), duration (s; None: until stopped), dry run (no motor commands) and the
     controller: "pid" sends the estimated angle, "pid-ff" sends it previewed by the
     estimator's stated latency plus one tick along the load model
-    (:func:`anklegait.control.reference.preview`)."""
+    (:func:`anklegait.control.reference.preview`), "impedance" the fitted phase-indexed
+    impedance (:func:`anklegait.control.controllers.impedance.impedance_setpoint`) of the
+    ``actuator``'s drive train for a wearer of ``body_mass_kg`` (kg), previewed the same way
+    plus half a tick (the driver holds each set point for a tick)."""
 
     rate_hz: float = 100.0
     duration_s: float | None = 30.0
     dry_run: bool = False
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     controller: str = "pid"
+    actuator: str = "rigid"
+    body_mass_kg: float = 75.0
 
     def __post_init__(self) -> None:
         if self.controller not in RUN_CONTROLLERS:
             raise ParameterError(
-                f"LoopConfig.controller: {self.controller!r} cannot run on the motor's serial "
-                f"servo mode (the driver closes the position loop; cascade and impedance need "
-                f"a 1 kHz torque loop: try them in `anklegait simulate`); one of "
-                f"{', '.join(RUN_CONTROLLERS)}"
+                f"LoopConfig.controller: {self.controller!r} cannot run on the motor over "
+                f"serial (cascade needs the spring's deflection in a 1 kHz torque loop: try "
+                f"it in `anklegait simulate`); one of {', '.join(RUN_CONTROLLERS)}"
+            )
+        if self.actuator not in ("rigid", "sea"):
+            raise ParameterError(f"LoopConfig.actuator: rigid or sea, got {self.actuator!r}")
+        if not 20.0 <= self.body_mass_kg <= 200.0:
+            raise ParameterError(
+                f"LoopConfig.body_mass_kg: must be 20-200 kg, got {self.body_mass_kg}"
             )
         if not 10.0 <= self.rate_hz <= 1000.0:
             raise ParameterError(f"LoopConfig.rate_hz: must be 10-1000 Hz, got {self.rate_hz}")
@@ -96,6 +109,16 @@ class LoopConfig:
     def period_s(self) -> float:
         """Tick period (s)."""
         return 1.0 / self.rate_hz
+
+
+def _fitted_impedance(config: LoopConfig) -> Any:
+    """The impedance controller fitted to the loop's drive train and wearer (seeded
+    optimisation over the reserved training strides; a few seconds, before the loop)."""
+    from anklegait.control.controllers import make_controller
+    from anklegait.sim.components import default_prosthesis
+
+    p = default_prosthesis(config.actuator)  # type: ignore[arg-type]
+    return make_controller("impedance").fit(p, body_mass_kg=config.body_mass_kg)
 
 
 @dataclass
@@ -195,8 +218,14 @@ class ControlLoop:
         # the link came back (a race on loaded machines; the fault matrix's start-up rows)
         self._last_written_safe = True
         self._lead_s = 0.0
-        if config.controller == "pid-ff":
+        if config.controller in ("pid-ff", "impedance"):
             self._lead_s = float(getattr(estimator, "latency_s", 0.0)) + config.period_s
+        self._impedance = _fitted_impedance(config) if config.controller == "impedance" else None
+        if self._impedance is not None:
+            self._lead_s += 0.5 * config.period_s
+        self._tick_table: Any = None
+        if self._lead_s != 0.0:
+            self._table()  # before the loop's first tick
 
     def request_stop(self, why: str = "stop requested") -> None:
         """End the loop after the current tick (safe from a signal handler)."""
@@ -261,6 +290,8 @@ class ControlLoop:
             if not math.isfinite(cmd):  # cannot happen past the supervisor; never sent
                 return desired, math.nan, False
             self._hold_deg = None
+            if self._impedance is not None:
+                return desired, cmd, self._send_impedance(cmd)
             sent = m.set_output_position(math.radians(cmd))
             return desired, cmd, sent
         self._resume = True
@@ -282,16 +313,38 @@ class ControlLoop:
             self.supervisor.safe_command_sent(t)
         return desired, math.nan, sent
 
+    def _send_impedance(self, cmd_deg: float) -> bool:
+        """This tick's impedance about the limited equilibrium ``cmd_deg`` (MIT mode)."""
+        from anklegait.control.controllers.impedance import impedance_setpoint
+
+        e, m, ctrl = self._estimate, self.motor, self._impedance
+        assert ctrl is not None  # only called with the impedance controller
+        row = (e.phase_pct, e.speed_mps, e.ankle_angle_deg, e.ankle_velocity_dps)
+        sp = impedance_setpoint(ctrl, self._table(), self.config.body_mass_kg, row, self._lead_s)
+        velocity = sp.velocity_dps if math.isfinite(sp.velocity_dps) else 0.0
+        if m.mode is not CONTROL_MODES.IMPEDANCE:
+            m.set_control_mode(CONTROL_MODES.IMPEDANCE)
+        return m.set_output_impedance(
+            math.radians(cmd_deg), math.radians(velocity), sp.stiffness_nm_per_rad,
+            sp.damping_nm_s_per_rad, sp.feedforward_nm,
+        )  # fmt: skip
+
+    def _table(self) -> Any:
+        """The load model as a tick-rate table (built once, on first use)."""
+        if self._tick_table is None:
+            from anklegait.control.ticktable import TickTable
+            from anklegait.sim.ankle_load import load_ankle_load
+
+            self._tick_table = TickTable(load_ankle_load())
+        return self._tick_table
+
     def _desired_deg(self) -> float:
-        """The estimate's angle (deg), previewed by ``_lead_s`` with "pid-ff"."""
+        """The estimate's angle (deg), previewed by ``_lead_s`` with "pid-ff"/"impedance"."""
         e = self._estimate
         if self._lead_s == 0.0:
             return float(e.ankle_angle_deg)
-        from anklegait.control.reference import preview
-        from anklegait.sim.ankle_load import load_ankle_load
-
-        row = np.array([[e.phase_pct, e.speed_mps, e.ankle_angle_deg, e.ankle_velocity_dps]])
-        return float(preview(row, load_ankle_load(), self._lead_s)[0, 2])
+        row = (e.phase_pct, e.speed_mps, e.ankle_angle_deg, e.ankle_velocity_dps)
+        return float(self._table().preview(row, self._lead_s)[2])
 
     def _account_link(self, t: float, state: LoopState, sent: bool) -> None:
         """Track the last command the motor's link took. While it takes none: if that last

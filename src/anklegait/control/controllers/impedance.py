@@ -7,13 +7,15 @@ equilibrium angles)."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from anklegait.control.controllers.base import LoopContext
-from anklegait.control.controllers.plans import References
+from anklegait.control.controllers.base import ControllerError, LoopContext
+from anklegait.control.controllers.plans import References, friction_nm
 from anklegait.control.controllers.torque import TorqueController
+from anklegait.control.ticktable import TickTable
 from anklegait.sim.components import Prosthesis
 
 Array = NDArray[np.float64]
@@ -51,3 +53,40 @@ class Impedance(TorqueController):
         v = np.maximum(np.nan_to_num(refs.speed_mps, nan=0.3), 0.3)
         r = region_index(refs.phase_pct, ctx.load.toe_off_pct(v))
         return self.gains_[:3][r], self.gains_[3:][r]
+
+
+@dataclass(frozen=True)
+class ImpedanceSetpoint:
+    """One tick's impedance at the ankle: equilibrium (deg, deg/s), stiffness (Nm/rad),
+    damping (Nm·s/rad), feed-forward torque (Nm, dorsiflexion positive), region."""
+
+    angle_deg: float
+    velocity_dps: float
+    stiffness_nm_per_rad: float
+    damping_nm_s_per_rad: float
+    feedforward_nm: float
+    region: int
+
+
+def impedance_setpoint(
+    ctrl: Impedance, table: TickTable, body_mass_kg: float,
+    estimate: tuple[float, float, float, float], lead_s: float,
+) -> ImpedanceSetpoint:  # fmt: skip
+    """The fitted ``ctrl``'s law for one estimate (phase %, speed m/s, angle deg, velocity
+    deg/s) as a tick-rate loop sends it to a driver that closes it (the hardware loop's
+    MIT mode): the estimate previewed by ``lead_s`` along the load model's ``table``, the
+    region's gains, and the feed-forward of the field test's plan (the expected stance
+    moment, the inertia times the model's acceleration, the drive train's friction at the
+    set point's velocity)."""
+    if not hasattr(ctrl, "gains_"):
+        raise ControllerError("impedance: fit the controller before asking for set points")
+    ph, v, ang, vel = table.preview(estimate, lead_s)
+    pt = table.at(ph, v)
+    r = 2 if ph >= pt.toe_off_pct else (1 if ph >= 0.5 * pt.toe_off_pct else 0)
+    p = ctrl.prosthesis_
+    j = p.reflected_inertia_kg_m2 + p.ankle_side_inertia_kg_m2
+    ext = pt.moment_nm_per_kg * body_mass_kg
+    w = math.radians(vel)
+    fric = float(friction_nm(p, np.array([w]), np.array([ext]), motor_side=False)[0])
+    ff = -ext + j * math.radians(pt.acceleration_dps2) + fric
+    return ImpedanceSetpoint(ang, vel, float(ctrl.gains_[r]), float(ctrl.gains_[3 + r]), ff, r)

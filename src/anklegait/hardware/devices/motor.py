@@ -51,6 +51,7 @@ _MODE_OF = {
     "set_motor_velocity": {CONTROL_MODES.VELOCITY},
     "set_motor_voltage": {CONTROL_MODES.VOLTAGE},
     "set_motor_impedance": {CONTROL_MODES.IMPEDANCE},
+    "set_output_impedance": {CONTROL_MODES.IMPEDANCE},
 }
 
 
@@ -193,6 +194,47 @@ class CubeMarsActuator(LinkedDevice):
         self._finite("set_motor_voltage", value)
         value = max(-1.0, min(1.0, value))
         return self._command("set_motor_voltage", value, cm.set_duty(value, self.framing))
+
+    def set_motor_impedance(
+        self, position_rad: float, velocity_rad_s: float, kp_nm_per_rad: float,
+        kd_nm_s_per_rad: float, feedforward_nm: float = 0.0,
+    ) -> bool:  # fmt: skip
+        """Impedance about a set point at the motor's output shaft, closed by the driver's
+        MIT mode (UART command 0x60, V3 framing only): ``τ = kp·(p − θ) + kd·(v − ω) + ff``
+        (Nm, rad, rad/s); the feed-forward goes as current through Kt; IMPEDANCE mode.
+        ASSUMPTION: the driver takes kp and kd in Nm/rad and Nm·s/rad at the output shaft
+        and converts torque to current with its own Kt (hardware.md gives no units)."""
+        self._guard("set_motor_impedance")
+        values = (position_rad, velocity_rad_s, kp_nm_per_rad, kd_nm_s_per_rad, feedforward_nm)
+        for v in values:
+            self._finite("set_motor_impedance", v)
+        if kp_nm_per_rad < 0 or kd_nm_s_per_rad < 0:
+            raise ParameterError(
+                f"{self.tag}.set_motor_impedance: kp and kd must be >= 0, got "
+                f"{kp_nm_per_rad}, {kd_nm_s_per_rad}"
+            )
+        if self.framing is not cm.Framing.V3:
+            raise ControlModeError(
+                f"{self.tag}.set_motor_impedance: MIT mode over UART needs the V3 framing"
+            )
+        lim = self.constants.max_current_a
+        i_ff = max(-lim, min(lim, feedforward_nm / self.constants.output_nm_per_a))
+        frame = cm.mit_command(position_rad, velocity_rad_s, i_ff, kp_nm_per_rad,
+                               kd_nm_s_per_rad)  # fmt: skip
+        return self._command("set_motor_impedance", position_rad, frame)
+
+    def set_output_impedance(
+        self, position_rad: float, velocity_rad_s: float, stiffness_nm_per_rad: float,
+        damping_nm_s_per_rad: float, feedforward_nm: float = 0.0,
+    ) -> bool:  # fmt: skip
+        """Impedance at the ankle (rad, rad/s, Nm/rad, Nm·s/rad, Nm), referred through the
+        belt to the motor's output shaft; IMPEDANCE mode."""
+        self._guard("set_output_impedance")
+        n = self.gear_ratio
+        return self.set_motor_impedance(
+            position_rad * n, velocity_rad_s * n, stiffness_nm_per_rad / n**2,
+            damping_nm_s_per_rad / n**2, feedforward_nm / n,
+        )  # fmt: skip
 
     def brake(self, current_a: float) -> bool:
         """Current brake (A): allowed in any mode, used by the safety stop."""
