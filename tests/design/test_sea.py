@@ -14,6 +14,7 @@ from anklegait.design.sea import SeaDesignError, SeaDesignSettings, run_sea_desi
 from anklegait.design.spring_choice import SpringBudget
 from anklegait.report import Report
 from anklegait.report.sections.sea import add_sea_section
+from anklegait.sim.components import default_prosthesis
 
 pytest.importorskip("gmsh", reason="the spring extra (gmsh) is not installed")
 pytest.importorskip("skfem", reason="the spring extra (scikit-fem) is not installed")
@@ -52,6 +53,20 @@ def test_the_flow_writes_the_issue_keys_and_its_loop_reproduces(tmp_path: Path) 
     for k in ("energy_per_stride_j", "angle_rms_error_deg", "peak_deflection_deg"):
         assert again[k] == j["field_test"]["1.2"][k]
     assert j["mass"]["ideal_stack_mass_g"] > 0
+    b = j["energy_bound_at_optimum"]
+    assert b["stack_nm_per_deg"] == ss["energy_optimal_nm_per_deg"]
+    assert b["fatigue"]["min_stack_volume_cm3"] >= b["yield"]["min_stack_volume_cm3"] > 0
+    if j["spring"] is not None and j["spring"]["miner_damage_1e7"] > 0:
+        assert j["spring"]["life_strides"] == pytest.approx(1e7 / j["spring"]["miner_damage_1e7"])
+    if j["levers"] is not None:  # the other placement: torque / belt ratio, stiffness / ratio²
+        pl = j["levers"]["placement"]
+        belt = default_prosthesis("sea").belt.ratio
+        assert pl["ankle"]["worst_torque_nm"] / pl["motor"]["worst_torque_nm"] == pytest.approx(
+            belt
+        )
+        assert pl["ankle"]["target_k_nm_per_deg"] / pl["motor"]["target_k_nm_per_deg"] == (
+            pytest.approx(belt**2)
+        )
     report = Report(tmp_path)
     add_sea_section(report, j)
     page = report.write().read_text()
@@ -64,9 +79,14 @@ def test_nothing_passing_within_the_sweep_is_said_and_nothing_is_chosen(tmp_path
     j = run_sea_design(s).to_json()
     ss = j["stiffness_search"]
     assert not ss["passed"] and ss["chosen_nm_per_deg"] is None
+    # the optimum gets the full search; the other stiffness only the pre-screen, since no
+    # solved shape passes there
     assert [t["stack_stiffness_nm_per_deg"] for t in ss["tries"]] == [
-        ss["energy_optimal_nm_per_deg"], *[k for k in (22.5, 60.0)
-                                           if k != ss["energy_optimal_nm_per_deg"]]]  # fmt: skip
+        ss["energy_optimal_nm_per_deg"]]  # fmt: skip
+    other = next(k for k in (22.5, 60.0) if k != ss["energy_optimal_nm_per_deg"])
+    screened = {x["stack_nm_per_deg"]: x for x in ss["screen"]}
+    assert other in screened and not screened[other]["feasible"]
+    assert j["energy_bound_at_optimum"]["stored_energy_stack_j"] > 0
     assert all(not t["passed"] and t["fails"] for t in ss["tries"])
     assert j["spring"] is None and j["stack_stiffness_nm_per_deg"] is None
     assert "NO spring meets every criterion" in j["no_spring_passes"]

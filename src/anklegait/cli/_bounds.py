@@ -121,6 +121,7 @@ BOUNDS: dict[str, Bound] = {
     "--max-outer-diameter-mm": MM,
     "--max-stack-axial-mm": MM,
     "--max-tries": _count(1, 1000),
+    "--refine-steps": _count(0, 8),
     "--target-k-nm-per-deg": _pos(1000.0),
     "--max-stress-fraction": Bound(0.0, 1.0, lo_inclusive=False),
 }

@@ -54,6 +54,9 @@ def design(
     max_tries: int | None = typer.Option(
         None, "--max-tries", help="Stiffnesses of the sweep the spring search may try (all)."
     ),
+    refine_steps: int = typer.Option(
+        3, "--refine-steps", help="Bisections of the sweep where the pre-screen's verdict flips."
+    ),
     max_outer_diameter_mm: float = typer.Option(
         60.0, "--max-outer-diameter-mm", help="Envelope: spring outer diameter (mm)."
     ),
@@ -69,6 +72,7 @@ def design(
     from anklegait.report.sections.sea import (
         SEARCH_HEADERS,
         add_sea_section,
+        bound_text,
         design_rows,
         load_rows,
         mass_text,
@@ -85,7 +89,7 @@ def design(
             budget=SpringBudget(n_samples=samples, n_refine=refine, seed=seed, workers=workers),
             envelope=SpringEnvelope(max_outer_diameter_mm=max_outer_diameter_mm,
                                     max_stack_axial_mm=max_stack_axial_mm),
-            max_tries=max_tries,
+            max_tries=max_tries, refine_steps=refine_steps,
         )  # fmt: skip
         d = run_sea_design(
             s, progress=lambda m: console.print(f"[{time.perf_counter() - t0:6.1f} s] {m}")
@@ -104,7 +108,18 @@ def design(
                  "delay %"], load_rows(j),
                 f"In the loop at {j['field_test_stack_nm_per_deg']:.2f} Nm/°", console)  # fmt: skip
     console.print(mass_text(j))
+    console.print(bound_text(j))
+    where = "after the belt, as simulated" if j["placement"] == "ankle" else "before the belt"
+    console.print(f"Placement: {j['placement']} ({where}), {j['springs']} springs.")
     if ss["passed"]:
+        sp = j["spring"]
+        life = sp.get("life_strides")
+        console.print(
+            f"Machine {j['springs']} × {sp['family']} ({sp['plates']} plates of "
+            f"{sp['thickness_mm'] / sp['plates']:.2f} mm each), "
+            f"⌀ {sp['outer_diameter_mm']:.1f} mm: "
+            f"life {'beyond the S-N reach' if life is None else f'{life:.3g} strides'} (Miner)."
+        )
         cost = ss["energy_cost"]
         console.print(
             f"Energy optimum {ss['energy_optimal_nm_per_deg']:g} Nm/°; chosen (first passing) "

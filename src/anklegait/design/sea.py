@@ -8,15 +8,21 @@ machine and how long it lasts, in one flow.
    (:class:`~.criteria.SpringEnvelope`), checked in 3-D (:mod:`.spring_choice`).
 4. Back into the loop: the stack's 3-D stiffness in the field test again; its loads re-judge
    the spring, so what ``design.json`` reports is the spring in the loop it will run in.
-   When no spring passes 3 and 4 at a stiffness, the flow steps the stiffness
-   (:func:`stiffness_order`: the sweep's other points, cheapest in objective first) and repeats
-   2-4; the first that passes is chosen. If none of the sweep passes, no spring is chosen and
-   ``design.json`` says so (``spring`` null, ``stiffness_search.passed`` false).
+   When no spring passes 3 and 4 at the energy optimum, the shapes that search solved are
+   screened at every other stiffness of the sweep at its own measured loads (:mod:`.screen`:
+   the exact thickness scaling, no new solve), the sweep is refined between the points where
+   the screen's verdict flips, and only the stiffnesses where a shape passes the screen get
+   the FEA (finer mesh, 3-D) and the loop, cheapest in objective first
+   (:func:`stiffness_order`); the first that passes is chosen. If none does, no spring is
+   chosen and ``design.json`` says so (``spring`` null, ``stiffness_search.passed`` false)
+   with the material's bound (:func:`~.screen.energy_bound`) and the envelope that would let a
+   shape pass (:func:`~.screen.envelope_needed`).
 5. The seed's choice (3 × Table 3 at the ankle) on its own loop's loads beside ours.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
@@ -32,20 +38,36 @@ from anklegait.design.criteria import (
     max_mpa_per_nm,
     stride_shares,
 )
-from anklegait.design.fatigue import MARAGING_300_SN
+from anklegait.design.fatigue import LIFE_STRIDES, MARAGING_300_SN
 from anklegait.design.loads import (
+    PLACEMENTS,
     LoadSpectrum,
     check_placement,
     measure_loads,
     motor_peak_per_spring_nm,
     stiffness_factor,
 )
-from anklegait.design.spring_choice import SpringBudget, SpringChoice, choose_spring, margin
+from anklegait.design.screen import (
+    Screen,
+    energy_bound,
+    envelope_needed,
+    refine_boundary,
+    screen_case,
+)
+from anklegait.design.spring_choice import (
+    SpringBudget,
+    SpringChoice,
+    choose_from_shapes,
+    choose_spring,
+    margin,
+    search_targets,
+)
 from anklegait.design.stiffness import (
     STIFFNESS_GRID,
     CurvePoint,
     TrackingTargets,
     best_point,
+    curve_point,
     seed_standing,
     stiffness_curve,
     time_shares,
@@ -61,6 +83,8 @@ from anklegait.spring.solve import evaluate_job
 
 #: The seed's stack: three Table 3 springs after the belt.
 SEED_SPRINGS = 3
+#: Spring counts the levers' screen compares at the reported stiffness.
+LEVER_SPRINGS = (1, 2, 3, 4, 6)
 
 
 class SeaDesignError(AnkleGaitError):
@@ -73,7 +97,8 @@ class SeaDesignSettings:
     cycles, seed and controller (default the SEA cascade of :mod:`anklegait.control.controllers`;
     "pid" = the seed's), the objective's time
     shares and stiffness grid (Nm/°), the tracking targets, the spring budget, the envelope
-    every spring must fit and how many stiffnesses of the grid the search may try (None: all)."""
+    every spring must fit, how many stiffnesses the search may try (None: all) and how many
+    geometric bisections refine the sweep where the screen's verdict flips."""
 
     speeds_mps: tuple[float, ...] = PAPER_SPEEDS
     body_mass_kg: float = DEFAULT_BODY_MASS_KG
@@ -88,9 +113,12 @@ class SeaDesignSettings:
     budget: SpringBudget = field(default_factory=SpringBudget)
     envelope: SpringEnvelope = field(default_factory=SpringEnvelope)
     max_tries: int | None = None
+    refine_steps: int = 3
 
     def __post_init__(self) -> None:
         check_placement(self.placement)
+        if not 0 <= self.refine_steps <= 8:
+            raise SeaDesignError(f"refine-steps: must be 0-8, got {self.refine_steps}")
         if self.max_tries is not None and self.max_tries < 1:
             raise SeaDesignError(f"max-tries: must be >= 1, got {self.max_tries}")
         if not 1 <= self.springs <= 12:
@@ -124,6 +152,7 @@ class StiffnessTry:
     field_test: dict[str, dict[str, float]] | None = None
     final_case: LoadCase | None = None
     rejudged: SpringVerdict | None = None
+    screen: Screen | None = None
 
     @property
     def stiffness_nm_per_deg(self) -> float:
@@ -153,6 +182,9 @@ class SeaDesign:
     seed: dict[str, Any]
     mass: dict[str, Any]
     seconds: float
+    screens: dict[float, Screen] = field(default_factory=dict)
+    refined_nm_per_deg: list[float] = field(default_factory=list)
+    bounds: dict[str, Any] = field(default_factory=dict)
 
     @property
     def chosen_try(self) -> StiffnessTry | None:
@@ -272,10 +304,13 @@ T = TypeVar("T", bound=_Passes)
 
 #: The stiffness search's rule, as ``design.json`` states it.
 STIFFNESS_RULE = (
-    "the energy-optimal stack stiffness of the sweep first; while no spring meets every "
-    "criterion (in the loop with its built stack too), the sweep's next stiffness in order of "
-    "increasing objective (among those meeting the walking tracking targets when any does): the "
-    "first that passes is chosen, i.e. the least energy cost on the sweep's grid"
+    "the energy-optimal stack stiffness of the sweep first (a full spring search); while no "
+    "spring meets every criterion (in the loop with its built stack too), the sweep's other "
+    "stiffnesses (those meeting the walking tracking targets when any does, plus geometric "
+    "bisections where the screen's verdict flips) are screened with that search's solved shapes "
+    "at their own loads, and those where a shape passes the screen get the FEA check in order "
+    "of increasing objective: the first that passes is chosen, i.e. the least energy cost on "
+    "the refined grid"
 )
 
 
@@ -319,10 +354,12 @@ def energy_cost(point: CurvePoint, best: CurvePoint, shares: Sequence[float]) ->
 
 
 def try_stiffness(
-    s: SeaDesignSettings, point: CurvePoint, say: Callable[[str], None]
-) -> StiffnessTry:
-    """Steps 2-4 at one stack stiffness: loads, the spring search and, when a spring passes,
-    the loop with its built stack and the spring judged again on that loop's loads."""
+    s: SeaDesignSettings, point: CurvePoint, say: Callable[[str], None],
+    shapes: tuple[dict[str, Any], ...] | None = None,
+) -> StiffnessTry:  # fmt: skip
+    """Steps 2-4 at one stack stiffness: loads, the spring (a new search, or with ``shapes``
+    the screened shapes of an earlier one, verified) and, when a spring passes, the loop with
+    its built stack and the spring judged again on that loop's loads."""
     n, place = s.springs, s.placement
     fac = stiffness_factor(place, default_prosthesis("sea"))
     k = point.stiffness_nm_per_deg
@@ -330,7 +367,10 @@ def try_stiffness(
     case = load_case(s, loads, metrics, k * fac / n, n, place)
     say(f"stack {k:g} Nm/°: spring {case.target_k_nm_per_deg:.3g} Nm/° at "
         f"{case.worst_torque_nm:.1f} Nm, at most {case.max_thickness_mm:.3g} mm thick")  # fmt: skip
-    choice = choose_spring(case, s.budget, say)
+    if shapes is None:
+        choice = choose_spring(case, s.budget, say)
+    else:
+        choice = choose_from_shapes(case, shapes, s.budget, say)
     tr = StiffnessTry(point, loads, metrics, case, choice)
     fin, row = choice.final, choice.row
     if not choice.passed or fin is None or row is None:
@@ -348,6 +388,75 @@ def try_stiffness(
     return tr
 
 
+def screen_point(
+    s: SeaDesignSettings, k: float, shapes: tuple[dict[str, Any], ...]
+) -> tuple[Screen, LoadCase]:
+    """The screen of ``shapes`` at stack stiffness ``k`` (Nm/°) on its own measured loads."""
+    fac = stiffness_factor(s.placement, default_prosthesis("sea"))
+    loads, metrics = _spectra(s, k, s.springs, s.placement)
+    case = load_case(s, loads, metrics, k * fac / s.springs, s.springs, s.placement)
+    return screen_case(case, shapes, search_targets(case), k)[0], case
+
+
+def screen_sweep(
+    s: SeaDesignSettings, curve: list[CurvePoint], shapes: tuple[dict[str, Any], ...],
+    say: Callable[[str], None],
+) -> tuple[dict[float, Screen], list[float]]:  # fmt: skip
+    """Screen every point of the sweep (those meeting the walking targets when any does),
+    then refine between neighbours whose verdict flips; refined points join ``curve``."""
+    shares = time_shares(s.speeds_mps, s.time_share)
+    _, ok = best_point(curve)
+    screens: dict[float, Screen] = {}
+
+    def feasible(k: float) -> bool:
+        if k not in screens:
+            screens[k] = screen_point(s, k, shapes)[0]
+        if all(c.stiffness_nm_per_deg != k for c in curve):
+            curve.append(curve_point(s.base(), k, s.speeds_mps, shares, s.targets))
+        pt = next(c for c in curve if c.stiffness_nm_per_deg == k)
+        return screens[k].feasible and (pt.meets_tracking or not ok)
+
+    pool = [c.stiffness_nm_per_deg for c in curve if c.meets_tracking or not ok]
+    for k in pool:
+        feasible(k)
+    refined = refine_boundary(pool, feasible, s.refine_steps)
+    curve.sort(key=lambda c: c.stiffness_nm_per_deg)
+    n_ok = sum(1 for x in screens.values() if x.feasible)
+    say(f"screen: {len(shapes)} solved shapes at {len(screens)} stiffnesses "
+        f"({len(refined)} refined): a shape passes at {n_ok}")  # fmt: skip
+    return screens, refined
+
+
+def levers(s: SeaDesignSettings, k: float, shapes: tuple[dict[str, Any], ...]) -> dict[str, Any]:
+    """The screen at stack stiffness ``k`` with other spring counts and the other placement:
+    what the two levers would change (the flow keeps the user's)."""
+    out: dict[str, Any] = {"at_stack_nm_per_deg": k, "springs": {}, "placement": {}}
+    for n in LEVER_SPRINGS:
+        if s.envelope.min_plate_mm * n <= s.envelope.max_stack_axial_mm:
+            out["springs"][str(n)] = screen_point(replace(s, springs=n), k, shapes)[0].to_json()
+    for place in PLACEMENTS:
+        out["placement"][place] = screen_point(replace(s, placement=place), k, shapes)[0].to_json()
+    return out
+
+
+def design_bounds(
+    s: SeaDesignSettings, first: StiffnessTry, chosen: StiffnessTry | None
+) -> dict[str, Any]:
+    """The material's bound and the envelope that would pass, at the energy optimum (and the
+    bound at the chosen stiffness), from the first search's shapes."""
+    shapes = first.choice.shapes
+    k0 = first.stiffness_nm_per_deg
+    out: dict[str, Any] = {"energy_bound_at_optimum": energy_bound(first.case, k0),
+           "envelope_needed_at_optimum": envelope_needed(
+               first.case, shapes, search_targets(first.case), k0)}  # fmt: skip
+    if chosen is not None:
+        case = chosen.final_case or chosen.case
+        out["energy_bound_at_chosen"] = energy_bound(case, chosen.stiffness_nm_per_deg)
+    rep = chosen or first
+    out["levers"] = levers(s, rep.stiffness_nm_per_deg, shapes) if shapes else None
+    return out
+
+
 def run_sea_design(
     s: SeaDesignSettings | None = None, progress: Callable[[str], None] | None = None
 ) -> SeaDesign:
@@ -359,9 +468,25 @@ def run_sea_design(
     say(f"stiffness curve: {len(s.grid_nm_per_deg)} stiffnesses x {len(s.speeds_mps)} speeds")
     curve = stiffness_curve(s.base(), s.speeds_mps, shares, s.grid_nm_per_deg, s.targets)
     best, tracking_ok = best_point(curve)
-    tries, chosen = search_stiffness(
-        stiffness_order(curve), lambda pt: try_stiffness(s, pt, say), s.max_tries
-    )
+    first = try_stiffness(s, best, say)
+    tries, chosen = [first], (0 if first.passed else None)
+    screens: dict[float, Screen] = {}
+    refined: list[float] = []
+    shapes = first.choice.shapes
+    if chosen is None and shapes and (s.max_tries is None or s.max_tries > 1):
+        screens, refined = screen_sweep(s, curve, shapes, say)
+        order = [c for c in stiffness_order(curve)
+                 if c is not best and c.stiffness_nm_per_deg in screens
+                 and screens[c.stiffness_nm_per_deg].feasible]  # fmt: skip
+        more, idx = search_stiffness(
+            order,
+            lambda pt: try_stiffness(s, pt, say, shapes),
+            None if s.max_tries is None else s.max_tries - 1,
+        )
+        for tr in more:
+            tr.screen = screens[tr.stiffness_nm_per_deg]
+        tries += more
+        chosen = None if idx is None else idx + 1
     ch = None if chosen is None else tries[chosen]
     if ch is None or ch.field_test is None or ch.final_loads is None:
         say(f"NO spring meets every criterion at any of the {len(tries)} stiffnesses tried")
@@ -371,8 +496,9 @@ def run_sea_design(
     say("the seed's stack on its own loads")
     seed = seed_choice(s)
     d = SeaDesign(s, curve, best.stiffness_nm_per_deg, tracking_ok, tries, chosen, field_test,
-                  final_loads, seed, {}, 0.0)  # fmt: skip
+                  final_loads, seed, {}, 0.0, screens, refined)  # fmt: skip
     d.mass = mass_report(d)
+    d.bounds = design_bounds(s, first, ch)
     d.seconds = time.perf_counter() - t0
     return d
 
@@ -388,11 +514,19 @@ def _spring_json(tr: StiffnessTry, springs: int, e: SpringEnvelope) -> dict[str,
         "outer_diameter_mm": row["outer_diameter_mm"], "thickness_mm": row["plate_mm"],
         "safety_factor_at_peak": f["safety_factor_at_peak"],
         "goodman_factor": f["goodman_factor"], "miner_damage_1e7": f["miner_damage_1e7"],
+        "life_strides": life_strides(f["miner_damage_1e7"]),
         "family": row["family"], "params": row["params"], "basis": f["basis"],
         "plates": plates_per_spring(row["plate_mm"], e.max_plate_mm),
         "stack_axial_mm": springs * row["plate_mm"], "verdict": f,
         "plane_stress": tr.choice.plane.to_json() if tr.choice.plane else None,
     }  # fmt: skip
+
+
+def life_strides(miner_damage_1e7: float | None) -> float | None:
+    """Strides to Miner's damage 1 (linear in strides): 10⁷ / the damage at 10⁷ (None: inf)."""
+    if miner_damage_1e7 is None or not math.isfinite(miner_damage_1e7):
+        return None
+    return math.inf if miner_damage_1e7 <= 0 else LIFE_STRIDES / miner_damage_1e7
 
 
 def _try_json(tr: StiffnessTry, best: CurvePoint, s: SeaDesignSettings) -> dict[str, Any]:
@@ -436,6 +570,7 @@ def _try_json(tr: StiffnessTry, best: CurvePoint, s: SeaDesignSettings) -> dict[
             },
         },
         "built_stack_nm_per_deg": tr.built_k_nm_per_deg,
+        "screen": None if tr.screen is None else tr.screen.to_json(),
         "judged_in_built_loop": tr.rejudged is not None,
         "passed": tr.passed,
         "fails": v.failures() if v is not None else ["no verified design inside the envelope"],
@@ -450,9 +585,10 @@ def stiffness_search_json(d: SeaDesign) -> dict[str, Any]:
     ch = d.chosen_try
     tried = [t.stiffness_nm_per_deg for t in d.tries]
     if ch is None:
-        msg = (f"NO spring meets every criterion at any stack stiffness tried ({len(tried)} of the "
-               f"sweep's {len(d.curve)}: {', '.join(f'{k:g}' for k in tried)} Nm/°); no spring is "
-               "chosen")  # fmt: skip
+        n_ok = sum(1 for x in d.screens.values() if x.feasible)
+        msg = (f"NO spring meets every criterion at any stack stiffness tried ({len(tried)} with "
+               f"the FEA: {', '.join(f'{k:g}' for k in tried)} Nm/°; {len(d.screens)} screened, "
+               f"{n_ok} with a passing shape); no spring is chosen")  # fmt: skip
     else:
         msg = (
             f"a spring passes first at {ch.stiffness_nm_per_deg:g} Nm/° (try {len(tried)}); "
@@ -468,6 +604,8 @@ def stiffness_search_json(d: SeaDesign) -> dict[str, Any]:
         "energy_cost": None if ch is None else energy_cost(
             ch.point, best, time_shares(s.speeds_mps, s.time_share)),
         "sweep_range_nm_per_deg": [min(s.grid_nm_per_deg), max(s.grid_nm_per_deg)],
+        "refined_nm_per_deg": d.refined_nm_per_deg,
+        "screen": [{"stack_nm_per_deg": k, **x.to_json()} for k, x in sorted(d.screens.items())],
         "max_tries": s.max_tries,
         "tries": [_try_json(t, best, s) for t in d.tries],
     }  # fmt: skip
@@ -512,6 +650,7 @@ def design_json(d: SeaDesign) -> dict[str, Any]:
         },
         "load_at_chosen_stiffness": {f"{x.speed_mps:g}": x.to_json() for x in tr.loads},
         "mass": d.mass,
+        **d.bounds,
         "sn_curve": {**asdict(MARAGING_300_SN), "exponent": MARAGING_300_SN.exponent,
                      "coefficient_mpa": MARAGING_300_SN.coefficient_mpa},
         "search": {"candidates_verified": tr.choice.candidates,

@@ -56,6 +56,8 @@ class SpringChoice:
     candidates: int
     meeting_plane: int
     searches: dict[str, dict[str, Any]]
+    #: Every in-plane shape the searches solved (for :mod:`.screen` at other stiffnesses).
+    shapes: tuple[Row, ...] = ()
 
     @property
     def final(self) -> SpringVerdict | None:
@@ -129,14 +131,24 @@ def choose_spring(
     :attr:`SpringChoice.passed` is False: it is reported, never chosen."""
     results = run_searches(case, b, say)
     rows = [v for r in results for v in r.verification if "failed" not in v]
+    summary = {r.family: _summary(r, case) for r in results}
+    shapes = tuple(d for r in results for d in r.designs)
+    return pick_verified(case, rows, summary, shapes, b, say)
+
+
+def pick_verified(
+    case: LoadCase, rows: list[Row], summary: dict[str, dict[str, Any]],
+    shapes: tuple[Row, ...], b: SpringBudget, say: Callable[[str], None],
+) -> SpringChoice:  # fmt: skip
+    """Judge verified ``rows`` on ``case`` and 3-D check the lightest that meet it all (up to
+    :data:`MAX_3D_TRIES`); else the closest inside the envelope, not chosen."""
     judged = [(r, judge_row(case, r, case.worst_torque_nm)) for r in rows]
     ok = sorted((x for x in judged if x[1].meets_all), key=lambda x: x[0]["built_mass_g"])
-    summary = {r.family: _summary(r, case) for r in results}
     if not ok:
         inside = [x for x in judged if x[1].meets_envelope]
         best = max(inside, key=lambda x: margin(x[1]), default=None)
         row, plane = best if best else (None, None)
-        return SpringChoice(row, plane, None, {}, len(rows), 0, summary)
+        return SpringChoice(row, plane, None, {}, len(rows), 0, summary, shapes)
     last: tuple[Row, SpringVerdict, SpringVerdict, dict[str, Any]] | None = None
     for row, plane in ok[:MAX_3D_TRIES]:
         say(f"3-D check: {row['family']}, {row['built_mass_g']:.1f} g, {row['plate_mm']:.2f} mm")
@@ -145,7 +157,44 @@ def choose_spring(
         if solid.meets_all:
             break
     assert last is not None
-    return SpringChoice(last[0], last[1], last[2], last[3], len(rows), len(ok), summary)
+    return SpringChoice(last[0], last[1], last[2], last[3], len(rows), len(ok), summary, shapes)
+
+
+def choose_from_shapes(
+    case: LoadCase, shapes: tuple[Row, ...], b: SpringBudget,
+    say: Callable[[str], None] = lambda _m: None,
+) -> SpringChoice:  # fmt: skip
+    """The spring at ``case`` from shapes an earlier search solved (no new search): the
+    screen's passing shapes (lightest first, else the closest inside the envelope) verified on
+    the finer mesh (at most ``n_verify``), judged and 3-D checked as :func:`choose_spring`."""
+    from anklegait.design.screen import judge_scaled, rescaled, screen_margin
+
+    t = search_targets(case)
+    judged = [(r, judge_scaled(case, r)) for r in rescaled(shapes, t)]
+    ok = sorted((x for x in judged if x[1].meets_all), key=lambda x: x[0]["built_mass_g"])
+    rest = sorted((x for x in judged if x[1].meets_envelope and not x[1].meets_all),
+                  key=lambda x: -screen_margin(x[1]))  # fmt: skip
+    picks = [r for r, _ in [*ok, *rest][: b.n_verify]]
+    say(f"verifying {len(picks)} screened shapes on a {b.verify_mesh_mm} mm mesh")
+    rows = [v for v in (verify_row(r, t, b) for r in picks) if "failed" not in v]
+    by_family: dict[str, list[Row]] = {}
+    for r in shapes:
+        by_family.setdefault(r["family"], []).append(r)
+    summary = {fam: {"reused_shapes": len(rs), "screened_passing": sum(
+        1 for r, v in ok if r["family"] == fam),
+        "lowest_stress_per_deg_mpa": min(x["stress_per_deg_mpa"] for x in rs),
+        "stiffness_window": stiffness_window(rescaled(rs, t), case)}
+        for fam, rs in by_family.items()}  # fmt: skip
+    return pick_verified(case, rows, summary, shapes, b, say)
+
+
+def verify_row(row: Row, t: FeasibilityTargets, b: SpringBudget) -> Row:
+    """One shape solved again on the verification mesh and scaled to ``t``."""
+    from anklegait.spring.search import evaluate_at_target
+
+    fam = {HAIRPIN.name: HAIRPIN, SPIRAL.name: SPIRAL}[row["family"]]
+    p = design_from_dict(row["params"], row["family"])
+    return evaluate_at_target(p, fam, t, b.verify_mesh_mm, 2.0)
 
 
 def margin(v: SpringVerdict) -> float:

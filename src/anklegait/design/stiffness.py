@@ -19,8 +19,13 @@ from typing import Any
 from anklegait.control.fieldtest import FieldTestConfig, run_field_test
 from anklegait.errors import AnkleGaitError
 
-#: Stack stiffnesses (Nm/°, ankle side) on the curve: the seed's 22.5 among them.
-STIFFNESS_GRID: tuple[float, ...] = (5.0, 10.0, 15.0, 22.5, 30.0, 40.0, 60.0, 80.0, 120.0)
+#: Stack stiffnesses (Nm/°, ankle side) on the curve: the seed's 22.5 among them, and stiff
+#: stacks up to 960 Nm/° (a stiffer stack stores less energy at the same torque, so a spring
+#: fits a smaller volume; the loop tracks more like the rigid drive).
+STIFFNESS_GRID: tuple[float, ...] = (
+    5.0, 10.0, 15.0, 22.5, 30.0, 40.0, 60.0, 80.0, 120.0, 160.0, 240.0, 320.0, 480.0, 640.0,
+    960.0,
+)  # fmt: skip
 
 
 class StiffnessError(AnkleGaitError):

@@ -114,6 +114,40 @@ def mass_text(j: Mapping[str, Any]) -> str:
     )
 
 
+SCREEN_HEADERS = ["stack (Nm/°)", "spring target (Nm/°)", "worst T/spring (Nm)",
+                  "allowed peak (MPa)", "shapes passing", "best margin inside", "axial needed (mm)",
+                  "lightest passing (g)"]  # fmt: skip
+
+
+def screen_rows(j: Mapping[str, Any]) -> Rows:
+    """The pre-screen: per screened stack stiffness, the solved shapes passing there."""
+    return [
+        [x["stack_nm_per_deg"], x["target_k_nm_per_deg"], x["worst_torque_nm"],
+         x["allowed_peak_mpa"], x["passing"], x["best_margin_inside"], x["axial_needed_mm"],
+         _v(x["lightest"], "mass_g")]
+        for x in j["stiffness_search"].get("screen", [])
+    ]  # fmt: skip
+
+
+def bound_text(j: Mapping[str, Any]) -> str:
+    """The material's energy bound at the energy optimum (issue 22's "number that proves it")."""
+    b = j.get("energy_bound_at_optimum")
+    if not b:
+        return ""
+    y, f = b["yield"], b["fatigue"]
+    return (
+        f"Energy bound at the energy optimum ({b['stack_nm_per_deg']:g} Nm/°): each spring "
+        f"stores {b['stored_energy_per_spring_j']:.2f} J at the worst torque "
+        f"({b['worst_torque_per_spring_nm']:.1f} Nm), the stack {b['stored_energy_stack_j']:.1f} J;"
+        f" a beam in pure bending holds σ²/(6E) = {y['energy_density_j_per_cm3']:.2f} J/cm³ at "
+        f"the yield limit ({y['allowed_peak_mpa']:.0f} MPa) and {f['energy_density_j_per_cm3']:.2f}"
+        f" J/cm³ at the fatigue limit ({f['allowed_peak_mpa']:.0f} MPa): at least "
+        f"{f['min_stack_volume_cm3']:.1f} cm³ ({f['min_stack_mass_g']:.0f} g) of steel, against "
+        f"{b['envelope_volume_cm3']:.0f} cm³ in the envelope "
+        f"({f['envelope_over_min_volume']:.1f}×)."
+    )
+
+
 def add_sea_section(report: Report, j: Mapping[str, Any]) -> None:
     """Add the section of a ``design.json`` (:func:`anklegait.design.sea.design_json`)."""
     sec = report.section("SEA: the stack to machine, in the loop it runs in")
@@ -136,6 +170,14 @@ def add_sea_section(report: Report, j: Mapping[str, Any]) -> None:
         sec.warning(j["no_spring_passes"])
     sec.table(["", "this design", "seed (3 × Table 3)"], design_rows(j), "Ours and the seed's")
     sec.table(SEARCH_HEADERS, search_rows(j), "Stiffness search: every try")
+    if screen_rows(j):
+        sec.table(SCREEN_HEADERS, screen_rows(j), "Pre-screen: the solved shapes at each stiffness")
+    if bound_text(j):
+        sec.text(bound_text(j))
+    sp = j.get("spring")
+    if sp is not None and sp.get("life_strides") is not None:
+        sec.text(f"Life: Miner's damage {sp['miner_damage_1e7']:.3g} at 1e7 strides, i.e. "
+                 f"{sp['life_strides']:.3g} strides to damage 1 (S-N curve below).")  # fmt: skip
     sec.table(
         ["stack (Nm/°)", "objective (W)", "walking delay (% cycle)", "walking angle RMS (°)",
          "tracking met"], curve_rows(j), "Stiffness curve",
