@@ -111,6 +111,12 @@ class ProsthesisResult:
         }
 
 
+#: The field's controllers run beside the seed's PID (actuator, controller); impedance is
+#: the best on both drives at walking speeds (docs/simulation.md's controllers table).
+FIELD_CONTROLLERS = (("rigid", "pid-ff"), ("sea", "cascade"), ("rigid", "impedance"),
+                     ("sea", "impedance"))  # fmt: skip
+
+
 def run_spec(body_mass_kg: float = DEFAULT_BODY_MASS_KG) -> SpecResult:
     """Table 1 from the default components and the demands of the ankle-load template."""
     from anklegait.sim.ankle_load import load_ankle_load
@@ -138,7 +144,7 @@ def run_prosthesis(
     spec = run_spec(settings.body_mass_kg)
     suite = field_test_suite(cycles=settings.field_cycles, seed=seed, speeds=settings.speeds_mps)
     for v in settings.speeds_mps:  # the field's controllers beside the seed's PID
-        for act, ctrl in (("rigid", "pid-ff"), ("sea", "cascade")):
+        for act, ctrl in FIELD_CONTROLLERS:
             cfg = FieldTestConfig(speed_mps=v, actuator=act, cycles=settings.field_cycles,  # type: ignore[arg-type]
                                   seed=seed, controller=ctrl)  # fmt: skip
             suite[(v, f"{act}+{ctrl}")] = run_field_test(cfg)

@@ -76,7 +76,7 @@ def fig6(results: dict[tuple[float, str], FieldTestResult], out: Path) -> Path:
                 ax.plot(c.phase_pct, getattr(rig.curves, key), "r-", label="Exp (rigid)")
             if sea is not None:
                 ax.plot(c.phase_pct, getattr(sea.curves, key), "b--", label="SEA")
-            for name, style in (("rigid+pid-ff", "m-."), ("sea+cascade", "g:")):
+            for name, style in (("rigid+impedance", "m-."), ("sea+impedance", "g:")):
                 r = results.get((v, name))
                 if r is not None:
                     ax.plot(c.phase_pct, getattr(r.curves, key), style, label=name)
@@ -123,14 +123,16 @@ def add_field_test_section(
         "gives the torque_rms_error_pct_constant_idle row), "
         f"estimator: {u['estimator_name']}, body mass {u['body_mass_kg']:g} kg. Controllers "
         "per column (pid = the seed's; pid-ff = + model feed-forward, preview, governor; "
-        "cascade = SEA torque loop + observer). Loops: " + "; ".join(loops)
+        "cascade = SEA torque loop + observer; impedance = stiffness and damping per gait-phase "
+        "region about the previewed reference). Loops: " + "; ".join(loops)
     )
     fig6(results, report.path("prosthesis_fig6.png"))
     sec.figure(
         "prosthesis_fig6.png",
         "Fig. 6 reproduced: mean over the analysed strides; black biological reference, red "
-        "rigid actuator, blue dashed SEA (both the seed's PID), magenta dash-dot rigid with "
-        "pid-ff, green dotted SEA with the cascade. Look for how far the coloured curves lag "
+        "rigid actuator, blue dashed SEA (both the seed's PID), magenta dash-dot rigid and "
+        "green dotted SEA with phase-indexed impedance, the best controller on both drives "
+        "(the table has pid-ff and the cascade too). Look for how far the coloured curves lag "
         "or fall short of the black one in stance: at running speeds the motor's voltage and "
         "current limits flatten the torque and power peaks.",
     )
@@ -198,9 +200,10 @@ def add_prosthesis_sections(report: Report, result: ProsthesisResult) -> None:
     note = (
         f"`anklegait simulate --speed S --actuator A --cycles {st.field_cycles} --seed {seed}` "
         f"for S in {speeds} m/s and A in rigid, sea (the seed's PID-only low level); "
-        "estimator: the label replay stand-in (20 ms, 1° error); 'rigid+pid-ff' and "
-        "'sea+cascade' columns: the same with `--controller pid-ff` / `--actuator sea "
-        "--controller cascade` (the field's controllers, gains optimised on training strides "
+        "estimator: the label replay stand-in (20 ms, 1° error); 'rigid+pid-ff', "
+        "'sea+cascade', 'rigid+impedance' and 'sea+impedance' columns: the same with "
+        "`--controller pid-ff|cascade|impedance` (the field's controllers, gains optimised on "
+        "training strides "
         "that are never scored); 'rigid+net' columns (when the gait recognition stage ran): the "
         "trained network through the runtime streaming estimator (`--model work/models/model`)."
     )
