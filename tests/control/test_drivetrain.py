@@ -76,3 +76,11 @@ def test_cli_writes_json_map_and_report(tmp_path: Path) -> None:
     assert "At 3.2 m/s" in res.output
     bad = runner.invoke(app, ["drive-train", "--out", str(tmp_path), "--voltages", "x"])
     assert bad.exit_code == 2 and "--voltages" in bad.output
+
+
+def test_replay_noise_reaches_the_runs() -> None:
+    """0 isolates the drive train from the estimator: the same runs track closer."""
+    configs = grid((83,), (24.0,), (None,), (75.0,))
+    noisy = sweep(configs, (1.2,), cycles=3, seed=2, backend="serial")
+    quiet = sweep(configs, (1.2,), cycles=3, seed=2, backend="serial", replay_noise_deg=0.0)
+    assert quiet[0].angle_rms_error_deg < noisy[0].angle_rms_error_deg - 0.2

@@ -54,6 +54,12 @@ def drive_train(
     masses: str = typer.Option("50,75,100", "--body-masses", help="Body masses (kg)."),
     cycles: int = typer.Option(10, "--cycles", min=1, help="Gait cycles per run."),
     seed: int = typer.Option(1, "--seed", help="Seed of the trials."),
+    replay_noise: float = typer.Option(
+        1.0,
+        "--replay-noise",
+        help="The label replay's angle noise (deg sd): 1 stands for a "
+        "good estimator, 0 isolates the drive train.",
+    ),
     backend: str = typer.Option("process", "--backend", help="serial | process | ray"),
     workers: int | None = typer.Option(None, "--workers", min=1, help="Parallel workers."),
 ) -> None:
@@ -72,7 +78,8 @@ def drive_train(
         console.print(
             f"{len(configs)} configurations × {len(v)} speeds = {len(configs) * len(v)} runs"
         )
-        runs = sweep(configs, v, cycles=cycles, seed=seed, backend=backend, workers=workers)
+        runs = sweep(configs, v, cycles=cycles, seed=seed, backend=backend, workers=workers,
+                     replay_noise_deg=replay_noise)  # fmt: skip
     except (AnkleGaitError, ValueError) as exc:
         fail(exc)
     wall = time.perf_counter() - t0

@@ -3,7 +3,8 @@
 A grid over the belt's ankle pulley (the ratio), the bus voltage, the SEA stack's stiffness
 (or rigid) and the wearer's body mass; at each speed the field test runs the ``pid-ff``
 controller (gains by the tuning criterion and the model: nothing per configuration is
-optimised, so a thousand runs stay cheap) with the label replay. Per configuration:
+optimised, so a thousand runs stay cheap) with the label replay (its 1° noise by default;
+``replay_noise_deg=0`` isolates the drive train from the estimator). Per configuration:
 
 * **walking targets** (speeds < :data:`RUN_SPEED_MPS`): delay ≤ 1 % of the cycle,
   |peak angle error| ≤ 3 %, angle RMS error ≤ 1°, torque RMS error ≤ 3 % of the biological
@@ -90,6 +91,7 @@ class _Job:
     speed_mps: float
     cycles: int
     seed: int
+    replay_noise_deg: float = 1.0
 
 
 def grid(
@@ -110,6 +112,7 @@ def _run(job: _Job) -> Run:
         cycles=job.cycles, seed=job.seed, body_mass_kg=c.body_mass_kg,
         stiffness_nm_per_deg=c.stiffness_nm_per_deg, controller="pid-ff",
         belt_driven_teeth=c.belt_driven_teeth, bus_voltage_v=c.bus_voltage_v,
+        replay_noise_deg=job.replay_noise_deg,
     )  # fmt: skip
     m = run_field_test(cfg).metrics
     torque = m.get("spring_torque_rms_error_pct", m["torque_rms_error_pct"])
@@ -120,12 +123,13 @@ def _run(job: _Job) -> Run:
 
 def sweep(
     configs: list[DriveTrain], speeds_mps: tuple[float, ...], cycles: int = 10, seed: int = 1,
-    backend: str = "process", workers: int | None = None,
+    backend: str = "process", workers: int | None = None, replay_noise_deg: float = 1.0,
 ) -> list[Run]:  # fmt: skip
-    """Every configuration at every speed, in grid order."""
+    """Every configuration at every speed, in grid order; ``replay_noise_deg``: the label
+    replay's angle noise (deg sd; 0 isolates the drive train from the estimator)."""
     if not speeds_mps:
         raise DriveTrainError("drive-train sweep: give at least one speed")
-    jobs = [_Job(c, v, cycles, seed) for c in configs for v in speeds_mps]
+    jobs = [_Job(c, v, cycles, seed, replay_noise_deg) for c in configs for v in speeds_mps]
     return parallel_map(_run, jobs, backend=backend, workers=workers)
 
 
