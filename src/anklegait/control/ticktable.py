@@ -15,12 +15,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
 from anklegait.control.reference import MIN_MODEL_SPEED_MPS, acceleration_deg_s2, template
 from anklegait.sim.ankle_load import AnkleLoad
-
-Array = NDArray[np.float64]
 
 #: Grid steps: phase (%), speed (m/s); and the fastest speed tabulated (m/s).
 PHASE_STEP_PCT = 0.25
