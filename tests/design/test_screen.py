@@ -8,11 +8,19 @@ import math
 import numpy as np
 import pytest
 
-from anklegait.design.criteria import MIN_SAFETY_FACTOR, LoadCase, max_mpa_per_nm
+from anklegait.design.criteria import MIN_SAFETY_FACTOR, LoadCase, judge, max_mpa_per_nm
 from anklegait.design.fatigue import goodman_factor, miner_damage
 from anklegait.design.loads import spectrum_from_torque
-from anklegait.design.screen import energy_bound, refine_boundary
+from anklegait.design.screen import (
+    binding_criterion,
+    criterion_margins,
+    energy_bound,
+    lighter_failures,
+    refine_boundary,
+)
+from anklegait.design.spring_choice import search_targets
 from anklegait.spring.material import MARAGING_300
+from anklegait.spring.params import SEED_TABLE3
 
 
 def _case(peak_nm: float, k_nm_per_deg: float, springs: int = 3) -> LoadCase:
@@ -77,3 +85,23 @@ def test_screened_shapes_give_a_spring_that_meets_every_criterion_in_3d() -> Non
     assert goodman_factor(case.spectra[0].cycles_per_stride, c3) >= 1.0
     assert miner_damage(case.spectra[0].cycles_per_stride, c3) <= 1.0
     assert ch.row["outer_diameter_mm"] <= 60.0 and ch.row["plate_mm"] <= 20.0
+
+
+def test_margins_name_the_binding_criterion_and_the_lighter_shapes_failures() -> None:
+    case = _case(10.0, 7.5)
+    c = max_mpa_per_nm(case)
+    v = judge(case, 7.5, 0.9 * c, 50.0, 18.0, "plane stress")
+    m = criterion_margins(v)
+    assert m["thickness"] == pytest.approx(20.0 / 18.0)
+    assert m["diameter"] == pytest.approx(60.0 / 50.0)
+    assert min(m["safety"], m["goodman"], m["miner"]) > 1.0
+    assert binding_criterion(v) == min(m, key=lambda k: m[k])
+    assert binding_criterion(judge(case, 7.5, 0.5 * c, 50.0, 19.9, "plane stress")) == "thickness"
+    # one solved shape stressed twice c_max at the case's rotation: lighter than 1 kg, it fails
+    row = {"family": "hairpin", "params": SEED_TABLE3.to_dict(), "stiffness_nm_per_deg": 7.5,
+           "max_von_mises_mpa": 2.0 * c * 10.0, "torque_nm": 10.0, "area_mm2": 1000.0}  # fmt: skip
+    out = lighter_failures(case, [row], search_targets(case), 1000.0)
+    assert out["lighter_shapes"] == 1
+    assert out["failing"]["safety"] + out["failing"]["goodman"] + out["failing"]["miner"] >= 1
+    assert out["best_lighter"]["margin"] < 1.0
+    assert lighter_failures(case, [row], search_targets(case), 0.0)["lighter_shapes"] == 0

@@ -5,13 +5,26 @@ from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
+from types import SimpleNamespace
+from typing import Any, cast
 
 import pytest
 
 from anklegait.control.fieldtest import run_field_test
 from anklegait.design.criteria import SpringEnvelope
-from anklegait.design.sea import SeaDesignError, SeaDesignSettings, run_sea_design
+from anklegait.design.screen import Screen
+from anklegait.design.sea import (
+    SeaDesignError,
+    SeaDesignSettings,
+    StiffnessTry,
+    lighter_passing,
+    lightest_screened_k,
+    run_sea_design,
+    spring_mass_g,
+    walking_tracking,
+)
 from anklegait.design.spring_choice import SpringBudget
+from anklegait.design.stiffness import CurvePoint
 from anklegait.report import Report
 from anklegait.report.sections.sea import add_sea_section
 from anklegait.sim.components import default_prosthesis
@@ -22,7 +35,8 @@ pytest.importorskip("skfem", reason="the spring extra (scikit-fem) is not instal
 TINY = SeaDesignSettings(
     speeds_mps=(1.2,), cycles=3, seed=2, grid_nm_per_deg=(22.5, 60.0),
     budget=SpringBudget(n_samples=3, n_refine=0, n_verify=1, mesh_mm=1.5,
-                        verify_mesh_mm=1.0, solid_mesh_mm=1.5, solid_layers=1),
+                        verify_mesh_mm=1.0, solid_mesh_mm=1.5, solid_layers=1,
+                        dedicated_samples=2, dedicated_refine=1, dedicated_rounds=1),
 )  # fmt: skip
 
 
@@ -35,9 +49,19 @@ def test_the_flow_writes_the_issue_keys_and_its_loop_reproduces(tmp_path: Path) 
     ss = j["stiffness_search"]
     assert ss["energy_optimal_nm_per_deg"] in (22.5, 60.0)
     assert ss["tries"][0]["stack_stiffness_nm_per_deg"] == ss["energy_optimal_nm_per_deg"]
-    assert all(not t["passed"] for t in ss["tries"][:-1])  # it stops at the first pass
+    search = [t for t in ss["tries"] if t["source"] != "dedicated search"]
+    assert all(not t["passed"] for t in search[:-1])  # it stops at the first pass
+    dedicated = [t for t in ss["tries"] if t["source"] == "dedicated search"]
     if ss["passed"]:
-        assert ss["tries"][-1]["passed"] and j["spring"] is not None
+        assert search[-1]["passed"] and j["spring"] is not None
+        # a dedicated search ran at the chosen stiffness when its spring came from the screen
+        assert len(dedicated) == (1 if search[-1]["source"] == "screened shapes" else 0)
+        for t in dedicated:
+            assert t["stack_stiffness_nm_per_deg"] == ss["chosen_nm_per_deg"]
+        # the spring built is the lightest passing one at the chosen stiffness
+        passing = [t["spring"]["mass_g"] for t in [search[-1], *dedicated] if t["passed"]]
+        assert j["spring"]["mass_g"] == min(passing)
+        assert j["mass"]["stack_mass_g"] == pytest.approx(3 * min(passing))
         assert j["spring"]["verdict"]["meets_all"]
         assert j["spring"]["thickness_mm"] <= 60.0 / 3 and j["spring"]["outer_diameter_mm"] <= 60
         # step 4 ran with the finally chosen stack
@@ -103,3 +127,42 @@ def test_bad_settings_name_the_option() -> None:
         SeaDesignSettings(springs=0)
     with pytest.raises(SeaDesignError, match="max-tries"):
         SeaDesignSettings(max_tries=0)
+
+
+def _fake_try(mass_g: float, passed: bool) -> StiffnessTry:
+    point = CurvePoint(480.0, 50.0, {1.2: 40.0}, 0.2, 1.0, True)
+    row = {"built_mass_g": mass_g}
+    verdict = SimpleNamespace(meets_all=passed)
+    choice = SimpleNamespace(passed=passed, row=row, final=verdict)
+    tr = StiffnessTry(point, [], {}, cast(Any, None), cast(Any, choice))
+    tr.rejudged = cast(Any, verdict)
+    return tr
+
+
+def test_the_lighter_passing_spring_is_kept_never_a_heavier_or_failing_one() -> None:
+    screened, light, heavy = _fake_try(107.0, True), _fake_try(60.0, True), _fake_try(150.0, True)
+    failing = _fake_try(20.0, False)
+    assert lighter_passing(screened, light) is light
+    assert lighter_passing(screened, heavy) is screened
+    assert lighter_passing(screened, failing) is screened
+    assert lighter_passing(failing, heavy) is heavy
+    assert spring_mass_g(lighter_passing(screened, light)) <= spring_mass_g(screened)
+
+
+def test_the_lightest_screened_stiffness_and_the_walking_tracking() -> None:
+    def screen(k: float, mass: float | None) -> Screen:
+        light = None if mass is None else {"mass_g": mass}
+        return Screen(k, 3, k / 3, 80.0, 870.0, 64, int(mass is not None), 1.0, light)
+
+    screens = {480.0: screen(480.0, 107.0), 640.0: screen(640.0, 48.3), 60.0: screen(60.0, None)}
+    assert lightest_screened_k(screens) == 640.0
+    assert lightest_screened_k({60.0: screen(60.0, None)}) is None
+    s = SeaDesignSettings(speeds_mps=(1.2, 3.2))
+    ft = {"1.2": {"delay_pct_cycle": 0.2, "angle_rms_error_deg": 1.0},
+          "3.2": {"delay_pct_cycle": 9.0, "angle_rms_error_deg": 9.0}}  # fmt: skip
+    w = walking_tracking(s, ft)
+    assert w is not None and list(w["per_speed"]) == ["1.2"] and w["meets_targets"]
+    ft["1.2"]["angle_rms_error_deg"] = 6.0
+    w = walking_tracking(s, ft)
+    assert w is not None and not w["meets_targets"]
+    assert walking_tracking(s, None) is None

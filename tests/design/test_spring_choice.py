@@ -7,10 +7,27 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from anklegait.design.criteria import MIN_SAFETY_FACTOR, LoadCase, SpringEnvelope, judge
+from anklegait.design.criteria import (
+    MIN_SAFETY_FACTOR,
+    LoadCase,
+    SpringEnvelope,
+    judge,
+    max_mpa_per_nm,
+)
 from anklegait.design.fatigue import goodman_factor, miner_damage
 from anklegait.design.loads import spectrum_from_torque
-from anklegait.design.spring_choice import SpringBudget, choose_spring
+from anklegait.design.screen import screen_case
+from anklegait.design.spring_choice import (
+    DEDICATED_STARTS,
+    SpringBudget,
+    choose_dedicated,
+    choose_from_shapes,
+    choose_spring,
+    lightest_targets,
+    search_targets,
+    start_units,
+)
+from anklegait.errors import ParameterError
 from anklegait.spring.material import MARAGING_300
 
 pytest.importorskip("gmsh", reason="the spring extra (gmsh) is not installed")
@@ -72,3 +89,47 @@ def test_the_search_keeps_every_spring_inside_a_tight_envelope() -> None:
     assert ch.passed == (ch.final is not None and ch.final.meets_all)
     if not ch.passed and ch.final is not None:
         assert ch.final.meets_envelope  # the closest is inside the envelope, not chosen
+
+
+def test_the_dedicated_search_judges_as_the_flow_does() -> None:
+    for peak in (10.0, 40.0):
+        case = _case(peak)
+        t = lightest_targets(case)
+        allowed = min(search_targets(case).allowable_mpa, max_mpa_per_nm(case) * peak)
+        assert t.allowable_mpa == pytest.approx(allowed)
+        assert t.min_safety_factor >= MIN_SAFETY_FACTOR
+        assert t.max_stress_fraction * MARAGING_300.yield_mpa == pytest.approx(allowed)
+        assert t.target_k_nm_per_deg == case.target_k_nm_per_deg and t.torque_nm == peak
+
+
+def test_the_dedicated_search_is_never_heavier_than_the_screened_spring() -> None:
+    b = replace(TINY, dedicated_samples=2, dedicated_refine=2, dedicated_rounds=2)
+    shapes = choose_spring(_case(10.0), b).shapes
+    case = replace(_case(10.0), target_k_nm_per_deg=9.0)  # another stiffness, the same shapes
+    starts = start_units(case, shapes)
+    assert starts and all(0 < len(v) <= DEDICATED_STARTS for v in starts.values())
+    screened = choose_from_shapes(case, shapes, b)
+    ded = choose_dedicated(case, shapes, b)
+    # it evaluated every start again, the screen's lightest passing shape first among them
+    units = {tuple(r["unit"]) for r in ded.shapes}
+    assert all(u in units for v in starts.values() for u in v)
+    t = lightest_targets(case)
+    light = [r for r, _ in screen_case(case, shapes, search_targets(case), 27.0)[1]
+             if r["built_max_von_mises_mpa"] <= t.allowable_mpa]  # fmt: skip
+    found = [r["built_mass_g"] for r in ded.shapes if r["meets_all"]]
+    if light:  # on the search mesh: no heavier than the screen's lightest passing shape
+        assert min(found) <= light[0]["built_mass_g"] + 1e-9
+    # both meet every criterion in 3-D; the flow keeps the lighter
+    for ch in (screened, ded):
+        assert ch.passed and ch.final is not None and ch.final.basis == "3-D"
+        assert ch.final.meets_all and ch.row is not None
+    kept = min((screened, ded), key=lambda c: c.row["built_mass_g"] if c.row else 1e9)
+    assert kept.row is not None and screened.row is not None
+    assert kept.row["built_mass_g"] <= screened.row["built_mass_g"]
+
+
+def test_a_bad_spring_budget_names_the_field() -> None:
+    with pytest.raises(ParameterError, match=r"SpringBudget\.dedicated_rounds"):
+        SpringBudget(dedicated_rounds=0)
+    with pytest.raises(ParameterError, match=r"SpringBudget\.dedicated_refine"):
+        SpringBudget(dedicated_refine=-1)

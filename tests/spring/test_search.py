@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -15,8 +16,10 @@ from anklegait.spring.scaling import at_target
 from anklegait.spring.search import (
     RESULT_KEYS,
     FeasibilityResult,
+    _Search,
     latin_hypercube,
     pareto_front,
+    refine_sizes,
     run_feasibility,
 )
 from anklegait.spring.settings import FeasibilitySettings, FeasibilityTargets, SearchBudget
@@ -242,3 +245,46 @@ def test_rescreen_scales_the_torque_exactly() -> None:
     assert out.designs == 1 and out.verified is False
     assert out.meet_all == (1 if b["meets_all"] else 0)
     assert out.to_json()["criteria"]["family"] == "spiral"
+
+
+def test_refinement_rounds_share_the_budget() -> None:
+    assert refine_sizes(8, 1) == [8]
+    assert refine_sizes(7, 2) == [4, 3]
+    assert sum(refine_sizes(12, 5)) == 12
+    with pytest.raises(InvalidSpringError, match="refine_rounds"):
+        refine_sizes(8, 0)
+
+
+@pytest.mark.parametrize(("field", "value"), [("refine_parents", "best"), ("refine_rounds", 0)])
+def test_settings_reject_bad_refinement(field: str, value: Any) -> None:
+    with pytest.raises(InvalidSpringError, match=f"SearchBudget\\.{field}"):
+        SearchBudget(**{field: value})
+
+
+def _scored_row(mass_g: float, meets_all: bool, stress_mpa: float) -> dict[str, Any]:
+    return {"thickness_ok": True, "meets_all": meets_all, "built_mass_g": mass_g,
+            "mass_g": mass_g, "max_von_mises_at_target_mpa": stress_mpa,
+            "outer_diameter_mm": 50.0}  # fmt: skip
+
+
+def test_lightest_refinement_steps_from_the_lightest_passing_designs() -> None:
+    s = FeasibilitySettings(budget=SearchBudget(refine_parents="lightest", n_refine=6))
+    search = _Search(s, lambda _m: None)
+    masses = [(90.0, True, 800.0), (40.0, False, 2000.0), (60.0, True, 850.0),
+              (70.0, True, 700.0), (80.0, True, 600.0), (10.0, True, 900.0)]  # fmt: skip
+    for i, (m, ok, st) in enumerate(masses):
+        search.rows.append(_scored_row(m, ok, st))
+        search.units.append(np.full(10, i / 10.0))
+    parents = search.parents()
+    assert [round(float(u[0]) * 10) for u in parents] == [5, 2, 3]  # 10 g, 60 g, 70 g
+    steps = search.refine(6, 1)
+    assert steps.shape == (6, 10) and np.all((steps >= 0) & (steps <= 1))
+    # none passes: the Pareto fronts, as the default
+    pareto = _Search(replace(s, budget=SearchBudget(refine_parents="pareto")), lambda _m: None)
+    nobody = _Search(s, lambda _m: None)
+    for srch in (pareto, nobody):
+        for i, (m, _, st) in enumerate(masses):
+            srch.rows.append(_scored_row(m, False, st))
+            srch.units.append(np.full(10, i / 10.0))
+    expected = [float(u[0]) for u in pareto.parents()]
+    assert expected and [float(u[0]) for u in nobody.parents()] == expected

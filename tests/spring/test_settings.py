@@ -41,7 +41,8 @@ def test_settings_json_is_the_flat_legacy_layout() -> None:
     assert data["bounds"] == json.loads(json.dumps(dict(HAIRPIN.bounds)))
     assert data["slot_divisions"] == HAIRPIN.mesh_divisions
     assert data["dimensions"] == list(SPIRAL.dimensions)
-    assert len(data) == 28 and data["max_spring_thickness_mm"] is None
+    assert len(data) == 30 and data["max_spring_thickness_mm"] is None
+    assert data["refine_parents"] == "pareto" and data["refine_rounds"] == 1
 
 
 def test_the_seed_s_family_beside_another_search_is_the_registered_one() -> None:

@@ -57,6 +57,24 @@ def design(
     refine_steps: int = typer.Option(
         3, "--refine-steps", help="Bisections of the sweep where the pre-screen's verdict flips."
     ),
+    dedicated: bool = typer.Option(
+        True,
+        "--dedicated/--no-dedicated",
+        help="After the stiffness is chosen, a spring search of its own load case (kept when "
+        "lighter).",
+    ),
+    dedicated_samples: int = typer.Option(
+        12, "--dedicated-samples", help="Dedicated search: LHS designs per family."
+    ),
+    dedicated_refine: int = typer.Option(
+        12, "--dedicated-refine", help="Dedicated search: refinement designs per family."
+    ),
+    levers_fea: bool = typer.Option(
+        False,
+        "--levers-fea",
+        help="The levers (the other placement; the screen's lightest stiffness) with the FEA "
+        "and the loop (minutes).",
+    ),
     max_outer_diameter_mm: float = typer.Option(
         60.0, "--max-outer-diameter-mm", help="Envelope: spring outer diameter (mm)."
     ),
@@ -86,10 +104,12 @@ def design(
             speeds_mps=v, body_mass_kg=body_mass, springs=springs, placement=placement,
             cycles=cycles, seed=seed, controller=controller,
             time_share=_floats(time_share, "--time-share"),
-            budget=SpringBudget(n_samples=samples, n_refine=refine, seed=seed, workers=workers),
+            budget=SpringBudget(n_samples=samples, n_refine=refine, seed=seed, workers=workers,
+                                dedicated=dedicated, dedicated_samples=dedicated_samples,
+                                dedicated_refine=dedicated_refine),
             envelope=SpringEnvelope(max_outer_diameter_mm=max_outer_diameter_mm,
                                     max_stack_axial_mm=max_stack_axial_mm),
-            max_tries=max_tries, refine_steps=refine_steps,
+            max_tries=max_tries, refine_steps=refine_steps, levers_fea=levers_fea,
         )  # fmt: skip
         d = run_sea_design(
             s, progress=lambda m: console.print(f"[{time.perf_counter() - t0:6.1f} s] {m}")

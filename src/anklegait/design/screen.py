@@ -14,13 +14,14 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from anklegait.design.criteria import (
     MIN_SAFETY_FACTOR,
     LoadCase,
     SpringVerdict,
+    ideal_mass_limit_g,
     judge,
     max_mpa_per_nm,
 )
@@ -65,6 +66,10 @@ class Screen:
     best_margin_inside: float | None
     lightest: dict[str, Any] | None
     axial_needed_mm: float | None = None
+    #: The lightest passing shape of each family (None: none of it passes) and the stack's
+    #: ideal-bending mass at these loads (g, :func:`~.criteria.ideal_mass_limit_g` × springs).
+    lightest_by_family: dict[str, dict[str, Any] | None] = field(default_factory=dict)
+    ideal_stack_mass_g: float | None = None
 
     @property
     def feasible(self) -> bool:
@@ -83,22 +88,65 @@ def screen_case(
     judged = [(r, judge_scaled(case, r)) for r in rescaled(rows, targets)]
     ok = sorted((x for x in judged if x[1].meets_all), key=lambda x: x[0]["built_mass_g"])
     inside = [screen_margin(v) for _, v in judged if v.meets_envelope]
-    light = None
-    if ok:
-        r, v = ok[0]
-        light = {"family": r["family"], "mass_g": r["built_mass_g"],
-                 "outer_diameter_mm": r["outer_diameter_mm"], "thickness_mm": r["plate_mm"],
-                 "safety_factor_at_peak": v.safety_factor_at_peak,
-                 "goodman_factor": v.goodman_factor,
-                 "miner_damage_1e7": v.miner_damage_1e7}  # fmt: skip
+    light = _lightest_json(ok[0]) if ok else None
+    fams = sorted({r["family"] for r, _ in judged})
+    by_family = {f: next((_lightest_json(x) for x in ok if x[0]["family"] == f), None)
+                 for f in fams}  # fmt: skip
     c, k = max_mpa_per_nm(case), case.target_k_nm_per_deg
     axial = [case.springs * k / r["k_per_mm_nm_per_deg"] for r, _ in judged
              if r["stress_per_deg_mpa"] / c <= k
              and r["outer_diameter_mm"] <= case.max_outer_diameter_mm + 1e-9]  # fmt: skip
     s = Screen(stack_nm_per_deg, case.springs, k, case.worst_torque_nm, c * case.worst_torque_nm,
                len(judged), len(ok), max(inside, default=None), light,
-               min(axial, default=None))  # fmt: skip
+               min(axial, default=None), by_family,
+               case.springs * ideal_mass_limit_g(case)["ideal_mass_g"])  # fmt: skip
     return s, ok
+
+
+def _lightest_json(x: tuple[Row, SpringVerdict]) -> dict[str, Any]:
+    """A passing scaled shape as the screen reports it (mass per spring, g)."""
+    r, v = x
+    return {"family": r["family"], "mass_g": r["built_mass_g"],
+            "outer_diameter_mm": r["outer_diameter_mm"], "thickness_mm": r["plate_mm"],
+            "safety_factor_at_peak": v.safety_factor_at_peak,
+            "goodman_factor": v.goodman_factor,
+            "miner_damage_1e7": v.miner_damage_1e7}  # fmt: skip
+
+
+def criterion_margins(v: SpringVerdict) -> dict[str, float]:
+    """Each criterion's margin (≥ 1 holds): safety factor / 1.5, Goodman, 1 / Miner's damage,
+    the thickness and the diameter the envelope allows over the spring's."""
+    return {
+        "safety": v.safety_factor_at_peak / MIN_SAFETY_FACTOR,
+        "goodman": v.goodman_factor,
+        "miner": 1.0 / max(v.miner_damage_1e7, 1e-300),
+        "thickness": v.max_thickness_mm / v.thickness_mm,
+        "diameter": v.max_outer_diameter_mm / v.outer_diameter_mm,
+    }
+
+
+def binding_criterion(v: SpringVerdict) -> str:
+    """The criterion of least margin (:func:`criterion_margins`)."""
+    m = criterion_margins(v)
+    return min(m, key=lambda k: m[k])
+
+
+def lighter_failures(
+    case: LoadCase, rows: Sequence[Row], targets: FeasibilityTargets, mass_g: float
+) -> dict[str, Any]:
+    """Why no lighter spring passes: the scaled shapes of ``rows`` lighter than ``mass_g`` (g,
+    built plate) at ``case``, how many fail each criterion and the margin of the best."""
+    judged = [(r, judge_scaled(case, r)) for r in rescaled(rows, targets)]
+    light = [(r, v) for r, v in judged if r["built_mass_g"] < mass_g]
+    fails = {"stiffness": sum(1 for _, v in light if not v.meets_stiffness)}
+    for _, v in light:
+        for name, m in criterion_margins(v).items():
+            fails[name] = fails.get(name, 0) + int(m < 1.0 - 1e-12)
+    best = max(light, key=lambda x: screen_margin(x[1]), default=None)
+    return {"lighter_shapes": len(light), "failing": fails,
+            "best_lighter": None if best is None else {
+                **_lightest_json(best), "margin": screen_margin(best[1]),
+                "binding": binding_criterion(best[1])}}  # fmt: skip
 
 
 def refine_boundary(

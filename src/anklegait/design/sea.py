@@ -49,14 +49,18 @@ from anklegait.design.loads import (
 )
 from anklegait.design.screen import (
     Screen,
+    binding_criterion,
+    criterion_margins,
     energy_bound,
     envelope_needed,
+    lighter_failures,
     refine_boundary,
     screen_case,
 )
 from anklegait.design.spring_choice import (
     SpringBudget,
     SpringChoice,
+    choose_dedicated,
     choose_from_shapes,
     choose_spring,
     margin,
@@ -97,8 +101,9 @@ class SeaDesignSettings:
     cycles, seed and controller (default the SEA cascade of :mod:`anklegait.control.controllers`;
     "pid" = the seed's), the objective's time
     shares and stiffness grid (Nm/°), the tracking targets, the spring budget, the envelope
-    every spring must fit, how many stiffnesses the search may try (None: all) and how many
-    geometric bisections refine the sweep where the screen's verdict flips."""
+    every spring must fit, how many stiffnesses the search may try (None: all), how many
+    geometric bisections refine the sweep where the screen's verdict flips and whether the
+    levers get the FEA and the loop (:func:`fea_levers`; off by default: minutes)."""
 
     speeds_mps: tuple[float, ...] = PAPER_SPEEDS
     body_mass_kg: float = DEFAULT_BODY_MASS_KG
@@ -114,6 +119,7 @@ class SeaDesignSettings:
     envelope: SpringEnvelope = field(default_factory=SpringEnvelope)
     max_tries: int | None = None
     refine_steps: int = 3
+    levers_fea: bool = False
 
     def __post_init__(self) -> None:
         check_placement(self.placement)
@@ -153,6 +159,8 @@ class StiffnessTry:
     final_case: LoadCase | None = None
     rejudged: SpringVerdict | None = None
     screen: Screen | None = None
+    #: Where its spring came from (:data:`SOURCES`).
+    source: str = "full search"
 
     @property
     def stiffness_nm_per_deg(self) -> float:
@@ -185,6 +193,7 @@ class SeaDesign:
     screens: dict[float, Screen] = field(default_factory=dict)
     refined_nm_per_deg: list[float] = field(default_factory=list)
     bounds: dict[str, Any] = field(default_factory=dict)
+    levers_fea: dict[str, Any] | None = None
 
     @property
     def chosen_try(self) -> StiffnessTry | None:
@@ -273,8 +282,93 @@ def mass_report(d: SeaDesign) -> dict[str, Any]:
         "meets_aim": None if stack is None else bool(stack <= aim),
         "physics_forbids_aim": bool(ideal_stack > aim),
         "utilisation": None if stack is None else ideal_stack / stack,
+        "utilisation_needed_for_aim": ideal_stack / aim,
         **feasible_stiffness(d.settings, tr.choice, case),
+        "dedicated_search": dedicated_json(d),
+        "binding": binding_json(d),
+        "by_stiffness": by_stiffness_json(d.screens),
+        "levers_fea": d.levers_fea,
+        "lightest_fea_passing": lightest_fea_passing(d),
+        "conclusion": mass_conclusion(d, stack, aim, ideal_stack),
     }  # fmt: skip
+
+
+def dedicated_json(d: SeaDesign) -> dict[str, Any] | None:
+    """The chosen stiffness's screened spring against its dedicated search's (None: no
+    dedicated search ran)."""
+    ded = next((t for t in d.tries if t.source == SOURCES[2]), None)
+    scr = next((t for t in d.tries if t.source == SOURCES[1] and t.passed), None)
+    if ded is None or scr is None:
+        return None
+    return {"stack_nm_per_deg": ded.stiffness_nm_per_deg,
+            "screened_spring_mass_g": _mass_or_none(scr), "screened_family": _family(scr),
+            "dedicated_spring_mass_g": _mass_or_none(ded), "dedicated_family": _family(ded),
+            "dedicated_passed": ded.passed, "dedicated_fails": _fails(ded) if not ded.passed
+            else [], "kept": d.reported_try.source,
+            "searches": ded.choice.searches}  # fmt: skip
+
+
+def _family(tr: StiffnessTry) -> str | None:
+    return None if tr.choice.row is None else str(tr.choice.row["family"])
+
+
+def binding_json(d: SeaDesign) -> dict[str, Any] | None:
+    """What binds the chosen spring (each criterion's margin) and why no lighter shape of all
+    the searches solved passes at its loads (None: nothing chosen)."""
+    ch = d.chosen_try
+    v = None if ch is None else ch.rejudged
+    if ch is None or v is None:
+        return None
+    shapes = tuple(x for t in d.tries for x in t.choice.shapes)
+    case = ch.final_case or ch.case
+    return {"margins": criterion_margins(v), "binding": binding_criterion(v),
+            "shapes_known": len(shapes),
+            **lighter_failures(case, shapes, search_targets(case), spring_mass_g(ch))}  # fmt: skip
+
+
+def by_stiffness_json(screens: dict[float, Screen]) -> list[dict[str, Any]]:
+    """Per screened stack stiffness: the ideal-bending stack mass and each family's lightest
+    passing stack on the screen (g; None: none passes)."""
+    return [{"stack_nm_per_deg": k, "ideal_stack_mass_g": x.ideal_stack_mass_g,
+             **{f"{f}_stack_mass_g": None if v is None else x.springs * v["mass_g"]
+                for f, v in x.lightest_by_family.items()}}
+            for k, x in sorted(screens.items())]  # fmt: skip
+
+
+def lightest_fea_passing(d: SeaDesign) -> dict[str, Any] | None:
+    """The lightest stack that passed the FEA and the loop: the chosen one or a lever's."""
+    ch = d.chosen_try
+    if ch is None:
+        return None
+    n = d.settings.springs
+    out = {"option": "chosen", "placement": d.settings.placement,
+           "stack_nm_per_deg": ch.stiffness_nm_per_deg, "stack_mass_g": n * spring_mass_g(ch),
+           "family": _family(ch)}  # fmt: skip
+    for name, lev in (d.levers_fea or {}).items():
+        if lev["passed"] and lev["stack_mass_g"] < out["stack_mass_g"]:
+            out = {"option": name, "placement": lev["placement"],
+                   "stack_nm_per_deg": lev["stack_nm_per_deg"],
+                   "stack_mass_g": lev["stack_mass_g"],
+                   "family": lev["spring"]["family"]}  # fmt: skip
+    return out
+
+
+def mass_conclusion(d: SeaDesign, stack: float | None, aim: float, ideal: float) -> str:
+    """One sentence: whether the aim is met, and what the physics and the families say."""
+    best = lightest_fea_passing(d)
+    if stack is None or best is None:
+        return "no spring passes: no stack mass to compare with the aim"
+    lead = (f"the lightest FEA-verified passing stack is {best['stack_mass_g']:.1f} g "
+            f"({best['option']}, {best['family']}, {best['stack_nm_per_deg']:g} Nm/°, "
+            f"{best['placement']}); the aim is {aim:.1f} g")  # fmt: skip
+    if best["stack_mass_g"] <= aim:
+        return lead + ": met"
+    if ideal > aim:
+        return lead + f": the physics forbids it (the ideal-bending bound is {ideal:.1f} g)"
+    return (lead + f": NOT met, though the ideal-bending bound at the chosen stiffness is "
+            f"{ideal:.1f} g; a spring family using at least {100 * ideal / aim:.0f} % of its "
+            f"material's ideal energy capacity (the chosen one uses {100 * ideal / stack:.1f} %)"
+            " would meet it")  # fmt: skip
 
 
 def feasible_stiffness(
@@ -353,6 +447,10 @@ def energy_cost(point: CurvePoint, best: CurvePoint, shares: Sequence[float]) ->
     }
 
 
+#: Where a try's spring came from (``StiffnessTry.source``).
+SOURCES = ("full search", "screened shapes", "dedicated search")
+
+
 def try_stiffness(
     s: SeaDesignSettings, point: CurvePoint, say: Callable[[str], None],
     shapes: tuple[dict[str, Any], ...] | None = None,
@@ -365,15 +463,24 @@ def try_stiffness(
     k = point.stiffness_nm_per_deg
     loads, metrics = _spectra(s, k, n, place)
     case = load_case(s, loads, metrics, k * fac / n, n, place)
-    say(f"stack {k:g} Nm/°: spring {case.target_k_nm_per_deg:.3g} Nm/° at "
+    say(f"stack {k:g} Nm/° ({place}): spring {case.target_k_nm_per_deg:.3g} Nm/° at "
         f"{case.worst_torque_nm:.1f} Nm, at most {case.max_thickness_mm:.3g} mm thick")  # fmt: skip
     if shapes is None:
-        choice = choose_spring(case, s.budget, say)
+        choice, source = choose_spring(case, s.budget, say), SOURCES[0]
     else:
-        choice = choose_from_shapes(case, shapes, s.budget, say)
-    tr = StiffnessTry(point, loads, metrics, case, choice)
-    fin, row = choice.final, choice.row
-    if not choice.passed or fin is None or row is None:
+        choice, source = choose_from_shapes(case, shapes, s.budget, say), SOURCES[1]
+    tr = StiffnessTry(point, loads, metrics, case, choice, source=source)
+    return close_loop(s, tr, say)
+
+
+def close_loop(s: SeaDesignSettings, tr: StiffnessTry, say: Callable[[str], None]) -> StiffnessTry:
+    """Step 4 for a try whose spring passed: the loop with its built stack and the spring
+    judged again on that loop's loads (``tr`` filled in and returned)."""
+    n, place = s.springs, s.placement
+    fac = stiffness_factor(place, default_prosthesis("sea"))
+    k, case = tr.stiffness_nm_per_deg, tr.case
+    fin, row = tr.choice.final, tr.choice.row
+    if not tr.choice.passed or fin is None or row is None:
         fails = "; ".join(fin.failures()) if fin else "no verified design inside the envelope"
         say(f"stack {k:g} Nm/°: no spring meets every criterion ({fails})")
         return tr
@@ -386,6 +493,46 @@ def try_stiffness(
     if not tr.rejudged.meets_all:
         say(f"stack {k:g} Nm/°: in the built loop it fails {'; '.join(tr.rejudged.failures())}")
     return tr
+
+
+def dedicated_try(
+    s: SeaDesignSettings, tr: StiffnessTry, shapes: tuple[dict[str, Any], ...],
+    say: Callable[[str], None],
+) -> StiffnessTry:  # fmt: skip
+    """The try ``tr``'s stiffness again, its spring from a search of its own load case
+    (:func:`~.spring_choice.choose_dedicated`, started from ``shapes``' best there), then the
+    loop with that spring's built stack (the loads of ``tr`` are reused: same seed, same k)."""
+    say(f"stack {tr.stiffness_nm_per_deg:g} Nm/°: a dedicated spring search at its own loads")
+    choice = choose_dedicated(tr.case, shapes, s.budget, say)
+    new = StiffnessTry(tr.point, tr.loads, tr.metrics, tr.case, choice, source=SOURCES[2])
+    return close_loop(s, new, say)
+
+
+def spring_mass_g(tr: StiffnessTry) -> float:
+    """The built mass (g) of a try's spring (inf when it has none)."""
+    return math.inf if tr.choice.row is None else float(tr.choice.row["built_mass_g"])
+
+
+def lighter_passing(a: StiffnessTry, b: StiffnessTry) -> StiffnessTry:
+    """Of two tries, the one to build: the lighter of those that pass (``a`` on a tie, or
+    when neither passes)."""
+    if not b.passed:
+        return a
+    if not a.passed:
+        return b
+    return b if spring_mass_g(b) < spring_mass_g(a) else a
+
+
+def lightest_at(
+    s: SeaDesignSettings, point: CurvePoint, shapes: tuple[dict[str, Any], ...],
+    say: Callable[[str], None],
+) -> tuple[StiffnessTry, StiffnessTry | None]:  # fmt: skip
+    """At ``point``: the screened shapes verified (:func:`try_stiffness`) and, when the budget
+    allows it, the dedicated search at the same loads (None when skipped)."""
+    screened = try_stiffness(s, point, say, shapes)
+    if not s.budget.dedicated:
+        return screened, None
+    return screened, dedicated_try(s, screened, shapes, say)
 
 
 def screen_point(
@@ -457,6 +604,89 @@ def design_bounds(
     return out
 
 
+def fea_levers(
+    d: SeaDesign, shapes: tuple[dict[str, Any], ...], say: Callable[[str], None]
+) -> dict[str, Any]:
+    """The levers with the FEA and the loop, beside the chosen stack: the other placement at
+    the chosen stiffness, and the stiffness whose screen has the lightest passing stack (when
+    another), each the lighter passing of its screened shapes and a dedicated search."""
+    s, ch = d.settings, d.chosen_try
+    if ch is None:
+        raise SeaDesignError("levers: need a chosen stack to compare with")
+    out: dict[str, Any] = {}
+    for place in PLACEMENTS:
+        if place != s.placement:
+            say(f"lever: placement {place} at {ch.stiffness_nm_per_deg:g} Nm/°")
+            sp = replace(s, placement=place)
+            out[f"placement_{place}"] = lever_json(d, sp, *lightest_at(sp, ch.point, shapes, say))
+    k = lightest_screened_k(d.screens)
+    if k is not None and k != ch.stiffness_nm_per_deg:
+        say(f"lever: the screen's lightest passing stack, at {k:g} Nm/°")
+        pt = next(c for c in d.curve if c.stiffness_nm_per_deg == k)
+        out["lightest_screened_stiffness"] = lever_json(d, s, *lightest_at(s, pt, shapes, say))
+    return out
+
+
+def lightest_screened_k(screens: dict[float, Screen]) -> float | None:
+    """The stack stiffness (Nm/°) whose screen has the lightest passing stack (None: none)."""
+    ok = [(x.springs * x.lightest["mass_g"], k) for k, x in screens.items() if x.lightest]
+    return min(ok)[1] if ok else None
+
+
+def walking_tracking(
+    s: SeaDesignSettings, field_test: dict[str, dict[str, float]] | None
+) -> dict[str, Any] | None:
+    """The walking speeds' delay (% cycle) and angle RMS (°) in a loop, and whether they meet
+    the targets (None: no loop ran)."""
+    if field_test is None:
+        return None
+    walk = {f"{v:g}": field_test[f"{v:g}"] for v in s.speeds_mps if v <= s.targets.walking_max_mps}
+    return {
+        "per_speed": {v: {"delay_pct_cycle": m["delay_pct_cycle"],
+                          "angle_rms_error_deg": m["angle_rms_error_deg"]}
+                      for v, m in walk.items()},
+        "meets_targets": all(s.targets.met(m) for m in walk.values()),
+    }  # fmt: skip
+
+
+def lever_json(
+    d: SeaDesign, s: SeaDesignSettings, screened: StiffnessTry, ded: StiffnessTry | None
+) -> dict[str, Any]:
+    """One lever's FEA-verified stack: the kept spring (the lighter passing of the screened
+    and the dedicated one), its mass against the aim, its cost on the curve and the walking
+    tracking in its loop, and both candidates' masses."""
+    best, _ = best_point(d.curve)
+    kept = screened if ded is None else lighter_passing(screened, ded)
+    sp = _spring_json(kept, s.springs, s.envelope) if kept.passed else None
+    stack = None if sp is None else s.springs * sp["mass_g"]
+    aim = 2.0 * d.seed["springs"] * d.seed["spring"]["mass_g"]
+    return {
+        "placement": s.placement, "springs": s.springs,
+        "stack_nm_per_deg": kept.stiffness_nm_per_deg,
+        "built_stack_nm_per_deg": kept.built_k_nm_per_deg,
+        "passed": kept.passed, "source": kept.source, "stack_mass_g": stack,
+        "meets_aim": None if stack is None else bool(stack <= aim),
+        "spring": sp,
+        "energy_cost": energy_cost(kept.point, best, time_shares(s.speeds_mps, s.time_share)),
+        "walking_tracking": walking_tracking(s, kept.field_test),
+        "screened": {"spring_mass_g": _mass_or_none(screened), "passed": screened.passed,
+                     "fails": [] if screened.passed else _fails(screened)},
+        "dedicated": None if ded is None else {
+            "spring_mass_g": _mass_or_none(ded), "passed": ded.passed,
+            "fails": [] if ded.passed else _fails(ded)},
+    }  # fmt: skip
+
+
+def _mass_or_none(tr: StiffnessTry) -> float | None:
+    m = spring_mass_g(tr)
+    return m if math.isfinite(m) else None
+
+
+def _fails(tr: StiffnessTry) -> list[str]:
+    v = tr.rejudged or tr.choice.final
+    return v.failures() if v is not None else ["no verified design inside the envelope"]
+
+
 def run_sea_design(
     s: SeaDesignSettings | None = None, progress: Callable[[str], None] | None = None
 ) -> SeaDesign:
@@ -487,7 +717,13 @@ def run_sea_design(
             tr.screen = screens[tr.stiffness_nm_per_deg]
         tries += more
         chosen = None if idx is None else idx + 1
+    if chosen is not None and tries[chosen].source == SOURCES[1] and s.budget.dedicated:
+        tries.append(dedicated_try(s, tries[chosen], shapes, say))
+        if lighter_passing(tries[chosen], tries[-1]) is tries[-1]:
+            chosen = len(tries) - 1
     ch = None if chosen is None else tries[chosen]
+    if ch is not None:
+        say(f"chosen: {ch.source}, {spring_mass_g(ch):.1f} g per spring")
     if ch is None or ch.field_test is None or ch.final_loads is None:
         say(f"NO spring meets every criterion at any of the {len(tries)} stiffnesses tried")
         field_test, final_loads = tries[0].metrics, tries[0].loads
@@ -497,6 +733,8 @@ def run_sea_design(
     seed = seed_choice(s)
     d = SeaDesign(s, curve, best.stiffness_nm_per_deg, tracking_ok, tries, chosen, field_test,
                   final_loads, seed, {}, 0.0, screens, refined)  # fmt: skip
+    if s.levers_fea and ch is not None:
+        d.levers_fea = fea_levers(d, shapes, say)
     d.mass = mass_report(d)
     d.bounds = design_bounds(s, first, ch)
     d.seconds = time.perf_counter() - t0
@@ -535,6 +773,7 @@ def _try_json(tr: StiffnessTry, best: CurvePoint, s: SeaDesignSettings) -> dict[
     shares = time_shares(s.speeds_mps, s.time_share)
     return {
         "stack_stiffness_nm_per_deg": tr.stiffness_nm_per_deg,
+        "source": tr.source,
         "objective_w": tr.point.objective_w,
         "meets_tracking": tr.point.meets_tracking,
         "energy_cost": energy_cost(tr.point, best, shares),
@@ -583,7 +822,7 @@ def stiffness_search_json(d: SeaDesign) -> dict[str, Any]:
     s = d.settings
     best, _ = best_point(d.curve)
     ch = d.chosen_try
-    tried = [t.stiffness_nm_per_deg for t in d.tries]
+    tried = [t.stiffness_nm_per_deg for t in d.tries if t.source != SOURCES[2]]
     if ch is None:
         n_ok = sum(1 for x in d.screens.values() if x.feasible)
         msg = (f"NO spring meets every criterion at any stack stiffness tried ({len(tried)} with "
@@ -592,7 +831,8 @@ def stiffness_search_json(d: SeaDesign) -> dict[str, Any]:
     else:
         msg = (
             f"a spring passes first at {ch.stiffness_nm_per_deg:g} Nm/° (try {len(tried)}); "
-            f"the energy optimum is {best.stiffness_nm_per_deg:g} Nm/°"
+            f"the energy optimum is {best.stiffness_nm_per_deg:g} Nm/°; the spring built: "
+            f"{ch.source}"
         )
     return {
         "rule": STIFFNESS_RULE,

@@ -5,12 +5,14 @@ checked in 3-D (solid P2 tetrahedra) and judged again on the 3-D stiffness and s
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
 from typing import Any
 
 from anklegait.design.criteria import LoadCase, SpringVerdict, judge, max_mpa_per_nm
-from anklegait.spring.families import HAIRPIN, KNOWN_SPIRAL_START, SPIRAL
+from anklegait.errors import ParameterError
+from anklegait.spring.families import HAIRPIN, KNOWN_SPIRAL_START, SPIRAL, SpringFamily
+from anklegait.spring.material import MARAGING_300
 from anklegait.spring.scaling import Row, plates_per_spring
 from anklegait.spring.search import FeasibilityResult, run_feasibility
 from anklegait.spring.settings import FeasibilitySettings, FeasibilityTargets, SearchBudget
@@ -18,6 +20,10 @@ from anklegait.spring.solve import design_from_dict
 
 #: How many plane-stress picks (lightest first) may go to the 3-D check.
 MAX_3D_TRIES = 3
+#: How many of an earlier search's screened shapes per family start a dedicated search.
+DEDICATED_STARTS = 3
+#: The families a spring search covers.
+FAMILIES = (HAIRPIN, SPIRAL)
 
 
 @dataclass(frozen=True)
@@ -33,6 +39,25 @@ class SpringBudget:
     workers: int | None = 1
     solid_mesh_mm: float = 1.0
     solid_layers: int = 2
+    #: The dedicated search at the chosen stiffness's own load case (:func:`choose_dedicated`):
+    #: Latin-hypercube samples and refinement designs per family, in ``dedicated_rounds``
+    #: rounds around the lightest passing designs; ``dedicated`` False skips it.
+    dedicated: bool = True
+    dedicated_samples: int = 12
+    dedicated_refine: int = 12
+    dedicated_rounds: int = 2
+
+    def __post_init__(self) -> None:
+        for name in ("n_samples", "dedicated_samples", "dedicated_rounds"):
+            if getattr(self, name) < 1:
+                raise ParameterError(
+                    f"SpringBudget.{name}: must be >= 1, got {getattr(self, name)}"
+                )
+        for name in ("n_refine", "n_verify", "dedicated_refine"):
+            if getattr(self, name) < 0:
+                raise ParameterError(
+                    f"SpringBudget.{name}: must be >= 0, got {getattr(self, name)}"
+                )
 
     def search(self, start: tuple[tuple[float, ...], ...]) -> SearchBudget:
         """The :class:`SearchBudget` of one family's search."""
@@ -42,6 +67,12 @@ class SpringBudget:
             seed=self.seed, mesh_mm=self.mesh_mm, verify_mesh_mm=self.verify_mesh_mm,
             backend=backend, workers=self.workers, start_units=start,
         )  # fmt: skip
+
+    def dedicated_search(self, start: tuple[tuple[float, ...], ...]) -> SearchBudget:
+        """The :class:`SearchBudget` of one family's dedicated search (lightest-first)."""
+        return replace(self.search(start), n_samples=self.dedicated_samples,
+                       n_refine=self.dedicated_refine, refine_parents="lightest",
+                       refine_rounds=self.dedicated_rounds)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -84,6 +115,17 @@ def search_targets(case: LoadCase) -> FeasibilityTargets:
         max_plate_mm=e.max_plate_mm, min_thickness_mm=e.min_plate_mm,
         max_spring_thickness_mm=max(case.max_thickness_mm, e.min_plate_mm, e.plate_step_mm),
     )  # fmt: skip
+
+
+def lightest_targets(case: LoadCase) -> FeasibilityTargets:
+    """:func:`search_targets` with the case's own allowed peak stress at the worst torque (the
+    least of c_max·T, yield / 1.5 and the 0-to-peak Goodman allowable): the search's
+    ``meets_all``, its refinement parents and its verification picks then follow the flow's
+    verdict, so the lightest design it finds is the lightest that meets every criterion."""
+    t = search_targets(case)
+    allowed = min(t.allowable_mpa, max_mpa_per_nm(case) * case.worst_torque_nm)
+    y = MARAGING_300.yield_mpa
+    return replace(t, max_stress_fraction=allowed / y, min_safety_factor=y / allowed)
 
 
 def judge_row(case: LoadCase, row: Row, torque_nm: float) -> SpringVerdict:
@@ -134,6 +176,52 @@ def choose_spring(
     summary = {r.family: _summary(r, case) for r in results}
     shapes = tuple(d for r in results for d in r.designs)
     return pick_verified(case, rows, summary, shapes, b, say)
+
+
+def start_units(
+    case: LoadCase, shapes: Sequence[Row], per_family: int = DEDICATED_STARTS
+) -> dict[str, tuple[tuple[float, ...], ...]]:
+    """Per family, the unit-cube points of ``shapes`` (an earlier search's) that the screen
+    rates best at ``case``: those that pass, lightest first, then the closest inside the
+    envelope (at most ``per_family`` each; shapes without a ``unit`` are left out)."""
+    from anklegait.design.screen import judge_scaled, rescaled, screen_margin
+
+    judged = [(r, judge_scaled(case, r)) for r in rescaled(shapes, search_targets(case))
+              if "unit" in r]  # fmt: skip
+    ok = sorted((x for x in judged if x[1].meets_all), key=lambda x: x[0]["built_mass_g"])
+    rest = sorted((x for x in judged if x[1].meets_envelope and not x[1].meets_all),
+                  key=lambda x: -screen_margin(x[1]))  # fmt: skip
+    out: dict[str, list[tuple[float, ...]]] = {}
+    for r, _ in [*ok, *rest]:
+        picked = out.setdefault(r["family"], [])
+        if len(picked) < per_family:
+            picked.append(tuple(float(u) for u in r["unit"]))
+    return {k: tuple(v) for k, v in out.items()}
+
+
+def choose_dedicated(
+    case: LoadCase, shapes: Sequence[Row], b: SpringBudget,
+    say: Callable[[str], None] = lambda _m: None,
+    families: Sequence[SpringFamily] = FAMILIES,
+) -> SpringChoice:  # fmt: skip
+    """A spring search of ``families`` for ``case`` itself (:func:`lightest_targets`,
+    refinement around the lightest passing designs), started from the shapes of ``shapes``
+    the screen rates best there (so it evaluates the screened spring again) and, for the
+    spiral, its known design; judged and 3-D checked as :func:`choose_spring`."""
+    t = lightest_targets(case)
+    starts = start_units(case, shapes)
+    results = []
+    for fam in families:
+        start = starts.get(fam.name, ()) + ((KNOWN_SPIRAL_START,) if fam is SPIRAL else ())
+        say(f"dedicated search: {fam.name} ({len(start)} starts + {b.dedicated_samples} + "
+            f"{b.dedicated_refine} designs, lightest first)")  # fmt: skip
+        fs = FeasibilitySettings(family=fam, targets=t, budget=b.dedicated_search(start))
+        results.append(run_feasibility(fs, progress=say))
+    rows = [v for r in results for v in r.verification if "failed" not in v]
+    summary = {r.family: {**_summary(r, case), "starts": len(starts.get(r.family, ())),
+                          "allowed_peak_mpa": t.allowable_mpa}
+               for r in results}  # fmt: skip
+    return pick_verified(case, rows, summary, tuple(d for r in results for d in r.designs), b, say)
 
 
 def pick_verified(

@@ -29,7 +29,7 @@ from anklegait.parallel import parallel_map
 from anklegait.spring.criteria import fatigue_check, ideal_bending_mass_g, stored_energy_nmm
 from anklegait.spring.families import SpringFamily, lerp
 from anklegait.spring.material import MARAGING_300, Material
-from anklegait.spring.params import SEED_TABLE3
+from anklegait.spring.params import SEED_TABLE3, InvalidSpringError
 from anklegait.spring.scaling import Row, at_target
 from anklegait.spring.settings import FeasibilitySettings, FeasibilityTargets
 from anklegait.spring.solve import DEFAULT_MESH_MM, Design, design_from_dict, evaluate_job
@@ -50,6 +50,12 @@ RESULT_KEYS = (
     "chosen",
     "seconds",
 )
+
+
+#: The refinement's first step (unit cube) and how many of the lightest passing designs it
+#: steps from with ``refine_parents="lightest"``.
+REFINE_SIGMA = 0.08
+LIGHTEST_PARENTS = 3
 
 
 # ------------------------------------------------------------------------------ results
@@ -309,18 +315,29 @@ class _Search:
         (not thinner than ``min_thickness_mm``, not thicker than ``max_spring_thickness_mm``)."""
         return [i for i, r in enumerate(self.rows) if r["thickness_ok"]]
 
-    def refine(self) -> np.ndarray:
-        """Seeded Gaussian steps (σ 0.08 in the unit cube) around the Pareto designs."""
-        rng = np.random.default_rng(self.s.budget.seed + 1)
+    def parents(self) -> list[np.ndarray]:
+        """The units the refinement steps from (:attr:`SearchBudget.refine_parents`)."""
         ok = self.usable()
+        if self.s.budget.refine_parents == "lightest":
+            passing = sorted((i for i in ok if self.rows[i]["meets_all"]),
+                             key=lambda i: self.rows[i]["built_mass_g"])  # fmt: skip
+            if passing:
+                return [self.units[i] for i in passing[:LIGHTEST_PARENTS]]
         fronts = pareto_front([self.rows[i] for i in ok], "mass_g")
         fronts += pareto_front([self.rows[i] for i in ok], "outer_diameter_mm")
-        parents = [self.units[ok[i]] for i in dict.fromkeys(fronts)] or self.units[:1]
-        picks = [parents[i % len(parents)] for i in range(self.s.budget.n_refine)]
+        return [self.units[ok[i]] for i in dict.fromkeys(fronts)] or self.units[:1]
+
+    def refine(self, n: int | None = None, round_index: int = 0) -> np.ndarray:
+        """``n`` (default ``n_refine``) seeded Gaussian steps (σ 0.08 / 2^round in the unit
+        cube) around :meth:`parents`."""
+        rng = np.random.default_rng(self.s.budget.seed + 1 + round_index)
+        parents = self.parents()
+        n = self.s.budget.n_refine if n is None else n
+        picks = [parents[i % len(parents)] for i in range(n)] if parents else []
         width = len(self.s.dimensions) + 1
         if not picks:
             return np.empty((0, width))
-        steps = rng.normal(0.0, 0.08, size=(len(picks), width))
+        steps = rng.normal(0.0, REFINE_SIGMA / 2.0**round_index, size=(len(picks), width))
         return np.clip(np.asarray(picks) + steps, 0.0, 1.0)
 
     def counts(self, usable: int) -> SearchCounts:
@@ -435,6 +452,14 @@ def rescreen(rows: Sequence[Row], family: str, targets: FeasibilityTargets) -> R
     )
 
 
+def refine_sizes(n_refine: int, rounds: int) -> list[int]:
+    """``n_refine`` designs shared by ``rounds`` refinement rounds (the first take the rest)."""
+    if rounds < 1:
+        raise InvalidSpringError(f"SearchBudget.refine_rounds: must be >= 1, got {rounds}")
+    q, r = divmod(n_refine, rounds)
+    return [q + (1 if i < r else 0) for i in range(rounds)]
+
+
 def run_feasibility(
     s: FeasibilitySettings | None = None, progress: Callable[[str], None] | None = None
 ) -> FeasibilityResult:
@@ -448,8 +473,9 @@ def run_feasibility(
         units = np.vstack([np.asarray(s.budget.start_units, dtype=float), units])
     search.run(units, "lhs")
     t_lhs = time.perf_counter() - t0
-    if s.budget.n_refine and search.rows:
-        search.run(search.refine(), "refine")
+    for i, n in enumerate(refine_sizes(s.budget.n_refine, s.budget.refine_rounds)):
+        if n and search.rows:
+            search.run(search.refine(n, i), "refine")
     t_refine = time.perf_counter() - t0 - t_lhs
     rows = [search.rows[i] for i in search.usable()]
     best = best_designs(rows)

@@ -21,6 +21,9 @@ from anklegait.spring.families import FAMILIES, HAIRPIN, SpringFamily, get_famil
 from anklegait.spring.params import InvalidSpringError
 from anklegait.spring.solve import DEFAULT_TORQUE_NM
 
+#: Where a search's refinement may step from (:attr:`SearchBudget.refine_parents`).
+REFINE_PARENTS = ("pareto", "lightest")
+
 
 def _require(ok: bool, where: str, what: str, value: object) -> None:
     if not ok:
@@ -125,9 +128,22 @@ class SearchBudget:
     #: Extra unit-cube points (with the thickness coordinate) evaluated beside the LHS ones,
     #: e.g. a design an earlier, larger search found (``designs[i]["unit"]``).
     start_units: tuple[tuple[float, ...], ...] = ()
+    #: Where the refinement steps from: ``"pareto"`` (the stress-mass and stress-diameter
+    #: fronts) or ``"lightest"`` (the lightest designs meeting every criterion, the fronts when
+    #: none does), in ``refine_rounds`` rounds of ``n_refine / refine_rounds`` designs, each
+    #: around the best so far with half the previous step.
+    refine_parents: str = "pareto"
+    refine_rounds: int = 1
 
     def __post_init__(self) -> None:
         where = "SearchBudget."
+        _require(
+            self.refine_parents in REFINE_PARENTS,
+            where + "refine_parents",
+            f"one of {REFINE_PARENTS}",
+            self.refine_parents,
+        )
+        _require(self.refine_rounds >= 1, where + "refine_rounds", ">= 1", self.refine_rounds)
         _require(self.n_samples >= 1, where + "n_samples", ">= 1", self.n_samples)
         for name in ("n_refine", "n_verify"):
             _require(getattr(self, name) >= 0, where + name, ">= 0", getattr(self, name))

@@ -110,8 +110,21 @@ def mass_text(j: Mapping[str, Any]) -> str:
         f"(stored energy {m['ideal_stored_energy_at_worst_j']:.2f} J per spring at the worst "
         f"torque, peak stress {m['ideal_allowed_peak_mpa']:.0f} MPa allowed); the aim is ≤ 2 × "
         f"the seed's stack = {m['aim_stack_mass_g']:.1f} g (seed spring "
-        f"{m['seed_spring_mass_g']:.2f} g in our model): {verdict}.{tail}"
+        f"{m['seed_spring_mass_g']:.2f} g in our model): {verdict}.{tail}{_dedicated_text(m)}"
+        + (f" Conclusion: {m['conclusion']}." if m.get("conclusion") else "")
     )
+
+
+def _dedicated_text(m: Mapping[str, Any]) -> str:
+    """The screened spring against the dedicated search's at the chosen stiffness."""
+    d = m.get("dedicated_search")
+    if not d:
+        return ""
+    ded = d["dedicated_spring_mass_g"]
+    got = f"{ded:.1f} g ({d['dedicated_family']})" if d["dedicated_passed"] else "no pass"
+    return (f" At {d['stack_nm_per_deg']:g} Nm/° the screened spring is "
+            f"{d['screened_spring_mass_g']:.1f} g ({d['screened_family']}), the dedicated "
+            f"search's {got}; built: the spring from the {d['kept']}.")  # fmt: skip
 
 
 SCREEN_HEADERS = ["stack (Nm/°)", "spring target (Nm/°)", "worst T/spring (Nm)",
