@@ -15,12 +15,20 @@ strict folds: ``... SYN REAL OUT.json --folds FOLDS`` with FOLDS from ``personal
 folds REAL FOLDS`` (the 5 strict fold models; each fold's filter fitted on its own training
 data, the cohort re-made from the fold's re-fitted template, SYN unused; every held-out person
 pooled; about 5 min).
+
+``--rules NAME,...`` replaces the jitter-scale x floor grid by rule variants of the default
+filter (:data:`RULES`: which outputs clip a rejected estimate, gain floors, a per-output
+test-jitter factor); ``current`` is the filter as shipped. Each variant runs with the module
+constants of ``runtime.filter`` it names patched (``with_rule``), so the runtime's own
+replay applies it.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -32,6 +40,7 @@ from anklegait.evaluation.metrics import compute_metrics
 from anklegait.evaluation.strict.folds import fold_cohort
 from anklegait.models.estimator import NetworkEstimator
 from anklegait.models.networks import default_config
+from anklegait.runtime import filter as post_filter
 from anklegait.runtime.filter import MIN_GAIN, FilterParams
 from anklegait.runtime.inject import Injection
 from anklegait.runtime.replay import fit_filter_params, replay
@@ -40,6 +49,104 @@ from anklegait.runtime.spec import RuntimeModel
 HELD = "subject02,subject08,2014004,2014025,2015032"
 OUTS = ("phase_pct", "speed_mps", "ankle_angle_deg", "ankle_velocity_dps")
 FAULTS = ("", "noise", "spikes", "drops")
+
+
+SPEED, ANGLE, VEL = "speed_mps", "ankle_angle_deg", "ankle_velocity_dps"
+INF = float("inf")
+
+#: Rule variants of the default filter: ``clip`` (outputs clipping a rejected estimate),
+#: ``min_gain`` (floors), ``horizon_s`` (how long a coasting angle extrapolates), ``jump``
+#: (per-output factor on the test's jitter ``jump_sd``), ``level_only``, ``reseed`` (module
+#: constants of ``runtime.filter``).
+RULES: dict[str, dict[str, Any]] = {
+    "current": {},
+    "clip none": {"clip": ()},
+    "clip speed": {"clip": (SPEED,)},
+    "clip speed+vel": {"clip": (SPEED, VEL)},
+    "clip angle+vel": {"clip": (ANGLE, VEL)},
+    "clip vel": {"clip": (VEL,)},
+    "speed jitter x2": {"jump": (1, 2, 1, 1)},
+    "speed jitter x3": {"jump": (1, 3, 1, 1)},
+    "speed jitter x2.5": {"jump": (1, 2.5, 1, 1)},
+    "speed jitter x2 hold speed": {"jump": (1, 2, 1, 1), "clip": (ANGLE, VEL)},
+    "no angle reseed": {"reseed": (VEL,)},
+    "no reseed": {"reseed": ()},
+    "horizon 0": {"horizon_s": 0.0},
+    "horizon 0.01": {"horizon_s": 0.01},
+    "horizon 0.02": {"horizon_s": 0.02},
+    "gap accept speed": {"gap_accept": (SPEED,)},
+    "gap accept speed h0": {"gap_accept": (SPEED,), "horizon_s": 0.0},
+    "gap accept all h0": {"gap_accept": (SPEED, ANGLE, VEL), "horizon_s": 0.0},
+    "speed x2.5 h0": {"jump": (1, 2.5, 1, 1), "horizon_s": 0.0},
+    "phase floor 0.6": {"min_gain": (0.6, *MIN_GAIN[1:])},
+    "phase net rate": {"phase_net_rate": True},
+    "phase net rate floor 0.2": {"phase_net_rate": True, "min_gain": (0.2, *MIN_GAIN[1:])},
+    "phase net rate floor 0.1": {"phase_net_rate": True, "min_gain": (0.1, *MIN_GAIN[1:])},
+    "speed level test": {"level_test": (SPEED,)},
+    "speed level test x2": {"level_test": (SPEED,), "jump": (1, 2, 1, 1)},
+    "speed clip at level": {"clip_at_level": (SPEED,)},
+    "speed clip at level w2": {"clip_at_level": (SPEED,), "clip_width": (1, 2, 1, 1)},
+    "speed clip at level w1.5": {"clip_at_level": (SPEED,), "clip_width": (1, 1.5, 1, 1)},
+    "speed clip at level w2 hold 4": {
+        "clip_at_level": (SPEED,),
+        "clip_width": (1, 2, 1, 1),
+        "clip_hold": (INF, 4, INF, INF),
+    },
+    "speed clip at level w2 hold 6": {
+        "clip_at_level": (SPEED,),
+        "clip_width": (1, 2, 1, 1),
+        "clip_hold": (INF, 6, INF, INF),
+    },
+    "speed clip at level w2.5": {"clip_at_level": (SPEED,), "clip_width": (1, 2.5, 1, 1)},
+    "speed clip at level w3": {"clip_at_level": (SPEED,), "clip_width": (1, 3, 1, 1)},
+    "speed clip at level rel 2.5": {"clip_at_level": (SPEED,), "clip_rel": (INF, 2.5, INF, INF)},
+    "speed clip at level rel 1.5": {"clip_at_level": (SPEED,), "clip_rel": (INF, 1.5, INF, INF)},
+    "speed clip at level rel 1.2": {"clip_at_level": (SPEED,), "clip_rel": (INF, 1.2, INF, INF)},
+    "speed clip at level rel 1": {"clip_at_level": (SPEED,), "clip_rel": (INF, 1.0, INF, INF)},
+    "speed clip w2": {"clip_width": (1, 2, 1, 1)},
+    "phase floor 0.4": {"min_gain": (0.4, *MIN_GAIN[1:])},
+    "phase floor 0.45": {"min_gain": (0.45, *MIN_GAIN[1:])},
+    "phase floor 0.5": {"min_gain": (0.5, *MIN_GAIN[1:])},
+}
+
+
+@contextmanager
+def with_rule(spec: dict[str, Any]) -> Iterator[Callable[[FilterParams], FilterParams]]:
+    """Patch ``runtime.filter``'s rule constants for ``spec``; yields the params' transform."""
+    names = {
+        "clip": "CLIP_REJECTED",
+        "level_only": "LEVEL_ONLY",
+        "reseed": "GAP_RESEED",
+        "gap_accept": "GAP_ACCEPT",
+        "phase_net_rate": "PHASE_NET_RATE",
+        "level_test": "LEVEL_TEST",
+        "clip_at_level": "CLIP_AT_LEVEL",
+        "clip_width": "CLIP_WIDTH",
+        "clip_hold": "CLIP_HOLD",
+        "clip_rel": "CLIP_REL",
+    }
+    saved = {n: getattr(post_filter, n) for n in names.values()}
+    for key, name in names.items():
+        if key in spec:
+            value = spec[key]
+            setattr(post_filter, name, value if isinstance(value, bool) else tuple(value))
+
+    def transform(p: FilterParams) -> FilterParams:
+        if "min_gain" in spec:
+            p = replace(p, min_gain=tuple(spec["min_gain"]))
+        if "horizon_s" in spec:
+            p = replace(p, horizon_s=float(spec["horizon_s"]))
+        if "jump" in spec:
+            p = replace(
+                p, jump_sd=tuple(f * v for f, v in zip(spec["jump"], p.jump_sd, strict=True))
+            )
+        return p
+
+    try:
+        yield transform
+    finally:
+        for name, value in saved.items():
+            setattr(post_filter, name, value)
 
 
 def _variants(base: FilterParams) -> dict[str, FilterParams]:
@@ -79,22 +186,34 @@ def _pooled(
         preds.append(res.pred)
         rejected, steps = rejected + res.rejected_samples, steps + res.n_steps
     m = compute_metrics(pd.concat(truth, ignore_index=True), pd.concat(preds, ignore_index=True))
-    row: dict[str, Any] = {k: round(float(m["rmse"][k]), 4) for k in OUTS}
+    row: dict[str, Any] = {k: round(float(m["rmse"][k]), 6) for k in OUTS}
     row["rejected_pct"] = round(100 * rejected / max(1, steps), 3)
     return row
 
 
 def _rows(
-    parts: list[tuple[RuntimeModel, Dataset, Dataset]], seed: int
+    parts: list[tuple[RuntimeModel, Dataset, Dataset]], seed: int, rules: list[str] | None = None
 ) -> dict[str, dict[str, Any]]:
-    """Every variant and fault, each part's filter fitted on its own training data."""
-    fits = [_variants(fit_filter_params(rm, train, jitter_scale=1.0)) for rm, train, _ in parts]
+    """Every variant and fault, each part's filter fitted on its own training data (the
+    grid of :func:`_variants`, or the named :data:`RULES` on the default fit)."""
+    if rules:
+        fits = [fit_filter_params(rm, train) for rm, train, _ in parts]
+    else:
+        grids = [
+            _variants(fit_filter_params(rm, train, jitter_scale=1.0)) for rm, train, _ in parts
+        ]
     rows: dict[str, dict[str, Any]] = {}
     for fault in FAULTS:
         tag = fault or "clean"
         rows[f"{tag} | no post-filter"] = _pooled(parts, lambda i: False, fault, seed)
-        for name in fits[0]:
-            rows[f"{tag} | {name}"] = _pooled(parts, lambda i, n=name: fits[i][n], fault, seed)
+        if not rules:
+            for name in grids[0]:
+                rows[f"{tag} | {name}"] = _pooled(parts, lambda i, n=name: grids[i][n], fault, seed)
+            continue
+        for name in rules:
+            with with_rule(RULES[name]) as tr:
+                rows[f"{tag} | {name}"] = _pooled(parts, lambda i, t=tr: t(fits[i]), fault, seed)
+        print(json.dumps({k: v for k, v in rows.items() if k.startswith(tag)}), flush=True)
     return rows
 
 
@@ -107,17 +226,24 @@ def main() -> None:
     ap.add_argument("--held", default=HELD)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--folds", type=Path, default=None)
+    ap.add_argument("--rules", default="", help=f"comma-separated names of {sorted(RULES)}")
     a = ap.parse_args()
+    rules = [r for r in a.rules.split(",") if r]
+    unknown = [r for r in rules if r not in RULES]
+    if unknown:
+        ap.error(f"--rules: unknown {unknown}; known: {sorted(RULES)}")
     real = read_dataset(a.real)
     if a.folds is not None:
-        rows = _rows(_fold_parts(real, a.folds), a.seed)
+        rows = _rows(_fold_parts(real, a.folds), a.seed, rules)
         _print_and_write(rows, a.out, {"folds": str(a.folds)})
         return
     held = real.frame["subject"].astype(str).isin(a.held.split(","))
     train = Dataset.concat([read_dataset(a.syn), real.select(~held)])
     est = NetworkEstimator(config=default_config(), seed=a.seed).fit(train)
     parts = [(RuntimeModel.from_estimator(est), train, real.select(held))]
-    _print_and_write(_rows(parts, a.seed), a.out, {"held_out": a.held.split(","), "seed": a.seed})
+    _print_and_write(
+        _rows(parts, a.seed, rules), a.out, {"held_out": a.held.split(","), "seed": a.seed}
+    )
 
 
 def _print_and_write(rows: dict[str, dict[str, Any]], out: Path, meta: dict[str, Any]) -> None:

@@ -1,7 +1,7 @@
 """The research screens (``experiments/``) still run against today's public API.
 
 They train many networks for minutes to hours, so the suite does not run them: each
-screen's ``--help`` must parse (its imports and option definitions), there are nine, none
+screen's ``--help`` must parse (its imports and option definitions), there are twelve, none
 imports a private name of the package, and their argument helpers read the specs as the
 commands in ``experiments/README.md`` write them.
 """
@@ -58,8 +58,8 @@ def _private_imports(path: Path) -> list[str]:
     return bad
 
 
-def test_there_are_eleven_screens_and_a_readme() -> None:
-    assert len(SCREENS) == 11, [p.name for p in SCREENS]
+def test_there_are_twelve_screens_and_a_readme() -> None:
+    assert len(SCREENS) == 12, [p.name for p in SCREENS]
     readme = (EXPERIMENTS / "README.md").read_text()
     for screen in SCREENS:
         assert f"experiments/{screen.name}" in readme, screen.name

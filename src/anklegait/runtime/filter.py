@@ -103,6 +103,34 @@ GAP_SAMPLES = 1.5
 #: the gap is far beyond the tracker's uncertainty of one interval.
 GAP_RESEED: tuple[str, ...] = ("ankle_angle_deg", "ankle_velocity_dps")
 
+#: Outputs whose first estimate after a gap is accepted untested (it becomes the reference).
+GAP_ACCEPT: tuple[str, ...] = ()
+
+#: Outputs tested (and clipped) against their tracker's level instead of the last accepted
+#: estimate.
+LEVEL_TEST: tuple[str, ...] = ()
+
+#: Outputs whose rejected estimate is clipped around their tracker's level (the band's
+#: width as the test's) instead of around the last accepted estimate.
+CLIP_AT_LEVEL: tuple[str, ...] = ()
+
+#: Factor on the clipping band's width per output.
+CLIP_WIDTH: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0)
+
+#: Per output: a rejected estimate further than this many band widths from the clipping
+#: centre is ignored (the tracker holds) instead of clipped (a redescending influence).
+CLIP_HOLD: tuple[float, ...] = (math.inf, math.inf, math.inf, math.inf)
+
+#: Per output: the clipping band also scales by ``max(1, |level| / CLIP_REL[k])``.
+CLIP_REL: tuple[float, ...] = (math.inf, math.inf, math.inf, math.inf)
+
+#: Whether the phase tracker predicts with the network's phase rate (when it has one).
+PHASE_NET_RATE = False
+
+#: Outputs whose rejected estimate is clipped to the test's band and taken by the tracker;
+#: the others (and always the phase) ignore a rejected estimate: the tracker coasts.
+CLIP_REJECTED: tuple[str, ...] = ("speed_mps", "ankle_angle_deg", "ankle_velocity_dps")
+
 
 class FilterParamsError(AnkleGaitError):
     """Invalid post-filter parameters (the message names the field)."""
@@ -309,6 +337,12 @@ class PostFilter:
         #: ``GAP_SAMPLES`` intervals from the last one).
         self.reseed = frozenset(OUTPUTS.index(c) for c in GAP_RESEED)
         self._gap_s = GAP_SAMPLES / self.rate_hz
+        #: Outputs whose rejected estimate is clipped to the band (:data:`CLIP_REJECTED`).
+        self.clip = frozenset(OUTPUTS.index(c) for c in CLIP_REJECTED if c != OUTPUTS[0])
+        self.gap_accept = frozenset(OUTPUTS.index(c) for c in GAP_ACCEPT)
+        self.level_test = frozenset(OUTPUTS.index(c) for c in LEVEL_TEST)
+        self.clip_level = frozenset(OUTPUTS.index(c) for c in CLIP_AT_LEVEL) | self.level_test
+        self.clip_width = CLIP_WIDTH
         self.value = np.zeros(N_OUT)
         self.reset()
 
@@ -371,10 +405,13 @@ class PostFilter:
     def _clipped(self, k: int, t: float, z: float) -> float:
         """A rejected estimate of a non-phase output clipped to the test's band around the
         reference (NaN for the phase, a non-finite estimate or a tracker not started)."""
-        if k == 0 or not math.isfinite(z) or math.isnan(self._x[k]):
+        if k not in self.clip or not math.isfinite(z) or math.isnan(self._x[k]):
             return math.nan
-        ref = self._ref[k]
+        ref = self._x[k] if k in self.clip_level else self._ref[k]
         band = self._lip[k] * (t - self._t_ref[k]) + self._z * self._sd[k]
+        if abs(z - ref) > CLIP_HOLD[k] * band:
+            return math.nan
+        band *= self.clip_width[k] * max(1.0, abs(self._x[k]) / CLIP_REL[k])
         return ref - band if z < ref - band else ref + band if z > ref + band else z
 
     def coast(self, time_s: float) -> NDArray[np.float64]:
@@ -393,7 +430,9 @@ class PostFilter:
         age = t - self._t_ref[k]
         if age > self.params.reacquire_s + 1e-9:  # stamps at 100 Hz tie at 0.25 s
             return True  # re-acquire: a real change is never locked out
-        d = z - ref
+        if k in self.gap_accept and t - self._t[k] > self._gap_s:
+            return True
+        d = z - (self._x[k] if k in self.level_test and not math.isnan(self._x[k]) else ref)
         if k == 0:
             d = (d + 50.0) % 100.0 - 50.0
         excess = abs(d) - self._lip[k] * age
@@ -414,6 +453,8 @@ class PostFilter:
         g, h = self._gains[k]
         if k in self.level_only:
             h = 0.0
+        if k == 0 and PHASE_NET_RATE and math.isfinite(rate0):
+            self._v[0], h = rate0, 0.0
         pred = self._x[k] + self._v[k] * dt
         r = z - pred
         if k == 0:
