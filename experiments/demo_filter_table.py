@@ -7,10 +7,13 @@ recordings imported from ``OPENSIM`` (seed 0), three real subjects held out by s
 (``demo.runtime.held_out``), the quick network (``demo.runtime.QUICK``: the default
 architecture, 3 epochs) trained on the rest, the filter fitted on the same training data;
 the table is :func:`anklegait.runtime.effect.filter_effect` (clean and the demo's
-``CONDITIONS``). The trained model, its filter fit and the split are cached in ``CACHE``
-(``runtime_model.npz``, ``filter.json``), so after the first run (the cohort, the import and
-the training: about 2 minutes) a run costs the import (about 10 s) and the replays (10 per
-variant, a few seconds each).
+``CONDITIONS``); RMSE only, no delays. Its network is not bit-identical to the whole demo's
+(the stages before it change the training's state: unfiltered clean phase 2.198 against
+2.204 %). The trained model and its filter fit are cached in ``CACHE``
+(``runtime_model.npz``, ``filter.json``; the fields the fit does not set, ``min_gain`` and
+``horizon_s``, are today's defaults at each run, as a fresh fit's), so after the first run
+(the cohort, the import and the training: about 2 minutes) a run costs the import (about
+10 s) and the replays (10 per variant, a few seconds each).
 
 ``--rules NAME,...``: variants from ``filter_jitter_screen.RULES`` (``current``: as
 shipped); ``--conditions noise+nans,spikes,...``: other fault sets than the demo's. Run:
@@ -23,6 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -66,7 +70,9 @@ def _prepare(opensim: Path, cache: Path, seed: int) -> tuple[RuntimeModel, Filte
         (cache / "filter.json").write_text(json.dumps(params.to_dict()))
     model = RuntimeModel.load(cache / "runtime_model.npz")
     params = FilterParams.from_dict(json.loads((cache / "filter.json").read_text()))
-    return model, params, test
+    # the fields the fit does not set are today's defaults, as a fresh fit's would be
+    defaults = FilterParams(params.lipschitz, params.jump_sd, params.noise_sd, params.process_sd)
+    return model, replace(params, min_gain=defaults.min_gain, horizon_s=defaults.horizon_s), test
 
 
 def main() -> None:

@@ -55,58 +55,34 @@ SPEED, ANGLE, VEL = "speed_mps", "ankle_angle_deg", "ankle_velocity_dps"
 INF = float("inf")
 
 #: Rule variants of the default filter: ``clip`` (outputs clipping a rejected estimate),
-#: ``min_gain`` (floors), ``horizon_s`` (how long a coasting angle extrapolates), ``jump``
-#: (per-output factor on the test's jitter ``jump_sd``), ``level_only``, ``reseed`` (module
-#: constants of ``runtime.filter``).
+#: ``clip_at_level`` (outputs clipped around their level with a band relative above a
+#: reference: ``runtime.filter.CLIP_AT_LEVEL``), ``level_only``, ``reseed`` (module
+#: constants of ``runtime.filter``), ``min_gain`` (floors), ``horizon_s`` (how long a
+#: coasting angle extrapolates), ``jump`` (per-output factor on the test's jitter
+#: ``jump_sd``). The rules screened on 2026-12-22 with hooks the filter no longer has (the
+#: phase tracker's own rate, a gap accepting the next speed, the speed tested against its
+#: level, a clipping width factor, a hold beyond R bands) run at commit ca64772.
 RULES: dict[str, dict[str, Any]] = {
     "current": {},
     "clip none": {"clip": ()},
     "clip speed": {"clip": (SPEED,)},
     "clip speed+vel": {"clip": (SPEED, VEL)},
     "clip angle+vel": {"clip": (ANGLE, VEL)},
-    "clip vel": {"clip": (VEL,)},
     "speed jitter x2": {"jump": (1, 2, 1, 1)},
-    "speed jitter x3": {"jump": (1, 3, 1, 1)},
     "speed jitter x2.5": {"jump": (1, 2.5, 1, 1)},
-    "speed jitter x2 hold speed": {"jump": (1, 2, 1, 1), "clip": (ANGLE, VEL)},
+    "speed jitter x3": {"jump": (1, 3, 1, 1)},
+    "speed clip at reference": {"clip_at_level": {}},
+    "speed clip at level": {"clip_at_level": {SPEED: INF}},
+    "speed clip at level rel 1": {"clip_at_level": {SPEED: 1.0}},
+    "speed clip at level rel 1.2": {"clip_at_level": {SPEED: 1.2}},
+    "speed clip at level rel 2.5": {"clip_at_level": {SPEED: 2.5}},
     "no angle reseed": {"reseed": (VEL,)},
-    "no reseed": {"reseed": ()},
     "horizon 0": {"horizon_s": 0.0},
     "horizon 0.01": {"horizon_s": 0.01},
-    "horizon 0.02": {"horizon_s": 0.02},
-    "gap accept speed": {"gap_accept": (SPEED,)},
-    "gap accept speed h0": {"gap_accept": (SPEED,), "horizon_s": 0.0},
-    "gap accept all h0": {"gap_accept": (SPEED, ANGLE, VEL), "horizon_s": 0.0},
-    "speed x2.5 h0": {"jump": (1, 2.5, 1, 1), "horizon_s": 0.0},
-    "phase floor 0.6": {"min_gain": (0.6, *MIN_GAIN[1:])},
-    "phase net rate": {"phase_net_rate": True},
-    "phase net rate floor 0.2": {"phase_net_rate": True, "min_gain": (0.2, *MIN_GAIN[1:])},
-    "phase net rate floor 0.1": {"phase_net_rate": True, "min_gain": (0.1, *MIN_GAIN[1:])},
-    "speed level test": {"level_test": (SPEED,)},
-    "speed level test x2": {"level_test": (SPEED,), "jump": (1, 2, 1, 1)},
-    "speed clip at level": {"clip_at_level": (SPEED,)},
-    "speed clip at level w2": {"clip_at_level": (SPEED,), "clip_width": (1, 2, 1, 1)},
-    "speed clip at level w1.5": {"clip_at_level": (SPEED,), "clip_width": (1, 1.5, 1, 1)},
-    "speed clip at level w2 hold 4": {
-        "clip_at_level": (SPEED,),
-        "clip_width": (1, 2, 1, 1),
-        "clip_hold": (INF, 4, INF, INF),
-    },
-    "speed clip at level w2 hold 6": {
-        "clip_at_level": (SPEED,),
-        "clip_width": (1, 2, 1, 1),
-        "clip_hold": (INF, 6, INF, INF),
-    },
-    "speed clip at level w2.5": {"clip_at_level": (SPEED,), "clip_width": (1, 2.5, 1, 1)},
-    "speed clip at level w3": {"clip_at_level": (SPEED,), "clip_width": (1, 3, 1, 1)},
-    "speed clip at level rel 2.5": {"clip_at_level": (SPEED,), "clip_rel": (INF, 2.5, INF, INF)},
-    "speed clip at level rel 1.5": {"clip_at_level": (SPEED,), "clip_rel": (INF, 1.5, INF, INF)},
-    "speed clip at level rel 1.2": {"clip_at_level": (SPEED,), "clip_rel": (INF, 1.2, INF, INF)},
-    "speed clip at level rel 1": {"clip_at_level": (SPEED,), "clip_rel": (INF, 1.0, INF, INF)},
-    "speed clip w2": {"clip_width": (1, 2, 1, 1)},
+    "horizon 0.05": {"horizon_s": 0.05},
     "phase floor 0.4": {"min_gain": (0.4, *MIN_GAIN[1:])},
-    "phase floor 0.45": {"min_gain": (0.45, *MIN_GAIN[1:])},
     "phase floor 0.5": {"min_gain": (0.5, *MIN_GAIN[1:])},
+    "phase floor 0.6": {"min_gain": (0.6, *MIN_GAIN[1:])},
 }
 
 
@@ -115,21 +91,15 @@ def with_rule(spec: dict[str, Any]) -> Iterator[Callable[[FilterParams], FilterP
     """Patch ``runtime.filter``'s rule constants for ``spec``; yields the params' transform."""
     names = {
         "clip": "CLIP_REJECTED",
+        "clip_at_level": "CLIP_AT_LEVEL",
         "level_only": "LEVEL_ONLY",
         "reseed": "GAP_RESEED",
-        "gap_accept": "GAP_ACCEPT",
-        "phase_net_rate": "PHASE_NET_RATE",
-        "level_test": "LEVEL_TEST",
-        "clip_at_level": "CLIP_AT_LEVEL",
-        "clip_width": "CLIP_WIDTH",
-        "clip_hold": "CLIP_HOLD",
-        "clip_rel": "CLIP_REL",
     }
     saved = {n: getattr(post_filter, n) for n in names.values()}
     for key, name in names.items():
         if key in spec:
             value = spec[key]
-            setattr(post_filter, name, value if isinstance(value, bool) else tuple(value))
+            setattr(post_filter, name, dict(value) if isinstance(value, dict) else tuple(value))
 
     def transform(p: FilterParams) -> FilterParams:
         if "min_gain" in spec:
@@ -137,9 +107,8 @@ def with_rule(spec: dict[str, Any]) -> Iterator[Callable[[FilterParams], FilterP
         if "horizon_s" in spec:
             p = replace(p, horizon_s=float(spec["horizon_s"]))
         if "jump" in spec:
-            p = replace(
-                p, jump_sd=tuple(f * v for f, v in zip(spec["jump"], p.jump_sd, strict=True))
-            )
+            jump = tuple(f * v for f, v in zip(spec["jump"], p.jump_sd, strict=True))
+            p = replace(p, jump_sd=jump)
         return p
 
     try:

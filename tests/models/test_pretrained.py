@@ -11,7 +11,7 @@ import pytest
 from anklegait.data.synth import synthesize_cohort
 from anklegait.models.checksums import verify
 from anklegait.models.pretrained import DEFAULT_MODEL, default_model_dir, resolve_model
-from anklegait.runtime.filter import JITTER_SCALE, MIN_GAIN, FilterParams
+from anklegait.runtime.filter import HORIZON_S, JITTER_SCALE, MIN_GAIN, FilterParams
 from anklegait.runtime.replay import replay
 from anklegait.runtime.spec import load_runtime_model
 
@@ -64,6 +64,7 @@ def test_carries_todays_post_filter() -> None:
     assert rm.post_filter is not None
     p = FilterParams.from_dict(rm.post_filter)
     assert p.jitter_scale == JITTER_SCALE and p.min_gain == MIN_GAIN
+    assert p.horizon_s == HORIZON_S
 
 
 def test_carries_the_normative_table_of_its_training_data() -> None:

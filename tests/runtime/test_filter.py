@@ -9,6 +9,8 @@ import pandas as pd
 import pytest
 
 from anklegait.runtime.filter import (
+    CLIP_AT_LEVEL,
+    HORIZON_S,
     FilterParams,
     FilterParamsError,
     PostFilter,
@@ -237,3 +239,69 @@ def test_on_clean_uniform_data_the_filter_is_the_fixed_gain_tracker() -> None:
             x, v = pred + g * r, v + h * r / dt
             ref.append(x)
         np.testing.assert_allclose(out[:, k], ref, rtol=0, atol=1e-9)
+
+
+def test_the_phase_tracker_predicts_with_the_networks_rate() -> None:
+    """An exact phase estimate whose rate changes mid-trial (120 -> 60 %/s, a change of
+    cadence), the network's rate given each sample: the tracker predicts with that rate, so
+    its output is the estimate, no lag. (The constant-rate alpha-beta tracker it replaces
+    lagged after the change, by up to 0.9 % of the stride.) A rejected
+    phase estimate with a wrong rate leaves the tracker coasting at the last accepted rate."""
+    p = params()
+    n = 300
+    t = np.arange(n) / RATE
+    rate = np.where(np.arange(n) < 150, 120.0, 60.0)
+    phase = np.mod(np.concatenate([[0.0], np.cumsum(rate[1:]) / RATE]), 100.0)
+    raw = np.zeros((n, 4))
+    raw[:, 0] = phase
+    raw[:, 1] = 1.2
+    out, rejected = PostFilter(p, RATE).run(t, raw, phase_rate_pct_s=rate)
+    assert not rejected.any()
+    lag = np.mod(out[:, 0] - phase + 50.0, 100.0) - 50.0
+    assert np.abs(lag).max() < 1e-9
+    f = PostFilter(p, RATE)
+    for i in range(200):
+        f.step(float(t[i]), raw[i], float(rate[i]))
+    spike = raw[200].copy()
+    spike[0] = np.mod(spike[0] + 40.0, 100.0)
+    assert f.step(float(t[200]), spike, 900.0) and f.rejected[0]
+    assert f.phase_rate_pct_s() == 60.0
+    assert f.value[0] == pytest.approx(phase[200], abs=1e-9)
+
+
+def test_a_coasting_angle_extrapolates_two_samples_at_most() -> None:
+    """Without estimates the ankle angle follows its rate for ``horizon_s`` (default
+    :data:`HORIZON_S`, 0.02 s) and then holds: after a ramp at 1,000 deg/s the angle 0.3 s
+    on is 20 deg past the last estimate, not 50 (the old 0.05 s ran it to its clamp)."""
+    assert FilterParams((1,) * 4, (1,) * 4, (1,) * 4, (1,) * 4).horizon_s == HORIZON_S == 0.02
+    p = params(lipschitz=(150.0, 0.5, 2000.0, 8000.0))
+    f = PostFilter(p, RATE)
+    for i in range(50):
+        f.step(i / RATE, np.array([np.mod(100.0 * i / RATE, 100.0), 1.0, 1000.0 * i / RATE, 0.0]))
+    last = f.value[2]
+    rate = (f.coast(0.49 + 0.005)[2] - last) / 0.005
+    assert rate == pytest.approx(1000.0, rel=0.02)
+    assert f.coast(0.49 + 0.3)[2] - last == pytest.approx(rate * HORIZON_S, rel=1e-9)
+
+
+def test_a_rejected_speed_is_clipped_around_its_level_with_a_relative_band() -> None:
+    """A rejected speed is clipped to the test's band around the speed tracker's level (not
+    the last accepted estimate, as the angle and velocity are), the band widened in
+    proportion above 1.5 m/s (:data:`CLIP_AT_LEVEL`): the speed estimate of runners jitters
+    in proportion to their speed."""
+    assert CLIP_AT_LEVEL == {"speed_mps": 1.5}
+    p = params()
+    band = p.lipschitz[1] / RATE + p.z_crit * p.jump_sd[1]
+    for level in (1.0, 4.5):
+        f = PostFilter(p, RATE)
+        n = 100
+        for i in range(n):
+            f.step(i / RATE, np.array([np.mod(100.0 * i / RATE, 100.0), level, 0.0, 0.0]))
+        up = level + 0.9 * p.z_crit * p.jump_sd[1]  # accepted: the reference moves, the level less
+        f.step(n / RATE, np.array([np.mod(100.0 * n / RATE, 100.0), up, 0.0, 0.0]))
+        assert not f.rejected[1]
+        x = f._x[1]
+        assert level < x < up
+        f.step((n + 1) / RATE, np.array([np.mod(100.0 * (n + 1) / RATE, 100.0), 20.0, 0.0, 0.0]))
+        assert f.rejected[1]
+        assert f.used[1] == pytest.approx(x + band * max(1.0, x / 1.5), rel=1e-12)

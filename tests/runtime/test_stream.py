@@ -255,8 +255,8 @@ def test_garbage_never_raises(ours_est: Any) -> None:
 
 def test_output_speed_is_the_average_of_the_accepted_speeds(ours_est: Any, toy: Any) -> None:
     """With a post-filter: the output speed is SpeedAverage over the raw speeds the filter
-    accepted and the rejected ones clipped to its band (held otherwise); speed_tau_s=0 gives
-    the filter's own speed tracker."""
+    accepted and the rejected ones clipped to a band around its speed level (held otherwise);
+    speed_tau_s=0 gives the filter's own speed tracker."""
     from anklegait.runtime.filter import PostFilterFit
     from anklegait.streaming.smoothing import SpeedAverage
 
@@ -270,15 +270,16 @@ def test_output_speed_is_the_average_of_the_accepted_speeds(ours_est: Any, toy: 
     avg = SpeedAverage()
     n_rejected = 0
     for t, x in zip(g["time_s"], imu, strict=True):
-        e = avg_est.step(t, x)
         f = avg_est.filter
+        level = f._x[1]  # type: ignore[union-attr]  # the speed tracker's level before
+        e = avg_est.step(t, x)
         accepted = not f.rejected[1]  # type: ignore[union-attr]
         n_rejected += not accepted
         used = f.used[1]  # type: ignore[union-attr]
         if accepted:
             assert used == e.raw[1]
-        elif math.isfinite(used):  # rejected: clipped to the band around the reference
-            assert abs(used - f._ref[1]) <= abs(e.raw[1] - f._ref[1])  # type: ignore[union-attr]
+        elif math.isfinite(used):  # rejected: clipped to a band around the level
+            assert min(level, e.raw[1]) <= used <= max(level, e.raw[1])
         expect = avg.step(float(t), float(used))
         assert e.speed_mps == pytest.approx(expect, abs=1e-12)
         p = plain.step(t, x)

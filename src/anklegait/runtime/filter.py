@@ -25,10 +25,16 @@ velocity is clipped to the test's band, ``ŷ_ref ± (L_k (t - t_ref) + z_crit si
 the tracker (and the speed average) takes the clipped value; the reference stays (a bounded
 influence, as a Huber M-estimator: on the strict folds ignoring them cost the ankle 0.9 % and
 the speed 1.9 % under sensor noise, where most rejections are the wearer's larger jitter,
-not corrupt estimates). After ``reacquire_s`` without an accepted
-value the next estimate is accepted again (it becomes the new reference and updates the
-smoother), so a real change is never locked out. While the estimator's history is still
-filling after a reset (``warmup``), estimates pass untested and restart the smoothers.
+not corrupt estimates). The speed (:data:`CLIP_AT_LEVEL`) is clipped around its tracker's
+level instead, the smoothed speed before this sample, to the band times
+``max(1, |level| / 1.5 m/s)``: its estimate on runners jitters in proportion to the speed,
+and clipped towards the last accepted estimate (one noisy sample) it lost 1.2 % under sensor
+noise on the strict folds (around the level with the plain band 0.6 %, nearly all of it on
+the runners); now +0.004 %, and under spikes -10 % instead of -7 % (docs/runtime.md).
+After ``reacquire_s`` without an accepted value the next estimate is accepted again (it
+becomes the new reference and updates the smoother), so a real change is never locked out.
+While the estimator's history is still filling after a reset (``warmup``), estimates pass
+untested and restart the smoothers.
 
 **Smoothing.** Each output runs an alpha-beta tracker (value and rate; speed and ankle
 velocity: value only (:data:`LEVEL_ONLY`), i.e. exponential smoothing with gain ``g``: the
@@ -36,11 +42,20 @@ speed changes slowly, and the velocity's rate is the ankle's angular acceleratio
 the differences of its estimate give too noisily to extrapolate; measured, extrapolating it
 through a dropout cost 3 % on the velocity); the phase tracker
 works on the circle, so the phase stays continuous across 100 % → 0 % and, while estimates
-are rejected or missing, advances at the estimated phase rate. The gains are the steady-state
-Kalman gains of a constant-rate model (Kalata's tracking index ``λ = σ_w T² / σ_v``) with
-``σ_v`` = ``sigma_k / √2`` (white estimate noise) and ``σ_w`` = the RMS second difference of
-the labels / T² (the signal's acceleration), floored at ``min_gain`` (:data:`MIN_GAIN`).
-Non-phase outputs extrapolate at most ``horizon_s`` when coasting, then hold.
+are rejected or missing, advances at the estimated phase rate. Where the network estimates
+the phase rate (``phase_rate_pct_s``; the default architecture does) the phase tracker
+predicts each sample with that rate instead of a rate state of its own (``x + r_net dt``,
+then the gain weighs in the estimate: a complementary filter, the rate carrying the changes
+of cadence and within the stride that a constant-rate prediction lagged behind) and coasts at
+the last accepted one; without it (the paper's architecture) it is the alpha-beta tracker.
+On the demo's split the constant-rate tracker cost the clean phase 3.2 %, now it gains
+0.8 %; on the strict folds clean +0.7 % -> +1.0 %, spikes -30 % -> -33 %. The gains are
+the steady-state Kalman gains of a constant-rate model (Kalata's tracking index
+``λ = σ_w T² / σ_v``) with ``σ_v`` = ``sigma_k / √2`` (white estimate noise) and ``σ_w`` =
+the RMS second difference of the labels / T² (the signal's acceleration), floored at
+``min_gain`` (:data:`MIN_GAIN`).
+Non-phase outputs extrapolate at most ``horizon_s`` (:data:`HORIZON_S`, 0.02 s) when
+coasting, then hold (of those, only the ankle angle has a rate).
 
 **Gaps.** The steady-state gains weigh one interval's prediction; across a gap of ``n``
 missing samples the prediction's variance grows with ``n`` (the process noise over the gap),
@@ -103,33 +118,23 @@ GAP_SAMPLES = 1.5
 #: the gap is far beyond the tracker's uncertainty of one interval.
 GAP_RESEED: tuple[str, ...] = ("ankle_angle_deg", "ankle_velocity_dps")
 
-#: Outputs whose first estimate after a gap is accepted untested (it becomes the reference).
-GAP_ACCEPT: tuple[str, ...] = ()
-
-#: Outputs tested (and clipped) against their tracker's level instead of the last accepted
-#: estimate.
-LEVEL_TEST: tuple[str, ...] = ()
-
-#: Outputs whose rejected estimate is clipped around their tracker's level (the band's
-#: width as the test's) instead of around the last accepted estimate.
-CLIP_AT_LEVEL: tuple[str, ...] = ()
-
-#: Factor on the clipping band's width per output.
-CLIP_WIDTH: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0)
-
-#: Per output: a rejected estimate further than this many band widths from the clipping
-#: centre is ignored (the tracker holds) instead of clipped (a redescending influence).
-CLIP_HOLD: tuple[float, ...] = (math.inf, math.inf, math.inf, math.inf)
-
-#: Per output: the clipping band also scales by ``max(1, |level| / CLIP_REL[k])``.
-CLIP_REL: tuple[float, ...] = (math.inf, math.inf, math.inf, math.inf)
-
-#: Whether the phase tracker predicts with the network's phase rate (when it has one).
-PHASE_NET_RATE = False
-
-#: Outputs whose rejected estimate is clipped to the test's band and taken by the tracker;
-#: the others (and always the phase) ignore a rejected estimate: the tracker coasts.
+#: Outputs whose rejected estimate is clipped to a band and taken by the tracker; the others
+#: (and always the phase) ignore a rejected estimate: the tracker coasts.
 CLIP_REJECTED: tuple[str, ...] = ("speed_mps", "ankle_angle_deg", "ankle_velocity_dps")
+
+#: Outputs whose rejected estimate is clipped around the tracker's level (its smoothed value
+#: before this sample) instead of around the last accepted estimate, with the band scaled by
+#: ``max(1, |level| / ref)``: the speed, ref 1.5 m/s. On the strict folds the speed under
+#: sensor noise lost 1.2 % with the filter clipped towards one noisy past estimate, and 0.6 %
+#: clipped around the level with the plain band, nearly all of that on the runners
+#: (>= 3.5 m/s), whose speed estimate jitters in proportion to the speed; see the module.
+CLIP_AT_LEVEL: dict[str, float] = {"speed_mps": 1.5}
+
+#: How long a coasting non-phase output extrapolates at its rate before it holds (s), the
+#: default of :attr:`FilterParams.horizon_s`: two samples at 100 Hz (it was 0.05 s: through a
+#: dropout the ankle angle ran off at a stale rate, to its clamp at -50 deg, and under all
+#: faults together the angle was 1.6 % worse with the filter on the demo's split).
+HORIZON_S = 0.02
 
 
 class FilterParamsError(AnkleGaitError):
@@ -158,7 +163,7 @@ class FilterParams:
     quantile: float = 0.999
     reacquire_s: float = 0.1
     min_gain: tuple[float, ...] = MIN_GAIN
-    horizon_s: float = 0.05
+    horizon_s: float = HORIZON_S
     false_rejection_rate: float | None = None
     n_pairs: int = 0
     jitter_scale: float = 1.0
@@ -337,12 +342,10 @@ class PostFilter:
         #: ``GAP_SAMPLES`` intervals from the last one).
         self.reseed = frozenset(OUTPUTS.index(c) for c in GAP_RESEED)
         self._gap_s = GAP_SAMPLES / self.rate_hz
-        #: Outputs whose rejected estimate is clipped to the band (:data:`CLIP_REJECTED`).
+        #: Outputs whose rejected estimate is clipped (:data:`CLIP_REJECTED`), and those
+        #: clipped around their level with a relative band: index -> ref (:data:`CLIP_AT_LEVEL`).
         self.clip = frozenset(OUTPUTS.index(c) for c in CLIP_REJECTED if c != OUTPUTS[0])
-        self.gap_accept = frozenset(OUTPUTS.index(c) for c in GAP_ACCEPT)
-        self.level_test = frozenset(OUTPUTS.index(c) for c in LEVEL_TEST)
-        self.clip_level = frozenset(OUTPUTS.index(c) for c in CLIP_AT_LEVEL) | self.level_test
-        self.clip_width = CLIP_WIDTH
+        self.clip_level = {OUTPUTS.index(c): ref for c, ref in CLIP_AT_LEVEL.items()}
         self.value = np.zeros(N_OUT)
         self.reset()
 
@@ -403,16 +406,19 @@ class PostFilter:
         return any_rej
 
     def _clipped(self, k: int, t: float, z: float) -> float:
-        """A rejected estimate of a non-phase output clipped to the test's band around the
-        reference (NaN for the phase, a non-finite estimate or a tracker not started)."""
+        """A rejected estimate of a :data:`CLIP_REJECTED` output clipped to the test's band,
+        ``L_k (t - t_ref) + z_crit sigma_k``, around the reference, or for a
+        :data:`CLIP_AT_LEVEL` output to that band times ``max(1, |level| / ref)`` around the
+        tracker's level (NaN for the phase, a non-finite estimate or a tracker not started)."""
         if k not in self.clip or not math.isfinite(z) or math.isnan(self._x[k]):
             return math.nan
-        ref = self._x[k] if k in self.clip_level else self._ref[k]
+        centre = self._ref[k]
         band = self._lip[k] * (t - self._t_ref[k]) + self._z * self._sd[k]
-        if abs(z - ref) > CLIP_HOLD[k] * band:
-            return math.nan
-        band *= self.clip_width[k] * max(1.0, abs(self._x[k]) / CLIP_REL[k])
-        return ref - band if z < ref - band else ref + band if z > ref + band else z
+        if k in self.clip_level:
+            centre = self._x[k]
+            band *= max(1.0, abs(centre) / self.clip_level[k])
+        lo, hi = centre - band, centre + band
+        return lo if z < lo else hi if z > hi else z
 
     def coast(self, time_s: float) -> NDArray[np.float64]:
         """The smoothed outputs extrapolated to ``time_s`` (no new estimate; state unchanged)."""
@@ -430,9 +436,7 @@ class PostFilter:
         age = t - self._t_ref[k]
         if age > self.params.reacquire_s + 1e-9:  # stamps at 100 Hz tie at 0.25 s
             return True  # re-acquire: a real change is never locked out
-        if k in self.gap_accept and t - self._t[k] > self._gap_s:
-            return True
-        d = z - (self._x[k] if k in self.level_test and not math.isnan(self._x[k]) else ref)
+        d = z - ref
         if k == 0:
             d = (d + 50.0) % 100.0 - 50.0
         excess = abs(d) - self._lip[k] * age
@@ -453,7 +457,7 @@ class PostFilter:
         g, h = self._gains[k]
         if k in self.level_only:
             h = 0.0
-        if k == 0 and PHASE_NET_RATE and math.isfinite(rate0):
+        if k == 0 and math.isfinite(rate0):  # the phase predicts with the network's rate
             self._v[0], h = rate0, 0.0
         pred = self._x[k] + self._v[k] * dt
         r = z - pred

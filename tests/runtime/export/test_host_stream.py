@@ -135,3 +135,39 @@ def test_c_filter_reseeds_after_dropouts_and_clips_as_python(
         clipped += sum(f.rejected[k] and np.isfinite(f.used[k]) for k in (1, 2, 3))
         assert np.isfinite(e.values).all()
     assert clipped >= 1
+
+
+@pytest.mark.float_compare
+def test_c_clips_the_speed_around_its_level_as_python(
+    trained: RuntimeModel, recorded: tuple[np.ndarray, np.ndarray], tmp_path: Path
+) -> None:
+    """A speed test set tight (a fifth of the fitted jitter), so that many speeds are
+    rejected and clipped around the speed tracker's level, some of them with the band
+    widened above 1.5 m/s (``runtime.filter.CLIP_AT_LEVEL``): the C's outputs and health
+    are Python's, and the network's phase rate drives the phase tracker in both."""
+    from dataclasses import replace
+
+    from anklegait.runtime.filter import FilterParams
+
+    assert trained.post_filter is not None
+    p = FilterParams.from_dict(trained.post_filter)
+    tight = replace(p, jump_sd=(p.jump_sd[0], 0.2 * p.jump_sd[1], *p.jump_sd[2:]))
+    model = trained.with_post_filter(tight.to_dict())
+    t, imu = recorded
+    t = jittered_times(len(t), seed=3)
+    imu = imu.copy()
+    imu[::97, 3] += 300.0
+    res = _compare(model, t, imu, tmp_path)
+    assert max(res["ulps"].values()) <= STREAM_ULPS, res["ulps"]
+    np.testing.assert_array_equal(res["health"], res["ref_health"])
+    est = StreamingEstimator(model)
+    clipped = widened = 0
+    for when, x in zip(t, imu, strict=True):
+        f = est.filter
+        assert f is not None
+        level = f._x[1]
+        est.step(when, x)
+        if f.rejected[1] and np.isfinite(f.used[1]):
+            clipped += 1
+            widened += abs(level) > 1.5
+    assert clipped >= 5 and widened >= 1, (clipped, widened)

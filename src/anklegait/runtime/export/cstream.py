@@ -8,11 +8,12 @@ history), gap filling from the timestamps, dropping a sample whose time does not
 the ring-buffer window, the network, decoding, clamping to
 :class:`~anklegait.runtime.health.MotionLimits`, the post-filter of ``runtime.filter``
 (Lipschitz z-test against the last accepted value, re-acquisition, alpha-beta trackers with
-speed level-only, warm-up passes while the history fills, the phase on the circle advancing
-at its rate while coasting), the output speed's average (``streaming.smoothing.SpeedAverage``:
-warm-up, running mean, exponential average; ``1 - exp(-x)`` by a series with halving, since
-the image has no libm) and the health status (0 ok, 1 degraded, 2 stale, 3 warming). The flags use
-``SampleFlag``'s bit values.
+speed level-only, warm-up passes while the history fills, the phase on the circle predicted
+with the network's phase rate and advancing at it while coasting, a rejected speed, angle or
+velocity clipped and taken, the speed around its level), the output speed's average
+(``streaming.smoothing.SpeedAverage``: warm-up, running mean, exponential average;
+``1 - exp(-x)`` by a series with halving, since the image has no libm) and the health status
+(0 ok, 1 degraded, 2 stale, 3 warming). The flags use ``SampleFlag``'s bit values.
 
 With ``stage2="normative"`` (:func:`normative_source`) the model's
 :class:`~anklegait.runtime.normative.NormativeTable` is emitted as one ``static const``
@@ -33,7 +34,15 @@ from anklegait.data.schema import IMU_COLUMNS
 from anklegait.errors import ParameterError
 from anklegait.runtime.export.cevents import event_source, event_state_fields
 from anklegait.runtime.export.kernels import c_float
-from anklegait.runtime.filter import GAP_RESEED, GAP_SAMPLES, LEVEL_ONLY, OUTPUTS, FilterParams
+from anklegait.runtime.filter import (
+    CLIP_AT_LEVEL,
+    CLIP_REJECTED,
+    GAP_RESEED,
+    GAP_SAMPLES,
+    LEVEL_ONLY,
+    OUTPUTS,
+    FilterParams,
+)
 from anklegait.runtime.health import MotionLimits, SampleFlag, SensorLimits
 from anklegait.runtime.normative import NormativeTable, check_stage2
 from anklegait.runtime.spec import RuntimeModel
@@ -98,6 +107,8 @@ def step_source(
         gains = params.gains(1.0 / rate_hz)
         has_rate = ", ".join(str(int(c not in LEVEL_ONLY)) for c in OUTPUTS)
         reseed = ", ".join(str(int(c in GAP_RESEED)) for c in OUTPUTS)
+        clip = ", ".join(str(int(c in CLIP_REJECTED and c != OUTPUTS[0])) for c in OUTPUTS)
+        clip_ref = _list([CLIP_AT_LEVEL.get(c, 0.0) for c in OUTPUTS])
         filt = f"""#define AG_HAS_FILTER 1
 static const float ag_f_lip[4] = {_list(list(params.lipschitz))};
 static const float ag_f_thr[4] = {_list([params.z_crit * s for s in params.jump_sd])};
@@ -108,6 +119,8 @@ static const float ag_f_horizon_s = {c_float(params.horizon_s)};
 static const int32_t ag_f_has_rate[4] = {{{has_rate}}};
 static const int32_t ag_f_reseed[4] = {{{reseed}}};
 static const float ag_f_gap_s = {c_float(GAP_SAMPLES / rate_hz)};
+static const int32_t ag_f_clip[4] = {{{clip}}};
+static const float ag_f_clip_ref[4] = {clip_ref}; /* > 0: clip around the level, relative */
 """
     else:
         filt = "#define AG_HAS_FILTER 0\n"
@@ -286,6 +299,7 @@ static int32_t ag_f_accept(ag_state_t *s, int32_t k, uint32_t t_us, float z)
 static void ag_f_update(ag_state_t *s, int32_t k, uint32_t t_us, float z, float rate0)
 {
     float dt, pred, r, x;
+    int32_t net_rate;
     s->fref[k] = z;
     s->fref_t_us[k] = t_us;
     s->fref_ok[k] = 1;
@@ -303,24 +317,36 @@ static void ag_f_update(ag_state_t *s, int32_t k, uint32_t t_us, float z, float 
         s->ft_us[k] = t_us;
         return;
     }
+    net_rate = k == 0 && ag_is_finite(rate0);
+    if (net_rate) { s->fv[0] = rate0; } /* the phase predicts with the network's rate */
     pred = s->fx[k] + s->fv[k] * dt;
     r = z - pred;
     if (k == 0) { r = ag_wrap50(r); }
     x = pred + ag_f_g[k] * r;
     s->fx[k] = k == 0 ? ag_wrap100(x) : x;
-    if (ag_f_has_rate[k]) { s->fv[k] += ag_f_h[k] * r / dt; } /* else level only */
+    if (ag_f_has_rate[k] && !net_rate) { s->fv[k] += ag_f_h[k] * r / dt; } /* else level only */
     s->ft_us[k] = t_us;
 }
 
-/* PostFilter._clipped: a rejected non-phase estimate clipped to the test's band around the
-   reference (NaN for the phase, a non-finite estimate or a tracker not started). */
+/* PostFilter._clipped: a rejected estimate of a clipped output (not the phase) clipped to the
+   test's band around the reference, or (ag_f_clip_ref > 0) to that band times
+   max(1, |level| / ref) around the tracker's level (NaN for an output that is not clipped, a
+   non-finite estimate or a tracker not started). */
 static float ag_f_clipped(const ag_state_t *s, int32_t k, uint32_t t_us, float z)
 {
-    float ref, band;
-    if (k == 0 || !ag_is_finite(z) || !s->fx_ok[k]) { return 0.0f / 0.0f; }
-    ref = s->fref[k];
+    float centre, band, lo, hi;
+    if (!ag_f_clip[k] || !ag_is_finite(z) || !s->fx_ok[k]) { return 0.0f / 0.0f; }
+    centre = s->fref[k];
     band = ag_f_lip[k] * ag_sec(t_us, s->fref_t_us[k]) + ag_f_thr[k];
-    return z < ref - band ? ref - band : z > ref + band ? ref + band : z;
+    if (ag_f_clip_ref[k] > 0.0f) {
+        float f;
+        centre = s->fx[k];
+        f = (centre < 0.0f ? -centre : centre) / ag_f_clip_ref[k];
+        if (f > 1.0f) { band *= f; }
+    }
+    lo = centre - band;
+    hi = centre + band;
+    return z < lo ? lo : z > hi ? hi : z;
 }
 
 static int32_t ag_f_step(ag_state_t *s, uint32_t t_us, const float raw[4], float rate0,
