@@ -122,6 +122,8 @@ BOUNDS: dict[str, Bound] = {
     "--max-outer-diameter-mm": MM,
     "--max-stack-axial-mm": MM,
     "--max-tries": _count(1, 1000),
+    "--dedicated-samples": _count(1, 10_000),
+    "--dedicated-refine": _count(0, 10_000),
     "--refine-steps": _count(0, 8),
     "--target-k-nm-per-deg": _pos(1000.0),
     "--max-stress-fraction": Bound(0.0, 1.0, lo_inclusive=False),

@@ -101,12 +101,15 @@ def add_field_test_section(
     sec = report.section("Prosthesis: the seed's field test in simulation (Fig. 6)")
     sec.text(note)
     keys = sorted(results, key=lambda k: (k[0], k[1]))
-    for speed in sorted({v for v, _ in keys}):  # one table per speed keeps the page narrow
-        cols = [k for k in keys if k[0] == speed]
-        header = ["metric", "paper"] + [f"{v:g} m/s {a}" for v, a in cols]
-        rows = [[k, PAPER_FIGURES.get(k, "")] + [results[c].metrics[k] for c in cols]
-                for k in FIELD_KEYS]  # fmt: skip
-        sec.table(header, rows)
+    for speed in sorted({v for v, _ in keys}):  # a table per speed and drive: a narrow page
+        for drive in ("rigid", "sea"):
+            cols = [k for k in keys if k[0] == speed and k[1].split("+")[0] == drive]
+            if not cols:
+                continue
+            header = ["metric", "paper"] + [f"{v:g} m/s {a}" for v, a in cols]
+            rows = [[k, PAPER_FIGURES.get(k, "")] + [results[c].metrics[k] for c in cols]
+                    for k in FIELD_KEYS]  # fmt: skip
+            sec.table(header, rows)
     any_r = next(iter(results.values()))
     u = any_r.used
     v0 = keys[0][0]
