@@ -306,14 +306,16 @@ def _strides(phase: Array, start: int) -> list[tuple[int, int]]:
 def _xcorr_lag(a: Array, b: Array, max_lag: int) -> float:
     """Lag (samples, > 0 when ``a`` trails ``b``) of the cross-correlation peak, refined
     by a parabola through the three best lags."""
-    from scipy.signal import correlate
+    from scipy.fft import irfft, next_fast_len, rfft
 
     a = a - a.mean()
     b = b - b.mean()
-    full = correlate(a, b, mode="full", method="fft")  # index j ↔ lag j − (b.size − 1)
-    zero = b.size - 1
+    # circular correlation on a length with room for the lags asked: the same values at
+    # those lags as the full linear correlation, on half the transform
+    size = next_fast_len(a.size + max_lag + 1, real=True)
+    circ = irfft(rfft(a, size) * np.conj(rfft(b, size)), size)  # index j ↔ lag j (mod size)
     lags = np.arange(-max_lag, max_lag + 1)
-    c = full[zero - max_lag : zero + max_lag + 1]
+    c = circ[lags % size]
     i = int(np.argmax(c))
     if 0 < i < c.size - 1:
         den = c[i - 1] - 2 * c[i] + c[i + 1]

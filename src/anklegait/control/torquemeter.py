@@ -58,20 +58,29 @@ class IdleCurrentModel:
 
     def current_a(self, encoder_ankle_rad: Array) -> Array:
         """The idle current (A) of this motion (1 kHz encoder angle, rad)."""
-        return _features(encoder_ankle_rad) @ np.array(
-            [self.inertia_a_per_rad_s2, self.viscous_a_per_rad_s, self.coulomb_a, self.offset_a]
-        )
+        w, a, sgn = _motion(encoder_ankle_rad)
+        out = self.inertia_a_per_rad_s2 * a
+        out += self.viscous_a_per_rad_s * w
+        out += self.coulomb_a * sgn
+        out += self.offset_a
+        return out
 
 
 def _smooth(x: Array) -> Array:
     return np.convolve(x, np.ones(SMOOTH_SAMPLES) / SMOOTH_SAMPLES, mode="same")
 
 
-def _features(encoder_ankle_rad: Array) -> Array:
+def _motion(encoder_ankle_rad: Array) -> tuple[Array, Array, Array]:
+    """Velocity (rad/s), acceleration (rad/s²) and the smoothed sign of velocity."""
     dt = 1.0 / RATE_HZ
     w = _smooth(np.gradient(encoder_ankle_rad, dt))
     a = _smooth(np.gradient(w, dt))
-    sgn = np.clip(w / SIGN_WIDTH_RAD_S, -1.0, 1.0)
+    sgn = np.minimum(np.maximum(w * (1.0 / SIGN_WIDTH_RAD_S), -1.0), 1.0)
+    return w, a, sgn
+
+
+def _features(encoder_ankle_rad: Array) -> Array:
+    w, a, sgn = _motion(encoder_ankle_rad)
     return np.column_stack([a, w, sgn, np.ones_like(w)])
 
 
@@ -103,7 +112,7 @@ def _lowpass(x: Array, cutoff_hz: float) -> Array:
     from scipy.signal import butter, filtfilt
 
     b, a = butter(2, cutoff_hz / (RATE_HZ / 2.0))
-    return np.asarray(filtfilt(b, a, x), dtype=np.float64)
+    return np.asarray(filtfilt(b, a, x, axis=-1), dtype=np.float64)
 
 
 def current_torque_nm(
@@ -116,11 +125,13 @@ def current_torque_nm(
     """Ankle torque (Nm, plantarflexion-positive) from the trace's current; see the module
     docstring. ``kt_nm_per_a`` is the torque constant the lab believes (the datasheet's)."""
     model = model if model is not None else fit_idle_model(p)
-    net = _lowpass(tr.current_a - model.current_a(tr.encoder_ankle_rad), cutoff_hz)
+    raw = np.vstack([tr.current_a - model.current_a(tr.encoder_ankle_rad),
+                     np.gradient(tr.encoder_ankle_rad, 1.0 / RATE_HZ)])  # fmt: skip
+    net, w = _lowpass(raw, cutoff_hz)
     motor_side = -kt_nm_per_a * p.ratio * net
-    w_pf = -_lowpass(np.gradient(tr.encoder_ankle_rad, 1.0 / RATE_HZ), cutoff_hz)
     eta = p.efficiency
-    return np.where(motor_side * w_pf > 0.0, motor_side * eta, motor_side / eta)
+    # power to the ankle: plantarflexion-positive torque × plantarflexion velocity (−w)
+    return np.where(motor_side * w < 0.0, motor_side * eta, motor_side / eta)
 
 
 def constant_idle_torque_nm(tr: ServoTrace, p: Prosthesis, kt_nm_per_a: float,
