@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from anklegait.control.controllers import CONTROLLERS, Controller, make_controller
+from anklegait.control.controllers import CONTROLLERS, Controller, fitted
 from anklegait.control.controllers.optimise import TRAINING_SEEDS
 from anklegait.control.controllers.plans import rate_limit_rad_s
 from anklegait.control.estimator import GaitEstimator, load_streaming_estimator
@@ -226,15 +226,7 @@ def _estimator(cfg: FieldTestConfig, trial: Trial, given: GaitEstimator | None) 
 def fitted_controller(cfg: FieldTestConfig) -> Controller:
     """The run's controller, fitted to its drive train and wearer (cached per process:
     the fit is deterministic)."""
-    return _fitted(cfg.controller, cfg.sea_feedback, cfg.prosthesis(), cfg.body_mass_kg)
-
-
-@functools.lru_cache(maxsize=64)
-def _fitted(name: str, feedback: str, p: Prosthesis, body_mass_kg: float) -> Controller:
-    ctrl = make_controller(name)
-    if "feedback" in ctrl.get_params():
-        ctrl.set_params(feedback=feedback)
-    return ctrl.fit(p, body_mass_kg=body_mass_kg)
+    return fitted(cfg.controller, cfg.prosthesis(), cfg.body_mass_kg, cfg.sea_feedback)
 
 
 def run_field_test(

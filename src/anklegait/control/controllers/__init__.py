@@ -10,6 +10,8 @@
 
 from __future__ import annotations
 
+import functools
+
 from anklegait.control.controllers.base import (
     Controller,
     ControllerError,
@@ -19,6 +21,7 @@ from anklegait.control.controllers.base import (
 from anklegait.control.controllers.cascade import Cascade
 from anklegait.control.controllers.impedance import Impedance
 from anklegait.control.controllers.pid import Pid, PidFeedForward
+from anklegait.sim.components import Prosthesis
 
 CONTROLLERS: dict[str, type[Controller]] = {
     "pid": Pid,
@@ -38,6 +41,19 @@ def make_controller(name: str) -> Controller:
         ) from None
 
 
+@functools.lru_cache(maxsize=64)
+def fitted(
+    name: str, p: Prosthesis, body_mass_kg: float = 75.0, feedback: str = "output"
+) -> Controller:
+    """The controller ``name`` fitted to drive train ``p`` and a wearer of ``body_mass_kg``
+    (``feedback``: the SEA position loop's, for the controllers that take one); cached per
+    process (the fit is deterministic), so the field test and the hardware loop share it."""
+    ctrl = make_controller(name)
+    if "feedback" in ctrl.get_params():
+        ctrl.set_params(feedback=feedback)
+    return ctrl.fit(p, body_mass_kg=body_mass_kg)
+
+
 __all__ = [
     "CONTROLLERS",
     "Cascade",
@@ -48,5 +64,6 @@ __all__ = [
     "LoopPlan",
     "Pid",
     "PidFeedForward",
+    "fitted",
     "make_controller",
 ]
