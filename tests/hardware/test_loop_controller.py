@@ -31,11 +31,11 @@ def test_pid_ff_previews_by_the_latency_and_one_tick() -> None:
                         ankle_velocity_dps=-150.0)  # fmt: skip
     plain, ff = _loop("pid", 0.02), _loop("pid-ff", 0.02)
     plain._estimate = ff._estimate = e
-    assert plain._desired_deg() == 3.0
+    assert plain._previewed()[2] == 3.0
     row = np.array([[50.0, 1.2, 3.0, -150.0]])
     want = preview(row, load_ankle_load(), 0.03)[0, 2]
-    assert ff._desired_deg() == pytest.approx(want, abs=0.05)  # the loop's table, to its grid
-    assert ff._desired_deg() < 3.0 - 1.0  # push-off: 30 ms ahead the ankle is lower
+    assert ff._previewed()[2] == pytest.approx(want, abs=0.05)  # the loop's table, to its grid
+    assert ff._previewed()[2] < 3.0 - 1.0  # push-off: 30 ms ahead the ankle is lower
 
 
 def test_cascade_is_refused_for_the_serial_motor() -> None:
@@ -69,7 +69,7 @@ def test_impedance_sends_the_fitted_setpoint_in_mit_mode() -> None:
                         ankle_velocity_dps=30.0)  # fmt: skip
     loop._estimate = e
     assert loop._lead_s == pytest.approx(0.02 + 0.015)  # latency + a tick + half a tick
-    assert loop._send_impedance(5.0)
+    assert loop._send_impedance(5.0, loop._previewed())
     ctrl = loop._impedance
     sp = impedance_setpoint(ctrl, TickTable(load_ankle_load()), 75.0,  # type: ignore[arg-type]
                             (20.0, 1.2, 4.0, 30.0), loop._lead_s)  # fmt: skip

@@ -114,11 +114,11 @@ class LoopConfig:
 def _fitted_impedance(config: LoopConfig) -> Any:
     """The impedance controller fitted to the loop's drive train and wearer (seeded
     optimisation over the reserved training strides; a few seconds, before the loop)."""
-    from anklegait.control.controllers import make_controller
+    from anklegait.control.controllers import fitted
     from anklegait.sim.components import default_prosthesis
 
     p = default_prosthesis(config.actuator)  # type: ignore[arg-type]
-    return make_controller("impedance").fit(p, body_mass_kg=config.body_mass_kg)
+    return fitted("impedance", p, config.body_mass_kg)
 
 
 @dataclass
@@ -281,7 +281,8 @@ class ControlLoop:
         measured_deg = math.degrees(measured_rad)
         desired = math.nan
         if state is LoopState.RUN and self._estimate is not None:
-            desired = self._desired_deg()
+            ahead = self._previewed()
+            desired = float(ahead[2])
             if self._resume:
                 self.limiter.reset(measured_deg if math.isfinite(measured_deg) else 0.0)
                 m.set_control_mode(CONTROL_MODES.POSITION)
@@ -291,7 +292,7 @@ class ControlLoop:
                 return desired, math.nan, False
             self._hold_deg = None
             if self._impedance is not None:
-                return desired, cmd, self._send_impedance(cmd)
+                return desired, cmd, self._send_impedance(cmd, ahead)
             sent = m.set_output_position(math.radians(cmd))
             return desired, cmd, sent
         self._resume = True
@@ -313,14 +314,14 @@ class ControlLoop:
             self.supervisor.safe_command_sent(t)
         return desired, math.nan, sent
 
-    def _send_impedance(self, cmd_deg: float) -> bool:
-        """This tick's impedance about the limited equilibrium ``cmd_deg`` (MIT mode)."""
+    def _send_impedance(self, cmd_deg: float, ahead: tuple[float, float, float, float]) -> bool:
+        """This tick's impedance about the limited equilibrium ``cmd_deg`` (MIT mode), at the
+        estimate already previewed by ``_lead_s`` (``ahead``, :meth:`_previewed`)."""
         from anklegait.control.controllers.impedance import impedance_setpoint
 
-        e, m, ctrl = self._estimate, self.motor, self._impedance
+        m, ctrl = self.motor, self._impedance
         assert ctrl is not None  # only called with the impedance controller
-        row = (e.phase_pct, e.speed_mps, e.ankle_angle_deg, e.ankle_velocity_dps)
-        sp = impedance_setpoint(ctrl, self._table(), self.config.body_mass_kg, row, self._lead_s)
+        sp = impedance_setpoint(ctrl, self._table(), self.config.body_mass_kg, ahead, 0.0)
         velocity = sp.velocity_dps if math.isfinite(sp.velocity_dps) else 0.0
         if m.mode is not CONTROL_MODES.IMPEDANCE:
             m.set_control_mode(CONTROL_MODES.IMPEDANCE)
@@ -338,13 +339,12 @@ class ControlLoop:
             self._tick_table = TickTable(load_ankle_load())
         return self._tick_table
 
-    def _desired_deg(self) -> float:
-        """The estimate's angle (deg), previewed by ``_lead_s`` with "pid-ff"/"impedance"."""
+    def _previewed(self) -> tuple[float, float, float, float]:
+        """The estimate (phase %, speed m/s, angle deg, velocity deg/s), previewed by
+        ``_lead_s`` with "pid-ff"/"impedance" (as estimated with "pid"): once per tick."""
         e = self._estimate
-        if self._lead_s == 0.0:
-            return float(e.ankle_angle_deg)
         row = (e.phase_pct, e.speed_mps, e.ankle_angle_deg, e.ankle_velocity_dps)
-        return float(self._table().preview(row, self._lead_s)[2])
+        return row if self._lead_s == 0.0 else self._table().preview(row, self._lead_s)
 
     def _account_link(self, t: float, state: LoopState, sent: bool) -> None:
         """Track the last command the motor's link took. While it takes none: if that last
