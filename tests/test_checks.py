@@ -35,3 +35,15 @@ def test_the_package_constants_use_it() -> None:
         SafetyConfig(max_rate_dps=math.nan)
     with pytest.raises(ComponentError, match=r"Motor\.\w+: must be finite"):
         Motor(torque_constant_nm_per_a=-0.1)
+
+
+def test_numbers_only_refuses_a_non_number_the_default_skips() -> None:
+    check_positive(_Box(), names=("name",))  # an optional/non-numeric field is skipped
+    with pytest.raises(ValueError, match=r"_Box\.name: must be a number, got 'x'"):
+        check_positive(_Box(), names=("width_mm", "name"), numbers_only=True)
+    from anklegait.design.criteria import EnvelopeError, SpringEnvelope
+
+    with pytest.raises(EnvelopeError, match=r"SpringEnvelope\.max_plate_mm: must be a number"):
+        SpringEnvelope(max_plate_mm="6")  # type: ignore[arg-type]
+    with pytest.raises(EnvelopeError, match=r"SpringEnvelope\.min_plate_mm: must be finite"):
+        SpringEnvelope(min_plate_mm=math.nan)

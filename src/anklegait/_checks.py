@@ -22,16 +22,20 @@ def check_positive(
     *,
     allow_zero: Iterable[str] = (),
     error: type[Exception] = ParameterError,
+    numbers_only: bool = False,
 ) -> None:
     """Raise ``error`` when a field of the dataclass ``obj`` is not finite and > 0 (>= 0
     for the fields in ``allow_zero``). ``names``: the fields to check (default: every int
-    or float field; booleans never count)."""
+    or float field; booleans never count). A checked field that is not a number is skipped
+    (an optional ``None``), or refused with ``numbers_only``."""
     zero_ok = set(allow_zero)
     if names is None:
         names = [f.name for f in fields(obj)]  # type: ignore[arg-type]
     for name in names:
         value = getattr(obj, name)
         if isinstance(value, bool) or not isinstance(value, int | float):
+            if numbers_only:
+                raise error(f"{type(obj).__name__}.{name}: must be a number, got {value!r}")
             continue
         ok = value >= 0 if name in zero_ok else value > 0
         if not (ok and math.isfinite(value)):

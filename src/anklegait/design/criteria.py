@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from anklegait._checks import check_positive
 from anklegait.design.fatigue import (
     LIFE_STRIDES,
     MARAGING_300_SN,
@@ -56,12 +57,7 @@ class SpringEnvelope:
     plate_step_mm: float = 0.05
 
     def __post_init__(self) -> None:
-        for name in ("max_outer_diameter_mm", "max_stack_axial_mm", "max_plate_mm",
-                     "min_plate_mm", "plate_step_mm"):  # fmt: skip
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise EnvelopeError(f"SpringEnvelope.{name}: must be a finite number > 0, "
-                                    f"got {value!r}")  # fmt: skip
+        check_positive(self, error=EnvelopeError, numbers_only=True)
         if self.min_plate_mm > self.max_plate_mm:
             raise EnvelopeError(
                 f"SpringEnvelope.min_plate_mm: must be <= max_plate_mm={self.max_plate_mm}, "
