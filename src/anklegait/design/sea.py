@@ -238,6 +238,17 @@ def load_case(
     return LoadCase(tuple(loads), strides, worst, k_spring, envelope=s.envelope, springs=n)
 
 
+def case_at(
+    s: SeaDesignSettings, k: float
+) -> tuple[list[LoadSpectrum], dict[str, dict[str, float]], LoadCase]:
+    """Loads, field-test metrics and one spring's load case at stack stiffness ``k`` (Nm/°,
+    ankle side), with the settings' springs and placement."""
+    n, placement = s.springs, s.placement
+    fac = stiffness_factor(placement, default_prosthesis("sea"))
+    loads, metrics = _spectra(s, k, n, placement)
+    return loads, metrics, load_case(s, loads, metrics, k * fac / n, n, placement)
+
+
 def seed_choice(s: SeaDesignSettings) -> dict[str, Any]:
     """The seed's stack (3 × Table 3, after the belt) on its own loop's loads: what it fails."""
     loads, metrics = _spectra(s, None, SEED_SPRINGS, "ankle")
@@ -458,11 +469,8 @@ def try_stiffness(
     """Steps 2-4 at one stack stiffness: loads, the spring (a new search, or with ``shapes``
     the screened shapes of an earlier one, verified) and, when a spring passes, the loop with
     its built stack and the spring judged again on that loop's loads."""
-    n, place = s.springs, s.placement
-    fac = stiffness_factor(place, default_prosthesis("sea"))
-    k = point.stiffness_nm_per_deg
-    loads, metrics = _spectra(s, k, n, place)
-    case = load_case(s, loads, metrics, k * fac / n, n, place)
+    k, place = point.stiffness_nm_per_deg, s.placement
+    loads, metrics, case = case_at(s, k)
     say(f"stack {k:g} Nm/° ({place}): spring {case.target_k_nm_per_deg:.3g} Nm/° at "
         f"{case.worst_torque_nm:.1f} Nm, at most {case.max_thickness_mm:.3g} mm thick")  # fmt: skip
     if shapes is None:
@@ -539,9 +547,7 @@ def screen_point(
     s: SeaDesignSettings, k: float, shapes: tuple[dict[str, Any], ...]
 ) -> tuple[Screen, LoadCase]:
     """The screen of ``shapes`` at stack stiffness ``k`` (Nm/°) on its own measured loads."""
-    fac = stiffness_factor(s.placement, default_prosthesis("sea"))
-    loads, metrics = _spectra(s, k, s.springs, s.placement)
-    case = load_case(s, loads, metrics, k * fac / s.springs, s.springs, s.placement)
+    case = case_at(s, k)[2]
     return screen_case(case, shapes, search_targets(case), k)[0], case
 
 
