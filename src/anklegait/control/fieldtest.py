@@ -47,6 +47,7 @@ from anklegait.control.trial import (
 )
 from anklegait.control.tuning import FEEDBACKS, Tuning, tuned
 from anklegait.errors import AnkleGaitError
+from anklegait.runtime.normative import STAGE2_CHOICES
 from anklegait.sim.ankle_load import AnkleLoad, load_ankle_load
 from anklegait.sim.components import ActuatorKind, Prosthesis, default_prosthesis
 from anklegait.sim.plant import Plant
@@ -143,8 +144,10 @@ class FieldTestConfig:
             raise FieldTestError(f"estimator: must be one of {ESTIMATORS}, got {self.estimator!r}")
         if self.estimator == "network" and self.model_path is None:
             raise FieldTestError("estimator: 'network' needs a model (--model PATH)")
-        if self.stage2 not in ("network", "normative"):
-            raise FieldTestError(f"stage2: must be network or normative, got {self.stage2!r}")
+        if self.stage2 not in STAGE2_CHOICES:
+            raise FieldTestError(
+                f"stage2: must be {' or '.join(STAGE2_CHOICES)}, got {self.stage2!r}"
+            )
         if self.stage2 != "network" and self.estimator != "network":
             raise FieldTestError("stage2: 'normative' needs the network estimator (--model)")
         if self.seed in TRAINING_SEEDS:
