@@ -9,8 +9,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
+from anklegait._checks import check_positive
 from anklegait.design.criteria import LoadCase, SpringVerdict, judge, max_mpa_per_nm
-from anklegait.errors import ParameterError
 from anklegait.spring.families import HAIRPIN, KNOWN_SPIRAL_START, SPIRAL, SpringFamily
 from anklegait.spring.material import MARAGING_300
 from anklegait.spring.scaling import Row, plates_per_spring
@@ -48,16 +48,9 @@ class SpringBudget:
     dedicated_rounds: int = 2
 
     def __post_init__(self) -> None:
-        for name in ("n_samples", "dedicated_samples", "dedicated_rounds"):
-            if getattr(self, name) < 1:
-                raise ParameterError(
-                    f"SpringBudget.{name}: must be >= 1, got {getattr(self, name)}"
-                )
-        for name in ("n_refine", "n_verify", "dedicated_refine"):
-            if getattr(self, name) < 0:
-                raise ParameterError(
-                    f"SpringBudget.{name}: must be >= 0, got {getattr(self, name)}"
-                )
+        counts = ("n_refine", "n_verify", "dedicated_refine")  # these may be 0
+        check_positive(self, ("n_samples", "dedicated_samples", "dedicated_rounds", *counts),
+                       allow_zero=counts)  # fmt: skip
 
     def search(self, start: tuple[tuple[float, ...], ...]) -> SearchBudget:
         """The :class:`SearchBudget` of one family's search."""
