@@ -21,6 +21,7 @@ from anklegait.design.sea import (
     lightest_screened_k,
     run_sea_design,
     spring_mass_g,
+    stack_mass_g,
     walking_tracking,
 )
 from anklegait.design.spring_choice import SpringBudget
@@ -32,12 +33,18 @@ from anklegait.sim.components import default_prosthesis
 pytest.importorskip("gmsh", reason="the spring extra (gmsh) is not installed")
 pytest.importorskip("skfem", reason="the spring extra (scikit-fem) is not installed")
 
+#: The planar path (no torsion bar, the first passing stiffness): the torsion bar's flow is
+#: tested with :data:`TORSION`.
 TINY = SeaDesignSettings(
     speeds_mps=(1.2,), cycles=3, seed=2, grid_nm_per_deg=(22.5, 60.0),
     budget=SpringBudget(n_samples=3, n_refine=0, n_verify=1, mesh_mm=1.5,
                         verify_mesh_mm=1.0, solid_mesh_mm=1.5, solid_layers=1,
                         dedicated_samples=2, dedicated_refine=1, dedicated_rounds=1),
+    torsion=False, mass_aim=False,
 )  # fmt: skip
+#: Both families, the mass aim on: the optimum's planar search, then one torsion bar.
+TORSION = replace(TINY, grid_nm_per_deg=(22.5, 480.0), refine_steps=0, torsion=True,
+                  mass_aim=True)  # fmt: skip
 
 
 def test_the_flow_writes_the_issue_keys_and_its_loop_reproduces(tmp_path: Path) -> None:
@@ -122,6 +129,42 @@ def test_nothing_passing_within_the_sweep_is_said_and_nothing_is_chosen(tmp_path
     assert "NO spring meets every criterion" in report.write().read_text()
 
 
+def test_one_torsion_bar_is_built_when_it_is_the_lighter_passing_stack(tmp_path: Path) -> None:
+    d = run_sea_design(TORSION)
+    j = d.to_json()
+    ss = j["stiffness_search"]
+    assert ss["passed"] and ss["chosen_nm_per_deg"] == 480.0
+    sp = j["spring"]
+    assert sp["family"] == "torsion" and j["springs"] == 1 and sp["plates"] == 1
+    assert sp["basis"] == "axisymmetric 3-D" and sp["verdict"]["meets_all"]
+    assert sp["outer_diameter_mm"] <= 60.0 and sp["stack_axial_mm"] <= 60.0
+    assert sp["stiffness_nm_per_deg"] == pytest.approx(480.0, rel=0.05)
+    assert j["stack_stiffness_nm_per_deg"] == pytest.approx(sp["stiffness_nm_per_deg"])
+    # its mass is the one part's, heads included, and the stack is that one part
+    assert j["mass"]["stack_mass_g"] == pytest.approx(sp["mass_g"])
+    assert j["mass"]["meets_aim"] == (sp["mass_g"] <= j["mass"]["aim_stack_mass_g"])
+    # the loads of one bar: the whole stack's torque
+    chosen = next(t for t in ss["tries"] if t["stack_stiffness_nm_per_deg"] == 480.0)
+    assert chosen["springs"] == 1 and chosen["source"] == "torsion sizing"
+    # the loop ran with the built bar and reproduces from the seed
+    cfg = replace(
+        TORSION.base(), speed_mps=1.2, stiffness_nm_per_deg=j["stack_stiffness_nm_per_deg"]
+    )
+    assert (
+        run_field_test(cfg).metrics["energy_per_stride_j"]
+        == (j["field_test"]["1.2"]["energy_per_stride_j"])
+    )
+    # the optimum's planar springs and bar were both tried; the bar there fails (too long)
+    first = ss["tries"][0]
+    assert first["stack_stiffness_nm_per_deg"] == ss["energy_optimal_nm_per_deg"] == 22.5
+    fams = [first["spring"] and first["spring"]["family"]] + [
+        a["family"] for a in first["alternatives"]]  # fmt: skip
+    assert "torsion" in fams and len(first["alternatives"]) == 1
+    report = Report(tmp_path)
+    add_sea_section(report, j)
+    assert "torsion" in report.write().read_text()
+
+
 def test_bad_settings_name_the_option() -> None:
     with pytest.raises(SeaDesignError, match="springs"):
         SeaDesignSettings(springs=0)
@@ -129,12 +172,13 @@ def test_bad_settings_name_the_option() -> None:
         SeaDesignSettings(max_tries=0)
 
 
-def _fake_try(mass_g: float, passed: bool) -> StiffnessTry:
+def _fake_try(mass_g: float, passed: bool, springs: int = 3) -> StiffnessTry:
     point = CurvePoint(480.0, 50.0, {1.2: 40.0}, 0.2, 1.0, True)
     row = {"built_mass_g": mass_g}
     verdict = SimpleNamespace(meets_all=passed)
     choice = SimpleNamespace(passed=passed, row=row, final=verdict)
-    tr = StiffnessTry(point, [], {}, cast(Any, None), cast(Any, choice))
+    case = SimpleNamespace(springs=springs)
+    tr = StiffnessTry(point, [], {}, cast(Any, case), cast(Any, choice))
     tr.rejudged = cast(Any, verdict)
     return tr
 
@@ -147,6 +191,11 @@ def test_the_lighter_passing_spring_is_kept_never_a_heavier_or_failing_one() -> 
     assert lighter_passing(screened, failing) is screened
     assert lighter_passing(failing, heavy) is heavy
     assert spring_mass_g(lighter_passing(screened, light)) <= spring_mass_g(screened)
+    # stacks are compared, not parts: one 90 g bar beats 3 × 35 g plates, not 3 × 25 g
+    bar = _fake_try(90.0, True, springs=1)
+    assert lighter_passing(_fake_try(35.0, True), bar) is bar
+    assert lighter_passing(_fake_try(25.0, True), bar) is not bar
+    assert stack_mass_g(bar) == 90.0 and stack_mass_g(light) == 180.0
 
 
 def test_the_lightest_screened_stiffness_and_the_walking_tracking() -> None:

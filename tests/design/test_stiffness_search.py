@@ -5,6 +5,7 @@ bound (no FEA: the exact scaling on a made-up row)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import pytest
 
@@ -82,3 +83,19 @@ def test_the_thickness_bound_fails_a_plate_thicker_than_the_housing() -> None:
     assert a["plate_mm"] == pytest.approx(10.0) and a["meets_all"] and a["meets_max_thickness"]
     assert not b["meets_max_thickness"] and not b["meets_all"]
     assert free.thickness_in_bounds(10.0) and not tight.thickness_in_bounds(10.0)
+
+
+def test_the_search_goes_on_to_the_first_that_is_enough_else_keeps_the_first_passing() -> None:
+    pts = [SimpleNamespace(stiffness_nm_per_deg=k) for k in (10.0, 20.0, 30.0, 40.0)]
+    mass = {10.0: None, 20.0: 90.0, 30.0: 40.0, 40.0: 30.0}
+
+    def one(pt: object) -> SimpleNamespace:
+        m = mass[pt.stiffness_nm_per_deg]  # type: ignore[attr-defined]
+        return SimpleNamespace(passed=m is not None, mass=m)
+
+    tries, chosen = search_stiffness(pts, one, enough=lambda t: t.mass <= 48.0)
+    assert len(tries) == 3 and chosen == 2  # 20 passes but is too heavy; 30 is enough
+    tries, chosen = search_stiffness(pts, one, enough=lambda t: t.mass <= 10.0)
+    assert len(tries) == 4 and chosen == 1  # none is enough: the first passing
+    tries, chosen = search_stiffness(pts, one)
+    assert len(tries) == 2 and chosen == 1

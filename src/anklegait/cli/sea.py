@@ -75,6 +75,18 @@ def design(
         help="The levers (the other placement; the screen's lightest stiffness) with the FEA "
         "and the loop (minutes).",
     ),
+    torsion: bool = typer.Option(
+        True,
+        "--torsion/--no-torsion",
+        help="Also size one hollow torsion bar (axisymmetric FEA) in place of the stack at each "
+        "stiffness; the lighter passing stack is built.",
+    ),
+    mass_aim: bool = typer.Option(
+        True,
+        "--mass-aim/--no-mass-aim",
+        help="Go on past the first passing stiffness to the first whose stack weighs at most 2 × "
+        "the seed's stack (--no-mass-aim: the first passing, the least energy).",
+    ),
     max_outer_diameter_mm: float = typer.Option(
         60.0, "--max-outer-diameter-mm", help="Envelope: spring outer diameter (mm)."
     ),
@@ -82,7 +94,8 @@ def design(
         60.0, "--max-stack-axial-mm", help="Envelope: the whole stack on the ankle axis (mm)."
     ),
 ) -> None:
-    """Stiffness, load spectrum, spring (both families, 3-D) and the loop with the built stack."""
+    """Stiffness, load spectrum, spring (the planar families in 3-D, one torsion bar) and the
+    loop with the built stack."""
     from anklegait.design.criteria import SpringEnvelope
     from anklegait.design.sea import SeaDesignSettings, run_sea_design
     from anklegait.design.spring_choice import SpringBudget
@@ -110,6 +123,7 @@ def design(
             envelope=SpringEnvelope(max_outer_diameter_mm=max_outer_diameter_mm,
                                     max_stack_axial_mm=max_stack_axial_mm),
             max_tries=max_tries, refine_steps=refine_steps, levers_fea=levers_fea,
+            torsion=torsion, mass_aim=mass_aim,
         )  # fmt: skip
         d = run_sea_design(
             s, progress=lambda m: console.print(f"[{time.perf_counter() - t0:6.1f} s] {m}")
@@ -134,15 +148,19 @@ def design(
     if ss["passed"]:
         sp = j["spring"]
         life = sp.get("life_strides")
+        what = (f"a hollow torsion bar {sp['thickness_mm']:.1f} mm long (bore "
+                f"⌀{2 * sp['params']['bore_radius_mm']:.1f} mm, splined heads)"
+                if sp["family"] == "torsion" else
+                f"{j['springs']} × {sp['family']} ({sp['plates']} plates of "
+                f"{sp['thickness_mm'] / sp['plates']:.2f} mm each)")  # fmt: skip
         console.print(
-            f"Machine {j['springs']} × {sp['family']} ({sp['plates']} plates of "
-            f"{sp['thickness_mm'] / sp['plates']:.2f} mm each), "
+            f"Machine {what}, "
             f"⌀ {sp['outer_diameter_mm']:.1f} mm: "
             f"life {'beyond the S-N reach' if life is None else f'{life:.3g} strides'} (Miner)."
         )
         cost = ss["energy_cost"]
         console.print(
-            f"Energy optimum {ss['energy_optimal_nm_per_deg']:g} Nm/°; chosen (first passing) "
+            f"Energy optimum {ss['energy_optimal_nm_per_deg']:g} Nm/°; chosen "
             f"{ss['chosen_nm_per_deg']:g} Nm/°: +{cost['objective_pct']:.1f} % objective, "
             f"{cost['time_weighted_energy_per_stride_j']:+.2f} J/stride (time-weighted)."
         )

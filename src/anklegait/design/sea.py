@@ -76,6 +76,8 @@ from anklegait.design.stiffness import (
     stiffness_curve,
     time_shares,
 )
+from anklegait.design.torsion_choice import FAMILY as TORSION
+from anklegait.design.torsion_choice import choose_torsion, one_bar_case, size_for
 from anklegait.errors import AnkleGaitError
 from anklegait.sim.components import SEED_SPRING_NM_PER_DEG, default_prosthesis
 from anklegait.spring.families import HAIRPIN
@@ -102,8 +104,11 @@ class SeaDesignSettings:
     "pid" = the seed's), the objective's time
     shares and stiffness grid (Nm/°), the tracking targets, the spring budget, the envelope
     every spring must fit, how many stiffnesses the search may try (None: all), how many
-    geometric bisections refine the sweep where the screen's verdict flips and whether the
-    levers get the FEA and the loop (:func:`fea_levers`; off by default: minutes)."""
+    geometric bisections refine the sweep where the screen's verdict flips, whether the
+    levers get the FEA and the loop (:func:`fea_levers`; off by default: minutes), whether one
+    torsion bar is sized beside the planar stack at each stiffness (:mod:`.torsion_choice`)
+    and whether the search goes on past the first passing stiffness to the first whose stack
+    also meets the mass aim, ≤ 2 × the seed's stack (:data:`STIFFNESS_RULE`)."""
 
     speeds_mps: tuple[float, ...] = PAPER_SPEEDS
     body_mass_kg: float = DEFAULT_BODY_MASS_KG
@@ -120,6 +125,8 @@ class SeaDesignSettings:
     max_tries: int | None = None
     refine_steps: int = 3
     levers_fea: bool = False
+    torsion: bool = True
+    mass_aim: bool = True
 
     def __post_init__(self) -> None:
         check_placement(self.placement)
@@ -161,6 +168,15 @@ class StiffnessTry:
     screen: Screen | None = None
     #: Where its spring came from (:data:`SOURCES`).
     source: str = "full search"
+    #: The other family's outcome at this stiffness when it was not kept (summaries).
+    alternatives: list[dict[str, Any]] = field(default_factory=list)
+    #: The in-plane shapes the planar search solved here (kept when the torsion bar won).
+    planar_shapes: tuple[dict[str, Any], ...] = ()
+
+    @property
+    def springs(self) -> int:
+        """How many springs its stack has (1 for a torsion bar)."""
+        return self.case.springs
 
     @property
     def stiffness_nm_per_deg(self) -> float:
@@ -192,6 +208,8 @@ class SeaDesign:
     seconds: float
     screens: dict[float, Screen] = field(default_factory=dict)
     refined_nm_per_deg: list[float] = field(default_factory=list)
+    #: The torsion bar's sizing at each screened stiffness (:func:`size_for` JSON).
+    torsion_screens: dict[float, dict[str, Any]] = field(default_factory=dict)
     bounds: dict[str, Any] = field(default_factory=dict)
     levers_fea: dict[str, Any] | None = None
 
@@ -208,6 +226,12 @@ class SeaDesign:
     def to_json(self) -> dict[str, Any]:
         """``design.json`` (the issue's keys first)."""
         return design_json(self)
+
+
+def optimum_point(d: SeaDesign) -> CurvePoint:
+    """The sweep's energy-optimal point, the first tried (a bisection point added later is
+    not it, even when its objective is lower)."""
+    return next(c for c in d.curve if c.stiffness_nm_per_deg == d.optimum_k_nm_per_deg)
 
 
 def _spectra(
@@ -278,7 +302,7 @@ def mass_report(d: SeaDesign) -> dict[str, Any]:
     the chosen try's loads in its built loop (the energy-optimal try's when nothing passes)."""
     tr = d.reported_try
     case = tr.final_case or tr.case
-    n = d.settings.springs
+    n = tr.springs
     seed_stack = d.seed["springs"] * d.seed["spring"]["mass_g"]
     lim = ideal_mass_limit_g(case)
     ideal_stack = n * lim["ideal_mass_g"]
@@ -297,7 +321,7 @@ def mass_report(d: SeaDesign) -> dict[str, Any]:
         **feasible_stiffness(d.settings, tr.choice, case),
         "dedicated_search": dedicated_json(d),
         "binding": binding_json(d),
-        "by_stiffness": by_stiffness_json(d.screens),
+        "by_stiffness": by_stiffness_json(d.screens, d.torsion_screens),
         "levers_fea": d.levers_fea,
         "lightest_fea_passing": lightest_fea_passing(d),
         "conclusion": mass_conclusion(d, stack, aim, ideal_stack),
@@ -332,18 +356,32 @@ def binding_json(d: SeaDesign) -> dict[str, Any] | None:
         return None
     shapes = tuple(x for t in d.tries for x in t.choice.shapes)
     case = ch.final_case or ch.case
-    return {"margins": criterion_margins(v), "binding": binding_criterion(v),
-            "shapes_known": len(shapes),
-            **lighter_failures(case, shapes, search_targets(case), spring_mass_g(ch))}  # fmt: skip
+    out = {
+        "margins": criterion_margins(v),
+        "binding": binding_criterion(v),
+        "shapes_known": len(shapes),
+    }
+    if _family(ch) == TORSION:  # the planar shapes judged as one spring would not compare
+        return out
+    return {**out, **lighter_failures(case, shapes, search_targets(case), spring_mass_g(ch))}
 
 
-def by_stiffness_json(screens: dict[float, Screen]) -> list[dict[str, Any]]:
+def by_stiffness_json(
+    screens: dict[float, Screen], torsion: dict[float, dict[str, Any]] | None = None
+) -> list[dict[str, Any]]:
     """Per screened stack stiffness: the ideal-bending stack mass and each family's lightest
-    passing stack on the screen (g; None: none passes)."""
+    passing stack on the screen (g; None: none passes), the torsion bar's from its FEA sizing."""
+    tor = torsion or {}
     return [{"stack_nm_per_deg": k, "ideal_stack_mass_g": x.ideal_stack_mass_g,
              **{f"{f}_stack_mass_g": None if v is None else x.springs * v["mass_g"]
-                for f, v in x.lightest_by_family.items()}}
+                for f, v in x.lightest_by_family.items()},
+             **({f"{TORSION}_stack_mass_g": _best_mass(tor[k])} if k in tor else {})}
             for k, x in sorted(screens.items())]  # fmt: skip
+
+
+def _best_mass(sizing: dict[str, Any]) -> float | None:
+    best = sizing.get("best")
+    return None if best is None else float(best["mass_g"])
 
 
 def lightest_fea_passing(d: SeaDesign) -> dict[str, Any] | None:
@@ -351,7 +389,7 @@ def lightest_fea_passing(d: SeaDesign) -> dict[str, Any] | None:
     ch = d.chosen_try
     if ch is None:
         return None
-    n = d.settings.springs
+    n = ch.springs
     out = {"option": "chosen", "placement": d.settings.placement,
            "stack_nm_per_deg": ch.stiffness_nm_per_deg, "stack_mass_g": n * spring_mass_g(ch),
            "family": _family(ch)}  # fmt: skip
@@ -388,15 +426,15 @@ def feasible_stiffness(
     """The least stack stiffness (Nm/°, ankle side) at which the searches' lowest stress per
     degree of rotation would meet safety, Goodman and Miner: σ = (σ/°)·T/k ≤ c_max·T. (Stress
     only: the thickness grows with k, see ``stiffness_window`` of each search.)"""
-    spd = [f["lowest_stress_per_deg_mpa"] for f in choice.searches.values()]
-    spd = [x for x in spd if x is not None]
+    got = [f.get("lowest_stress_per_deg_mpa") for f in choice.searches.values()]
+    spd = [float(x) for x in got if x is not None]
     if not spd:
         return {"lowest_stress_per_deg_mpa": None, "least_feasible_stack_nm_per_deg": None}
     fac = stiffness_factor(s.placement, default_prosthesis("sea"))
     k_spring = min(spd) / max_mpa_per_nm(case)
     return {
         "lowest_stress_per_deg_mpa": min(spd),
-        "least_feasible_stack_nm_per_deg": s.springs * k_spring / fac,
+        "least_feasible_stack_nm_per_deg": case.springs * k_spring / fac,
     }
 
 
@@ -413,9 +451,12 @@ STIFFNESS_RULE = (
     "spring meets every criterion (in the loop with its built stack too), the sweep's other "
     "stiffnesses (those meeting the walking tracking targets when any does, plus geometric "
     "bisections where the screen's verdict flips) are screened with that search's solved shapes "
-    "at their own loads, and those where a shape passes the screen get the FEA check in order "
-    "of increasing objective: the first that passes is chosen, i.e. the least energy cost on "
-    "the refined grid"
+    "at their own loads and one torsion bar is sized there by its FEA, and those where a shape "
+    "passes the screen or a bar passes get the FEA check in order of increasing objective: the "
+    "first whose stack passes and weighs at most the mass aim (2 x the seed's stack) is chosen, "
+    "else the first that passes, i.e. the least energy cost on the refined grid (with "
+    "mass_aim off: the first that passes). At each stiffness the lighter passing stack of the "
+    "two (planar springs, one torsion bar) is kept"
 )
 
 
@@ -429,16 +470,23 @@ def stiffness_order(curve: Sequence[CurvePoint]) -> list[CurvePoint]:
 
 
 def search_stiffness(
-    order: Sequence[CurvePoint], try_one: Callable[[CurvePoint], T], max_tries: int | None = None
+    order: Sequence[CurvePoint],
+    try_one: Callable[[CurvePoint], T],
+    max_tries: int | None = None,
+    enough: Callable[[T], bool] | None = None,
 ) -> tuple[list[T], int | None]:
-    """Try ``order``'s points (at most ``max_tries``) until one passes: every try and the index
-    of the passing one (None: none of them passes)."""
+    """Try ``order``'s points (at most ``max_tries``) until one passes (and is ``enough``,
+    when given): every try and the index of the chosen one, the first that is enough, else the
+    first that passes (None: none of them passes)."""
     tries: list[T] = []
+    first: int | None = None
     for point in order[:max_tries]:
         tries.append(try_one(point))
         if tries[-1].passed:
-            return tries, len(tries) - 1
-    return tries, None
+            first = len(tries) - 1 if first is None else first
+            if enough is None or enough(tries[-1]):
+                return tries, len(tries) - 1
+    return tries, first
 
 
 def energy_cost(point: CurvePoint, best: CurvePoint, shares: Sequence[float]) -> dict[str, Any]:
@@ -459,32 +507,70 @@ def energy_cost(point: CurvePoint, best: CurvePoint, shares: Sequence[float]) ->
 
 
 #: Where a try's spring came from (``StiffnessTry.source``).
-SOURCES = ("full search", "screened shapes", "dedicated search")
+SOURCES = ("full search", "screened shapes", "dedicated search", "torsion sizing")
 
 
 def try_stiffness(
     s: SeaDesignSettings, point: CurvePoint, say: Callable[[str], None],
-    shapes: tuple[dict[str, Any], ...] | None = None,
+    shapes: tuple[dict[str, Any], ...] | None = None, planar: bool = True,
 ) -> StiffnessTry:  # fmt: skip
     """Steps 2-4 at one stack stiffness: loads, the spring (a new search, or with ``shapes``
-    the screened shapes of an earlier one, verified) and, when a spring passes, the loop with
-    its built stack and the spring judged again on that loop's loads."""
+    the screened shapes of an earlier one, verified; skipped when not ``planar``) and one
+    torsion bar (when ``s.torsion``), each passing one in the loop with its built stack and
+    judged again on that loop's loads; the lighter passing stack is returned, the other's
+    outcome in ``alternatives``."""
     k, place = point.stiffness_nm_per_deg, s.placement
     loads, metrics, case = case_at(s, k)
-    say(f"stack {k:g} Nm/° ({place}): spring {case.target_k_nm_per_deg:.3g} Nm/° at "
-        f"{case.worst_torque_nm:.1f} Nm, at most {case.max_thickness_mm:.3g} mm thick")  # fmt: skip
-    if shapes is None:
-        choice, source = choose_spring(case, s.budget, say), SOURCES[0]
-    else:
-        choice, source = choose_from_shapes(case, shapes, s.budget, say), SOURCES[1]
-    tr = StiffnessTry(point, loads, metrics, case, choice, source=source)
+    tries = []
+    if planar or not s.torsion:
+        say(
+            f"stack {k:g} Nm/° ({place}): spring {case.target_k_nm_per_deg:.3g} Nm/° at "
+            f"{case.worst_torque_nm:.1f} Nm, at most {case.max_thickness_mm:.3g} mm thick"
+        )
+        if shapes is None:
+            choice, source = choose_spring(case, s.budget, say), SOURCES[0]
+        else:
+            choice, source = choose_from_shapes(case, shapes, s.budget, say), SOURCES[1]
+        tries.append(close_loop(s, StiffnessTry(point, loads, metrics, case, choice,
+                                                source=source), say))  # fmt: skip
+    if s.torsion:
+        tries.append(torsion_try(s, point, loads, metrics, case, say))
+    kept = tries[0] if len(tries) == 1 else lighter_passing(*tries)
+    kept.alternatives = [try_summary(t) for t in tries if t is not kept]
+    kept.planar_shapes = next((t.choice.shapes for t in tries if t.source != SOURCES[3]), ())
+    return kept
+
+
+def torsion_try(
+    s: SeaDesignSettings, point: CurvePoint, loads: list[LoadSpectrum],
+    metrics: dict[str, dict[str, float]], case: LoadCase, say: Callable[[str], None],
+) -> StiffnessTry:  # fmt: skip
+    """One torsion bar for the whole stack at ``point`` (its loads: ``case``'s × the springs),
+    sized by its FEA and closed in the loop when it passes."""
+    bar = one_bar_case(case)
+    choice = choose_torsion(bar)
+    row = choice.row
+    say(f"stack {point.stiffness_nm_per_deg:g} Nm/°: torsion bar "
+        + ("none passes" if row is None else
+           f"{row['built_mass_g']:.1f} g, ⌀{row['outer_diameter_mm']:.1f} x "
+           f"{row['plate_mm']:.1f} mm"))  # fmt: skip
+    tr = StiffnessTry(point, list(bar.spectra), metrics, bar, choice, source=SOURCES[3])
     return close_loop(s, tr, say)
+
+
+def try_summary(tr: StiffnessTry) -> dict[str, Any]:
+    """A try's spring in a line: family, source, springs, stack mass (g), passed, fails."""
+    m = stack_mass_g(tr)
+    fam = _family(tr) or (TORSION if tr.source == SOURCES[3] else "planar")
+    return {"family": fam, "source": tr.source, "springs": tr.springs,
+            "stack_mass_g": m if math.isfinite(m) else None, "passed": tr.passed,
+            "fails": [] if tr.passed else _fails(tr)}  # fmt: skip
 
 
 def close_loop(s: SeaDesignSettings, tr: StiffnessTry, say: Callable[[str], None]) -> StiffnessTry:
     """Step 4 for a try whose spring passed: the loop with its built stack and the spring
     judged again on that loop's loads (``tr`` filled in and returned)."""
-    n, place = s.springs, s.placement
+    n, place = tr.springs, s.placement
     fac = stiffness_factor(place, default_prosthesis("sea"))
     k, case = tr.stiffness_nm_per_deg, tr.case
     fin, row = tr.choice.final, tr.choice.row
@@ -521,14 +607,19 @@ def spring_mass_g(tr: StiffnessTry) -> float:
     return math.inf if tr.choice.row is None else float(tr.choice.row["built_mass_g"])
 
 
+def stack_mass_g(tr: StiffnessTry) -> float:
+    """The built mass (g) of a try's whole stack (inf when it has no spring)."""
+    return tr.springs * spring_mass_g(tr)
+
+
 def lighter_passing(a: StiffnessTry, b: StiffnessTry) -> StiffnessTry:
-    """Of two tries, the one to build: the lighter of those that pass (``a`` on a tie, or
-    when neither passes)."""
+    """Of two tries, the one to build: the lighter stack of those that pass (``a`` on a tie,
+    or when neither passes)."""
     if not b.passed:
         return a
     if not a.passed:
         return b
-    return b if spring_mass_g(b) < spring_mass_g(a) else a
+    return b if stack_mass_g(b) < stack_mass_g(a) else a
 
 
 def lightest_at(
@@ -554,20 +645,26 @@ def screen_point(
 def screen_sweep(
     s: SeaDesignSettings, curve: list[CurvePoint], shapes: tuple[dict[str, Any], ...],
     say: Callable[[str], None],
-) -> tuple[dict[float, Screen], list[float]]:  # fmt: skip
+) -> tuple[dict[float, Screen], list[float], dict[float, dict[str, Any]]]:  # fmt: skip
     """Screen every point of the sweep (those meeting the walking targets when any does),
-    then refine between neighbours whose verdict flips; refined points join ``curve``."""
+    then refine between neighbours whose verdict flips; refined points join ``curve``. With
+    ``s.torsion`` a torsion bar is sized (FEA) at every screened point too, and a point is
+    feasible when a planar shape or the bar passes there."""
     shares = time_shares(s.speeds_mps, s.time_share)
     _, ok = best_point(curve)
     screens: dict[float, Screen] = {}
+    torsion: dict[float, dict[str, Any]] = {}
 
     def feasible(k: float) -> bool:
         if k not in screens:
-            screens[k] = screen_point(s, k, shapes)[0]
+            screens[k], case = screen_point(s, k, shapes)
+            if s.torsion:
+                torsion[k] = size_for(one_bar_case(case)).to_json()
         if all(c.stiffness_nm_per_deg != k for c in curve):
             curve.append(curve_point(s.base(), k, s.speeds_mps, shares, s.targets))
         pt = next(c for c in curve if c.stiffness_nm_per_deg == k)
-        return screens[k].feasible and (pt.meets_tracking or not ok)
+        bar = k in torsion and torsion[k]["best"] is not None
+        return (screens[k].feasible or bar) and (pt.meets_tracking or not ok)
 
     pool = [c.stiffness_nm_per_deg for c in curve if c.meets_tracking or not ok]
     for k in pool:
@@ -575,9 +672,12 @@ def screen_sweep(
     refined = refine_boundary(pool, feasible, s.refine_steps)
     curve.sort(key=lambda c: c.stiffness_nm_per_deg)
     n_ok = sum(1 for x in screens.values() if x.feasible)
-    say(f"screen: {len(shapes)} solved shapes at {len(screens)} stiffnesses "
-        f"({len(refined)} refined): a shape passes at {n_ok}")  # fmt: skip
-    return screens, refined
+    n_bar = sum(1 for x in torsion.values() if x["best"] is not None)
+    say(
+        f"screen: {len(shapes)} solved shapes at {len(screens)} stiffnesses "
+        f"({len(refined)} refined): a shape passes at {n_ok}, a torsion bar at {n_bar}"
+    )
+    return screens, refined, torsion
 
 
 def levers(s: SeaDesignSettings, k: float, shapes: tuple[dict[str, Any], ...]) -> dict[str, Any]:
@@ -597,7 +697,7 @@ def design_bounds(
 ) -> dict[str, Any]:
     """The material's bound and the envelope that would pass, at the energy optimum (and the
     bound at the chosen stiffness), from the first search's shapes."""
-    shapes = first.choice.shapes
+    shapes = first.planar_shapes
     k0 = first.stiffness_nm_per_deg
     out: dict[str, Any] = {"energy_bound_at_optimum": energy_bound(first.case, k0),
            "envelope_needed_at_optimum": envelope_needed(
@@ -661,13 +761,13 @@ def lever_json(
     """One lever's FEA-verified stack: the kept spring (the lighter passing of the screened
     and the dedicated one), its mass against the aim, its cost on the curve and the walking
     tracking in its loop, and both candidates' masses."""
-    best, _ = best_point(d.curve)
+    best = optimum_point(d)
     kept = screened if ded is None else lighter_passing(screened, ded)
-    sp = _spring_json(kept, s.springs, s.envelope) if kept.passed else None
-    stack = None if sp is None else s.springs * sp["mass_g"]
+    sp = _spring_json(kept, kept.springs, s.envelope) if kept.passed else None
+    stack = None if sp is None else kept.springs * sp["mass_g"]
     aim = 2.0 * d.seed["springs"] * d.seed["spring"]["mass_g"]
     return {
-        "placement": s.placement, "springs": s.springs,
+        "placement": s.placement, "springs": kept.springs,
         "stack_nm_per_deg": kept.stiffness_nm_per_deg,
         "built_stack_nm_per_deg": kept.built_k_nm_per_deg,
         "passed": kept.passed, "source": kept.source, "stack_mass_g": stack,
@@ -704,25 +804,42 @@ def run_sea_design(
     say(f"stiffness curve: {len(s.grid_nm_per_deg)} stiffnesses x {len(s.speeds_mps)} speeds")
     curve = stiffness_curve(s.base(), s.speeds_mps, shares, s.grid_nm_per_deg, s.targets)
     best, tracking_ok = best_point(curve)
+    say("the seed's stack on its own loads")
+    seed = seed_choice(s)
+    aim = 2.0 * seed["springs"] * seed["spring"]["mass_g"]
+
+    def enough(tr: StiffnessTry) -> bool:
+        return not s.mass_aim or stack_mass_g(tr) <= aim
+
     first = try_stiffness(s, best, say)
     tries, chosen = [first], (0 if first.passed else None)
     screens: dict[float, Screen] = {}
+    torsion: dict[float, dict[str, Any]] = {}
     refined: list[float] = []
-    shapes = first.choice.shapes
-    if chosen is None and shapes and (s.max_tries is None or s.max_tries > 1):
-        screens, refined = screen_sweep(s, curve, shapes, say)
+    shapes = first.planar_shapes
+    go_on = chosen is None or not enough(first)
+    if go_on and shapes and (s.max_tries is None or s.max_tries > 1):
+        screens, refined, torsion = screen_sweep(s, curve, shapes, say)
+
+        def feasible(k: float) -> bool:
+            return screens[k].feasible or (k in torsion and torsion[k]["best"] is not None)
+
         order = [c for c in stiffness_order(curve)
                  if c is not best and c.stiffness_nm_per_deg in screens
-                 and screens[c.stiffness_nm_per_deg].feasible]  # fmt: skip
+                 and feasible(c.stiffness_nm_per_deg)]  # fmt: skip
         more, idx = search_stiffness(
             order,
-            lambda pt: try_stiffness(s, pt, say, shapes),
+            lambda pt: try_stiffness(
+                s, pt, say, shapes, planar=screens[pt.stiffness_nm_per_deg].feasible
+            ),
             None if s.max_tries is None else s.max_tries - 1,
+            enough,
         )
         for tr in more:
             tr.screen = screens[tr.stiffness_nm_per_deg]
         tries += more
-        chosen = None if idx is None else idx + 1
+        if idx is not None and (chosen is None or (enough(more[idx]) and not enough(first))):
+            chosen = idx + 1
     if chosen is not None and tries[chosen].source == SOURCES[1] and s.budget.dedicated:
         tries.append(dedicated_try(s, tries[chosen], shapes, say))
         if lighter_passing(tries[chosen], tries[-1]) is tries[-1]:
@@ -735,10 +852,8 @@ def run_sea_design(
         field_test, final_loads = tries[0].metrics, tries[0].loads
     else:
         field_test, final_loads = ch.field_test, ch.final_loads
-    say("the seed's stack on its own loads")
-    seed = seed_choice(s)
     d = SeaDesign(s, curve, best.stiffness_nm_per_deg, tracking_ok, tries, chosen, field_test,
-                  final_loads, seed, {}, 0.0, screens, refined)  # fmt: skip
+                  final_loads, seed, {}, 0.0, screens, refined, torsion)  # fmt: skip
     if s.levers_fea and ch is not None:
         d.levers_fea = fea_levers(d, shapes, say)
     d.mass = mass_report(d)
@@ -760,7 +875,8 @@ def _spring_json(tr: StiffnessTry, springs: int, e: SpringEnvelope) -> dict[str,
         "goodman_factor": f["goodman_factor"], "miner_damage_1e7": f["miner_damage_1e7"],
         "life_strides": life_strides(f["miner_damage_1e7"]),
         "family": row["family"], "params": row["params"], "basis": f["basis"],
-        "plates": plates_per_spring(row["plate_mm"], e.max_plate_mm),
+        "plates": row["plates"] if row["family"] == TORSION
+        else plates_per_spring(row["plate_mm"], e.max_plate_mm),
         "stack_axial_mm": springs * row["plate_mm"], "verdict": f,
         "plane_stress": tr.choice.plane.to_json() if tr.choice.plane else None,
     }  # fmt: skip
@@ -792,7 +908,9 @@ def _try_json(tr: StiffnessTry, best: CurvePoint, s: SeaDesignSettings) -> dict[
         "candidates_verified": tr.choice.candidates,
         "meeting_plane_stress": tr.choice.meeting_plane,
         "stiffness_windows": {k: f.get("stiffness_window") for k, f in tr.choice.searches.items()},
-        "spring": _spring_json(tr, s.springs, s.envelope),
+        "springs": tr.springs,
+        "spring": _spring_json(tr, tr.springs, s.envelope),
+        "alternatives": tr.alternatives,
         "basis": None if v is None else v.basis,
         "criteria": None
         if v is None
@@ -826,7 +944,7 @@ def stiffness_search_json(d: SeaDesign) -> dict[str, Any]:
     """``design.json``'s ``stiffness_search``: the rule, the optimum, the chosen stiffness, what
     the move cost and every try."""
     s = d.settings
-    best, _ = best_point(d.curve)
+    best = optimum_point(d)
     ch = d.chosen_try
     tried = [t.stiffness_nm_per_deg for t in d.tries if t.source != SOURCES[2]]
     if ch is None:
@@ -835,8 +953,14 @@ def stiffness_search_json(d: SeaDesign) -> dict[str, Any]:
                f"the FEA: {', '.join(f'{k:g}' for k in tried)} Nm/°; {len(d.screens)} screened, "
                f"{n_ok} with a passing shape); no spring is chosen")  # fmt: skip
     else:
+        first = next(t for t in d.tries if t.passed)
+        aim = d.mass.get("aim_stack_mass_g") if d.mass else None
+        skipped = [] if first is ch or aim is None else [
+            f"; the first passing stack, at {first.stiffness_nm_per_deg:g} Nm/° "
+            f"({stack_mass_g(first):.1f} g), is over the mass aim ({aim:.1f} g)"]  # fmt: skip
         msg = (
-            f"a spring passes first at {ch.stiffness_nm_per_deg:g} Nm/° (try {len(tried)}); "
+            f"chosen: {ch.stiffness_nm_per_deg:g} Nm/° ({ch.springs} × {_family(ch)}, "
+            f"{stack_mass_g(ch):.1f} g, try {d.tries.index(ch) + 1}){''.join(skipped)}; "
             f"the energy optimum is {best.stiffness_nm_per_deg:g} Nm/°; the spring built: "
             f"{ch.source}"
         )
@@ -862,15 +986,15 @@ def design_json(d: SeaDesign) -> dict[str, Any]:
     ``stack_stiffness_nm_per_deg`` and ``spring`` are null, ``no_spring_passes`` says so and
     ``closest_spring`` (inside the envelope, or null) shows what the best one fails."""
     s = d.settings
-    best, _ = best_point(d.curve)
+    best = optimum_point(d)
     ch = d.chosen_try
     tr = d.reported_try
     search = stiffness_search_json(d)
     return {
         "stack_stiffness_nm_per_deg": None if ch is None else ch.built_k_nm_per_deg,
-        "springs": s.springs,
+        "springs": s.springs if ch is None else ch.springs,
         "placement": s.placement,
-        "spring": None if ch is None else _spring_json(ch, s.springs, s.envelope),
+        "spring": None if ch is None else _spring_json(ch, ch.springs, s.envelope),
         "load": {f"{x.speed_mps:g}": x.to_json() for x in d.final_loads},
         "field_test": d.field_test,
         "field_test_stack_nm_per_deg": (
@@ -914,6 +1038,6 @@ def _closest(d: SeaDesign) -> dict[str, Any] | None:
     if not cands:
         return None
     tr = max(cands, key=lambda x: margin(x[1]))[0]
-    out = _spring_json(tr, d.settings.springs, d.settings.envelope)
+    out = _spring_json(tr, tr.springs, d.settings.envelope)
     return None if out is None else {"at_stack_nm_per_deg": tr.stiffness_nm_per_deg, **out,
                                      "chosen": False}  # fmt: skip

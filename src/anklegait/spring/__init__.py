@@ -6,7 +6,9 @@ arms: :mod:`.spiral`), gmsh meshing (:mod:`.mesh`), scikit-fem P2 plane-stress s
 convergence (:mod:`.convergence`), design criteria (:mod:`.criteria`), the seeded search
 (the families it samples: :mod:`.families`; its targets and budget: :mod:`.settings`; the
 thickness-scaling law: :mod:`.scaling`; sampling to Pareto fronts: :mod:`.search`) and the
-design study (:mod:`.study`). gmsh and scikit-fem come with the ``spring`` extra. Report
+design study (:mod:`.study`). A third family, the hollow torsion bar with splined heads, is
+solved by exact axisymmetric FEA (:mod:`.torsion`) and sized to a stiffness and an allowed
+stress (:mod:`.torsion_sizing`). gmsh and scikit-fem come with the ``spring`` extra. Report
 tables live in :mod:`anklegait.report.sections.spring`.
 """
 

@@ -30,12 +30,13 @@ def design_rows(j: Mapping[str, Any]) -> Rows:
         ["stack stiffness (Nm/°, ankle side)", j["stack_stiffness_nm_per_deg"],
          j["seed"]["stack_stiffness_nm_per_deg"]],
         ["springs, placement", f"{j['springs']}, {j['placement']}", "3, ankle"],
+        ["family", _v(ours, "family"), j["seed"]["spring"].get("family", "hairpin")],
     ]  # fmt: skip
     for label, key in (
         ("spring stiffness (Nm/°)", "stiffness_nm_per_deg"),
         ("spring mass (g)", "mass_g"),
         ("outer diameter (mm)", "outer_diameter_mm"),
-        ("thickness (mm)", "thickness_mm"),
+        ("thickness (mm; a torsion bar: its length)", "thickness_mm"),
         ("safety factor at the worst torque", "safety_factor_at_peak"),
         ("Goodman factor", "goodman_factor"),
         ("Miner damage at 1e7 strides", "miner_damage_1e7"),
@@ -58,14 +59,25 @@ def search_rows(j: Mapping[str, Any]) -> Rows:
             t["energy_cost"]["time_weighted_energy_per_stride_j"], sp.get("family"),
             sp.get("mass_g"), c.get("outer_diameter_mm"), c.get("thickness_mm"),
             c.get("safety_factor_at_peak"), c.get("goodman_factor"), c.get("miner_damage_1e7"),
-            "PASSES" if t["passed"] else "; ".join(t["fails"]),
+            "PASSES" if t["passed"] else "; ".join(t["fails"]), _alternatives(t),
         ])  # fmt: skip
     return out
 
 
+def _alternatives(t: Mapping[str, Any]) -> str:
+    """The other family tried at a stiffness, in a phrase (``-`` when none)."""
+    parts = []
+    for a in t.get("alternatives", []):
+        m = a["stack_mass_g"]
+        got = "passes" if a["passed"] else "fails"
+        parts.append(f"{a['springs']} × {a['family']}: {got}"
+                     + ("" if m is None else f", stack {m:.1f} g"))  # fmt: skip
+    return "; ".join(parts) or "-"
+
+
 SEARCH_HEADERS = ["stack (Nm/°)", "objective cost (%)", "ΔE/stride (J, time-weighted)", "family",
                   "mass (g)", "⌀ (mm)", "thickness (mm)", "SF", "Goodman", "Miner 1e7",
-                  "verdict"]  # fmt: skip
+                  "verdict", "the other family"]  # fmt: skip
 
 
 def curve_rows(j: Mapping[str, Any]) -> Rows:
@@ -129,15 +141,18 @@ def _dedicated_text(m: Mapping[str, Any]) -> str:
 
 SCREEN_HEADERS = ["stack (Nm/°)", "spring target (Nm/°)", "worst T/spring (Nm)",
                   "allowed peak (MPa)", "shapes passing", "best margin inside", "axial needed (mm)",
-                  "lightest passing (g)"]  # fmt: skip
+                  "lightest passing (g)", "torsion bar (g, FEA)"]  # fmt: skip
 
 
 def screen_rows(j: Mapping[str, Any]) -> Rows:
-    """The pre-screen: per screened stack stiffness, the solved shapes passing there."""
+    """The pre-screen: per screened stack stiffness, the solved shapes passing there and the
+    torsion bar its FEA sized there (stack mass, None: no bar passes)."""
+    bars = {x["stack_nm_per_deg"]: x.get("torsion_stack_mass_g")
+            for x in j["mass"].get("by_stiffness", [])}  # fmt: skip
     return [
         [x["stack_nm_per_deg"], x["target_k_nm_per_deg"], x["worst_torque_nm"],
          x["allowed_peak_mpa"], x["passing"], x["best_margin_inside"], x["axial_needed_mm"],
-         _v(x["lightest"], "mass_g")]
+         _v(x["lightest"], "mass_g"), bars.get(x["stack_nm_per_deg"])]
         for x in j["stiffness_search"].get("screen", [])
     ]  # fmt: skip
 
