@@ -3,12 +3,20 @@ chosen meets every criterion the flow judges."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
 from anklegait.design.criteria import LoadCase, max_mpa_per_nm
 from anklegait.design.loads import LoadSpectrum
 from anklegait.design.rainflow import Cycle
-from anklegait.design.torsion_choice import BASIS, choose_torsion, one_bar_case, size_for
+from anklegait.design.torsion_choice import (
+    BASIS,
+    choose_torsion,
+    one_bar_case,
+    scaled,
+    size_for,
+)
 
 pytest.importorskip("skfem", reason="the spring extra (scikit-fem) is not installed")
 pytest.importorskip("gmsh", reason="the spring extra (gmsh) is not installed")
@@ -48,3 +56,14 @@ def test_a_compliant_stack_has_no_bar_that_fits() -> None:
     ch = choose_torsion(one_bar_case(_case(10.0)))
     assert not ch.passed and ch.row is None
     assert ch.searches["torsion"]["best"] is None and ch.searches["torsion"]["designs"]
+
+
+def test_a_stricter_second_measurement_sizes_a_bar_that_meets_both() -> None:
+    bar = one_bar_case(_case(160.0))
+    # the same loads measured 5 % higher (Goodman binds here, not the worst torque)
+    worse = replace(bar, spectra=tuple(scaled(x, 1.05, 1) for x in bar.spectra))
+    first, again = choose_torsion(bar), choose_torsion(bar, worse)
+    assert first.row is not None and again.row is not None
+    assert again.row["mpa_per_nm"] <= max_mpa_per_nm(worse) < max_mpa_per_nm(bar)
+    assert first.row["mpa_per_nm"] > max_mpa_per_nm(worse)  # the first has no such margin
+    assert again.row["built_mass_g"] > first.row["built_mass_g"]

@@ -546,16 +546,30 @@ def torsion_try(
     metrics: dict[str, dict[str, float]], case: LoadCase, say: Callable[[str], None],
 ) -> StiffnessTry:  # fmt: skip
     """One torsion bar for the whole stack at ``point`` (its loads: ``case``'s × the springs),
-    sized by its FEA and closed in the loop when it passes."""
+    sized by its FEA and closed in the loop when it passes. A bar sized to the allowed stress
+    has no margin for the loop with the built bar, whose loads differ by the run's scatter
+    (a few %): when it fails there, it is sized once more on the stricter of the two load
+    measurements and the loop closed again."""
     bar = one_bar_case(case)
-    choice = choose_torsion(bar)
+    tr = close_loop(s, _bar_try(point, metrics, bar, choose_torsion(bar), say), say)
+    if tr.choice.passed and not tr.passed and tr.final_case is not None:
+        say(f"stack {point.stiffness_nm_per_deg:g} Nm/°: torsion bar sized again on the "
+            "stricter of both loops' loads")  # fmt: skip
+        again = choose_torsion(bar, tr.final_case)
+        tr = close_loop(s, _bar_try(point, metrics, bar, again, say), say)
+    return tr
+
+
+def _bar_try(
+    point: CurvePoint, metrics: dict[str, dict[str, float]], bar: LoadCase,
+    choice: SpringChoice, say: Callable[[str], None],
+) -> StiffnessTry:  # fmt: skip
     row = choice.row
     say(f"stack {point.stiffness_nm_per_deg:g} Nm/°: torsion bar "
         + ("none passes" if row is None else
            f"{row['built_mass_g']:.1f} g, ⌀{row['outer_diameter_mm']:.1f} x "
            f"{row['plate_mm']:.1f} mm"))  # fmt: skip
-    tr = StiffnessTry(point, list(bar.spectra), metrics, bar, choice, source=SOURCES[3])
-    return close_loop(s, tr, say)
+    return StiffnessTry(point, list(bar.spectra), metrics, bar, choice, source=SOURCES[3])
 
 
 def try_summary(tr: StiffnessTry) -> dict[str, Any]:

@@ -44,21 +44,23 @@ def one_bar_case(case: LoadCase) -> LoadCase:
     )  # fmt: skip
 
 
-def torsion_targets(case: LoadCase) -> TorsionTargets:
+def torsion_targets(case: LoadCase, also: LoadCase | None = None) -> TorsionTargets:
     """The sizing's targets on a one-bar ``case``: its stiffness, the largest stress per Nm that
-    meets safety, Goodman and Miner there, its diameter and axial length."""
+    meets safety, Goodman and Miner there (and on ``also``, another measurement of the same
+    loads, when given), its diameter and axial length."""
+    c = max_mpa_per_nm(case) if also is None else min(max_mpa_per_nm(case), max_mpa_per_nm(also))
     return TorsionTargets(
-        stiffness_nm_per_deg=case.target_k_nm_per_deg, max_mpa_per_nm=max_mpa_per_nm(case),
+        stiffness_nm_per_deg=case.target_k_nm_per_deg, max_mpa_per_nm=c,
         worst_torque_nm=case.worst_torque_nm, max_outer_diameter_mm=case.max_outer_diameter_mm,
         max_axial_mm=case.max_thickness_mm, stiffness_tolerance=case.stiffness_tolerance,
     )  # fmt: skip
 
 
-def size_for(case: LoadCase) -> TorsionSizing:
-    """The torsion sizing on a one-bar ``case``."""
+def size_for(case: LoadCase, also: LoadCase | None = None) -> TorsionSizing:
+    """The torsion sizing on a one-bar ``case`` (and ``also``: :func:`torsion_targets`)."""
     if case.springs != 1:
         raise ValueError(f"size_for: needs a one-bar load case, got springs={case.springs}")
-    return size_torsion_bar(torsion_targets(case))
+    return size_torsion_bar(torsion_targets(case, also))
 
 
 def torsion_row(sizing: TorsionSizing) -> dict[str, Any] | None:
@@ -77,10 +79,11 @@ def torsion_row(sizing: TorsionSizing) -> dict[str, Any] | None:
     }  # fmt: skip
 
 
-def choose_torsion(case: LoadCase) -> SpringChoice:
+def choose_torsion(case: LoadCase, also: LoadCase | None = None) -> SpringChoice:
     """The spring choice (:class:`~.spring_choice.SpringChoice`) of a one-bar ``case``: the
-    lightest bar that meets everything, judged as a planar spring is (exact 3-D basis)."""
-    sizing = size_for(case)
+    lightest bar that meets everything (on ``also`` too, when given), judged on ``case`` as a
+    planar spring is (exact 3-D basis)."""
+    sizing = size_for(case, also)
     row = torsion_row(sizing)
     summary = {FAMILY: sizing.to_json()}
     if row is None:
