@@ -94,7 +94,10 @@ def test_thermal_extrapolation_matches_rc_solution() -> None:
 @pytest.mark.parametrize("kw", [{"speed_mps": 9.0}, {"cycles": 0}, {"actuator": "pneumatic"},
                                 {"body_mass_kg": 5.0}, {"sea_feedback": "load cell"},
                                 {"controller": "lqr"}, {"estimator": "network"},
-                                {"estimator": "oracle"}, {"seed": 2_000_000_001}])  # fmt: skip
+                                {"estimator": "oracle"}, {"seed": 2_000_000_001},
+                                {"fit_on": "labels"}, {"fit_on": "network"},
+                                {"fit_on": "network", "model_path": "default",
+                                 "stage2": "normative"}])  # fmt: skip
 def test_bad_config(kw: dict[str, object]) -> None:
     with pytest.raises(FieldTestError):
         FieldTestConfig(**kw)  # type: ignore[arg-type]

@@ -161,6 +161,13 @@ def simulate(
     body_mass: float = BODY_MASS,
     kt: float | None = KT,
     stage2: str = stage2_option(),
+    fit_on: str = typer.Option(
+        "replay",
+        "--fit-on",
+        help="What the cascade's and impedance's gains are fitted on (training trials "
+        "only): replay (the label replay, against the biological angle) | network (the "
+        "--model network's estimates, against the reference it gives).",
+    ),
 ) -> None:
     """Run the seed's field test on the plant model (one speed, one actuator)."""
     from anklegait.control.fieldtest import PAPER_FIGURES, FieldTestConfig, run_field_test
@@ -172,6 +179,7 @@ def simulate(
             controller=controller, estimator=estimator or "network",
             model_path=_model_for(estimator, model),
             sea_feedback=sea_feedback, stage2=stage2, replay_noise_deg=replay_noise,
+            fit_on=fit_on,
         )  # fmt: skip
         res = run_field_test(cfg)
     except AnkleGaitError as exc:

@@ -30,10 +30,8 @@ from numpy.typing import NDArray
 
 from anklegait.control.controllers import CONTROLLERS, Controller, fitted
 from anklegait.control.controllers.optimise import TRAINING_SEEDS
-from anklegait.control.controllers.plans import rate_limit_rad_s
 from anklegait.control.estimator import GaitEstimator, load_streaming_estimator
-from anklegait.control.midlevel import MidLevel
-from anklegait.control.servo import ServoTrace, hold, run_servo
+from anklegait.control.servo import ServoTrace, run_servo
 from anklegait.control.torquemeter import constant_idle_torque_nm, current_torque_nm, fit_idle_model
 from anklegait.control.trial import (
     DRIVER_RATE_HZ,
@@ -42,6 +40,7 @@ from anklegait.control.trial import (
     estimates_of,
     estimator_latency_s,
     make_trial,
+    own_reference_deg,
     replay_estimator,
     walk,
 )
@@ -67,6 +66,8 @@ PAPER_FIGURES = {
     "power_peak_error_pct": "0 (identical)",
 }
 ESTIMATORS = ("replay", "network")
+#: What the torque controllers' gains are fitted on (``FieldTestConfig.fit_on``).
+FIT_ON = ("replay", "network")
 THERMAL_HORIZON_S = 600.0
 
 
@@ -110,6 +111,11 @@ class FieldTestConfig:
     #: The network estimator's stage 2: "network" (default) or "normative" (the model
     #: folder's normative table at the network's phase and speed, ``runtime.normative``).
     stage2: str = "network"
+    #: What the torque controllers' (cascade, impedance) gains are fitted on: "replay" (the
+    #: label replay of the training trials, against the biological angle) or "network"
+    #: (this run's model's causal estimates of the same training trials, against the
+    #: reference it gives). The PID controllers have no fitted gains and ignore it.
+    fit_on: str = "replay"
 
     def __post_init__(self) -> None:
         if not 0.3 <= self.speed_mps <= 6.0:
@@ -150,6 +156,10 @@ class FieldTestConfig:
             )
         if self.stage2 != "network" and self.estimator != "network":
             raise FieldTestError("stage2: 'normative' needs the network estimator (--model)")
+        if self.fit_on not in FIT_ON:
+            raise FieldTestError(f"fit on: must be one of {FIT_ON}, got {self.fit_on!r}")
+        if self.fit_on == "network" and (self.estimator != "network" or self.stage2 != "network"):
+            raise FieldTestError("fit on: 'network' needs the network estimator, stage 2 network")
         if self.seed in TRAINING_SEEDS:
             raise FieldTestError(
                 f"seed: {self.seed} is reserved for the controllers' training strides "
@@ -228,8 +238,9 @@ def _estimator(cfg: FieldTestConfig, trial: Trial, given: GaitEstimator | None) 
 
 def fitted_controller(cfg: FieldTestConfig) -> Controller:
     """The run's controller, fitted to its drive train and wearer (cached per process:
-    the fit is deterministic)."""
-    return fitted(cfg.controller, cfg.prosthesis(), cfg.body_mass_kg, cfg.sea_feedback)
+    the fit is deterministic); with ``fit_on="network"`` on the run's model's estimates."""
+    model = cfg.model_path if cfg.fit_on == "network" else None
+    return fitted(cfg.controller, cfg.prosthesis(), cfg.body_mass_kg, cfg.sea_feedback, model)
 
 
 def run_field_test(
@@ -250,7 +261,7 @@ def run_field_test(
     tr = w.trace
     i_idle = idle_current_a(p)
     kt_meas = cfg.measurement_kt_nm_per_a or p.motor.torque_constant_nm_per_a
-    own = _own_reference_deg(p, estimates, tr.ref_rad.size, trial.per)
+    own = own_reference_deg(p, estimates, tr.ref_rad.size, trial.per)
     metrics, curves = _evaluate(cfg, p, tr, trial, own, i_idle, kt_meas)
     n = tr.ref_rad.size
     metrics["realtime_factor"] = float(n / DRIVER_RATE_HZ / max(cpu, 1e-9))
@@ -283,13 +294,6 @@ def ctrl_feedback(ctrl: Controller, code: str) -> str:
     """What the PID closes on, in words (the tuning's description)."""
     t = getattr(ctrl, "tuning_", None) or getattr(ctrl, "inner_tuning_", None)
     return t.feedback if t is not None else code
-
-
-def _own_reference_deg(p: Prosthesis, estimates: Array, n: int, per: int) -> Array:
-    """The estimator's own reference (deg) per driver period: its angle through the middle
-    level, un-previewed and ungoverned (the seed's "Bio" curve is the network's output)."""
-    frames = MidLevel(rate_limit_rad_s(p), p.motion_range_deg).run(estimates)
-    return np.rad2deg(hold(frames[:, 0], n, per, frames[:, 1], 1.0 / DRIVER_RATE_HZ))
 
 
 def _strides(phase: Array, start: int) -> list[tuple[int, int]]:

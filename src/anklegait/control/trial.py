@@ -12,8 +12,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.control.controllers.base import Controller, LoopContext, LoopPlan
+from anklegait.control.controllers.plans import rate_limit_rad_s
 from anklegait.control.estimator import GaitEstimator, LabelReplayEstimator, estimate_all
-from anklegait.control.servo import ServoTrace, run_servo
+from anklegait.control.midlevel import MidLevel
+from anklegait.control.servo import ServoTrace, hold, run_servo
 from anklegait.sim.ankle_load import AnkleLoad
 from anklegait.sim.components import Prosthesis
 from anklegait.sim.plant import Plant
@@ -138,3 +140,10 @@ def walk(
 def estimates_of(est: GaitEstimator, trial: Trial) -> Array:
     """The estimator's (n, 4) output over the trial's IMU, from a reset."""
     return estimate_all(est, trial.imu, FRAME_RATE_HZ)
+
+
+def own_reference_deg(p: Prosthesis, estimates: Array, n: int, per: int) -> Array:
+    """The estimator's own reference (deg) per driver period: its angle through the middle
+    level, un-previewed and ungoverned (the seed's "Bio" curve is the network's output)."""
+    frames = MidLevel(rate_limit_rad_s(p), p.motion_range_deg).run(estimates)
+    return np.rad2deg(hold(frames[:, 0], n, per, frames[:, 1], 1.0 / DRIVER_RATE_HZ))

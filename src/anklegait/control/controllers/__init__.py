@@ -43,14 +43,23 @@ def make_controller(name: str) -> Controller:
 
 @functools.lru_cache(maxsize=64)
 def fitted(
-    name: str, p: Prosthesis, body_mass_kg: float = 75.0, feedback: str = "output"
+    name: str,
+    p: Prosthesis,
+    body_mass_kg: float = 75.0,
+    feedback: str = "output",
+    fit_model: str | None = None,
 ) -> Controller:
     """The controller ``name`` fitted to drive train ``p`` and a wearer of ``body_mass_kg``
-    (``feedback``: the SEA position loop's, for the controllers that take one); cached per
-    process (the fit is deterministic), so the field test and the hardware loop share it."""
+    (``feedback``: the SEA position loop's, for the controllers that take one; ``fit_model``:
+    the trained model whose estimates the optimised gains are fitted on, None = the label
+    replay, for the controllers that optimise gains); cached per process (the fit is
+    deterministic), so the field test and the hardware loop share it."""
     ctrl = make_controller(name)
-    if "feedback" in ctrl.get_params():
+    params = ctrl.get_params()
+    if "feedback" in params:
         ctrl.set_params(feedback=feedback)
+    if "fit_model" in params:
+        ctrl.set_params(fit_model=fit_model)
     return ctrl.fit(p, body_mass_kg=body_mass_kg)
 
 

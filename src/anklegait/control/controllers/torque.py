@@ -46,12 +46,16 @@ class TorqueController(Controller):
 
     def __init__(
         self, *, optimise: bool = True, max_evaluations: int = 60, preview: bool = True,
-        governor: bool = True,
+        governor: bool = True, fit_model: str | None = None,
     ) -> None:  # fmt: skip
         self.optimise = optimise
         self.max_evaluations = max_evaluations
         self.preview = preview
         self.governor = governor
+        #: None: the gains are fitted on the label replay against the biological angle; a
+        #: trained model ("default" = the shipped one): on that network's causal estimates
+        #: of the training trials, against the reference it gives (:mod:`.optimise`).
+        self.fit_model = fit_model
 
     # -- the gain vector (positive numbers, optimised on their logarithm) --
     def start_gains(self, p: Prosthesis) -> Array:
@@ -117,7 +121,8 @@ def _optimised(
         def build(x: Array) -> Controller:
             return proto._set(p, x)
 
-        hit = optimise_gains(build, np.asarray(x0), p, body_mass_kg, ctrl.max_evaluations)
+        hit = optimise_gains(build, np.asarray(x0), p, body_mass_kg, ctrl.max_evaluations,
+                             model=ctrl.fit_model)  # fmt: skip
         _CACHE[key] = hit
     return hit
 
