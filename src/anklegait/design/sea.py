@@ -5,15 +5,19 @@ machine and how long it lasts, in one flow.
 2. Load spectrum at that stiffness, per spring at the placement (:mod:`.loads`).
 3. Spring: the search of both families for the stiffness per spring, judged on the spectrum and
    the worst torque the motor can put through it, inside the envelope
-   (:class:`~.criteria.SpringEnvelope`), checked in 3-D (:mod:`.spring_choice`).
+   (:class:`~.criteria.SpringEnvelope`), checked in 3-D (:mod:`.spring_choice`); beside it one
+   hollow torsion bar for the whole stack, sized by its exact axisymmetric FEA
+   (:mod:`.torsion_choice`): the lighter passing stack of the two is kept.
 4. Back into the loop: the stack's 3-D stiffness in the field test again; its loads re-judge
    the spring, so what ``design.json`` reports is the spring in the loop it will run in.
-   When no spring passes 3 and 4 at the energy optimum, the shapes that search solved are
+   When no spring passes 3 and 4 at the energy optimum (or its stack is over the mass aim),
+   the shapes that search solved are
    screened at every other stiffness of the sweep at its own measured loads (:mod:`.screen`:
    the exact thickness scaling, no new solve), the sweep is refined between the points where
    the screen's verdict flips, and only the stiffnesses where a shape passes the screen get
    the FEA (finer mesh, 3-D) and the loop, cheapest in objective first
-   (:func:`stiffness_order`); the first that passes is chosen. If none does, no spring is
+   (:func:`stiffness_order`); the first that passes and meets the mass aim (2 × the seed's
+   stack; ``mass_aim``) is chosen, else the first that passes. If none does, no spring is
    chosen and ``design.json`` says so (``spring`` null, ``stiffness_search.passed`` false)
    with the material's bound (:func:`~.screen.energy_bound`) and the envelope that would let a
    shape pass (:func:`~.screen.envelope_needed`).
