@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import typer
 from rich.console import Console
@@ -11,6 +12,9 @@ from rich.console import Console
 from anklegait.cli._common import fail, print_table, write_json
 from anklegait.design.loads import PLACEMENTS
 from anklegait.errors import AnkleGaitError
+
+if TYPE_CHECKING:
+    from anklegait.report import Report
 
 app = typer.Typer(help="The series elastic actuator as one design.", no_args_is_help=True)
 console = Console()
@@ -133,7 +137,7 @@ def design(
     j = d.to_json()
     write_json(out / "design.json", j)
     report = Report(out / "report", title="anklegait SEA design")
-    add_sea_section(report, j)
+    add_sea_section(report, j, bar_figure=_draw_bar(report, j))
     report.write()
     ss = j["stiffness_search"]
     print_table(SEARCH_HEADERS, search_rows(j), "Stiffness search", console)
@@ -167,6 +171,23 @@ def design(
     else:
         console.print(f"[bold red]{j['no_spring_passes']}[/bold red]")
     console.print(f"design.json and report/ in {out} ({time.perf_counter() - t0:.0f} s)")
+
+
+def _draw_bar(report: Report, j: dict[str, Any]) -> str | None:
+    """The chosen torsion bar's drawing in the report (its file name; None: not a bar)."""
+    sp = j.get("spring")
+    if sp is None or sp["family"] != "torsion":
+        return None
+    from anklegait.spring.torsion import TorsionBarParams
+    from anklegait.spring.torsion_draw import draw_torsion_bar
+
+    v = sp["verdict"]
+    torque = v["max_von_mises_at_peak_mpa"] / v["mpa_per_nm"]
+    name = "torsion_bar.png"
+    draw_torsion_bar(TorsionBarParams(**sp["params"]), torque, report.path(name),
+                     f"torsion bar to machine: {sp['mass_g']:.1f} g, "
+                     f"{sp['stiffness_nm_per_deg']:.0f} Nm/°")  # fmt: skip
+    return name
 
 
 def register(root: typer.Typer) -> None:

@@ -214,6 +214,18 @@ class TorsionSolution:
         return asdict(self)
 
 
+def stiffness_matrix(basis: Any, g_mpa: float) -> Any:
+    """The strain energy's matrix, 2π G ∫ r³ ∇ψ·∇v dr dz (N·mm per rad²)."""
+    skfem = require("skfem", "spring")
+
+    @skfem.BilinearForm
+    def energy(u: Any, v: Any, w: Any) -> Any:
+        grad = u.grad[0] * v.grad[0] + u.grad[1] * v.grad[1]
+        return 2.0 * math.pi * g_mpa * w.x[0] ** 3 * grad
+
+    return energy.assemble(basis)
+
+
 def solve_twist(
     mesh: Any, fixed_facets: np.ndarray, turned_facets: np.ndarray, m: Material = MARAGING_300
 ) -> TorsionSolution:
@@ -223,21 +235,11 @@ def solve_twist(
     basis = skfem.CellBasis(mesh, skfem.ElementTriP2(), intorder=6)
     g = m.shear_mpa
 
-    @skfem.BilinearForm
-    def energy(u: Any, v: Any, w: Any) -> Any:
-        return 2.0 * math.pi * g * w.x[0] ** 3 * (u.grad[0] * v.grad[0] + u.grad[1] * v.grad[1])
-
     @skfem.Functional
     def volume(w: Any) -> Any:
         return 2.0 * math.pi * w.x[0]
 
-    K = energy.assemble(basis)
-    fixed = basis.get_dofs(fixed_facets).all()
-    turned = basis.get_dofs(turned_facets).all()
-    x = np.zeros(basis.N)
-    x[turned] = 1.0
-    psi = skfem.solve(*skfem.condense(K, x=x, D=np.concatenate([fixed, turned])))
-    torque_nmm = float(psi @ (K @ psi))  # 2U / θ with θ = 1 rad
+    psi, torque_nmm = twist(basis, stiffness_matrix(basis, g), fixed_facets, turned_facets)
     vm, where = _peak_von_mises(mesh, psi, g)
     return TorsionSolution(
         stiffness_nm_per_deg=torque_nmm / 1000.0 * math.pi / 180.0,
@@ -250,8 +252,8 @@ def solve_twist(
     )
 
 
-def _peak_von_mises(mesh: Any, psi: np.ndarray, g_mpa: float) -> tuple[float, tuple[float, float]]:
-    """The largest vertex-averaged von Mises (MPa at 1 rad) and its (r, z) (mm)."""
+def von_mises_at_vertices(mesh: Any, psi: np.ndarray, g_mpa: float) -> np.ndarray:
+    """Vertex-averaged von Mises (MPa) of the twist ``psi`` (rad per unit of twist)."""
     skfem = require("skfem", "spring")
     corners = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
     nodal = skfem.CellBasis(mesh, skfem.ElementTriP2(), quadrature=(corners, np.full(3, 1 / 6)))
@@ -262,7 +264,41 @@ def _peak_von_mises(mesh: Any, psi: np.ndarray, g_mpa: float) -> tuple[float, tu
     total, count = np.zeros(n_vert), np.zeros(n_vert)
     np.add.at(total, mesh.t.T.ravel(), vm.ravel())
     np.add.at(count, mesh.t.T.ravel(), 1.0)
-    avg = total / np.maximum(count, 1.0)
+    return np.asarray(total / np.maximum(count, 1.0))
+
+
+def twist(
+    basis: Any, K: Any, fixed_facets: np.ndarray, turned_facets: np.ndarray
+) -> tuple[np.ndarray, float]:
+    """ψ (rad) with the turned facets at 1 rad, and the torque it takes (N·mm): 2U/θ."""
+    skfem = require("skfem", "spring")
+    fixed = basis.get_dofs(fixed_facets).all()
+    turned = basis.get_dofs(turned_facets).all()
+    x = np.zeros(basis.N)
+    x[turned] = 1.0
+    psi = skfem.solve(*skfem.condense(K, x=x, D=np.concatenate([fixed, turned])))
+    return np.asarray(psi), float(psi @ (K @ psi))
+
+
+def stress_field(
+    p: TorsionBarParams, torque_nm: float, mesh_mm: float, m: Material = MARAGING_300
+) -> tuple[Any, np.ndarray]:
+    """The mesh of ``p`` and its vertex-averaged von Mises (MPa) at ``torque_nm`` (for the
+    drawing: :mod:`.torsion_draw`)."""
+    skfem = require("skfem", "spring")
+    tm = mesh_torsion_bar(p, mesh_mm)
+    basis = skfem.CellBasis(tm.mesh, skfem.ElementTriP2(), intorder=6)
+    g = m.shear_mpa
+
+    psi, torque_nmm = twist(basis, stiffness_matrix(basis, g), tm.fixed_facets,
+                            tm.turned_facets)  # fmt: skip
+    vm = von_mises_at_vertices(tm.mesh, psi, g) * (1000.0 * torque_nm / torque_nmm)
+    return tm.mesh, vm
+
+
+def _peak_von_mises(mesh: Any, psi: np.ndarray, g_mpa: float) -> tuple[float, tuple[float, float]]:
+    """The largest vertex-averaged von Mises (MPa at 1 rad) and its (r, z) (mm)."""
+    avg = von_mises_at_vertices(mesh, psi, g_mpa)
     i = int(np.argmax(avg))
     return float(avg[i]), (float(mesh.p[0, i]), float(mesh.p[1, i]))
 

@@ -176,8 +176,9 @@ def bound_text(j: Mapping[str, Any]) -> str:
     )
 
 
-def add_sea_section(report: Report, j: Mapping[str, Any]) -> None:
-    """Add the section of a ``design.json`` (:func:`anklegait.design.sea.design_json`)."""
+def add_sea_section(report: Report, j: Mapping[str, Any], bar_figure: str | None = None) -> None:
+    """Add the section of a ``design.json`` (:func:`anklegait.design.sea.design_json`);
+    ``bar_figure``: the chosen torsion bar's drawing, saved next to the page."""
     sec = report.section("SEA: the stack to machine, in the loop it runs in")
     st, ss = j["stiffness"], j["stiffness_search"]
     sec.text(
@@ -197,6 +198,9 @@ def add_sea_section(report: Report, j: Mapping[str, Any]) -> None:
     if not ss["passed"]:
         sec.warning(j["no_spring_passes"])
     sec.table(["", "this design", "seed (3 × Table 3)"], design_rows(j), "Ours and the seed's")
+    if bar_figure:
+        sec.figure(bar_figure, "The torsion bar to machine: axial section (mm), von Mises at the "
+                   "worst torque; + marks the peak (the fillet)")  # fmt: skip
     sec.table(SEARCH_HEADERS, search_rows(j), "Stiffness search: every try")
     if screen_rows(j):
         sec.table(SCREEN_HEADERS, screen_rows(j), "Pre-screen: the solved shapes at each stiffness")
