@@ -167,16 +167,25 @@ def _refine_near(
         cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
         if min(math.hypot(cx - x, cy - y) for x, y in points) < 2.0 * radius:
             curves.append(abs(c))
+    size_near_curves(gmsh, curves, near, size, 0.5 * radius, 0.5 * radius + 3.0 * size, 30)
+
+
+def size_near_curves(
+    gmsh: Any, curves: Sequence[int], near: float, size: float, dist_min: float,
+    dist_max: float, sampling: int,
+) -> None:  # fmt: skip
+    """The background mesh size: ``near`` within ``dist_min`` of ``curves`` (mm), growing
+    linearly to ``size`` at ``dist_max`` (gmsh Distance + Threshold fields)."""
     field = gmsh.model.mesh.field
     dist = field.add("Distance")
-    field.setNumbers(dist, "CurvesList", curves)
-    field.setNumber(dist, "Sampling", 30)
+    field.setNumbers(dist, "CurvesList", list(curves))
+    field.setNumber(dist, "Sampling", sampling)
     thr = field.add("Threshold")
     field.setNumber(thr, "InField", dist)
     field.setNumber(thr, "SizeMin", near)
     field.setNumber(thr, "SizeMax", size)
-    field.setNumber(thr, "DistMin", 0.5 * radius)
-    field.setNumber(thr, "DistMax", 0.5 * radius + 3.0 * size)
+    field.setNumber(thr, "DistMin", dist_min)
+    field.setNumber(thr, "DistMax", dist_max)
     field.setAsBackgroundMesh(thr)
 
 

@@ -28,7 +28,7 @@ import numpy as np
 from anklegait._checks import check_positive
 from anklegait._extras import require
 from anklegait.spring.material import MARAGING_300, Material
-from anklegait.spring.mesh import gmsh_session, to_skfem
+from anklegait.spring.mesh import gmsh_session, size_near_curves, to_skfem
 from anklegait.spring.params import InvalidSpringError
 
 #: The thinnest wall (mm) a bored bar may have (gun drilling and heat treatment).
@@ -143,17 +143,8 @@ def _fillet_field(gmsh: Any, p: TorsionBarParams, mesh_mm: float) -> None:
     near = min(mesh_mm, FILLET_FRACTION * p.fillet_mm)
     arcs = [abs(c) for d, c in gmsh.model.getEntities(1)
             if gmsh.model.getType(d, c) == "Circle"]  # fmt: skip
-    field = gmsh.model.mesh.field
-    dist = field.add("Distance")
-    field.setNumbers(dist, "CurvesList", arcs)
-    field.setNumber(dist, "Sampling", 40)
-    thr = field.add("Threshold")
-    field.setNumber(thr, "InField", dist)
-    field.setNumber(thr, "SizeMin", near)
-    field.setNumber(thr, "SizeMax", mesh_mm)
-    field.setNumber(thr, "DistMin", 0.5 * p.fillet_mm)
-    field.setNumber(thr, "DistMax", 0.5 * p.fillet_mm + 4.0 * mesh_mm)
-    field.setAsBackgroundMesh(thr)
+    rf = p.fillet_mm
+    size_near_curves(gmsh, arcs, near, mesh_mm, 0.5 * rf, 0.5 * rf + 4.0 * mesh_mm, 40)
 
 
 def mesh_torsion_bar(p: TorsionBarParams, mesh_mm: float) -> TorsionMesh:
