@@ -17,6 +17,7 @@ from anklegait.design.criteria import LoadCase, judge, max_mpa_per_nm
 from anklegait.design.loads import LoadSpectrum
 from anklegait.design.rainflow import Cycle
 from anklegait.design.spring_choice import SpringChoice
+from anklegait.errors import ParameterError
 from anklegait.spring.torsion_sizing import TorsionSizing, TorsionTargets, size_torsion_bar
 
 #: The verdict's basis for a torsion bar.
@@ -59,7 +60,7 @@ def torsion_targets(case: LoadCase, also: LoadCase | None = None) -> TorsionTarg
 def size_for(case: LoadCase, also: LoadCase | None = None) -> TorsionSizing:
     """The torsion sizing on a one-bar ``case`` (and ``also``: :func:`torsion_targets`)."""
     if case.springs != 1:
-        raise ValueError(f"size_for: needs a one-bar load case, got springs={case.springs}")
+        raise ParameterError(f"size_for: needs a one-bar load case, got springs={case.springs}")
     return size_torsion_bar(torsion_targets(case, also))
 
 
