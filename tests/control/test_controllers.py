@@ -147,4 +147,4 @@ def test_fit_on_network_reaches_the_controller_and_only_with_the_network() -> No
         mp.setattr(ft, "fitted", lambda *args: seen.append(args) or Impedance())
         fitted_controller(cfg)
         fitted_controller(dataclasses.replace(cfg, fit_on="replay"))
-    assert [args[-1] for args in seen] == ["default", None]
+    assert [args[4] for args in seen] == ["default", None]

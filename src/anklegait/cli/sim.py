@@ -168,6 +168,13 @@ def simulate(
         "only): replay (the label replay, against the biological angle) | network (the "
         "--model network's estimates, against the reference it gives).",
     ),
+    inertial: str = typer.Option(
+        "template",
+        "--inertial",
+        help="The inertial feed-forward's acceleration (pid-ff, cascade, impedance): "
+        "template (the load model's at the estimated phase) | learned (from the "
+        "reference's own past strides, per phase bin; the template for the first 2).",
+    ),
 ) -> None:
     """Run the seed's field test on the plant model (one speed, one actuator)."""
     from anklegait.control.fieldtest import PAPER_FIGURES, FieldTestConfig, run_field_test
@@ -179,7 +186,7 @@ def simulate(
             controller=controller, estimator=estimator or "network",
             model_path=_model_for(estimator, model),
             sea_feedback=sea_feedback, stage2=stage2, replay_noise_deg=replay_noise,
-            fit_on=fit_on,
+            fit_on=fit_on, inertial=inertial,
         )  # fmt: skip
         res = run_field_test(cfg)
     except AnkleGaitError as exc:

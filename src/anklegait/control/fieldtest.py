@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.control.controllers import CONTROLLERS, Controller, fitted
+from anklegait.control.controllers.learned import INERTIAL_CHOICES
 from anklegait.control.controllers.optimise import TRAINING_SEEDS
 from anklegait.control.estimator import GaitEstimator, load_streaming_estimator
 from anklegait.control.servo import ServoTrace, run_servo
@@ -116,6 +117,10 @@ class FieldTestConfig:
     #: (this run's model's causal estimates of the same training trials, against the
     #: reference it gives). The PID controllers have no fitted gains and ignore it.
     fit_on: str = "replay"
+    #: The inertial feed-forward's acceleration (pid-ff, cascade, impedance): "template"
+    #: (the load model's at the estimated phase) or "learned" (from the reference's own
+    #: past strides, :mod:`anklegait.control.controllers.learned`).
+    inertial: str = "template"
 
     def __post_init__(self) -> None:
         if not 0.3 <= self.speed_mps <= 6.0:
@@ -160,6 +165,13 @@ class FieldTestConfig:
             raise FieldTestError(f"fit on: must be one of {FIT_ON}, got {self.fit_on!r}")
         if self.fit_on == "network" and (self.estimator != "network" or self.stage2 != "network"):
             raise FieldTestError("fit on: 'network' needs the network estimator, stage 2 network")
+        if self.inertial not in INERTIAL_CHOICES:
+            raise FieldTestError(
+                f"inertial: must be one of {INERTIAL_CHOICES}, got {self.inertial!r}"
+            )
+        takes = "inertial" in CONTROLLERS[self.controller].param_names()
+        if self.inertial != "template" and not takes:
+            raise FieldTestError(f"inertial: {self.controller!r} has no inertial feed-forward")
         if self.seed in TRAINING_SEEDS:
             raise FieldTestError(
                 f"seed: {self.seed} is reserved for the controllers' training strides "
@@ -240,7 +252,8 @@ def fitted_controller(cfg: FieldTestConfig) -> Controller:
     """The run's controller, fitted to its drive train and wearer (cached per process:
     the fit is deterministic); with ``fit_on="network"`` on the run's model's estimates."""
     model = cfg.model_path if cfg.fit_on == "network" else None
-    return fitted(cfg.controller, cfg.prosthesis(), cfg.body_mass_kg, cfg.sea_feedback, model)
+    return fitted(cfg.controller, cfg.prosthesis(), cfg.body_mass_kg, cfg.sea_feedback, model,
+                  cfg.inertial)  # fmt: skip
 
 
 def run_field_test(

@@ -48,11 +48,13 @@ def fitted(
     body_mass_kg: float = 75.0,
     feedback: str = "output",
     fit_model: str | None = None,
+    inertial: str = "template",
 ) -> Controller:
     """The controller ``name`` fitted to drive train ``p`` and a wearer of ``body_mass_kg``
     (``feedback``: the SEA position loop's, for the controllers that take one; ``fit_model``:
     the trained model whose estimates the optimised gains are fitted on, None = the label
-    replay, for the controllers that optimise gains); cached per process (the fit is
+    replay, for the controllers that optimise gains; ``inertial``: the inertial
+    feed-forward's source, for the controllers that have one); cached per process (the fit is
     deterministic), so the field test and the hardware loop share it."""
     ctrl = make_controller(name)
     params = ctrl.get_params()
@@ -60,6 +62,10 @@ def fitted(
         ctrl.set_params(feedback=feedback)
     if "fit_model" in params:
         ctrl.set_params(fit_model=fit_model)
+    if "inertial" in params:
+        ctrl.set_params(inertial=inertial)
+    elif inertial != "template":
+        raise ControllerError(f"{name}: has no inertial feed-forward (inertial={inertial!r})")
     return ctrl.fit(p, body_mass_kg=body_mass_kg)
 
 

@@ -7,6 +7,7 @@ from typing import Self
 import numpy as np
 
 from anklegait.control.controllers.base import Controller, LoopContext, LoopPlan
+from anklegait.control.controllers.learned import LearnedInertia
 from anklegait.control.controllers.plans import (
     driver_latency_s,
     friction_nm,
@@ -51,23 +52,29 @@ class PidFeedForward(Pid):
     velocity. Preview: the reference and the feed-forward are taken ``latency`` ahead, the
     estimator's stated latency plus the driver's 1.5 periods. The governor
     (:mod:`anklegait.control.governor`) keeps the reference inside the envelope.
+    ``inertial``: ``α`` from the load model's template ("template") or learned from the
+    reference's past strides ("learned", :mod:`.learned`, parameters ``learning``).
     """
 
     name = "pid-ff"
 
     def __init__(
-        self, *, feedback: str = "output", preview: bool = True, governor: bool = True
-    ) -> None:
+        self, *, feedback: str = "output", preview: bool = True, governor: bool = True,
+        inertial: str = "template", learning: LearnedInertia = LearnedInertia(),
+    ) -> None:  # fmt: skip
         self.feedback = feedback
         self.preview = preview
         self.governor = governor
+        self.inertial = inertial
+        self.learning = learning
 
     def plan(self, ctx: LoopContext) -> LoopPlan:
         """References ahead by the loop's latency, the model's current feed-forward."""
         self._require_fitted(ctx)
         p = ctx.prosthesis
         lead = ctx.latency_s + driver_latency_s(ctx) if self.preview else 0.0
-        refs = references(ctx, lead, governed=self.governor)
+        refs = references(ctx, lead, governed=self.governor, inertial=self.inertial,
+                          learning=self.learning)  # fmt: skip
         j = p.reflected_inertia_kg_m2 + p.ankle_side_inertia_kg_m2
         tau = (-refs.load_nm + j * refs.acceleration_rad_s2
                + friction_nm(p, refs.velocity_rad_s, refs.load_nm, motor_side=False))  # fmt: skip

@@ -8,7 +8,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from anklegait.control.controllers.base import LoopContext
+from anklegait.control.controllers.base import ControllerError, LoopContext
+from anklegait.control.controllers.learned import (
+    INERTIAL_CHOICES,
+    LearnedInertia,
+    learned_acceleration,
+)
 from anklegait.control.governor import Envelope, govern, stride_frames
 from anklegait.control.midlevel import MidLevel
 from anklegait.control.reference import (
@@ -53,14 +58,30 @@ class References:
     scale: Array
 
 
-def references(ctx: LoopContext, lead_s: float, governed: bool) -> References:
-    """The run's references, ``lead_s`` ahead of the estimates (0 = as estimated)."""
+def references(
+    ctx: LoopContext, lead_s: float, governed: bool, inertial: str = "template",
+    learning: LearnedInertia | None = None,
+) -> References:  # fmt: skip
+    """The run's references, ``lead_s`` ahead of the estimates (0 = as estimated); the
+    inertial acceleration from the load model's template at the estimated phase or, with
+    ``inertial="learned"``, from the reference's own past strides (:mod:`.learned`, the
+    template during its warm-up)."""
+    if inertial not in INERTIAL_CHOICES:
+        raise ControllerError(f"inertial: must be one of {INERTIAL_CHOICES}, got {inertial!r}")
     p, load = ctx.prosthesis, ctx.load
     est = preview(ctx.estimates, load, lead_s)
     mid = MidLevel(rate_limit_rad_s(p), p.motion_range_deg, ctx.frame_rate_hz)
     frames = mid.run(est)
     ok = np.isfinite(est).all(axis=1)
     acc_f = np.where(ok, np.deg2rad(acceleration_deg_s2(load, est[:, 0], est[:, 1])), 0.0)
+    rate = phase_rate_pct_s(load, est[:, 1])
+    learned = None
+    if inertial == "learned":
+        spec = learning if learning is not None else LearnedInertia()
+        valid = np.asarray(ok, dtype=np.bool_)
+        learned = learned_acceleration(frames[:, 0], est[:, 0], rate, valid, ctx.frame_rate_hz,
+                                       spec)  # fmt: skip
+        acc_f = np.where(learned[2], learned[0], acc_f)
     load_f = expected_load_nm(load, est[:, 0], est[:, 1], ctx.body_mass_kg)
     scale = np.ones(frames.shape[0])
     if governed:
@@ -81,8 +102,10 @@ def references(ctx: LoopContext, lead_s: float, governed: bool) -> References:
 
     # the model at each frame's phase and one frame ahead (a prediction, so causal), linear
     # in between: the 1 kHz feed-forward without evaluating the model 1000 times a second
-    ahead = est[:, 0] + phase_rate_pct_s(load, est[:, 1]) * frame_s
+    ahead = est[:, 0] + rate * frame_s
     (acc0, load0), (acc1, load1) = model(est[:, 0]), model(ahead)
+    if learned is not None:
+        acc0, acc1 = np.where(learned[2], learned[0], acc0), np.where(learned[2], learned[1], acc1)
     acc = within_frames(acc0, acc1, n, per) * hold(scale, n, per)
     return References(
         frames=frames,

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anklegait.control.controllers.base import Controller, LoopContext, LoopPlan
+from anklegait.control.controllers.learned import LearnedInertia
 from anklegait.control.controllers.optimise import Optimisation, optimise_gains
 from anklegait.control.controllers.plans import (
     References,
@@ -46,7 +47,8 @@ class TorqueController(Controller):
 
     def __init__(
         self, *, optimise: bool = True, max_evaluations: int = 60, preview: bool = True,
-        governor: bool = True, fit_model: str | None = None,
+        governor: bool = True, fit_model: str | None = None, inertial: str = "template",
+        learning: LearnedInertia = LearnedInertia(),
     ) -> None:  # fmt: skip
         self.optimise = optimise
         self.max_evaluations = max_evaluations
@@ -56,6 +58,11 @@ class TorqueController(Controller):
         #: trained model ("default" = the shipped one): on that network's causal estimates
         #: of the training trials, against the reference it gives (:mod:`.optimise`).
         self.fit_model = fit_model
+        #: The inertial feed-forward's acceleration: "template" (the load model's at the
+        #: estimated phase) or "learned" (the reference's past strides, :mod:`.learned`,
+        #: with ``learning``'s parameters); the gains are fitted with the same.
+        self.inertial = inertial
+        self.learning = learning
 
     # -- the gain vector (positive numbers, optimised on their logarithm) --
     def start_gains(self, p: Prosthesis) -> Array:
@@ -90,7 +97,8 @@ class TorqueController(Controller):
         self._require_fitted(ctx)
         p = ctx.prosthesis
         lead = ctx.latency_s + driver_latency_s(ctx) if self.preview else 0.0
-        refs = references(ctx, lead, governed=self.governor)
+        refs = references(ctx, lead, governed=self.governor, inertial=self.inertial,
+                          learning=self.learning)  # fmt: skip
         k, b = self.per_period_gains(refs, ctx)
         acc, vel, load = refs.acceleration_rad_s2, refs.velocity_rad_s, refs.load_nm
         aux = np.zeros((ctx.n_driver, AUX_COLUMNS))
