@@ -58,8 +58,8 @@ def _private_imports(path: Path) -> list[str]:
     return bad
 
 
-def test_there_are_twelve_screens_and_a_readme() -> None:
-    assert len(SCREENS) == 12, [p.name for p in SCREENS]
+def test_there_are_fourteen_screens_and_a_readme() -> None:
+    assert len(SCREENS) == 14, [p.name for p in SCREENS]
     readme = (EXPERIMENTS / "README.md").read_text()
     for screen in SCREENS:
         assert f"experiments/{screen.name}" in readme, screen.name
