@@ -34,7 +34,12 @@ def design(
     out: Path = typer.Option(..., "--out", help="Folder for design.json and the report."),
     speeds: str = typer.Option("1.2,3.2,3.9", "--speeds", help="Speeds (m/s), comma-separated."),
     body_mass: float = typer.Option(75.0, "--body-mass", help="Body mass (kg)."),
-    springs: int = typer.Option(3, "--springs", help="Springs in the stack."),
+    springs: int = typer.Option(
+        3,
+        "--springs",
+        help="Planar springs in the stack (one torsion bar replaces the whole stack when it is "
+        "the lighter passing one; --no-torsion keeps the stack).",
+    ),
     placement: str = typer.Option(
         "ankle",
         "--placement",
