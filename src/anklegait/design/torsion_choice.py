@@ -3,9 +3,11 @@ of n planar springs, sized by axisymmetric FEA (:mod:`anklegait.spring.torsion_s
 whole stack's measured loads and judged by the same criteria as a planar spring.
 
 One bar carries the stack's torque at the stack's stiffness (at the placement) and may take
-the whole axial envelope: n parallel bars would each carry T/n at K/n and the mass would not
-change (the stored energy is the stack's), but the heads would. The bar's verdict is exact
-3-D elasticity (Michell's torsion of a body of revolution), so it needs no separate 3-D check.
+the whole axial envelope. n bars in parallel would each carry T/n at K/n in 60/n mm of the
+axis and would need a nested, coaxial mounting; their total mass would barely change (the
+stored energy is the stack's, and the heads scale with the torque), but the shorter length
+rules out the compliant ones first. The bar's verdict is exact 3-D elasticity (Michell's
+torsion of a body of revolution), so it needs no separate 3-D check.
 """
 
 from __future__ import annotations
