@@ -14,7 +14,6 @@ from anklegait.spring.torsion import (
     TorsionBarParams,
     evaluate_torsion_bar,
     solve_twist,
-    with_head_rule,
 )
 
 skfem = pytest.importorskip("skfem", reason="the spring extra (scikit-fem) is not installed")
@@ -76,7 +75,7 @@ def test_the_fillet_concentration_matches_roark(shoulder: float) -> None:
 
 
 def test_stiffness_and_peak_stress_converge_with_the_mesh() -> None:
-    p = with_head_rule(6.0, 3.0, 15.0, 1.5)
+    p = TorsionBarParams(6.0, 3.0, 15.0, 1.5, head_length_mm=8.0)
     sols = [evaluate_torsion_bar(p, 6.0 / n) for n in (2.0, 4.0, 8.0)]
     k = [s.stiffness_nm_per_deg for s in sols]
     c = [s.mpa_per_nm for s in sols]
@@ -89,7 +88,7 @@ def test_stiffness_and_peak_stress_converge_with_the_mesh() -> None:
 
 
 def test_the_exact_volume_is_the_meshed_volume() -> None:
-    p = with_head_rule(7.0, 4.0, 12.0, 2.0, shoulder_mm=1.0)
+    p = TorsionBarParams(7.0, 4.0, 12.0, 2.0, head_length_mm=10.0, shoulder_mm=1.0)
     sol = evaluate_torsion_bar(p, 2.0)
     assert sol.volume_mm3 == pytest.approx(p.volume_mm3(), rel=1e-6)
     assert p.mass_g() == pytest.approx(p.volume_mm3() * 8.0 / 1000.0)

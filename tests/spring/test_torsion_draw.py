@@ -8,13 +8,13 @@ import pytest
 
 from anklegait.cli.sea import _draw_bar
 from anklegait.report import Report
-from anklegait.spring.torsion import evaluate_torsion_bar, stress_field, with_head_rule
+from anklegait.spring.torsion import TorsionBarParams, evaluate_torsion_bar, stress_field
 from anklegait.spring.torsion_draw import draw_torsion_bar
 
 pytest.importorskip("skfem", reason="the spring extra (scikit-fem) is not installed")
 pytest.importorskip("gmsh", reason="the spring extra (gmsh) is not installed")
 
-BAR = with_head_rule(9.0, 7.5, 11.0, 1.8)
+BAR = TorsionBarParams(9.0, 7.5, 11.0, 1.8, head_length_mm=11.3)
 
 
 def test_the_field_peaks_at_the_fea_peak_scaled_by_the_torque() -> None:

@@ -35,10 +35,6 @@ from anklegait.spring.params import InvalidSpringError
 MIN_WALL_MM = 0.5
 #: Mesh size at the fillets as a fraction of the fillet radius.
 FILLET_FRACTION = 0.12
-#: ASSUMPTION: a splined head engages over half its diameter (docs/spring.md, "Torsion bar").
-HEAD_LENGTH_PER_DIAMETER = 0.5
-#: ASSUMPTION: the shortest head (mm) a spline is cut on.
-MIN_HEAD_MM = 3.0
 
 
 @dataclass(frozen=True)
@@ -98,16 +94,6 @@ class TorsionBarParams:
     def to_dict(self) -> dict[str, float]:
         """The fields (mm)."""
         return asdict(self)
-
-
-def with_head_rule(
-    bar_radius_mm: float, bore_radius_mm: float, length_mm: float, fillet_mm: float,
-    shoulder_mm: float = 0.5,
-) -> TorsionBarParams:  # fmt: skip
-    """A bar whose heads follow :data:`HEAD_LENGTH_PER_DIAMETER` (at least :data:`MIN_HEAD_MM`)."""
-    d_head = 2.0 * (bar_radius_mm + fillet_mm + shoulder_mm)
-    head = max(MIN_HEAD_MM, HEAD_LENGTH_PER_DIAMETER * d_head)
-    return TorsionBarParams(bar_radius_mm, bore_radius_mm, length_mm, fillet_mm, head, shoulder_mm)
 
 
 @dataclass
@@ -223,15 +209,13 @@ def solve_twist(
     """Turn ``turned_facets`` by 1 rad against ``fixed_facets`` on the (r, z) ``mesh`` (P2)."""
     skfem = require("skfem", "spring")
     t0 = time.perf_counter()
-    basis = skfem.CellBasis(mesh, skfem.ElementTriP2(), intorder=6)
-    g = m.shear_mpa
+    basis, psi, torque_nmm = _twisted(mesh, fixed_facets, turned_facets, m)
 
     @skfem.Functional
     def volume(w: Any) -> Any:
         return 2.0 * math.pi * w.x[0]
 
-    psi, torque_nmm = twist(basis, stiffness_matrix(basis, g), fixed_facets, turned_facets)
-    vm, where = _peak_von_mises(mesh, psi, g)
+    vm, where = _peak_von_mises(mesh, psi, m.shear_mpa)
     return TorsionSolution(
         stiffness_nm_per_deg=torque_nmm / 1000.0 * math.pi / 180.0,
         mpa_per_nm=vm / (torque_nmm / 1000.0),
@@ -258,17 +242,20 @@ def von_mises_at_vertices(mesh: Any, psi: np.ndarray, g_mpa: float) -> np.ndarra
     return np.asarray(total / np.maximum(count, 1.0))
 
 
-def twist(
-    basis: Any, K: Any, fixed_facets: np.ndarray, turned_facets: np.ndarray
-) -> tuple[np.ndarray, float]:
-    """ψ (rad) with the turned facets at 1 rad, and the torque it takes (N·mm): 2U/θ."""
+def _twisted(
+    mesh: Any, fixed_facets: np.ndarray, turned_facets: np.ndarray, m: Material
+) -> tuple[Any, np.ndarray, float]:
+    """The P2 basis on ``mesh``, ψ (rad) with the turned facets at 1 rad and the torque it
+    takes (N·mm): 2U/θ."""
     skfem = require("skfem", "spring")
+    basis = skfem.CellBasis(mesh, skfem.ElementTriP2(), intorder=6)
+    K = stiffness_matrix(basis, m.shear_mpa)
     fixed = basis.get_dofs(fixed_facets).all()
     turned = basis.get_dofs(turned_facets).all()
     x = np.zeros(basis.N)
     x[turned] = 1.0
     psi = skfem.solve(*skfem.condense(K, x=x, D=np.concatenate([fixed, turned])))
-    return np.asarray(psi), float(psi @ (K @ psi))
+    return basis, np.asarray(psi), float(psi @ (K @ psi))
 
 
 def stress_field(
@@ -276,14 +263,9 @@ def stress_field(
 ) -> tuple[Any, np.ndarray]:
     """The mesh of ``p`` and its vertex-averaged von Mises (MPa) at ``torque_nm`` (for the
     drawing: :mod:`.torsion_draw`)."""
-    skfem = require("skfem", "spring")
     tm = mesh_torsion_bar(p, mesh_mm)
-    basis = skfem.CellBasis(tm.mesh, skfem.ElementTriP2(), intorder=6)
-    g = m.shear_mpa
-
-    psi, torque_nmm = twist(basis, stiffness_matrix(basis, g), tm.fixed_facets,
-                            tm.turned_facets)  # fmt: skip
-    vm = von_mises_at_vertices(tm.mesh, psi, g) * (1000.0 * torque_nm / torque_nmm)
+    _, psi, torque_nmm = _twisted(tm.mesh, tm.fixed_facets, tm.turned_facets, m)
+    vm = von_mises_at_vertices(tm.mesh, psi, m.shear_mpa) * (1000.0 * torque_nm / torque_nmm)
     return tm.mesh, vm
 
 

@@ -11,6 +11,7 @@ bar is the answer. Deterministic: no random source.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -19,7 +20,6 @@ from anklegait._checks import check_positive
 from anklegait.spring.material import MARAGING_300, Material
 from anklegait.spring.params import InvalidSpringError
 from anklegait.spring.torsion import (
-    MIN_HEAD_MM,
     MIN_WALL_MM,
     TorsionBarParams,
     TorsionSolution,
@@ -34,6 +34,8 @@ ITERATIONS = 6
 STRESS_MARGIN = 0.005
 #: The shortest uniform section (mm) a bar may have.
 MIN_LENGTH_MM = 0.5
+#: ASSUMPTION: the shortest head (mm) a spline is cut on.
+MIN_HEAD_MM = 3.0
 #: Head spline: pitch diameter over the head's outer diameter.
 PITCH_PER_OUTER = 0.9
 #: Shell buckling of a bored bar: the knock-down on the classical value for imperfections
@@ -59,7 +61,7 @@ def head_length_mm(bar_radius_mm: float, bore_radius_mm: float, head_radius_mm: 
     involute-spline rule L = d³(1 − (dᵢ/d)⁴)/D_p² (Machinery's Handbook, "Involute splines:
     length of engagement"; it assumes a quarter of the teeth share the load), with d and dᵢ
     the bar's outer and bore diameters and D_p the spline's pitch diameter (0.9 × the head's
-    outer diameter), at least :data:`~.torsion.MIN_HEAD_MM`."""
+    outer diameter), at least :data:`MIN_HEAD_MM`."""
     d, di = 2.0 * bar_radius_mm, 2.0 * bore_radius_mm
     dp = PITCH_PER_OUTER * 2.0 * head_radius_mm
     return max(MIN_HEAD_MM, d**3 * (1.0 - (di / d) ** 4) / dp**2)
@@ -209,11 +211,14 @@ def _judged(
     )  # fmt: skip
 
 
+@functools.lru_cache(maxsize=64)
 def size_torsion_bar(
     t: TorsionTargets, bore_ratios: tuple[float, ...] = BORE_RATIOS,
     fillet_ratios: tuple[float, ...] = FILLET_RATIOS, m: Material = MARAGING_300,
 ) -> TorsionSizing:  # fmt: skip
-    """Every shape of the grid sized and verified; the lightest meeting all is ``best``."""
+    """Every shape of the grid sized and verified; the lightest meeting all is ``best``.
+    Cached per process (deterministic in its frozen arguments): the design flow sizes the
+    same targets in its screen and again in its tries."""
     designs, solves = [], 0
     for beta in bore_ratios:
         for rho in fillet_ratios:
