@@ -13,6 +13,7 @@ between the ankle pulley and the ankle, carrying the ankle-side torque k·deflec
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -112,20 +113,44 @@ def spectrum_from_torque(
     return LoadSpectrum(speed_mps, placement, n, strides, peak, per)
 
 
-def measure_loads(
-    cfg: FieldTestConfig, springs: int, placement: str
-) -> tuple[LoadSpectrum, FieldTestResult]:
-    """Run the field test ``cfg`` (SEA) and count one spring's load at ``placement``."""
-    if springs < 1:
-        raise LoadError(f"springs: must be >= 1, got {springs}")
+@dataclass(frozen=True)
+class StackRun:
+    """One SEA field test as the design flow reads it: its metrics and the torque through the
+    whole stack over the analysed strides (Nm, ankle side, plantarflexion positive)."""
+
+    metrics: dict[str, float]
+    stack_torque_nm: np.ndarray
+
+
+@functools.lru_cache(maxsize=128)
+def _stack_run(cfg: FieldTestConfig) -> StackRun:
     res = run_field_test(cfg)
     tr = res.trace
     if tr is None:  # run_field_test always keeps it; a guard for mypy and subclasses
         raise LoadError("field test: no driver-loop trace")
+    torque = stack_torque_nm(tr, cfg.prosthesis())[analysed_window(res, tr)]
+    torque.setflags(write=False)
+    return StackRun(res.metrics, torque)
+
+
+def stack_run(cfg: FieldTestConfig) -> StackRun:
+    """The field test ``cfg`` (SEA): its metrics (a fresh dict) and the stack's torque. Cached
+    per process (the run is deterministic in ``cfg``): the design flow's stiffness curve, its
+    screen and its tries read the same runs, which were computed up to three times."""
+    run = _stack_run(cfg)
+    return StackRun(dict(run.metrics), run.stack_torque_nm)
+
+
+def measure_loads(
+    cfg: FieldTestConfig, springs: int, placement: str
+) -> tuple[LoadSpectrum, StackRun]:
+    """The field test ``cfg`` (SEA, :func:`stack_run`) and one spring's load at ``placement``."""
+    if springs < 1:
+        raise LoadError(f"springs: must be >= 1, got {springs}")
+    run = stack_run(cfg)
     p = cfg.prosthesis()
-    win = analysed_window(res, tr)
-    t_spring = stack_torque_nm(tr, p)[win] * torque_factor(placement, p) / springs
-    strides = res.metrics["strides"]
+    t_spring = run.stack_torque_nm * torque_factor(placement, p) / springs
+    strides = run.metrics["strides"]
     if not math.isfinite(strides) or strides < 1:
         raise LoadError("field test: no analysed stride")
-    return spectrum_from_torque(t_spring, strides, cfg.speed_mps, placement, springs), res
+    return spectrum_from_torque(t_spring, strides, cfg.speed_mps, placement, springs), run

@@ -16,7 +16,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
-from anklegait.control.fieldtest import FieldTestConfig, run_field_test
+from anklegait.control.fieldtest import FieldTestConfig
+from anklegait.design.loads import stack_run
 from anklegait.errors import AnkleGaitError
 
 #: Stack stiffnesses (Nm/°, ankle side) on the curve: the seed's 22.5 among them, and stiff
@@ -96,7 +97,7 @@ def curve_point(
     energy, obj, walk = {}, 0.0, []
     for v, w in zip(speeds, weights, strict=True):
         cfg = replace(base, speed_mps=v, actuator="sea", stiffness_nm_per_deg=k)
-        m = run_field_test(cfg).metrics
+        m = stack_run(cfg).metrics
         energy[v] = m["energy_per_stride_j"]
         obj += w * m["energy_per_stride_j"] / m["stride_time_s"]
         if v <= targets.walking_max_mps:
